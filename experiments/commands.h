@@ -1,0 +1,9 @@
+// The subcommands of the `sdslam` tool. Each takes argv from the subcommand's name on and
+// returns the process exit code (0 ok, 1 failure, 2 bad usage).
+#pragma once
+
+namespace sdslam {
+
+int SimulateCommand(int argc, char** argv);
+
+}  // namespace sdslam

@@ -1,0 +1,37 @@
+// sdslam: the command-line tool of the testbed.
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "experiments/commands.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(int, char**);
+};
+
+const Command kCommands[] = {
+    {"simulate", "render a synthetic deforming sequence with exact ground truth", sdslam::SimulateCommand},
+};
+
+void PrintHelp() {
+  std::printf("usage: sdslam COMMAND [options]   (sdslam COMMAND --help lists its options)\n\ncommands:\n");
+  for (const auto& c : kCommands) std::printf("  %-12s %s\n", c.name, c.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    PrintHelp();
+    return argc < 2 ? 2 : 0;
+  }
+  for (const auto& c : kCommands)
+    if (argv[1] == std::string(c.name)) return c.run(argc - 1, argv + 1);
+  std::fprintf(stderr, "sdslam: unknown command '%s'\n\n", argv[1]);
+  PrintHelp();
+  return 2;
+}

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages sdslam needs (only those missing). Run as root or with sudo.
+set -euo pipefail
+PKGS=(
+  build-essential cmake pkg-config
+  libeigen3-dev libceres-dev
+  libopencv-dev
+  libcgal-dev libopenmesh-dev libosmesa6-dev libgl-dev libglm-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3-numpy python3-opencv
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PKGS[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+echo "install_deps: installing ${missing[*]}"
+$SUDO apt-get update -q
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

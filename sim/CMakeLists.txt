@@ -1,0 +1,9 @@
+add_library(sdslam_sim
+  procedural.cc
+  renderer.cc
+  scenes.cc
+  synthesize.cc
+  tools.cc
+)
+target_include_directories(sdslam_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sdslam_sim PUBLIC sdslam_core PRIVATE OSMesa::OSMesa sdslam_flags)
