@@ -261,7 +261,13 @@ class TissueScene : public Scene {
       const double x = (u - 0.5) * width_, y = (v - 0.5) * height_;
       return Eigen::Vector3d(x, y, -Height(x, y));
     });
-    rest_normals_ = VertexNormals(rest_.V, rest_.F);
+    // Deformations displace along the normals of the smooth shape (without the micro-relief),
+    // so that neighbouring vertices move together.
+    const TriangleMesh smooth = MakeGridMesh(nx_, ny_, [&](double u, double v) {
+      const double x = (u - 0.5) * width_, y = (v - 0.5) * height_;
+      return Eigen::Vector3d(x, y, -BaseHeight(x, y));
+    });
+    rest_normals_ = VertexNormals(smooth.V, smooth.F);
     texture_ = p.texture.empty() ? MakeTissueTexture(p.seed, 2048) : p.texture;
     if (kind == kExploration) {
       const int n = p.frames;
@@ -271,13 +277,17 @@ class TissueScene : public Scene {
   }
 
   double Height(double x, double y) const {
+    // Micro-relief (~1 cm features, 0.5 mm): breaks the specular highlight into wet spots.
+    return BaseHeight(x, y) + kReliefAmplitude * relief_.Fbm(x / kReliefScale, y / kReliefScale, 3);
+  }
+
+  double BaseHeight(double x, double y) const {
     double h = 0;
     for (const auto& b : bumps_) {
       const double d2 = (Eigen::Vector2d(x, y) - b.centre).squaredNorm();
       h += b.height * std::exp(-0.5 * d2 / (b.sigma * b.sigma));
     }
-    // Micro-relief (~1 cm features, 0.5 mm): breaks the specular highlight into wet spots.
-    return h + kReliefAmplitude * relief_.Fbm(x / kReliefScale, y / kReliefScale, 3);
+    return h;
   }
 
   // The deformation's time profile: 0 at t = 0, peaks at 1.

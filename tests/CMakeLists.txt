@@ -1,1 +1,50 @@
+include(GoogleTest)
 
+add_library(sdslam_test_util INTERFACE)
+target_include_directories(sdslam_test_util INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(sdslam_test_util INTERFACE GTest::gtest GTest::gmock GTest::gtest_main)
+
+# One executable per layer; each *_test.cc mirrors a source file.
+add_executable(core_tests
+  core/camera_test.cc
+  core/mesh_test.cc
+  core/rigid3_test.cc
+  core/io/calib_io_test.cc
+  core/io/io_test.cc
+)
+target_link_libraries(core_tests PRIVATE sdslam_core sdslam_test_util sdslam_flags)
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(sim_tests
+  sim/renderer_test.cc
+  sim/scenes_test.cc
+  sim/synthesize_test.cc
+)
+target_link_libraries(sim_tests PRIVATE sdslam_sim sdslam_test_util sdslam_flags)
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/flags_test.cc)
+target_link_libraries(cli_tests PRIVATE sdslam_cli sdslam_test_util sdslam_flags)
+target_compile_definitions(cli_tests PRIVATE SDSLAM_BIN="$<TARGET_FILE:sdslam>")
+add_dependencies(cli_tests sdslam)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+
+# The independent checker from shared/ (it shares no code with the project), when present.
+set(SDSLAM_CHECKER ${PROJECT_SOURCE_DIR}/../shared/tools/check_sequence.py)
+find_program(SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(EXISTS ${SDSLAM_CHECKER} AND SYSTEM_PYTHON3)
+  set(FIXTURE_DIR ${CMAKE_BINARY_DIR}/test_sequences)
+  foreach(spec "mandala_l0;mandala;0;--expect-rigid" "mandala_l4;mandala;4;--expect-deforming"
+               "heart;heart;2;--expect-tools")
+    list(GET spec 0 name)
+    list(GET spec 1 scene)
+    list(GET spec 2 level)
+    list(GET spec 3 expect)
+    add_test(NAME simulate_fixture_${name}
+             COMMAND $<TARGET_FILE:sdslam> simulate --scene ${scene} --level ${level} --frames 20
+                     --width 320 --height 240 --grid 61 --seed 3 --quiet --out ${FIXTURE_DIR}/${name})
+    set_tests_properties(simulate_fixture_${name} PROPERTIES FIXTURES_SETUP seq_${name})
+    add_test(NAME check_sequence_${name} COMMAND ${SYSTEM_PYTHON3} ${SDSLAM_CHECKER} ${FIXTURE_DIR}/${name} ${expect})
+    set_tests_properties(check_sequence_${name} PROPERTIES FIXTURES_REQUIRED seq_${name})
+  endforeach()
+endif()
