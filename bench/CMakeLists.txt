@@ -1,1 +1,2 @@
-
+add_executable(bench_simulate bench_simulate.cc)
+target_link_libraries(bench_simulate PRIVATE sdslam_sim benchmark::benchmark sdslam_flags)

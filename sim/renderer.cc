@@ -274,11 +274,8 @@ int OffscreenRenderer::AddTexture(const cv::Mat& bgr) {
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  GLfloat max_aniso = 0;
-  glGetFloatv(GL_MAX_TEXTURE_MAX_ANISOTROPY_EXT, &max_aniso);
-  if (glGetError() == GL_NO_ERROR && max_aniso > 1)
-    glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY_EXT, std::min(8.0f, max_aniso));
-  glGetError();
+  // Trilinear only: llvmpipe's anisotropic filtering doubles the frame time (measured:
+  // 30 ms -> 54 ms for the 640x480 mandala frame) for little gain at these viewing angles.
   m.textures.push_back(tex);
   return static_cast<int>(m.textures.size()) - 1;
 }
