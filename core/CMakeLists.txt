@@ -4,6 +4,12 @@ add_library(sdslam_core
   status.cc
   io/atomic_file.cc
   io/calib_io.cc
+  io/csv.cc
+  io/json_writer.cc
+  io/run_io.cc
+  metrics/evaluate.cc
+  metrics/scale_fit.cc
+  metrics/sim3.cc
   io/tum_io.cc
   io/tracks_io.cc
   io/ply_io.cc

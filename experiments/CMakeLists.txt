@@ -1,4 +1,5 @@
 add_library(sdslam_cli STATIC
+  evaluate_cmd.cc
   flags.cc
   output_dir.cc
   progress.cc

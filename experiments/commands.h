@@ -5,5 +5,6 @@
 namespace sdslam {
 
 int SimulateCommand(int argc, char** argv);
+int EvaluateCommand(int argc, char** argv);
 
 }  // namespace sdslam

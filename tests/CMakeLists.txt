@@ -11,6 +11,7 @@ add_executable(core_tests
   core/rigid3_test.cc
   core/io/calib_io_test.cc
   core/io/io_test.cc
+  core/metrics/scale_fit_test.cc
 )
 target_link_libraries(core_tests PRIVATE sdslam_core sdslam_test_util sdslam_flags)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
@@ -23,7 +24,12 @@ add_executable(sim_tests
 target_link_libraries(sim_tests PRIVATE sdslam_sim sdslam_test_util sdslam_flags)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/flags_test.cc)
+# End-to-end: generated sequences in a temporary folder, scored by the evaluator.
+add_executable(e2e_tests e2e/evaluate_test.cc)
+target_link_libraries(e2e_tests PRIVATE sdslam_sim sdslam_test_util sdslam_flags)
+gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/flags_test.cc)
 target_link_libraries(cli_tests PRIVATE sdslam_cli sdslam_test_util sdslam_flags)
 target_compile_definitions(cli_tests PRIVATE SDSLAM_BIN="$<TARGET_FILE:sdslam>")
 add_dependencies(cli_tests sdslam)

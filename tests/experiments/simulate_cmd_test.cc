@@ -5,30 +5,17 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
-#include <sys/wait.h>
 
+#include "tests/experiments/run_sdslam.h"
 #include "tests/test_util.h"
 
 namespace sdslam {
 namespace {
 
+using testing::RunSdslam;
+using testing::Result;
 using testing::TempDir;
 using testing::WriteAll;
-
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result RunSdslam(const std::string& args) {
-  const std::string cmd = std::string(SDSLAM_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof(buf), p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
 
 const char* kSmall = " --frames 3 --width 96 --height 72 --grid 21 --quiet";
 
