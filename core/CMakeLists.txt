@@ -1,5 +1,6 @@
 add_library(sdslam_core
   camera.cc
+  image.cc
   mesh.cc
   status.cc
   io/atomic_file.cc

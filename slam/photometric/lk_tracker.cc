@@ -1,0 +1,309 @@
+#include "slam/photometric/lk_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include "slam/photometric/ssim.h"
+
+namespace sdslam {
+
+const char* TrackStatusName(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::kTracked: return "tracked";
+    case TrackStatus::kLostOutOfImage: return "lost-out-of-image";
+    case TrackStatus::kLostNotConverged: return "lost-not-converged";
+    case TrackStatus::kLostLowTexture: return "lost-low-texture";
+    case TrackStatus::kRejectedSsim: return "rejected-ssim";
+  }
+  return "?";
+}
+
+bool MakeReferencePatch(const ImagePyramid& ref, const Eigen::Vector2d& uv, int window, int levels, ReferencePatch* p) {
+  SDSLAM_CHECK(!ref.grad_x.empty());
+  const int h = window / 2;
+  const cv::Mat& base = ref.levels[0];
+  if (!(uv.x() >= h && uv.y() >= h && uv.x() <= base.cols - 1 - h && uv.y() <= base.rows - 1 - h)) return false;
+  p->uv_ref = uv;
+  p->window = window;
+  p->levels.assign(std::min(levels, ref.num_levels()), {});
+  const int n = window * window;
+  for (size_t l = 0; l < p->levels.size(); ++l) {
+    ReferencePatch::Level& L = p->levels[l];
+    const double s = 1.0 / (1 << l);
+    const double cx = uv.x() * s, cy = uv.y() * s;
+    L.I.resize(n);
+    L.gx.resize(n);
+    L.gy.resize(n);
+    for (int j = 0, k = 0; j < window; ++j)
+      for (int i = 0; i < window; ++i, ++k) {
+        const double x = cx + i - h, y = cy + j - h;
+        L.I[k] = SampleBilinear(ref.levels[l], x, y);
+        L.gx[k] = SampleBilinear(ref.grad_x[l], x, y);
+        L.gy[k] = SampleBilinear(ref.grad_y[l], x, y);
+        L.sI += L.I[k];
+        L.sII += static_cast<double>(L.I[k]) * L.I[k];
+        L.gxx += static_cast<double>(L.gx[k]) * L.gx[k];
+        L.gxy += static_cast<double>(L.gx[k]) * L.gy[k];
+        L.gyy += static_cast<double>(L.gy[k]) * L.gy[k];
+        L.sgx += L.gx[k];
+        L.sgy += L.gy[k];
+        L.sgxI += static_cast<double>(L.gx[k]) * L.I[k];
+        L.sgyI += static_cast<double>(L.gy[k]) * L.I[k];
+      }
+  }
+  return true;
+}
+
+namespace {
+
+double MinEigenvalue(double a, double b, double c) {  // of [[a, b], [b, c]]
+  return 0.5 * (a + c - std::sqrt((a - c) * (a - c) + 4 * b * b));
+}
+
+// Sums over the current samples J_k (and reference I_k, gradients g_k).
+struct StepSums {
+  float sgxJ = 0, sgyJ = 0, sJ = 0, sJJ = 0, sJI = 0;
+};
+
+// Samples the translated patch at (cx, cy) of `img` into J (window^2 floats). Fast path when
+// the patch and its bilinear neighbours are inside; clamped otherwise.
+void SampleTranslated(const cv::Mat& img, double cx, double cy, int window, float* J) {
+  const int h = window / 2;
+  const double x0d = cx - h, y0d = cy - h;
+  const int x0 = static_cast<int>(std::floor(x0d)), y0 = static_cast<int>(std::floor(y0d));
+  if (x0 >= 0 && y0 >= 0 && x0 + window < img.cols && y0 + window < img.rows) {
+    const float a = static_cast<float>(x0d - x0), b = static_cast<float>(y0d - y0);
+    const float w00 = (1 - a) * (1 - b), w01 = a * (1 - b), w10 = (1 - a) * b, w11 = a * b;
+    for (int j = 0; j < window; ++j) {
+      const float* r0 = img.ptr<float>(y0 + j) + x0;
+      const float* r1 = r0 + img.step1();
+      float* out = J + j * window;
+      for (int i = 0; i < window; ++i) out[i] = w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
+    }
+    return;
+  }
+  for (int j = 0; j < window; ++j)
+    for (int i = 0; i < window; ++i) J[j * window + i] = SampleBilinear(img, x0d + i, y0d + j);
+}
+
+// True when the patch's samples (and their bilinear neighbours) are all inside the image.
+bool TranslatedInside(const cv::Mat& img, const Eigen::Vector2d& c, int window) {
+  const int h = window / 2;
+  return c.x() - h >= 0 && c.y() - h >= 0 && c.x() + h < img.cols - 1 && c.y() + h < img.rows - 1;
+}
+bool WarpedInside(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos, const Eigen::Vector2d& d) {
+  for (const auto& p : pos) {
+    const double x = p.x() + d.x(), y = p.y() + d.y();
+    if (!(x >= 0 && y >= 0 && x < img.cols - 1 && y < img.rows - 1)) return false;
+  }
+  return true;
+}
+
+void SampleWarped(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos, const Eigen::Vector2d& d, float* J) {
+  for (size_t k = 0; k < pos.size(); ++k) J[k] = SampleBilinear(img, pos[k].x() + d.x(), pos[k].y() + d.y());
+}
+
+SsimSums SumsOf(const std::vector<float>& I, const float* J, int n) {
+  SsimSums s;
+  s.n = n;
+  for (int k = 0; k < n; ++k) {
+    s.sx += I[k];
+    s.sy += J[k];
+    s.sxx += static_cast<double>(I[k]) * I[k];
+    s.syy += static_cast<double>(J[k]) * J[k];
+    s.sxy += static_cast<double>(I[k]) * J[k];
+  }
+  return s;
+}
+
+Eigen::Vector2d ApplyH(const Eigen::Matrix3d& H, const Eigen::Vector2d& x) {
+  const Eigen::Vector3d y = H * x.homogeneous();
+  return y.hnormalized();
+}
+
+}  // namespace
+
+double PatchSsim(const ReferencePatch& patch, const cv::Mat& cur, const Eigen::Vector2d& uv, double* gain, double* bias) {
+  const int w = patch.window, n = w * w;
+  std::vector<float> J(n);
+  SampleTranslated(cur, uv.x(), uv.y(), w, J.data());
+  const SsimSums s = SumsOf(patch.levels[0].I, J.data(), n);
+  const double vy = s.syy - s.sy * s.sy / n, cxy = s.sxy - s.sx * s.sy / n;
+  *gain = vy > 1e-9 ? cxy / vy : 1.0;
+  *bias = (s.sx - *gain * s.sy) / n;
+  return SsimCorrected(s, *gain, *bias);
+}
+
+TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, const Eigen::Vector2d& uv_init,
+                       const Eigen::Matrix3d* cur_from_ref, const TrackerOptions& o) {
+  SDSLAM_CHECK(o.model != TrackerModel::kOpenCv);
+  SDSLAM_CHECK(o.model != TrackerModel::kHomography || cur_from_ref != nullptr);
+  TrackResult r;
+  const int w = patch.window, h = w / 2, n = w * w;
+  const bool photometric = o.model != TrackerModel::kBasic;
+  const bool warped = o.model == TrackerModel::kHomography;
+  const int top = std::min({o.lk.levels, static_cast<int>(patch.levels.size()), cur.num_levels()}) - 1;
+  float J[31 * 31];
+  std::vector<Eigen::Vector2d> base(warped ? n : 0);
+  std::vector<float> tgx(warped ? n : 0), tgy(warped ? n : 0);
+  Eigen::Matrix2d AinvT = Eigen::Matrix2d::Identity();
+  if (warped) {
+    // Local affine part of H at the reference point: gradients map by A^-T.
+    const Eigen::Matrix3d& H = *cur_from_ref;
+    const Eigen::Vector3d x = H * patch.uv_ref.homogeneous();
+    const double u = x.x() / x.z(), v = x.y() / x.z();
+    Eigen::Matrix2d A;
+    A << (H(0, 0) - u * H(2, 0)) / x.z(), (H(0, 1) - u * H(2, 1)) / x.z(), (H(1, 0) - v * H(2, 0)) / x.z(),
+        (H(1, 1) - v * H(2, 1)) / x.z();
+    if (!(std::abs(A.determinant()) > 1e-6)) return r;  // degenerate prediction
+    AinvT = A.inverse().transpose();
+  }
+
+  // Current estimate: position (translation models) or extra displacement (homography).
+  Eigen::Vector2d c = warped ? Eigen::Vector2d::Zero() : uv_init;
+  double alpha = 1, beta = 0;
+  bool initialised_photometry = false;
+  double last_step = 0;
+  for (int l = top; l >= 0; --l) {
+    const ReferencePatch::Level& L = patch.levels[l];
+    const cv::Mat& img = cur.levels[l];
+    const double s = 1.0 / (1 << l);
+    Eigen::Vector2d cl = c * s;
+    // Geometric Hessian (2x2) and constants, transformed for the homography model.
+    double gxx = L.gxx, gxy = L.gxy, gyy = L.gyy, sgx = L.sgx, sgy = L.sgy, sgxI = L.sgxI, sgyI = L.sgyI;
+    const float* gx = L.gx.data();
+    const float* gy = L.gy.data();
+    if (warped) {
+      Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+      S(0, 0) = S(1, 1) = s;
+      const Eigen::Matrix3d Hl = S * (*cur_from_ref) * S.inverse();
+      const Eigen::Vector2d ref_l = patch.uv_ref * s;
+      gxx = gxy = gyy = sgx = sgy = sgxI = sgyI = 0;
+      for (int j = 0, k = 0; j < w; ++j)
+        for (int i = 0; i < w; ++i, ++k) {
+          base[k] = ApplyH(Hl, ref_l + Eigen::Vector2d(i - h, j - h));
+          const Eigen::Vector2d g = AinvT * Eigen::Vector2d(L.gx[k], L.gy[k]);
+          tgx[k] = static_cast<float>(g.x());
+          tgy[k] = static_cast<float>(g.y());
+          gxx += g.x() * g.x();
+          gxy += g.x() * g.y();
+          gyy += g.y() * g.y();
+          sgx += g.x();
+          sgy += g.y();
+          sgxI += g.x() * L.I[k];
+          sgyI += g.y() * L.I[k];
+        }
+      gx = tgx.data();
+      gy = tgy.data();
+    }
+    if (MinEigenvalue(gxx, gxy, gyy) / n < o.lk.min_eigenvalue) {
+      if (l == 0) {
+        r.status = TrackStatus::kLostLowTexture;
+        r.uv = warped ? ApplyH(*cur_from_ref, patch.uv_ref) + c : c;
+        return r;
+      }
+      continue;  // too flat at this scale: refine at the finer levels
+    }
+    const double det = gxx * gyy - gxy * gxy;
+    const double i00 = gyy / det, i01 = -gxy / det, i11 = gxx / det;
+    for (int it = 0; it < o.lk.iterations; ++it) {
+      // A patch that leaves a coarse level's image says nothing there: refine at finer levels.
+      if (warped ? !WarpedInside(img, base, cl) : !TranslatedInside(img, cl, w)) break;
+      if (warped) SampleWarped(img, base, cl, J);
+      else SampleTranslated(img, cl.x(), cl.y(), w, J);
+      ++r.iterations;
+      if (photometric && !initialised_photometry) {
+        // Moment matching for a start close to strong gains.
+        double sj = 0, sjj = 0;
+        for (int k = 0; k < n; ++k) {
+          sj += J[k];
+          sjj += static_cast<double>(J[k]) * J[k];
+        }
+        const double vj = sjj / n - (sj / n) * (sj / n), vi = L.sII / n - (L.sI / n) * (L.sI / n);
+        alpha = vj > 1e-6 && vi > 1e-6 ? std::sqrt(vi / vj) : 1.0;
+        beta = L.sI / n - alpha * sj / n;
+        initialised_photometry = true;
+      }
+      Eigen::Vector2d step;
+      if (!photometric) {
+        float sgxJ = 0, sgyJ = 0;
+        for (int k = 0; k < n; ++k) {
+          sgxJ += gx[k] * J[k];
+          sgyJ += gy[k] * J[k];
+        }
+        const double bx = sgxJ - sgxI, by = sgyJ - sgyI;  // sum g (J - I)
+        step = Eigen::Vector2d(-(i00 * bx + i01 * by), -(i01 * bx + i11 * by));
+      } else {
+        StepSums t;
+        for (int k = 0; k < n; ++k) {
+          const float j = J[k];
+          t.sgxJ += gx[k] * j;
+          t.sgyJ += gy[k] * j;
+          t.sJ += j;
+          t.sJJ += j * j;
+          t.sJI += j * L.I[k];
+        }
+        // Rows [gx, gy, J, 1], residual alpha J + beta - I.
+        Eigen::Matrix4d H;
+        H << gxx, gxy, t.sgxJ, sgx, gxy, gyy, t.sgyJ, sgy, t.sgxJ, t.sgyJ, t.sJJ, t.sJ, sgx, sgy, t.sJ, n;
+        Eigen::Vector4d b(alpha * t.sgxJ + beta * sgx - sgxI, alpha * t.sgyJ + beta * sgy - sgyI,
+                          alpha * t.sJJ + beta * t.sJ - t.sJI, alpha * t.sJ + beta * n - L.sI);
+        const Eigen::Vector4d delta = -H.ldlt().solve(b);
+        if (!delta.allFinite()) {
+          r.status = TrackStatus::kLostNotConverged;
+          r.uv = c;
+          return r;
+        }
+        step = delta.head<2>();
+        alpha += delta(2);
+        beta += delta(3);
+        if (!(alpha >= o.lk.min_gain && alpha <= o.lk.max_gain)) {
+          // Far from the solution the joint step can trade contrast for displacement (down to
+          // negative gains); keep the gain plausible and refit the bias to it.
+          alpha = std::clamp(alpha, o.lk.min_gain, o.lk.max_gain);
+          beta = (L.sI - alpha * t.sJ) / n;
+        }
+      }
+      // A step longer than half the window leaves the patch's basin: shorten it.
+      const double max_step = 0.5 * h;
+      if (step.norm() > max_step) step *= max_step / step.norm();
+      cl += step;
+      last_step = step.norm();
+      if (last_step < o.lk.epsilon) break;
+    }
+    c = cl / s;
+  }
+  r.uv = warped ? ApplyH(*cur_from_ref, patch.uv_ref) + c : c;
+  r.gain = alpha;
+  r.bias = beta;
+  const cv::Mat& base0 = cur.levels[0];
+  if (!r.uv.allFinite() || !(r.uv.x() >= h && r.uv.y() >= h && r.uv.x() <= base0.cols - 1 - h && r.uv.y() <= base0.rows - 1 - h)) {
+    r.status = TrackStatus::kLostOutOfImage;
+    return r;
+  }
+  if (last_step > o.lk.max_final_step || (photometric && !(alpha >= o.lk.min_gain && alpha <= o.lk.max_gain))) {
+    r.status = TrackStatus::kLostNotConverged;
+    return r;
+  }
+  // SSIM of the reference patch against the illumination-corrected tracked patch.
+  if (photometric) {
+    if (warped) SampleWarped(base0, base, c, J);  // base holds the level-0 positions
+    else SampleTranslated(base0, r.uv.x(), r.uv.y(), w, J);
+    r.ssim = SsimCorrected(SumsOf(patch.levels[0].I, J, n), alpha, beta);
+  } else {
+    r.ssim = PatchSsim(patch, base0, r.uv, &r.gain, &r.bias);
+  }
+  r.status = (o.ssim.enabled && r.ssim < o.ssim.threshold) ? TrackStatus::kRejectedSsim : TrackStatus::kTracked;
+  return r;
+}
+
+Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                const Eigen::Vector3d& n, double d) {
+  return K * (R - t * n.transpose() / d) * K.inverse();
+}
+
+}  // namespace sdslam
