@@ -9,6 +9,7 @@ add_library(sdslam_core
   io/json_writer.cc
   io/run_io.cc
   metrics/evaluate.cc
+  metrics/point_tracking.cc
   metrics/scale_fit.cc
   metrics/sim3.cc
   io/tum_io.cc

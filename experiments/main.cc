@@ -16,6 +16,7 @@ struct Command {
 const Command kCommands[] = {
     {"simulate", "render a synthetic deforming sequence with exact ground truth", sdslam::SimulateCommand},
     {"evaluate", "score a run against a sequence's ground truth (3D error, scale drift, ATE)", sdslam::EvaluateCommand},
+    {"track", "point-tracking bench: photometric trackers against ground-truth tracks", sdslam::TrackCommand},
 };
 
 void PrintHelp() {

@@ -162,10 +162,11 @@ cv::Mat MakeTissueTexture(uint64_t seed, int size) {
     auto* row = img.ptr<cv::Vec3f>(y);
     for (int x = 0; x < size; ++x) {
       const double u = static_cast<double>(x) / size, v = static_cast<double>(y) / size;
-      const double low = noise.Fbm(u * 5, v * 5, 4);        // broad colour variation
-      const double mid = noise.Fbm(u * 30 + 40, v * 30, 3);  // mottling
-      const double g = grain.Sample(u * 300, v * 300);       // fine grain, faint
-      const double shade = 1 + 0.10 * low + 0.08 * mid + 0.03 * g;
+      const double low = noise.Fbm(u * 5, v * 5, 4);          // broad colour variation
+      const double mid = noise.Fbm(u * 30 + 40, v * 30, 3);    // mottling
+      const double fine = grain.Fbm(u * 180, v * 180, 2);      // surface granularity (~1 mm)
+      const double g = grain.Sample(u * 700 + 11, v * 700);    // fine grain
+      const double shade = 1 + 0.10 * low + 0.08 * mid + 0.40 * fine + 0.12 * g;
       // Reddish pink tissue, BGR in [0,1].
       row[x] = cv::Vec3f(static_cast<float>((0.32 + 0.04 * mid) * shade), static_cast<float>((0.36 + 0.03 * low) * shade),
                          static_cast<float>(0.78 * shade));
@@ -182,9 +183,9 @@ cv::Mat MakeTissueTexture(uint64_t seed, int size) {
   std::vector<Branch> stack;
   for (int k = 0; k < 9; ++k)
     stack.push_back({{rng.Uniform(0, size), rng.Uniform(0, size)}, rng.Uniform(0, 6.283), size * rng.Uniform(0.003, 0.006), 160});
-  for (int k = 0; k < 60; ++k)  // capillaries
-    stack.push_back({{rng.Uniform(0, size), rng.Uniform(0, size)}, rng.Uniform(0, 6.283), size * 0.0009, 40});
-  int budget = 900;
+  for (int k = 0; k < 400; ++k)  // capillaries
+    stack.push_back({{rng.Uniform(0, size), rng.Uniform(0, size)}, rng.Uniform(0, 6.283), size * 0.0008, 30});
+  int budget = 2000;
   while (!stack.empty() && budget-- > 0) {
     Branch b = stack.back();
     stack.pop_back();

@@ -322,8 +322,9 @@ class TissueScene : public Scene {
     double roll = 0;
     switch (kind_) {
       case kOrgan: {
-        // Approaches to 4.5 cm and backs off to 9.5 cm while moving sideways.
-        const double dist = 0.07 - 0.025 * std::cos(2 * kPi * t / 6.0 + 0.3 * cam_phase_[0]);
+        // Approaches to 4.5 cm and backs off to 9.5 cm (a 12 s cycle: at most 0.6 % scale
+        // change a frame) while moving sideways.
+        const double dist = 0.07 - 0.025 * std::cos(2 * kPi * t / kApproachPeriod + 0.3 * cam_phase_[0]);
         const double x = 0.03 * std::sin(2 * kPi * t / 10.0 + cam_phase_[1]);
         const double y = 0.02 * std::sin(2 * kPi * t / 7.0 + cam_phase_[2]);
         eye = {x, y, -dist - Height(x, y)};
@@ -418,6 +419,7 @@ class TissueScene : public Scene {
     switch (kind_) {
       case kOrgan:
         y->Value("kind", "approach and retreat while moving sideways");
+        y->Value("approach_period_s", kApproachPeriod);
         y->Value("distance_min_m", 0.045);
         y->Value("distance_max_m", 0.095);
         break;
@@ -447,6 +449,7 @@ class TissueScene : public Scene {
   int lost_begin_ = 0, lost_end_ = 0;
   ValueNoise relief_;
   static constexpr double kReliefAmplitude = 0.0005, kReliefScale = 0.012;
+  static constexpr double kApproachPeriod = 12.0;  // organ: seconds per approach-retreat cycle
 };
 
 }  // namespace

@@ -1,11 +1,10 @@
 #include "slam/photometric/lk_tracker.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 
 #include "slam/photometric/ssim.h"
 
@@ -13,20 +12,27 @@ namespace sdslam {
 
 const char* TrackStatusName(TrackStatus s) {
   switch (s) {
-    case TrackStatus::kTracked: return "tracked";
-    case TrackStatus::kLostOutOfImage: return "lost-out-of-image";
-    case TrackStatus::kLostNotConverged: return "lost-not-converged";
-    case TrackStatus::kLostLowTexture: return "lost-low-texture";
-    case TrackStatus::kRejectedSsim: return "rejected-ssim";
+    case TrackStatus::kTracked:
+      return "tracked";
+    case TrackStatus::kLostOutOfImage:
+      return "lost-out-of-image";
+    case TrackStatus::kLostNotConverged:
+      return "lost-not-converged";
+    case TrackStatus::kLostLowTexture:
+      return "lost-low-texture";
+    case TrackStatus::kRejectedSsim:
+      return "rejected-ssim";
   }
   return "?";
 }
 
-bool MakeReferencePatch(const ImagePyramid& ref, const Eigen::Vector2d& uv, int window, int levels, ReferencePatch* p) {
+bool MakeReferencePatch(const ImagePyramid& ref, const Eigen::Vector2d& uv, int window, int levels,
+                        ReferencePatch* p) {
   SDSLAM_CHECK(!ref.grad_x.empty());
   const int h = window / 2;
   const cv::Mat& base = ref.levels[0];
-  if (!(uv.x() >= h && uv.y() >= h && uv.x() <= base.cols - 1 - h && uv.y() <= base.rows - 1 - h)) return false;
+  if (!(uv.x() >= h && uv.y() >= h && uv.x() <= base.cols - 1 - h && uv.y() <= base.rows - 1 - h))
+    return false;
   p->uv_ref = uv;
   p->window = window;
   p->levels.assign(std::min(levels, ref.num_levels()), {});
@@ -82,7 +88,8 @@ void SampleTranslated(const cv::Mat& img, double cx, double cy, int window, floa
       const float* r0 = img.ptr<float>(y0 + j) + x0;
       const float* r1 = r0 + img.step1();
       float* out = J + j * window;
-      for (int i = 0; i < window; ++i) out[i] = w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
+      for (int i = 0; i < window; ++i)
+        out[i] = w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
     }
     return;
   }
@@ -90,12 +97,19 @@ void SampleTranslated(const cv::Mat& img, double cx, double cy, int window, floa
     for (int i = 0; i < window; ++i) J[j * window + i] = SampleBilinear(img, x0d + i, y0d + j);
 }
 
+// A step longer than half the patch's half-width leaves its basin: shorten it.
+Eigen::Vector2d LimitStep(const Eigen::Vector2d& step, int h) {
+  const double max_step = 0.5 * h, len = step.norm();
+  return len > max_step ? Eigen::Vector2d(step * (max_step / len)) : step;
+}
+
 // True when the patch's samples (and their bilinear neighbours) are all inside the image.
 bool TranslatedInside(const cv::Mat& img, const Eigen::Vector2d& c, int window) {
   const int h = window / 2;
   return c.x() - h >= 0 && c.y() - h >= 0 && c.x() + h < img.cols - 1 && c.y() + h < img.rows - 1;
 }
-bool WarpedInside(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos, const Eigen::Vector2d& d) {
+bool WarpedInside(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos,
+                  const Eigen::Vector2d& d) {
   for (const auto& p : pos) {
     const double x = p.x() + d.x(), y = p.y() + d.y();
     if (!(x >= 0 && y >= 0 && x < img.cols - 1 && y < img.rows - 1)) return false;
@@ -103,8 +117,10 @@ bool WarpedInside(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos, c
   return true;
 }
 
-void SampleWarped(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos, const Eigen::Vector2d& d, float* J) {
-  for (size_t k = 0; k < pos.size(); ++k) J[k] = SampleBilinear(img, pos[k].x() + d.x(), pos[k].y() + d.y());
+void SampleWarped(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos,
+                  const Eigen::Vector2d& d, float* J) {
+  for (size_t k = 0; k < pos.size(); ++k)
+    J[k] = SampleBilinear(img, pos[k].x() + d.x(), pos[k].y() + d.y());
 }
 
 SsimSums SumsOf(const std::vector<float>& I, const float* J, int n) {
@@ -127,7 +143,8 @@ Eigen::Vector2d ApplyH(const Eigen::Matrix3d& H, const Eigen::Vector2d& x) {
 
 }  // namespace
 
-double PatchSsim(const ReferencePatch& patch, const cv::Mat& cur, const Eigen::Vector2d& uv, double* gain, double* bias) {
+double PatchSsim(const ReferencePatch& patch, const cv::Mat& cur, const Eigen::Vector2d& uv,
+                 double* gain, double* bias) {
   const int w = patch.window, n = w * w;
   std::vector<float> J(n);
   SampleTranslated(cur, uv.x(), uv.y(), w, J.data());
@@ -138,15 +155,17 @@ double PatchSsim(const ReferencePatch& patch, const cv::Mat& cur, const Eigen::V
   return SsimCorrected(s, *gain, *bias);
 }
 
-TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, const Eigen::Vector2d& uv_init,
-                       const Eigen::Matrix3d* cur_from_ref, const TrackerOptions& o) {
+TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
+                       const Eigen::Vector2d& uv_init, const Eigen::Matrix3d* cur_from_ref,
+                       const TrackerOptions& o) {
   SDSLAM_CHECK(o.model != TrackerModel::kOpenCv);
   SDSLAM_CHECK(o.model != TrackerModel::kHomography || cur_from_ref != nullptr);
   TrackResult r;
   const int w = patch.window, h = w / 2, n = w * w;
   const bool photometric = o.model != TrackerModel::kBasic;
   const bool warped = o.model == TrackerModel::kHomography;
-  const int top = std::min({o.lk.levels, static_cast<int>(patch.levels.size()), cur.num_levels()}) - 1;
+  const int top =
+      std::min({o.lk.levels, static_cast<int>(patch.levels.size()), cur.num_levels()}) - 1;
   float J[31 * 31];
   std::vector<Eigen::Vector2d> base(warped ? n : 0);
   std::vector<float> tgx(warped ? n : 0), tgy(warped ? n : 0);
@@ -157,8 +176,8 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, con
     const Eigen::Vector3d x = H * patch.uv_ref.homogeneous();
     const double u = x.x() / x.z(), v = x.y() / x.z();
     Eigen::Matrix2d A;
-    A << (H(0, 0) - u * H(2, 0)) / x.z(), (H(0, 1) - u * H(2, 1)) / x.z(), (H(1, 0) - v * H(2, 0)) / x.z(),
-        (H(1, 1) - v * H(2, 1)) / x.z();
+    A << (H(0, 0) - u * H(2, 0)) / x.z(), (H(0, 1) - u * H(2, 1)) / x.z(),
+        (H(1, 0) - v * H(2, 0)) / x.z(), (H(1, 1) - v * H(2, 1)) / x.z();
     if (!(std::abs(A.determinant()) > 1e-6)) return r;  // degenerate prediction
     AinvT = A.inverse().transpose();
   }
@@ -166,7 +185,6 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, con
   // Current estimate: position (translation models) or extra displacement (homography).
   Eigen::Vector2d c = warped ? Eigen::Vector2d::Zero() : uv_init;
   double alpha = 1, beta = 0;
-  bool initialised_photometry = false;
   double last_step = 0;
   for (int l = top; l >= 0; --l) {
     const ReferencePatch::Level& L = patch.levels[l];
@@ -174,7 +192,8 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, con
     const double s = 1.0 / (1 << l);
     Eigen::Vector2d cl = c * s;
     // Geometric Hessian (2x2) and constants, transformed for the homography model.
-    double gxx = L.gxx, gxy = L.gxy, gyy = L.gyy, sgx = L.sgx, sgy = L.sgy, sgxI = L.sgxI, sgyI = L.sgyI;
+    double gxx = L.gxx, gxy = L.gxy, gyy = L.gyy, sgx = L.sgx, sgy = L.sgy, sgxI = L.sgxI,
+           sgyI = L.sgyI;
     const float* gx = L.gx.data();
     const float* gy = L.gy.data();
     if (warped) {
@@ -213,21 +232,11 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, con
     for (int it = 0; it < o.lk.iterations; ++it) {
       // A patch that leaves a coarse level's image says nothing there: refine at finer levels.
       if (warped ? !WarpedInside(img, base, cl) : !TranslatedInside(img, cl, w)) break;
-      if (warped) SampleWarped(img, base, cl, J);
-      else SampleTranslated(img, cl.x(), cl.y(), w, J);
+      if (warped)
+        SampleWarped(img, base, cl, J);
+      else
+        SampleTranslated(img, cl.x(), cl.y(), w, J);
       ++r.iterations;
-      if (photometric && !initialised_photometry) {
-        // Moment matching for a start close to strong gains.
-        double sj = 0, sjj = 0;
-        for (int k = 0; k < n; ++k) {
-          sj += J[k];
-          sjj += static_cast<double>(J[k]) * J[k];
-        }
-        const double vj = sjj / n - (sj / n) * (sj / n), vi = L.sII / n - (L.sI / n) * (L.sI / n);
-        alpha = vj > 1e-6 && vi > 1e-6 ? std::sqrt(vi / vj) : 1.0;
-        beta = L.sI / n - alpha * sj / n;
-        initialised_photometry = true;
-      }
       Eigen::Vector2d step;
       if (!photometric) {
         float sgxJ = 0, sgyJ = 0;
@@ -247,31 +256,45 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, con
           t.sJJ += j * j;
           t.sJI += j * L.I[k];
         }
-        // Rows [gx, gy, J, 1], residual alpha J + beta - I.
-        Eigen::Matrix4d H;
-        H << gxx, gxy, t.sgxJ, sgx, gxy, gyy, t.sgyJ, sgy, t.sgxJ, t.sgyJ, t.sJJ, t.sJ, sgx, sgy, t.sJ, n;
-        Eigen::Vector4d b(alpha * t.sgxJ + beta * sgx - sgxI, alpha * t.sgyJ + beta * sgy - sgyI,
-                          alpha * t.sJJ + beta * t.sJ - t.sJI, alpha * t.sJ + beta * n - L.sI);
-        const Eigen::Vector4d delta = -H.ldlt().solve(b);
-        if (!delta.allFinite()) {
-          r.status = TrackStatus::kLostNotConverged;
-          r.uv = c;
-          return r;
-        }
-        step = delta.head<2>();
-        alpha += delta(2);
-        beta += delta(3);
-        if (!(alpha >= o.lk.min_gain && alpha <= o.lk.max_gain)) {
-          // Far from the solution the joint step can trade contrast for displacement (down to
-          // negative gains); keep the gain plausible and refit the bias to it.
-          alpha = std::clamp(alpha, o.lk.min_gain, o.lk.max_gain);
+        if (l > 0) {
+          // Coarse levels: the gain is poorly determined on blurred, possibly misaligned
+          // patches (the joint step can trade contrast for displacement), so gain and bias
+          // follow by moment matching and the step is geometric; the joint solve of eq. 2
+          // runs at full resolution.
+          const double vj = t.sJJ / n - (t.sJ / n) * (t.sJ / n),
+                       vi = L.sII / n - (L.sI / n) * (L.sI / n);
+          alpha = vj > 1e-6 && vi > 1e-6
+                      ? std::clamp(std::sqrt(vi / vj), o.lk.min_gain, o.lk.max_gain)
+                      : 1.0;
           beta = (L.sI - alpha * t.sJ) / n;
+          const double bx = alpha * t.sgxJ + beta * sgx - sgxI,
+                       by = alpha * t.sgyJ + beta * sgy - sgyI;
+          step = Eigen::Vector2d(-(i00 * bx + i01 * by), -(i01 * bx + i11 * by));
+        } else {
+          // Rows [gx, gy, J, 1], residual alpha J + beta - I.
+          Eigen::Matrix4d H;
+          H << gxx, gxy, t.sgxJ, sgx, gxy, gyy, t.sgyJ, sgy, t.sgxJ, t.sgyJ, t.sJJ, t.sJ, sgx, sgy,
+              t.sJ, n;
+          Eigen::Vector4d b(alpha * t.sgxJ + beta * sgx - sgxI, alpha * t.sgyJ + beta * sgy - sgyI,
+                            alpha * t.sJJ + beta * t.sJ - t.sJI, alpha * t.sJ + beta * n - L.sI);
+          const Eigen::Vector4d delta = -H.ldlt().solve(b);
+          if (!delta.allFinite()) {
+            r.status = TrackStatus::kLostNotConverged;
+            r.uv = c;
+            return r;
+          }
+          step = delta.head<2>();
+          alpha += delta(2);
+          beta += delta(3);
+          if (!(alpha >= o.lk.min_gain && alpha <= o.lk.max_gain)) {
+            // Far from the solution the joint step can trade contrast for displacement (down to
+            // negative gains); keep the gain plausible and refit the bias to it.
+            alpha = std::clamp(alpha, o.lk.min_gain, o.lk.max_gain);
+            beta = (L.sI - alpha * t.sJ) / n;
+          }
         }
       }
-      // A step longer than half the window leaves the patch's basin: shorten it.
-      const double max_step = 0.5 * h;
-      if (step.norm() > max_step) step *= max_step / step.norm();
-      cl += step;
+      cl += LimitStep(step, h);
       last_step = step.norm();
       if (last_step < o.lk.epsilon) break;
     }
@@ -281,28 +304,35 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, con
   r.gain = alpha;
   r.bias = beta;
   const cv::Mat& base0 = cur.levels[0];
-  if (!r.uv.allFinite() || !(r.uv.x() >= h && r.uv.y() >= h && r.uv.x() <= base0.cols - 1 - h && r.uv.y() <= base0.rows - 1 - h)) {
+  if (!r.uv.allFinite() || !(r.uv.x() >= h && r.uv.y() >= h && r.uv.x() <= base0.cols - 1 - h &&
+                             r.uv.y() <= base0.rows - 1 - h)) {
     r.status = TrackStatus::kLostOutOfImage;
     return r;
   }
-  if (last_step > o.lk.max_final_step || (photometric && !(alpha >= o.lk.min_gain && alpha <= o.lk.max_gain))) {
+  // A gain pinned at the edge of its range means the patch matched nothing (e.g. a flat area).
+  const bool gain_pinned =
+      photometric && !(alpha > o.lk.min_gain * 1.0001 && alpha < o.lk.max_gain * 0.9999);
+  if (last_step > o.lk.max_final_step || gain_pinned) {
     r.status = TrackStatus::kLostNotConverged;
     return r;
   }
   // SSIM of the reference patch against the illumination-corrected tracked patch.
   if (photometric) {
-    if (warped) SampleWarped(base0, base, c, J);  // base holds the level-0 positions
-    else SampleTranslated(base0, r.uv.x(), r.uv.y(), w, J);
+    if (warped)
+      SampleWarped(base0, base, c, J);  // base holds the level-0 positions
+    else
+      SampleTranslated(base0, r.uv.x(), r.uv.y(), w, J);
     r.ssim = SsimCorrected(SumsOf(patch.levels[0].I, J, n), alpha, beta);
   } else {
     r.ssim = PatchSsim(patch, base0, r.uv, &r.gain, &r.bias);
   }
-  r.status = (o.ssim.enabled && r.ssim < o.ssim.threshold) ? TrackStatus::kRejectedSsim : TrackStatus::kTracked;
+  r.status = (o.ssim.enabled && r.ssim < o.ssim.threshold) ? TrackStatus::kRejectedSsim
+                                                           : TrackStatus::kTracked;
   return r;
 }
 
-Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                                const Eigen::Vector3d& n, double d) {
+Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R,
+                                const Eigen::Vector3d& t, const Eigen::Vector3d& n, double d) {
   return K * (R - t * n.transpose() / d) * K.inverse();
 }
 
