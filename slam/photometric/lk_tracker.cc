@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "slam/photometric/ssim.h"
 
@@ -75,6 +76,38 @@ struct StepSums {
   float sgxJ = 0, sgyJ = 0, sJ = 0, sJJ = 0, sJI = 0;
 };
 
+// The sums one Gauss-Newton step needs from the samples J (vectorised reduction).
+__attribute__((target_clones("avx2", "default"))) StepSums Accumulate(const float* J,
+                                                                      const float* gx,
+                                                                      const float* gy,
+                                                                      const float* I, int n) {
+  float sgxJ = 0, sgyJ = 0, sJ = 0, sJJ = 0, sJI = 0;
+#pragma omp simd reduction(+ : sgxJ, sgyJ, sJ, sJJ, sJI)
+  for (int k = 0; k < n; ++k) {
+    const float j = J[k];
+    sgxJ += gx[k] * j;
+    sgyJ += gy[k] * j;
+    sJ += j;
+    sJJ += j * j;
+    sJI += j * I[k];
+  }
+  return {sgxJ, sgyJ, sJ, sJJ, sJI};
+}
+
+// Bilinear samples of window rows starting at r0 with fixed weights (the patch is translated by
+// a sub-pixel offset, the same for every pixel). Compiled for AVX2 and plain SSE2.
+__attribute__((target_clones("avx2", "default"))) void SampleRows(const float* r0, size_t stride,
+                                                                  int window, float w00, float w01,
+                                                                  float w10, float w11, float* J) {
+  for (int j = 0; j < window; ++j, r0 += stride) {
+    const float* r1 = r0 + stride;
+    float* out = J + j * window;
+#pragma omp simd
+    for (int i = 0; i < window; ++i)
+      out[i] = w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
+  }
+}
+
 // Samples the translated patch at (cx, cy) of `img` into J (window^2 floats). Fast path when
 // the patch and its bilinear neighbours are inside; clamped otherwise.
 void SampleTranslated(const cv::Mat& img, double cx, double cy, int window, float* J) {
@@ -83,14 +116,8 @@ void SampleTranslated(const cv::Mat& img, double cx, double cy, int window, floa
   const int x0 = static_cast<int>(std::floor(x0d)), y0 = static_cast<int>(std::floor(y0d));
   if (x0 >= 0 && y0 >= 0 && x0 + window < img.cols && y0 + window < img.rows) {
     const float a = static_cast<float>(x0d - x0), b = static_cast<float>(y0d - y0);
-    const float w00 = (1 - a) * (1 - b), w01 = a * (1 - b), w10 = (1 - a) * b, w11 = a * b;
-    for (int j = 0; j < window; ++j) {
-      const float* r0 = img.ptr<float>(y0 + j) + x0;
-      const float* r1 = r0 + img.step1();
-      float* out = J + j * window;
-      for (int i = 0; i < window; ++i)
-        out[i] = w00 * r0[i] + w01 * r0[i + 1] + w10 * r1[i] + w11 * r1[i + 1];
-    }
+    SampleRows(img.ptr<float>(y0) + x0, img.step1(), window, (1 - a) * (1 - b), a * (1 - b),
+               (1 - a) * b, a * b, J);
     return;
   }
   for (int j = 0; j < window; ++j)
@@ -186,6 +213,8 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
   Eigen::Vector2d c = warped ? Eigen::Vector2d::Zero() : uv_init;
   double alpha = 1, beta = 0;
   double last_step = 0;
+  StepSums final_sums;  // of the last accepted full-resolution sample: SSIM reuses them
+  bool have_final_sums = false;
   for (int l = top; l >= 0; --l) {
     const ReferencePatch::Level& L = patch.levels[l];
     const cv::Mat& img = cur.levels[l];
@@ -229,6 +258,11 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
     }
     const double det = gxx * gyy - gxy * gxy;
     const double i00 = gyy / det, i01 = -gxy / det, i11 = gxx / det;
+    // Gauss-Newton with backtracking: a step that raises the patch's SSD is halved, so the
+    // iteration cannot run away on texture near the Nyquist limit.
+    Eigen::Vector2d prev_cl = cl;
+    double prev_cost = std::numeric_limits<double>::infinity(), prev_alpha = alpha,
+           prev_beta = beta;
     for (int it = 0; it < o.lk.iterations; ++it) {
       // A patch that leaves a coarse level's image says nothing there: refine at finer levels.
       if (warped ? !WarpedInside(img, base, cl) : !TranslatedInside(img, cl, w)) break;
@@ -237,64 +271,69 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
       else
         SampleTranslated(img, cl.x(), cl.y(), w, J);
       ++r.iterations;
+      const StepSums t = Accumulate(J, gx, gy, L.I.data(), n);
+      if (photometric && l > 0) {
+        // Coarse levels: the gain is poorly determined on blurred, possibly misaligned patches
+        // (a joint step can trade contrast for displacement), so gain and bias follow by
+        // moment matching and the step is geometric; the joint solve of eq. 2 runs at full
+        // resolution.
+        const double vj = t.sJJ / n - (t.sJ / n) * (t.sJ / n),
+                     vi = L.sII / n - (L.sI / n) * (L.sI / n);
+        alpha = vj > 1e-6 && vi > 1e-6
+                    ? std::clamp(std::sqrt(vi / vj), o.lk.min_gain, o.lk.max_gain)
+                    : 1.0;
+        beta = (L.sI - alpha * t.sJ) / n;
+      }
+      // SSD of alpha J + beta - I from the sums.
+      const double cost = alpha * alpha * t.sJJ + 2 * alpha * beta * t.sJ + beta * beta * n -
+                          2 * alpha * t.sJI - 2 * beta * L.sI + L.sII;
+      if (cost > prev_cost * (1 + 1e-9) && it > 0) {
+        cl = prev_cl + 0.5 * (cl - prev_cl);
+        alpha = 0.5 * (alpha + prev_alpha);
+        beta = 0.5 * (beta + prev_beta);
+        last_step = (cl - prev_cl).norm();
+        if (last_step < o.lk.epsilon) break;
+        continue;
+      }
+      prev_cost = cost;
+      prev_cl = cl;
+      prev_alpha = alpha;
+      prev_beta = beta;
+      if (l == 0) {
+        final_sums = t;
+        have_final_sums = true;
+      }
       Eigen::Vector2d step;
-      if (!photometric) {
-        float sgxJ = 0, sgyJ = 0;
-        for (int k = 0; k < n; ++k) {
-          sgxJ += gx[k] * J[k];
-          sgyJ += gy[k] * J[k];
-        }
-        const double bx = sgxJ - sgxI, by = sgyJ - sgyI;  // sum g (J - I)
+      if (!photometric || l > 0) {
+        // Rows g, residual alpha J + beta - I (alpha = 1, beta = 0 for basic).
+        const double bx = alpha * t.sgxJ + beta * sgx - sgxI,
+                     by = alpha * t.sgyJ + beta * sgy - sgyI;
         step = Eigen::Vector2d(-(i00 * bx + i01 * by), -(i01 * bx + i11 * by));
       } else {
-        StepSums t;
-        for (int k = 0; k < n; ++k) {
-          const float j = J[k];
-          t.sgxJ += gx[k] * j;
-          t.sgyJ += gy[k] * j;
-          t.sJ += j;
-          t.sJJ += j * j;
-          t.sJI += j * L.I[k];
+        // Rows [gx, gy, J, 1], residual alpha J + beta - I: displacement, gain and bias jointly.
+        Eigen::Matrix4d H;
+        H << gxx, gxy, t.sgxJ, sgx, gxy, gyy, t.sgyJ, sgy, t.sgxJ, t.sgyJ, t.sJJ, t.sJ, sgx, sgy,
+            t.sJ, n;
+        const Eigen::Vector4d b(
+            alpha * t.sgxJ + beta * sgx - sgxI, alpha * t.sgyJ + beta * sgy - sgyI,
+            alpha * t.sJJ + beta * t.sJ - t.sJI, alpha * t.sJ + beta * n - L.sI);
+        const Eigen::Vector4d delta = -H.ldlt().solve(b);
+        if (!delta.allFinite()) {
+          r.status = TrackStatus::kLostNotConverged;
+          r.uv = c;
+          return r;
         }
-        if (l > 0) {
-          // Coarse levels: the gain is poorly determined on blurred, possibly misaligned
-          // patches (the joint step can trade contrast for displacement), so gain and bias
-          // follow by moment matching and the step is geometric; the joint solve of eq. 2
-          // runs at full resolution.
-          const double vj = t.sJJ / n - (t.sJ / n) * (t.sJ / n),
-                       vi = L.sII / n - (L.sI / n) * (L.sI / n);
-          alpha = vj > 1e-6 && vi > 1e-6
-                      ? std::clamp(std::sqrt(vi / vj), o.lk.min_gain, o.lk.max_gain)
-                      : 1.0;
+        step = delta.head<2>();
+        alpha += delta(2);
+        beta += delta(3);
+        if (!(alpha >= o.lk.min_gain && alpha <= o.lk.max_gain)) {
+          // Keep the gain plausible and refit the bias to it.
+          alpha = std::clamp(alpha, o.lk.min_gain, o.lk.max_gain);
           beta = (L.sI - alpha * t.sJ) / n;
-          const double bx = alpha * t.sgxJ + beta * sgx - sgxI,
-                       by = alpha * t.sgyJ + beta * sgy - sgyI;
-          step = Eigen::Vector2d(-(i00 * bx + i01 * by), -(i01 * bx + i11 * by));
-        } else {
-          // Rows [gx, gy, J, 1], residual alpha J + beta - I.
-          Eigen::Matrix4d H;
-          H << gxx, gxy, t.sgxJ, sgx, gxy, gyy, t.sgyJ, sgy, t.sgxJ, t.sgyJ, t.sJJ, t.sJ, sgx, sgy,
-              t.sJ, n;
-          Eigen::Vector4d b(alpha * t.sgxJ + beta * sgx - sgxI, alpha * t.sgyJ + beta * sgy - sgyI,
-                            alpha * t.sJJ + beta * t.sJ - t.sJI, alpha * t.sJ + beta * n - L.sI);
-          const Eigen::Vector4d delta = -H.ldlt().solve(b);
-          if (!delta.allFinite()) {
-            r.status = TrackStatus::kLostNotConverged;
-            r.uv = c;
-            return r;
-          }
-          step = delta.head<2>();
-          alpha += delta(2);
-          beta += delta(3);
-          if (!(alpha >= o.lk.min_gain && alpha <= o.lk.max_gain)) {
-            // Far from the solution the joint step can trade contrast for displacement (down to
-            // negative gains); keep the gain plausible and refit the bias to it.
-            alpha = std::clamp(alpha, o.lk.min_gain, o.lk.max_gain);
-            beta = (L.sI - alpha * t.sJ) / n;
-          }
         }
       }
-      cl += LimitStep(step, h);
+      step = LimitStep(step, h);
+      cl += step;
       last_step = step.norm();
       if (last_step < o.lk.epsilon) break;
     }
@@ -316,16 +355,26 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
     r.status = TrackStatus::kLostNotConverged;
     return r;
   }
-  // SSIM of the reference patch against the illumination-corrected tracked patch.
-  if (photometric) {
+  // SSIM of the reference patch against the illumination-corrected tracked patch, from the
+  // sums of the last accepted step (within epsilon of the final position).
+  SsimSums ss;
+  const ReferencePatch::Level& L0 = patch.levels[0];
+  if (have_final_sums) {
+    ss = {static_cast<double>(n), L0.sI, final_sums.sJ, L0.sII, final_sums.sJJ, final_sums.sJI};
+  } else {
     if (warped)
       SampleWarped(base0, base, c, J);  // base holds the level-0 positions
     else
       SampleTranslated(base0, r.uv.x(), r.uv.y(), w, J);
-    r.ssim = SsimCorrected(SumsOf(patch.levels[0].I, J, n), alpha, beta);
-  } else {
-    r.ssim = PatchSsim(patch, base0, r.uv, &r.gain, &r.bias);
+    ss = SumsOf(L0.I, J, n);
   }
+  if (!photometric) {
+    // Basic has no photometric model: correct by the least-squares gain and bias.
+    const double vy = ss.syy - ss.sy * ss.sy / n, cxy = ss.sxy - ss.sx * ss.sy / n;
+    r.gain = vy > 1e-9 ? cxy / vy : 1.0;
+    r.bias = (ss.sx - r.gain * ss.sy) / n;
+  }
+  r.ssim = SsimCorrected(ss, r.gain, r.bias);
   r.status = (o.ssim.enabled && r.ssim < o.ssim.threshold) ? TrackStatus::kRejectedSsim
                                                            : TrackStatus::kTracked;
   return r;
