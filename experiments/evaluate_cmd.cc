@@ -17,37 +17,31 @@ int EvaluateCommand(int argc, char** argv) {
   std::string run_dir, seq_dir;
   bool quiet = false;
   FlagSet flags("sdslam evaluate --run RUN --sequence SEQ [options]",
-                "Scores a run (trajectory.txt, frames.csv, points.csv) against a sequence's ground truth: per-frame\n"
-                "scale fits and 3D errors under three protocols, scale drift, tracked fraction and the trajectory\n"
+                "Scores a run (trajectory.txt, frames.csv, points.csv) against a sequence's ground "
+                "truth: per-frame\n"
+                "scale fits and 3D errors under three protocols, scale drift, tracked fraction and "
+                "the trajectory\n"
                 "error after a Sim(3) alignment. Writes RUN/metrics.json and RUN/frames_eval.csv.");
   flags.String("run", &run_dir, "run folder");
   flags.String("sequence", &seq_dir, "sequence folder with groundtruth/");
-  flags.String("protocol", &o.protocol, "scale fit for scale_drift: rmse | sd-defslam | nr-slam (all errors are always reported)");
-  flags.Int("min-points", &o.min_points, "frames with fewer usable points are not evaluated (the SD-DefSLAM code used 50)");
-  flags.Double("depth-agreement", &o.depth_agreement, "bilinear ground-truth depth only if the 4 neighbours agree within this fraction");
-  flags.Double("inlier-sigmas", &o.sd_defslam.inlier_sigmas, "sd-defslam: inlier threshold in robust standard deviations");
-  flags.Double("keep-fraction", &o.nr_slam.keep_fraction, "nr-slam: fraction of the best points kept");
+  flags.String(
+      "protocol", &o.protocol,
+      "scale fit for scale_drift: rmse | sd-defslam | nr-slam (all errors are always reported)");
+  flags.Int("min-points", &o.min_points,
+            "frames with fewer usable points are not evaluated (the SD-DefSLAM code used 50)");
+  flags.Double("depth-agreement", &o.depth_agreement,
+               "bilinear ground-truth depth only if the 4 neighbours agree within this fraction");
+  flags.Double("inlier-sigmas", &o.sd_defslam.inlier_sigmas,
+               "sd-defslam: inlier threshold in robust standard deviations");
+  flags.Double("keep-fraction", &o.nr_slam.keep_fraction,
+               "nr-slam: fraction of the best points kept");
   flags.Bool("quiet", &quiet, "no progress output");
   flags.Require("run");
   flags.Require("sequence");
-  const Status parsed = flags.Parse(argc, argv, 1);
-  if (flags.help_requested()) {
-    std::printf("%s", flags.Help().c_str());
-    return 0;
-  }
-  if (!parsed.ok()) {
-    std::fprintf(stderr, "sdslam evaluate: %s\n", parsed.message().c_str());
-    return 2;
-  }
+  if (const int code = ParseCommandLine(&flags, argc, argv, "evaluate"); code >= 0) return code;
   std::string why;
-  if (!o.Check(&why)) {
-    std::fprintf(stderr, "sdslam evaluate: %s\n", why.c_str());
-    return 2;
-  }
-  auto fail = [](const Status& st) {
-    std::fprintf(stderr, "sdslam evaluate: %s\n", st.message().c_str());
-    return 1;
-  };
+  if (!o.Check(&why)) return ReportError("evaluate", why, 2);
+  auto fail = [](const Status& st) { return ReportError("evaluate", st.message(), 1); };
   SequenceReader seq;
   Status st = seq.Open(seq_dir);
   if (!st.ok()) return fail(st);
@@ -60,20 +54,27 @@ int EvaluateCommand(int argc, char** argv) {
   progress.Finish();
   if (!st.ok()) return fail(st);
   st = WriteFileAtomic(run_dir + "/frames_eval.csv", FormatFramesEvalCsv(r));
-  if (st.ok()) st = WriteFileAtomic(run_dir + "/metrics.json", FormatMetricsJson(r, o, run_dir, seq_dir));
+  if (st.ok())
+    st = WriteFileAtomic(run_dir + "/metrics.json", FormatMetricsJson(r, o, run_dir, seq_dir));
   if (!st.ok()) return fail(st);
 
-  std::printf("evaluate %s against %s (protocol %s, min %d points)\n", run_dir.c_str(), seq_dir.c_str(), o.protocol.c_str(),
-              o.min_points);
-  std::printf("  %-22s %d / %d (%d with points; %d skipped: fewer than %d usable points)\n", "frames evaluated",
-              r.frames_evaluated, r.frames_total, r.frames_with_points, r.frames_skipped_few_points, o.min_points);
+  std::printf("evaluate %s against %s (protocol %s, min %d points)\n", run_dir.c_str(),
+              seq_dir.c_str(), o.protocol.c_str(), o.min_points);
+  std::printf("  %-22s %d / %d (%d with points; %d skipped: fewer than %d usable points)\n",
+              "frames evaluated", r.frames_evaluated, r.frames_total, r.frames_with_points,
+              r.frames_skipped_few_points, o.min_points);
   std::printf("  %-22s %.3f\n", "tracked_fraction", r.tracked_fraction);
-  std::printf("  %-22s %.2f   (rmse: per-frame least-squares scale, RMS 3D error)\n", "rmse_mm", r.rmse_mm);
-  std::printf("  %-22s %.2f   (sd-defslam: LMedS scale, mean 3D error)\n", "mean_error_mm", r.mean_error_mm);
-  std::printf("  %-22s %.2f   (nr-slam: IQR-trimmed depth scale, RMS 3D error)\n", "nr_slam_rmse_mm", r.nr_slam_rmse_mm);
-  std::printf("  %-22s %.3f   (max/min scale %.3f)\n", "scale_drift", r.scale_drift, r.scale_max_over_min);
+  std::printf("  %-22s %.2f   (rmse: per-frame least-squares scale, RMS 3D error)\n", "rmse_mm",
+              r.rmse_mm);
+  std::printf("  %-22s %.2f   (sd-defslam: LMedS scale, mean 3D error)\n", "mean_error_mm",
+              r.mean_error_mm);
+  std::printf("  %-22s %.2f   (nr-slam: IQR-trimmed depth scale, RMS 3D error)\n",
+              "nr_slam_rmse_mm", r.nr_slam_rmse_mm);
+  std::printf("  %-22s %.3f   (max/min scale %.3f)\n", "scale_drift", r.scale_drift,
+              r.scale_max_over_min);
   if (r.ate_rmse_mm)
-    std::printf("  %-22s %.2f   (Sim(3)-aligned, %d poses)\n", "ate_rmse_mm", *r.ate_rmse_mm, r.ate_frames);
+    std::printf("  %-22s %.2f   (Sim(3)-aligned, %d poses)\n", "ate_rmse_mm", *r.ate_rmse_mm,
+                r.ate_frames);
   else
     std::printf("  %-22s n/a    (fewer than 3 poses matched in trajectory.txt)\n", "ate_rmse_mm");
   std::printf("  wrote %s/metrics.json and %s/frames_eval.csv\n", run_dir.c_str(), run_dir.c_str());

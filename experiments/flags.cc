@@ -1,5 +1,6 @@
 #include "experiments/flags.h"
 
+#include <cstdio>
 #include <sstream>
 
 #include "core/io/text_io.h"
@@ -8,38 +9,51 @@ namespace sdslam {
 
 void FlagSet::String(const std::string& name, std::string* v, const std::string& help) {
   flags_.push_back({name, help, v->empty() ? "\"\"" : *v, "TEXT", false, false, false,
-                    [v](const std::string& s) { *v = s; return true; }});
+                    [v](const std::string& s) {
+                      *v = s;
+                      return true;
+                    }});
 }
 void FlagSet::Int(const std::string& name, int* v, const std::string& help) {
-  flags_.push_back({name, help, std::to_string(*v), "N", false, false, false, [v](const std::string& s) {
-                      long x;
-                      if (!ParseInt(s, &x) || x < -2147483647L || x > 2147483647L) return false;
-                      *v = static_cast<int>(x);
-                      return true;
-                    }});
+  flags_.push_back(
+      {name, help, std::to_string(*v), "N", false, false, false, [v](const std::string& s) {
+         long x;
+         if (!ParseInt(s, &x) || x < -2147483647L || x > 2147483647L) return false;
+         *v = static_cast<int>(x);
+         return true;
+       }});
 }
 void FlagSet::Uint64(const std::string& name, uint64_t* v, const std::string& help) {
-  flags_.push_back({name, help, std::to_string(*v), "N", false, false, false, [v](const std::string& s) {
-                      long x;
-                      if (!ParseInt(s, &x) || x < 0) return false;
-                      *v = static_cast<uint64_t>(x);
-                      return true;
-                    }});
+  flags_.push_back(
+      {name, help, std::to_string(*v), "N", false, false, false, [v](const std::string& s) {
+         long x;
+         if (!ParseInt(s, &x) || x < 0) return false;
+         *v = static_cast<uint64_t>(x);
+         return true;
+       }});
 }
 void FlagSet::Double(const std::string& name, double* v, const std::string& help) {
-  flags_.push_back({name, help, FormatDouble(*v, 6), "X", false, false, false, [v](const std::string& s) {
-                      double x;
-                      if (!ParseDouble(s, &x)) return false;
-                      *v = x;
-                      return true;
-                    }});
+  flags_.push_back(
+      {name, help, FormatDouble(*v, 6), "X", false, false, false, [v](const std::string& s) {
+         double x;
+         if (!ParseDouble(s, &x)) return false;
+         *v = x;
+         return true;
+       }});
 }
 void FlagSet::Bool(const std::string& name, bool* v, const std::string& help) {
-  flags_.push_back({name, help, *v ? "true" : "false", "", true, false, false, [v](const std::string& s) {
-                      if (s == "true" || s == "1" || s == "yes") { *v = true; return true; }
-                      if (s == "false" || s == "0" || s == "no") { *v = false; return true; }
-                      return false;
-                    }});
+  flags_.push_back(
+      {name, help, *v ? "true" : "false", "", true, false, false, [v](const std::string& s) {
+         if (s == "true" || s == "1" || s == "yes") {
+           *v = true;
+           return true;
+         }
+         if (s == "false" || s == "0" || s == "no") {
+           *v = false;
+           return true;
+         }
+         return false;
+       }});
 }
 void FlagSet::Require(const std::string& name) {
   if (Flag* f = Find(name)) f->required = true;
@@ -64,7 +78,8 @@ Status FlagSet::Parse(int argc, char** argv, int first) {
       help_ = true;
       return Status::Ok();
     }
-    if (arg.rfind("--", 0) != 0) return Status::Error("unexpected argument '" + arg + "' (options start with --; see --help)");
+    if (arg.rfind("--", 0) != 0)
+      return Status::Error("unexpected argument '" + arg + "' (options start with --; see --help)");
     std::string name = arg.substr(2), value;
     bool has_value = false;
     if (const size_t eq = name.find('='); eq != std::string::npos) {
@@ -82,11 +97,13 @@ Status FlagSet::Parse(int argc, char** argv, int first) {
         value = argv[++i];
       }
     }
-    if (!f->assign(value)) return Status::Error("option --" + name + ": invalid value '" + value + "'");
+    if (!f->assign(value))
+      return Status::Error("option --" + name + ": invalid value '" + value + "'");
     f->set = true;
   }
   for (const auto& f : flags_)
-    if (f.required && !f.set) return Status::Error("missing required option --" + f.name + " (see --help)");
+    if (f.required && !f.set)
+      return Status::Error("missing required option --" + f.name + " (see --help)");
   return Status::Ok();
 }
 
@@ -95,12 +112,30 @@ std::string FlagSet::Help() const {
   s << "usage: " << usage_ << "\n\n" << summary_ << "\n\noptions:\n";
   for (const auto& f : flags_) {
     std::string left = "  --" + f.name + (f.kind.empty() ? "" : " " + f.kind);
-    if (left.size() < 26) left += std::string(26 - left.size(), ' ');
-    else left += "\n" + std::string(26, ' ');
-    s << left << f.help << (f.required ? " (required)" : " (default: " + f.default_text + ")") << "\n";
+    if (left.size() < 26)
+      left += std::string(26 - left.size(), ' ');
+    else
+      left += "\n" + std::string(26, ' ');
+    s << left << f.help << (f.required ? " (required)" : " (default: " + f.default_text + ")")
+      << "\n";
   }
   s << "  --help                  print this help\n";
   return s.str();
+}
+
+int ParseCommandLine(FlagSet* flags, int argc, char** argv, const std::string& command) {
+  const Status parsed = flags->Parse(argc, argv, 1);
+  if (flags->help_requested()) {
+    std::printf("%s", flags->Help().c_str());
+    return 0;
+  }
+  if (!parsed.ok()) return ReportError(command, parsed.message(), 2);
+  return -1;
+}
+
+int ReportError(const std::string& command, const std::string& message, int code) {
+  std::fprintf(stderr, "sdslam %s: %s\n", command.c_str(), message.c_str());
+  return code;
 }
 
 std::string JoinCommandLine(int argc, char** argv) {

@@ -13,7 +13,8 @@ namespace sdslam {
 
 class FlagSet {
  public:
-  FlagSet(std::string usage, std::string summary) : usage_(std::move(usage)), summary_(std::move(summary)) {}
+  FlagSet(std::string usage, std::string summary)
+      : usage_(std::move(usage)), summary_(std::move(summary)) {}
   void String(const std::string& name, std::string* value, const std::string& help);
   void Int(const std::string& name, int* value, const std::string& help);
   void Uint64(const std::string& name, uint64_t* value, const std::string& help);
@@ -40,6 +41,12 @@ class FlagSet {
   std::vector<Flag> flags_;
   bool help_ = false;
 };
+
+// The usual handling of a subcommand's command line: parses, prints the help or the error.
+// Returns -1 to go on, else the exit code (0 after --help, 2 on a usage error).
+int ParseCommandLine(FlagSet* flags, int argc, char** argv, const std::string& command);
+// Prints "sdslam COMMAND: message" to stderr and returns `code`.
+int ReportError(const std::string& command, const std::string& message, int code);
 
 // The exact command line, quoted for a shell, for run.yaml and reports.
 std::string JoinCommandLine(int argc, char** argv);

@@ -14,20 +14,25 @@ struct Command {
 };
 
 const Command kCommands[] = {
-    {"simulate", "render a synthetic deforming sequence with exact ground truth", sdslam::SimulateCommand},
-    {"evaluate", "score a run against a sequence's ground truth (3D error, scale drift, ATE)", sdslam::EvaluateCommand},
-    {"track", "point-tracking bench: photometric trackers against ground-truth tracks", sdslam::TrackCommand},
+    {"simulate", "render a synthetic deforming sequence with exact ground truth",
+     sdslam::SimulateCommand},
+    {"evaluate", "score a run against a sequence's ground truth (3D error, scale drift, ATE)",
+     sdslam::EvaluateCommand},
+    {"track", "point-tracking bench: photometric trackers against ground-truth tracks",
+     sdslam::TrackCommand},
 };
 
 void PrintHelp() {
-  std::printf("usage: sdslam COMMAND [options]   (sdslam COMMAND --help lists its options)\n\ncommands:\n");
+  std::printf(
+      "usage: sdslam COMMAND [options]   (sdslam COMMAND --help lists its options)\n\ncommands:\n");
   for (const auto& c : kCommands) std::printf("  %-12s %s\n", c.name, c.summary);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+      !std::strcmp(argv[1], "help")) {
     PrintHelp();
     return argc < 2 ? 2 : 0;
   }

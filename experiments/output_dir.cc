@@ -10,13 +10,15 @@ namespace fs = std::filesystem;
 
 namespace {
 // True when `dir` may be replaced: missing, empty, or holding a marker file with the text.
-Status CheckReplaceable(const std::string& dir, const std::string& marker_file, const std::string& marker_text) {
+Status CheckReplaceable(const std::string& dir, const std::string& marker_file,
+                        const std::string& marker_text) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) return Status::Ok();
   if (!fs::is_directory(dir, ec)) return Status::Error(dir + ": exists and is not a folder");
   if (fs::is_empty(dir, ec)) return Status::Ok();
   std::string text;
-  if (ReadFileToString(dir + "/" + marker_file, &text).ok() && text.find(marker_text) != std::string::npos)
+  if (ReadFileToString(dir + "/" + marker_file, &text).ok() &&
+      text.find(marker_text) != std::string::npos)
     return Status::Ok();
   return Status::Error(dir + ": folder exists and was not written by sdslam (no " + marker_file +
                        "); refusing to replace it");
@@ -25,7 +27,8 @@ Status CheckReplaceable(const std::string& dir, const std::string& marker_file, 
 
 StagedOutputDir::~StagedOutputDir() { Abort(); }
 
-Status StagedOutputDir::Begin(const std::string& dir, const std::string& marker_file, const std::string& marker_text) {
+Status StagedOutputDir::Begin(const std::string& dir, const std::string& marker_file,
+                              const std::string& marker_text) {
   dir_ = dir;
   while (!dir_.empty() && dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
   marker_file_ = marker_file;
@@ -35,7 +38,8 @@ Status StagedOutputDir::Begin(const std::string& dir, const std::string& marker_
   std::error_code ec;
   fs::remove_all(staging_, ec);
   const fs::path parent = fs::path(dir_).parent_path();
-  if (!parent.empty() && !fs::exists(parent, ec)) SDSLAM_RETURN_IF_ERROR(MakeDirectories(parent.string()));
+  if (!parent.empty() && !fs::exists(parent, ec))
+    SDSLAM_RETURN_IF_ERROR(MakeDirectories(parent.string()));
   SDSLAM_RETURN_IF_ERROR(MakeDirectories(staging_).WithContext("cannot write the output folder"));
   active_ = true;
   return Status::Ok();
@@ -47,10 +51,13 @@ Status StagedOutputDir::Commit() {
   std::error_code ec;
   if (fs::exists(dir_, ec)) {
     fs::remove_all(dir_, ec);
-    if (ec) return Status::Error(dir_ + ": cannot remove the previous output (" + ec.message() + ")");
+    if (ec)
+      return Status::Error(dir_ + ": cannot remove the previous output (" + ec.message() + ")");
   }
   fs::rename(staging_, dir_, ec);
-  if (ec) return Status::Error(dir_ + ": cannot move the finished output into place (" + ec.message() + ")");
+  if (ec)
+    return Status::Error(dir_ + ": cannot move the finished output into place (" + ec.message() +
+                         ")");
   active_ = false;
   return Status::Ok();
 }

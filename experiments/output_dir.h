@@ -13,7 +13,8 @@ class StagedOutputDir {
  public:
   ~StagedOutputDir();
   // marker_file/marker_text: how a previous output of the same kind is recognised.
-  Status Begin(const std::string& dir, const std::string& marker_file, const std::string& marker_text);
+  Status Begin(const std::string& dir, const std::string& marker_file,
+               const std::string& marker_text);
   const std::string& staging_dir() const { return staging_; }
   Status Commit();
   void Abort();

@@ -1,9 +1,8 @@
 // sdslam simulate: writes a synthetic sequence (shared/spec/FORMATS.md) with exact ground truth.
 #include <cstdio>
 #include <filesystem>
-#include <string>
-
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "core/io/atomic_file.h"
 #include "core/io/sequence.h"
@@ -20,97 +19,91 @@ int SimulateCommand(int argc, char** argv) {
   SceneOptions o;
   std::string out, texture;
   bool list = false, quiet = false, no_noise = false;
-  FlagSet flags("sdslam simulate --scene NAME --out DIR [options]",
-                "Renders a deforming, textured scene offscreen (OSMesa) and writes images with exact ground\n"
-                "truth: poses, z-depth, tool masks, point tracks, the deformed mesh and the light.");
+  FlagSet flags(
+      "sdslam simulate --scene NAME --out DIR [options]",
+      "Renders a deforming, textured scene offscreen (OSMesa) and writes images with exact ground\n"
+      "truth: poses, z-depth, tool masks, point tracks, the deformed mesh and the light.");
   flags.String("scene", &o.scene, "scene name (see --list-scenes)");
-  flags.Int("level", &o.level, "deformation level 0 (rigid) .. 4 (aggressive); -1 = the scene's default");
+  flags.Int("level", &o.level,
+            "deformation level 0 (rigid) .. 4 (aggressive); -1 = the scene's default");
   flags.Int("frames", &o.frames, "number of frames");
-  flags.Uint64("seed", &o.seed, "random seed (texture details, motion phases, tracks, noise, tools)");
-  flags.String("out", &out, "output sequence folder (replaced only if it holds an sdslam sequence)");
+  flags.Uint64("seed", &o.seed,
+               "random seed (texture details, motion phases, tracks, noise, tools)");
+  flags.String("out", &out,
+               "output sequence folder (replaced only if it holds an sdslam sequence)");
   flags.Int("width", &o.width, "image width, pixels");
   flags.Int("height", &o.height, "image height, pixels");
   flags.Double("fps", &o.fps, "frames per second");
-  flags.String("texture", &texture, "image file to print on the surface instead of the procedural texture");
-  flags.Int("tools", &o.tools, "number of surgical tools; -1 = the scene's default (heart 1, others 0)");
+  flags.String("texture", &texture,
+               "image file to print on the surface instead of the procedural texture");
+  flags.Int("tools", &o.tools,
+            "number of surgical tools; -1 = the scene's default (heart 1, others 0)");
   flags.Double("noise", &o.noise_sigma, "sensor noise std. dev., grey levels");
   flags.Double("vignetting", &o.vignetting, "darkening at the image corners, fraction 0..0.9");
   flags.Bool("no-noise", &no_noise, "turn sensor noise and vignetting off");
-  flags.Int("tracks", &o.num_tracks, "ground-truth point tracks over the surface; 0 = scene default (mandala 600, organ 1500, heart 800, exploration 2400)");
+  flags.Int("tracks", &o.num_tracks,
+            "ground-truth point tracks over the surface; 0 = scene default (mandala 600, organ "
+            "1500, heart 800, exploration 2400)");
   flags.Int("msaa", &o.msaa, "anti-aliasing samples per pixel for the colour image");
   flags.Int("grid", &o.grid, "surface mesh vertices along its longer side; 0 = scene default");
-  flags.Double("stretch", &o.stretch, "mandala: weight 0..1 of an extra non-isometric (stretching) wave");
+  flags.Double("stretch", &o.stretch,
+               "mandala: weight 0..1 of an extra non-isometric (stretching) wave");
   flags.String("lost-mode", &o.lost_mode, "exploration: how the view is lost: cover | pullout");
   flags.Bool("list-scenes", &list, "list the scenes, one line each, and exit");
   flags.Bool("quiet", &quiet, "no progress output");
-  const Status parsed = flags.Parse(argc, argv, 1);
-  if (!parsed.ok()) {
-    std::fprintf(stderr, "sdslam simulate: %s\n", parsed.message().c_str());
-    return 2;
-  }
-  if (flags.help_requested()) {
-    std::printf("%s", flags.Help().c_str());
-    return 0;
-  }
+  if (const int code = ParseCommandLine(&flags, argc, argv, "simulate"); code >= 0) return code;
   if (list) {
     for (const auto& s : ListScenes())
-      std::printf("%-12s %s (default level %d, tools %d, tracks %d)\n", s.name.c_str(), s.description.c_str(),
-                  s.default_level, s.default_tools, s.default_tracks);
+      std::printf("%-12s %s (default level %d, tools %d, tracks %d)\n", s.name.c_str(),
+                  s.description.c_str(), s.default_level, s.default_tools, s.default_tracks);
     return 0;
   }
-  if (out.empty()) {
-    std::fprintf(stderr, "sdslam simulate: missing required option --out DIR (see --help)\n");
-    return 2;
-  }
+  if (out.empty())
+    return ReportError("simulate", "missing required option --out DIR (see --help)", 2);
   if (no_noise) {
     o.noise_sigma = 0;
     o.vignetting = 0;
   }
   if (!texture.empty()) {
-    if (!std::filesystem::is_regular_file(texture)) {
-      std::fprintf(stderr, "sdslam simulate: texture %s: no such file\n", texture.c_str());
-      return 1;
-    }
+    if (!std::filesystem::is_regular_file(texture))
+      return ReportError("simulate", "texture " + texture + ": no such file", 1);
     o.texture = cv::imread(texture, cv::IMREAD_COLOR);
-    if (o.texture.empty()) {
-      std::fprintf(stderr, "sdslam simulate: texture %s: cannot read as an image\n", texture.c_str());
-      return 1;
-    }
+    if (o.texture.empty())
+      return ReportError("simulate", "texture " + texture + ": cannot read as an image", 1);
     o.texture_name = std::filesystem::path(texture).filename().string();
   }
   std::string why;
-  if (!o.Check(&why)) {
-    std::fprintf(stderr, "sdslam simulate: %s\n", why.c_str());
-    return 2;
-  }
+  if (!o.Check(&why)) return ReportError("simulate", why, 2);
 
-  // Write into a sibling staging folder, then swap it in: the sequence appears complete or not at all.
+  // Write into a sibling staging folder, then swap it in: the sequence appears complete or not at
+  // all.
   StagedOutputDir staged;
   Status st = staged.Begin(out, "sequence.yaml", "# sdslam synthetic sequence");
-  if (!st.ok()) {
-    std::fprintf(stderr, "sdslam simulate: %s\n", st.message().c_str());
-    return 1;
-  }
+  if (!st.ok()) return ReportError("simulate", st.message(), 1);
   FolderSequenceWriter writer(staged.staging_dir());
   ProgressLine progress("simulate " + o.scene, quiet);
   SynthesisSummary summary;
-  st = SynthesizeSequence(o, &writer, [&](int done, int total) { progress.Update(done, total); }, &summary);
+  st = SynthesizeSequence(
+      o, &writer, [&](int done, int total) { progress.Update(done, total); }, &summary);
   progress.Finish();
   if (st.ok()) st = staged.Commit();
   if (!st.ok()) {
     staged.Abort();
-    std::fprintf(stderr, "sdslam simulate: %s\n", st.message().c_str());
-    return 1;
+    return ReportError("simulate", st.message(), 1);
   }
   const int level = o.level < 0 ? FindScene(o.scene)->default_level : o.level;
   std::printf("sequence %s\n", out.c_str());
-  std::printf("  scene %s, level %d, seed %llu: %d frames %dx%d at %g fps\n", o.scene.c_str(), level,
-              static_cast<unsigned long long>(o.seed), summary.frames, o.width, o.height, o.fps);
-  std::printf("  tracks %d (%.1f visible per frame on average), tool frames %d\n", summary.num_tracks,
-              summary.mean_visible_tracks, summary.tool_frames);
-  std::printf("  deformation: max vertex displacement %.4f m, max vertex speed %.4f m/s, max edge strain %.4f\n",
-              summary.max_vertex_displacement_m, summary.max_vertex_speed_mps, summary.max_edge_strain);
-  std::printf("  written in %.1f s (%.1f frames/s)\n", summary.seconds, summary.frames / std::max(1e-9, summary.seconds));
+  std::printf("  scene %s, level %d, seed %llu: %d frames %dx%d at %g fps\n", o.scene.c_str(),
+              level, static_cast<unsigned long long>(o.seed), summary.frames, o.width, o.height,
+              o.fps);
+  std::printf("  tracks %d (%.1f visible per frame on average), tool frames %d\n",
+              summary.num_tracks, summary.mean_visible_tracks, summary.tool_frames);
+  std::printf(
+      "  deformation: max vertex displacement %.4f m, max vertex speed %.4f m/s, max edge strain "
+      "%.4f\n",
+      summary.max_vertex_displacement_m, summary.max_vertex_speed_mps, summary.max_edge_strain);
+  std::printf("  written in %.1f s (%.1f frames/s)\n", summary.seconds,
+              summary.frames / std::max(1e-9, summary.seconds));
   return 0;
 }
 

@@ -15,12 +15,17 @@ int TrackCommand(int argc, char** argv) {
   TrackExperimentOptions o;
   std::string seq_dir, out, model = "gain-bias";
   bool no_ssim = false, quiet = false;
-  FlagSet flags("sdslam track --sequence SEQ --out DIR --tracker basic|gain-bias|homography|opencv [options]",
-                "Seeds tracks at the ground-truth positions of the tracks visible in frame 0 (and every K frames with\n"
-                "--reseed-every), tracks them through the sequence with patches from their seed frame, and scores\n"
-                "them against groundtruth/tracks.csv (shared/spec/METRICS.md). The homography tracker takes its\n"
-                "geometry (surface normal, distance, local motion) from the ground truth. Writes DIR/tracks.csv\n"
-                "(frame,track_id,u,v,status) and DIR/metrics.json.");
+  FlagSet flags(
+      "sdslam track --sequence SEQ --out DIR --tracker basic|gain-bias|homography|opencv [options]",
+      "Seeds tracks at the ground-truth positions of the tracks visible in frame 0 (and every K "
+      "frames with\n"
+      "--reseed-every), tracks them through the sequence with patches from their seed frame, and "
+      "scores\n"
+      "them against groundtruth/tracks.csv (shared/spec/METRICS.md). The homography tracker takes "
+      "its\n"
+      "geometry (surface normal, distance, local motion) from the ground truth. Writes "
+      "DIR/tracks.csv\n"
+      "(frame,track_id,u,v,status) and DIR/metrics.json.");
   flags.String("sequence", &seq_dir, "sequence folder with groundtruth/");
   flags.String("out", &out, "output folder");
   flags.String("tracker", &model, "basic | gain-bias | homography | opencv");
@@ -28,37 +33,24 @@ int TrackCommand(int argc, char** argv) {
   flags.Int("levels", &o.tracker.lk.levels, "pyramid levels including full resolution");
   flags.Int("iterations", &o.tracker.lk.iterations, "Gauss-Newton iterations per level");
   flags.Double("epsilon", &o.tracker.lk.epsilon, "convergence: step below this, pixels");
-  flags.Double("min-eigenvalue", &o.tracker.lk.min_eigenvalue, "untrackable below this gradient eigenvalue per pixel");
+  flags.Double("min-eigenvalue", &o.tracker.lk.min_eigenvalue,
+               "untrackable below this gradient eigenvalue per pixel");
   flags.Double("ssim", &o.tracker.ssim.threshold, "reject tracks whose SSIM is below this");
   flags.Bool("no-ssim", &no_ssim, "no SSIM rejection");
-  flags.Int("reseed-every", &o.reseed_every, "reseed the visible tracks not alive every K frames; 0 = never");
+  flags.Int("reseed-every", &o.reseed_every,
+            "reseed the visible tracks not alive every K frames; 0 = never");
   flags.Int("frames", &o.max_frames, "use only the first N frames; 0 = all");
   flags.Bool("quiet", &quiet, "no progress output");
   flags.Require("sequence");
   flags.Require("out");
-  const Status parsed = flags.Parse(argc, argv, 1);
-  if (flags.help_requested()) {
-    std::printf("%s", flags.Help().c_str());
-    return 0;
-  }
-  if (!parsed.ok()) {
-    std::fprintf(stderr, "sdslam track: %s\n", parsed.message().c_str());
-    return 2;
-  }
-  if (!ParseTrackerModel(model, &o.tracker.model)) {
-    std::fprintf(stderr, "sdslam track: unknown tracker '%s' (basic, gain-bias, homography, opencv)\n", model.c_str());
-    return 2;
-  }
+  if (const int code = ParseCommandLine(&flags, argc, argv, "track"); code >= 0) return code;
+  if (!ParseTrackerModel(model, &o.tracker.model))
+    return ReportError("track",
+                       "unknown tracker '" + model + "' (basic, gain-bias, homography, opencv)", 2);
   o.tracker.ssim.enabled = !no_ssim;
   std::string why;
-  if (!o.Check(&why)) {
-    std::fprintf(stderr, "sdslam track: %s\n", why.c_str());
-    return 2;
-  }
-  auto fail = [](const Status& st) {
-    std::fprintf(stderr, "sdslam track: %s\n", st.message().c_str());
-    return 1;
-  };
+  if (!o.Check(&why)) return ReportError("track", why, 2);
+  auto fail = [](const Status& st) { return ReportError("track", st.message(), 1); };
   SequenceReader seq;
   Status st = seq.Open(seq_dir);
   if (!st.ok()) return fail(st);
@@ -106,10 +98,12 @@ int TrackCommand(int argc, char** argv) {
   st = WriteFileAtomic(out + "/tracks.csv", r.tracks_csv);
   if (st.ok()) st = WriteFileAtomic(out + "/metrics.json", j.str());
   if (!st.ok()) return fail(st);
-  std::printf("track %s on %s: %d frames, %d track instances\n", model.c_str(), seq_dir.c_str(), r.frames, m.instances);
-  std::printf("  median_error_px %.3f  pts_within_1px %.3f  pts_within_avg %.3f\n", m.median_error_px, m.pts_within[1],
-              m.pts_within_avg);
-  std::printf("  survival %.3f  false_track_rate %.4f  us_per_track %.2f\n", m.survival, m.false_track_rate, r.us_per_track);
+  std::printf("track %s on %s: %d frames, %d track instances\n", model.c_str(), seq_dir.c_str(),
+              r.frames, m.instances);
+  std::printf("  median_error_px %.3f  pts_within_1px %.3f  pts_within_avg %.3f\n",
+              m.median_error_px, m.pts_within[1], m.pts_within_avg);
+  std::printf("  survival %.3f  false_track_rate %.4f  us_per_track %.2f\n", m.survival,
+              m.false_track_rate, r.us_per_track);
   std::printf("  wrote %s/tracks.csv and %s/metrics.json\n", out.c_str(), out.c_str());
   return 0;
 }

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/image.h"
@@ -35,8 +34,8 @@ struct SurfaceGeometry {
   std::vector<StampedPose> poses;
 };
 
-Status LoadGeometry(const SequenceReader& seq, const GroundTruthTracks& gt, const std::vector<TrackRow>& rows,
-                    SurfaceGeometry* g) {
+Status LoadGeometry(const SequenceReader& seq, const GroundTruthTracks& gt,
+                    const std::vector<TrackRow>& rows, SurfaceGeometry* g) {
   TriangleMesh rest;
   SDSLAM_RETURN_IF_ERROR(seq.LoadRestMesh(&rest));
   SDSLAM_RETURN_IF_ERROR(seq.LoadVertices(rest.num_vertices(), &g->vertices));
@@ -60,7 +59,8 @@ Status LoadGeometry(const SequenceReader& seq, const GroundTruthTracks& gt, cons
       const Eigen::Vector3d p = r.p_in_world - n * n.dot(r.p_in_world - a);
       // Barycentric inside test.
       const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = p - a;
-      const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+      const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0),
+                   d21 = v2.dot(v1);
       const double den = d00 * d11 - d01 * d01;
       const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
       if (v < -1e-6 || w < -1e-6 || v + w > 1 + 1e-6) continue;
@@ -76,11 +76,12 @@ Status LoadGeometry(const SequenceReader& seq, const GroundTruthTracks& gt, cons
 
 // Paper eq. 3 with ground-truth geometry: the local surface element's rigid motion from the
 // seed frame's camera to the current camera (Kabsch on its triangle), its normal and distance.
-bool GroundTruthHomography(const SurfaceGeometry& g, const Camera& cam, int track, int seed, int frame,
-                           Eigen::Matrix3d* H) {
+bool GroundTruthHomography(const SurfaceGeometry& g, const Camera& cam, int track, int seed,
+                           int frame, Eigen::Matrix3d* H) {
   const int f = g.face_of_track[track];
   if (f < 0) return false;
-  const Rigid3d c0 = g.poses[seed].world_from_cam.Inverse(), c1 = g.poses[frame].world_from_cam.Inverse();
+  const Rigid3d c0 = g.poses[seed].world_from_cam.Inverse(),
+                c1 = g.poses[frame].world_from_cam.Inverse();
   std::vector<Eigen::Vector3d> X, Y;
   for (int k = 0; k < 3; ++k) {
     X.push_back(c0 * Eigen::Vector3d(g.vertices[seed].row(g.F(f, k))));
@@ -105,11 +106,12 @@ struct Instance {
 
 }  // namespace
 
-Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOptions& o, TrackExperimentResult* r,
-                          const std::function<void(int, int)>& progress) {
+Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOptions& o,
+                          TrackExperimentResult* r, const std::function<void(int, int)>& progress) {
   std::string why;
   if (!o.Check(&why)) return Status::Error(why);
-  if (!seq.has_groundtruth()) return Status::Error(seq.dir() + ": the sequence has no ground truth (groundtruth/ missing)");
+  if (!seq.has_groundtruth())
+    return Status::Error(seq.dir() + ": the sequence has no ground truth (groundtruth/ missing)");
   std::vector<TrackRow> rows;
   SDSLAM_RETURN_IF_ERROR(seq.LoadTracks(&rows));
   const int n = o.max_frames > 0 ? std::min(o.max_frames, seq.num_frames()) : seq.num_frames();
@@ -120,7 +122,8 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
   gt.uv.assign(gt.visible.size(), Eigen::Vector2d::Zero());
   for (const TrackRow& t : rows) {
     if (t.frame < 0 || t.frame >= gt.num_frames || t.track_id < 0)
-      return Status::Error(seq.dir() + "/groundtruth/tracks.csv: frame " + std::to_string(t.frame) + " out of range");
+      return Status::Error(seq.dir() + "/groundtruth/tracks.csv: frame " + std::to_string(t.frame) +
+                           " out of range");
     gt.visible[static_cast<size_t>(t.frame) * gt.num_tracks + t.track_id] = t.visible;
     gt.uv[static_cast<size_t>(t.frame) * gt.num_tracks + t.track_id] = t.uv;
   }
@@ -172,7 +175,8 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
     std::vector<char> has_h(alive.size(), 0);
     if (homography)
       for (size_t i = 0; i < alive.size(); ++i)
-        has_h[i] = GroundTruthHomography(geometry, seq.camera(), alive[i]->record.track_id, alive[i]->record.seed_frame, f, &Hs[i]);
+        has_h[i] = GroundTruthHomography(geometry, seq.camera(), alive[i]->record.track_id,
+                                         alive[i]->record.seed_frame, f, &Hs[i]);
     const auto t1 = Clock::now();
     if (opencv) {
       std::map<int, std::vector<size_t>> by_seed;
@@ -194,7 +198,8 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
           results[i].status = TrackStatus::kLostNotConverged;
           continue;
         }
-        results[i] = TrackPatch(alive[i]->patch, pyr, alive[i]->uv, homography ? &Hs[i] : nullptr, to);
+        results[i] =
+            TrackPatch(alive[i]->patch, pyr, alive[i]->uv, homography ? &Hs[i] : nullptr, to);
       }
     }
     track_us += std::chrono::duration<double, std::micro>(Clock::now() - t1).count();
@@ -219,7 +224,8 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
       for (int id = 0; id < gt.num_tracks; ++id) {
         if (!gt.Visible(f, id) || alive_of_track[id] >= 0) continue;
         auto in = std::make_unique<Instance>();
-        if (!MakeReferencePatch(pyr, gt.Uv(f, id), to.lk.window, to.lk.levels, &in->patch)) continue;
+        if (!MakeReferencePatch(pyr, gt.Uv(f, id), to.lk.window, to.lk.levels, &in->patch))
+          continue;
         in->uv = gt.Uv(f, id);
         in->record.track_id = id;
         in->record.seed_frame = f;

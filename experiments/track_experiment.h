@@ -17,8 +17,9 @@ namespace sdslam {
 
 struct TrackExperimentOptions {
   TrackerOptions tracker;
-  int reseed_every = 0;  // also seed, every K frames, the visible tracks not alive; 0 = seed at frame 0 only
-  int max_frames = 0;    // use the first N frames; 0 = all
+  int reseed_every =
+      0;  // also seed, every K frames, the visible tracks not alive; 0 = seed at frame 0 only
+  int max_frames = 0;  // use the first N frames; 0 = all
   bool Check(std::string* why) const;
 };
 
@@ -33,6 +34,7 @@ struct TrackExperimentResult {
 };
 
 Status RunTrackExperiment(const SequenceReader& sequence, const TrackExperimentOptions& options,
-                          TrackExperimentResult* result, const std::function<void(int, int)>& progress = nullptr);
+                          TrackExperimentResult* result,
+                          const std::function<void(int, int)>& progress = nullptr);
 
 }  // namespace sdslam

@@ -150,18 +150,6 @@ void SampleWarped(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos,
     J[k] = SampleBilinear(img, pos[k].x() + d.x(), pos[k].y() + d.y());
 }
 
-SsimSums SumsOf(const std::vector<float>& I, const float* J, int n) {
-  SsimSums s;
-  s.n = n;
-  for (int k = 0; k < n; ++k) {
-    s.sx += I[k];
-    s.sy += J[k];
-    s.sxx += static_cast<double>(I[k]) * I[k];
-    s.syy += static_cast<double>(J[k]) * J[k];
-    s.sxy += static_cast<double>(I[k]) * J[k];
-  }
-  return s;
-}
 
 Eigen::Vector2d ApplyH(const Eigen::Matrix3d& H, const Eigen::Vector2d& x) {
   const Eigen::Vector3d y = H * x.homogeneous();
@@ -175,10 +163,8 @@ double PatchSsim(const ReferencePatch& patch, const cv::Mat& cur, const Eigen::V
   const int w = patch.window, n = w * w;
   std::vector<float> J(n);
   SampleTranslated(cur, uv.x(), uv.y(), w, J.data());
-  const SsimSums s = SumsOf(patch.levels[0].I, J.data(), n);
-  const double vy = s.syy - s.sy * s.sy / n, cxy = s.sxy - s.sx * s.sy / n;
-  *gain = vy > 1e-9 ? cxy / vy : 1.0;
-  *bias = (s.sx - *gain * s.sy) / n;
+  const SsimSums s = SumsOf(patch.levels[0].I.data(), J.data(), n);
+  LeastSquaresGainBias(s, gain, bias);
   return SsimCorrected(s, *gain, *bias);
 }
 
@@ -366,13 +352,11 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
       SampleWarped(base0, base, c, J);  // base holds the level-0 positions
     else
       SampleTranslated(base0, r.uv.x(), r.uv.y(), w, J);
-    ss = SumsOf(L0.I, J, n);
+    ss = SumsOf(L0.I.data(), J, n);
   }
   if (!photometric) {
     // Basic has no photometric model: correct by the least-squares gain and bias.
-    const double vy = ss.syy - ss.sy * ss.sy / n, cxy = ss.sxy - ss.sx * ss.sy / n;
-    r.gain = vy > 1e-9 ? cxy / vy : 1.0;
-    r.bias = (ss.sx - r.gain * ss.sy) / n;
+    LeastSquaresGainBias(ss, &r.gain, &r.bias);
   }
   r.ssim = SsimCorrected(ss, r.gain, r.bias);
   r.status = (o.ssim.enabled && r.ssim < o.ssim.threshold) ? TrackStatus::kRejectedSsim

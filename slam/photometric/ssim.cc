@@ -19,7 +19,7 @@ double SsimCorrected(const SsimSums& s, double gain, double bias) {
   return SsimFromSums(c);
 }
 
-double Ssim(const float* x, const float* y, size_t n) {
+SsimSums SumsOf(const float* x, const float* y, size_t n) {
   SsimSums s;
   s.n = static_cast<double>(n);
   for (size_t i = 0; i < n; ++i) {
@@ -29,7 +29,15 @@ double Ssim(const float* x, const float* y, size_t n) {
     s.syy += static_cast<double>(y[i]) * y[i];
     s.sxy += static_cast<double>(x[i]) * y[i];
   }
-  return SsimFromSums(s);
+  return s;
 }
+
+void LeastSquaresGainBias(const SsimSums& s, double* gain, double* bias) {
+  const double vy = s.syy - s.sy * s.sy / s.n, cxy = s.sxy - s.sx * s.sy / s.n;
+  *gain = vy > 1e-9 ? cxy / vy : 1.0;
+  *bias = (s.sx - *gain * s.sy) / s.n;
+}
+
+double Ssim(const float* x, const float* y, size_t n) { return SsimFromSums(SumsOf(x, y, n)); }
 
 }  // namespace sdslam

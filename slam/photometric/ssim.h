@@ -14,7 +14,10 @@ struct SsimSums {
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
 };
 
+SsimSums SumsOf(const float* x, const float* y, size_t n);
 double SsimFromSums(const SsimSums& s);
+// The least-squares gain and bias with x ~ gain * y + bias.
+void LeastSquaresGainBias(const SsimSums& s, double* gain, double* bias);
 // SSIM of x against the illumination-corrected y' = gain * y + bias, from the sums of x and y.
 double SsimCorrected(const SsimSums& s, double gain, double bias);
 // Direct computation over two arrays (for tests and the OpenCV baseline).
