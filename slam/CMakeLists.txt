@@ -1,1 +1,2 @@
 add_subdirectory(photometric)
+add_subdirectory(deformation)

@@ -1,0 +1,7 @@
+add_library(sdslam_deformation
+  energies.cc
+  sft_optimizer.cc
+  template.cc
+)
+target_include_directories(sdslam_deformation PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sdslam_deformation PUBLIC sdslam_core Ceres::ceres PRIVATE sdslam_flags)

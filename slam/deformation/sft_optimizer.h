@@ -1,0 +1,65 @@
+// Deformable tracking of one frame (paper eq. 4-5, DefSLAM's shape-from-template): the camera
+// pose and the positions of the template nodes near the observed points, by robust
+// Levenberg-Marquardt in rounds that drop outliers with tighter and tighter thresholds.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/rigid3.h"
+#include "slam/deformation/template.h"
+
+namespace sdslam {
+
+enum class BendingForm { kLength, kVector, kNone };
+
+struct SftOptions {
+  // Term weights; each term is normalised by its count, so weights do not depend on how many
+  // points, edges or nodes are involved.
+  double reprojection_weight = 1.0;  // per observation, pixels^2
+  double huber_px = 3.0;             // Huber threshold of the reprojection, pixels
+  double stretch_weight = 2e4;       // (relative edge-length change)^2, per edge
+  double bending_weight = 2e2;       // (Laplacian change / mean edge)^2, per interior node
+  BendingForm bending = BendingForm::kLength;  // DefSLAM's |L| change, or the vector form
+  double rest_weight = 1e-2;  // (displacement from rest / mean edge)^2, per free node
+  Eigen::Matrix<double, 6, 1>
+      camera_prior =  // diag(W) of xi^T W xi: rotation (rad^-2), translation (m^-2)
+      (Eigen::Matrix<double, 6, 1>() << 10, 10, 10, 10, 10, 10).finished();
+  int rings = 1;  // free nodes: faces with observations grown by this many rings
+  // Robustness by rounds: solve, drop observations above the threshold, solve again.
+  std::vector<double> outlier_thresholds_px = {6.0, 4.0, 2.5};
+  int iterations_per_round = 10;
+  bool sparse = true;  // SPARSE_NORMAL_CHOLESKY (else DENSE_QR)
+  int num_threads = 1;
+  bool Check(std::string* why) const;
+};
+
+struct SftObservation {
+  int point = 0;  // index into the embedded points
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+};
+
+struct SftSummary {
+  bool ok = false;
+  std::string message;  // why it failed, or Ceres' termination of the last round
+  double initial_cost = 0, final_cost = 0;
+  int iterations = 0;  // LM iterations over all rounds
+  int rounds = 0;
+  int observations = 0, inliers = 0;
+  int free_nodes = 0;
+  double time_ms = 0;
+  double rms_reprojection_px = 0;  // over the final inliers
+};
+
+// Optimises cam_from_world and the free nodes of X (world positions, #V x 3) for one frame.
+// `previous` is the last frame's pose (for the motion prior); `inlier` (optional) receives the
+// final inlier flag of each observation.
+SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
+                         const std::vector<SftObservation>& observations, const Camera& camera,
+                         const Rigid3d& previous, const SftOptions& options,
+                         Rigid3d* cam_from_world, MatrixX3d* X,
+                         std::vector<bool>* inlier = nullptr);
+
+}  // namespace sdslam
