@@ -3,12 +3,14 @@ add_library(sdslam_cli STATIC
   flags.cc
   output_dir.cc
   progress.cc
+  sft_cmd.cc
+  sft_experiment.cc
   simulate_cmd.cc
   track_cmd.cc
   track_experiment.cc
 )
 target_include_directories(sdslam_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_sim sdslam_photometric opencv_imgcodecs PRIVATE sdslam_flags)
+target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_sim sdslam_photometric sdslam_deformation opencv_imgcodecs PRIVATE sdslam_flags)
 
 add_executable(sdslam main.cc)
 target_link_libraries(sdslam PRIVATE sdslam_cli sdslam_flags)

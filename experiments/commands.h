@@ -7,5 +7,6 @@ namespace sdslam {
 int SimulateCommand(int argc, char** argv);
 int EvaluateCommand(int argc, char** argv);
 int TrackCommand(int argc, char** argv);
+int SftCommand(int argc, char** argv);
 
 }  // namespace sdslam

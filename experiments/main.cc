@@ -20,6 +20,8 @@ const Command kCommands[] = {
      sdslam::EvaluateCommand},
     {"track", "point-tracking bench: photometric trackers against ground-truth tracks",
      sdslam::TrackCommand},
+    {"sft", "shape-from-template bench: deformable tracking of pose and mesh, scored by evaluate",
+     sdslam::SftCommand},
 };
 
 void PrintHelp() {

@@ -34,7 +34,7 @@ target_link_libraries(slam_tests PRIVATE sdslam_photometric sdslam_deformation s
 gtest_discover_tests(slam_tests DISCOVERY_TIMEOUT 60)
 
 # End-to-end: generated sequences in a temporary folder, scored by the evaluator.
-add_executable(e2e_tests e2e/evaluate_test.cc e2e/track_test.cc)
+add_executable(e2e_tests e2e/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc)
 target_link_libraries(e2e_tests PRIVATE sdslam_sim sdslam_cli sdslam_test_util sdslam_flags)
 gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)
 

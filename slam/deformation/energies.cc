@@ -238,6 +238,49 @@ bool RestPullCost::Evaluate(double const* const* p, double* residuals, double** 
   return true;
 }
 
+RigidDriftCost::RigidDriftCost(const std::vector<Eigen::Vector3d>& rest, double scale)
+    : scale_(scale) {
+  centroid_.setZero();
+  for (const auto& x : rest) centroid_ += x;
+  centroid_ /= std::max<size_t>(1, rest.size());
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  for (const auto& x : rest) {
+    const Eigen::Vector3d r = x - centroid_;
+    rest_.push_back(r);
+    inertia += r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
+  }
+  // Nodes on a line leave the rotation about it free: regularise.
+  inertia += 1e-9 * Eigen::Matrix3d::Identity();
+  inertia_inv_ = inertia.inverse();
+  mutable_parameter_block_sizes()->assign(rest.size(), 3);
+  set_num_residuals(6);
+}
+
+bool RigidDriftCost::Evaluate(double const* const* p, double* residuals, double** jacobians) const {
+  const size_t n = rest_.size();
+  Eigen::Vector3d mean_d = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = Eigen::Map<const Eigen::Vector3d>(p[i]) - (rest_[i] + centroid_);
+    mean_d += d / n;
+    moment += rest_[i].cross(d);
+  }
+  const Eigen::Vector3d angle = inertia_inv_ * moment;  // least-squares small rotation
+  Eigen::Map<Eigen::Matrix<double, 6, 1>> r(residuals);
+  r.head<3>() = mean_d / scale_;
+  r.tail<3>() =
+      angle * (std::sqrt(rest_.empty() ? 0.0 : inertia_inv_.inverse().trace() / (2 * n)) / scale_);
+  if (!jacobians) return true;
+  const double rot_scale =
+      std::sqrt(rest_.empty() ? 0.0 : inertia_inv_.inverse().trace() / (2 * n)) / scale_;
+  for (size_t i = 0; i < n; ++i) {
+    if (!jacobians[i]) continue;
+    Eigen::Map<Eigen::Matrix<double, 6, 3, Eigen::RowMajor>> J(jacobians[i]);
+    J.topRows<3>() = Eigen::Matrix3d::Identity() / (n * scale_);
+    J.bottomRows<3>() = rot_scale * inertia_inv_ * Skew(rest_[i]);
+  }
+  return true;
+}
+
 bool CameraMotionCost::Evaluate(double const* const* p, double* residuals,
                                 double** jacobians) const {
   const Rigid3d T = PoseFromBlock(p[0]);

@@ -97,6 +97,23 @@ class RestPullCost : public ceres::SizedCostFunction<3, 3> {
   double scale_;
 };
 
+// A weak pull of the rigid placement of a set of nodes toward rest: the mean displacement and
+// the small-angle rotation of the set about its rest centroid, over the mean edge length. It
+// fixes the gauge (template and camera moving together) without resisting deformation that
+// leaves the set's centroid and orientation in place. Blocks: the nodes, 3 each.
+class RigidDriftCost : public ceres::DynamicCostFunction {
+ public:
+  RigidDriftCost(const std::vector<Eigen::Vector3d>& rest, double scale);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  std::vector<Eigen::Vector3d> rest_;  // relative to the rest centroid
+  Eigen::Vector3d centroid_;
+  Eigen::Matrix3d inertia_inv_;  // inverse of sum (|r|^2 I - r r^T): angular displacement
+  double scale_;
+};
+
 // Camera motion prior (eq. 5): sqrt(W) xi, xi = log(T_t T_{t-1}^-1) in the decoupled form
 // (rotation vector of R_t R_{t-1}^T; translation of the relative motion).
 class CameraMotionCost : public ceres::SizedCostFunction<6, 7> {

@@ -2,8 +2,10 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "slam/deformation/energies.h"
@@ -25,6 +27,8 @@ bool SftOptions::Check(std::string* why) const {
   for (double t : outlier_thresholds_px)
     if (!(t > 0)) return fail("outlier thresholds must be > 0");
   if (iterations_per_round < 1) return fail("iterations per round must be >= 1");
+  if (linear_solver != "sparse-cholesky" && linear_solver != "cgnr" && linear_solver != "dense-cholesky")
+    return fail("linear solver must be sparse-cholesky, cgnr or dense-cholesky, not '" + linear_solver + "'");
   return true;
 }
 
@@ -155,6 +159,18 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
             new ceres::ScaledLoss(nullptr, o.rest_weight / zone.size(), ceres::TAKE_OWNERSHIP),
             node(n));
       }
+    // The gauge: the free nodes' rigid placement stays near rest.
+    if (o.drift_weight > 0 && !zone.empty()) {
+      std::vector<Eigen::Vector3d> rest;
+      std::vector<double*> blocks;
+      for (int n : zone) {
+        rest.push_back(tmpl.V_rest.row(n).transpose());
+        blocks.push_back(node(n));
+      }
+      problem.AddResidualBlock(
+          new RigidDriftCost(rest, ell),
+          new ceres::ScaledLoss(nullptr, o.drift_weight, ceres::TAKE_OWNERSHIP), blocks);
+    }
     // Camera motion prior.
     if ((o.camera_prior.array() > 0).any())
       problem.AddResidualBlock(new CameraMotionCost(previous, o.camera_prior.cwiseSqrt()), nullptr,
@@ -163,7 +179,18 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
     ceres::Solver::Options so;
     so.minimizer_type = ceres::TRUST_REGION;
     so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    so.linear_solver_type = o.sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
+    so.linear_solver_type = o.linear_solver == "cgnr"             ? ceres::CGNR
+                            : o.linear_solver == "dense-cholesky" ? ceres::DENSE_NORMAL_CHOLESKY
+                                                                  : ceres::SPARSE_NORMAL_CHOLESKY;
+    // Eigen's simplicial Cholesky: the grid is banded (plus the pose), and CHOLMOD's supernodal
+    // BLAS path costs more than it saves at a few hundred unknowns.
+    so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    // Eliminate the nodes first and the pose (coupled to all of them) last: no fill-in from it.
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (int i : used)
+      if (is_free[i]) ordering->AddElementToGroup(node(i), 0);
+    ordering->AddElementToGroup(pose, 1);
+    so.linear_solver_ordering = ordering;
     so.max_num_iterations = o.iterations_per_round;
     so.num_threads = o.num_threads;
     so.logging_type = ceres::SILENT;
@@ -179,7 +206,9 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
       s.message = "solver failed: " + cs.message;
       return s;
     }
-    // Re-classify every observation with this round's threshold.
+    // Re-classify every observation with this round's threshold (a point that fits badly
+    // because the template is coarse is dropped too: measured on mandala level 4, keeping those
+    // makes the pose and shape worse, 7.5 vs 6.3 mm).
     const Rigid3d T = PoseFromBlock(pose);
     const MatrixX3d Xn = nodes;
     for (size_t i = 0; i < obs.size(); ++i) {

@@ -21,17 +21,22 @@ struct SftOptions {
   double reprojection_weight = 1.0;  // per observation, pixels^2
   double huber_px = 3.0;             // Huber threshold of the reprojection, pixels
   double stretch_weight = 2e4;       // (relative edge-length change)^2, per edge
-  double bending_weight = 2e2;       // (Laplacian change / mean edge)^2, per interior node
+  double bending_weight = 20;        // (Laplacian change / mean edge)^2, per interior node
   BendingForm bending = BendingForm::kLength;  // DefSLAM's |L| change, or the vector form
-  double rest_weight = 1e-2;  // (displacement from rest / mean edge)^2, per free node
+  double rest_weight = 3.0;   // (displacement from rest / mean edge)^2, per free node
+  double drift_weight = 0.0;  // rigid placement of the free nodes vs rest (mean shift and rotation,
+                              // over the mean edge)^2: fixes the gauge of template + camera;
+                              // couples all free nodes (a dense block), so off by default
   Eigen::Matrix<double, 6, 1>
       camera_prior =  // diag(W) of xi^T W xi: rotation (rad^-2), translation (m^-2)
       (Eigen::Matrix<double, 6, 1>() << 10, 10, 10, 10, 10, 10).finished();
   int rings = 1;  // free nodes: faces with observations grown by this many rings
   // Robustness by rounds: solve, drop observations above the threshold, solve again.
   std::vector<double> outlier_thresholds_px = {6.0, 4.0, 2.5};
-  int iterations_per_round = 10;
-  bool sparse = true;  // SPARSE_NORMAL_CHOLESKY (else DENSE_QR)
+  int iterations_per_round = 5;
+  // Ceres linear solver: "sparse-cholesky" (SPARSE_NORMAL_CHOLESKY, Eigen's simplicial LDLT),
+  // "cgnr" (conjugate gradients, Jacobi preconditioner) or "dense-cholesky".
+  std::string linear_solver = "sparse-cholesky";
   int num_threads = 1;
   bool Check(std::string* why) const;
 };

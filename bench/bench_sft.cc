@@ -1,0 +1,90 @@
+// Time per deformable-tracking optimisation (all its outlier rounds) for 100 / 300 / 1000
+// observations on 10x10 and 20x20 templates, one core, with iterations and the final error.
+//   build/bin/bench_sft --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "core/random.h"
+#include "slam/deformation/sft_optimizer.h"
+
+namespace sdslam {
+namespace {
+
+// One tracking step: a 0.6 m sheet bent into a cylinder section (radius 0.5 m, the template at
+// rest), seen from 0.7 m; between the previous frame and this one the camera moves 5 mm and
+// the sheet stays put. Observations with 0.5 px noise and 5 % gross outliers; the optimiser
+// starts from the previous pose and the rest shape. (A single view cannot tell a small
+// non-isometric change from a pose change, so the step is kept isometric to be checkable.)
+struct Problem {
+  Template tmpl;
+  std::vector<EmbeddedPoint> points;
+  std::vector<SftObservation> obs;
+  Camera cam = MakeDefaultCamera(640, 480, 30);
+  Rigid3d prev, truth;
+  MatrixX3d X_true, X_prev;
+  Problem(int grid, int n_obs) {
+    const double R = 0.5;
+    const TriangleMesh m = MakeGridMesh(grid, grid, [&](double u, double v) {
+      const double a = (0.6 * u - 0.3) / R;  // arc length 0.6 m
+      return Eigen::Vector3d(R * std::sin(a), 0.6 * v - 0.3, R * (1 - std::cos(a)));
+    });
+    tmpl = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
+    X_true = X_prev = m.V;
+    prev = LookAt({0, 0, -0.7}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+    truth = LookAt({0.005, 0, -0.7}, {0.004, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+    Rng rng(3);
+    for (int i = 0; i < n_obs; ++i) {
+      EmbeddedPoint p;
+      LocateOnGrid(grid, grid, {rng.Uniform(0.02, 0.98), rng.Uniform(0.02, 0.98)}, &p.face, &p.bary);
+      points.push_back(p);
+      Eigen::Vector2d uv = cam.Project(truth * PointOnMesh(tmpl.F, X_true, p));
+      uv += 0.5 * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
+      if (rng.Uniform() < 0.05) uv += Eigen::Vector2d(30, -25);
+      obs.push_back({i, uv});
+    }
+  }
+};
+
+void BM_OptimizeFrame(benchmark::State& state, const char* solver) {
+  const int grid = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
+  const Problem p(grid, n);
+  SftOptions o;
+  o.linear_solver = solver;
+  o.num_threads = 1;
+  SftSummary s;
+  Rigid3d T;
+  MatrixX3d X;
+  for (auto _ : state) {
+    T = p.prev;
+    X = p.X_prev;
+    s = OptimizeFrame(p.tmpl, p.points, p.obs, p.cam, p.prev, o, &T, &X);
+  }
+  if (!s.ok) state.SkipWithError(s.message.c_str());
+  double err = 0;
+  for (int i = 0; i < X.rows(); ++i) err = std::max(err, (X.row(i) - p.X_true.row(i)).norm());
+  state.counters["iterations"] = s.iterations;
+  state.counters["inliers"] = s.inliers;
+  state.counters["rms_px"] = s.rms_reprojection_px;
+  state.counters["pose_err_mm"] = 1000 * (T.Inverse().translation - p.truth.Inverse().translation).norm();
+  state.counters["max_node_err_mm"] = 1000 * err;
+  state.counters["unknowns"] = 3 * s.free_nodes + 6;
+}
+void Sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"grid", "obs"});
+  for (int g : {10, 20})
+    for (int n : {100, 300, 1000}) b->Args({g, n});
+  b->Unit(benchmark::kMillisecond);
+}
+BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky, "sparse-cholesky")->Apply(Sizes);
+BENCHMARK_CAPTURE(BM_OptimizeFrame, cgnr, "cgnr")->Apply(Sizes);
+// Dense normal equations for reference, on the small template only (seconds on the large one).
+BENCHMARK_CAPTURE(BM_OptimizeFrame, dense_cholesky, "dense-cholesky")
+    ->ArgNames({"grid", "obs"})
+    ->Args({10, 300})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace sdslam
+
+BENCHMARK_MAIN();

@@ -1,0 +1,245 @@
+#include "experiments/sft_experiment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/image.h"
+#include "core/io/atomic_file.h"
+#include "core/io/ply_io.h"
+#include "core/metrics/evaluate.h"
+#include "core/random.h"
+#include "slam/photometric/lk_tracker.h"
+
+namespace sdslam {
+
+bool SftExperimentOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (correspondences != "gt" && correspondences != "lk")
+    return fail("correspondences must be gt or lk, not '" + correspondences + "'");
+  if (grid < 3 || grid > 100) return fail("grid " + std::to_string(grid) + " out of range 3..100");
+  if (!(noise_px >= 0)) return fail("noise must be >= 0");
+  if (!(outliers >= 0) || outliers > 0.9) return fail("outlier fraction out of range 0..0.9");
+  if (max_points < 0 || (max_points > 0 && max_points < 10))
+    return fail("max points must be 0 (all) or >= 10");
+  return sft.Check(why) && tracker.Check(why);
+}
+
+namespace {
+
+struct Embedding {
+  int track_id;
+  EmbeddedPoint point;
+};
+
+}  // namespace
+
+Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o,
+                        SftExperimentResult* r, const std::function<void(int, int)>& progress) {
+  std::string why;
+  if (!o.Check(&why)) return Status::Error(why);
+  if (!seq.has_groundtruth())
+    return Status::Error(seq.dir() + ": the sequence has no ground truth (groundtruth/ missing)");
+  const Camera& cam = seq.camera();
+  std::vector<StampedPose> poses;
+  SDSLAM_RETURN_IF_ERROR(seq.LoadPoses(&poses));
+  std::vector<TrackRow> rows;
+  SDSLAM_RETURN_IF_ERROR(seq.LoadTracks(&rows));
+  const int n = o.max_frames > 0 ? std::min(o.max_frames, seq.num_frames()) : seq.num_frames();
+  std::vector<std::vector<const TrackRow*>> by_frame(seq.num_frames());
+  for (const TrackRow& t : rows)
+    if (t.frame >= 0 && t.frame < seq.num_frames()) by_frame[t.frame].push_back(&t);
+
+  // The template: a grid over the image region of the tracks visible at frame 0, lifted onto
+  // the true surface with the ground-truth depth.
+  std::vector<const TrackRow*> seeds;
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (const TrackRow* t : by_frame[0])
+    if (t->visible) {
+      seeds.push_back(t);
+      lo = lo.cwiseMin(t->uv);
+      hi = hi.cwiseMax(t->uv);
+    }
+  if (seeds.size() < 10)
+    return Status::Error(seq.dir() + ": fewer than 10 tracks visible in frame 0: no template");
+  if (o.max_points > 0 && static_cast<int>(seeds.size()) > o.max_points) {
+    std::vector<const TrackRow*> subset;
+    for (int k = 0; k < o.max_points; ++k)
+      subset.push_back(seeds[static_cast<size_t>(k) * seeds.size() / o.max_points]);
+    seeds.swap(subset);
+  }
+  cv::Mat depth0, mask0;
+  SDSLAM_RETURN_IF_ERROR(seq.LoadDepth(0, &depth0));
+  SDSLAM_RETURN_IF_ERROR(seq.LoadMask(0, &mask0));
+  const Rigid3d world_from_cam0 = poses[0].world_from_cam;
+  const int g = o.grid;
+  TriangleMesh grid_mesh = MakeGridMesh(g, g, [&](double u, double v) {
+    const Eigen::Vector2d uv(lo.x() + u * (hi.x() - lo.x()), lo.y() + v * (hi.y() - lo.y()));
+    Eigen::Vector3d q;
+    if (!GroundTruthPointAt(cam, depth0, mask0, uv, 0.02, &q)) {
+      // A hole in the surface under this node: the depth of the nearest visible track.
+      const TrackRow* best = seeds[0];
+      for (const TrackRow* t : seeds)
+        if ((t->uv - uv).squaredNorm() < (best->uv - uv).squaredNorm()) best = t;
+      q = cam.Unproject(uv, (world_from_cam0.Inverse() * best->p_in_world).z());
+    }
+    return world_from_cam0 * q;
+  });
+  const Template tmpl = BuildTemplate(grid_mesh.V, grid_mesh.F, LaplacianWeights::kMeanValue);
+  std::vector<Embedding> embedded;
+  std::map<int, int> point_of_track;
+  const Rigid3d cam0_from_world = world_from_cam0.Inverse();
+  for (const TrackRow* t : seeds) {
+    Embedding e;
+    e.track_id = t->track_id;
+    LocateOnGrid(
+        g, g, {(t->uv.x() - lo.x()) / (hi.x() - lo.x()), (t->uv.y() - lo.y()) / (hi.y() - lo.y())},
+        &e.point.face, &e.point.bary);
+    // Exact on the template: the ray of the track's pixel meets the face's plane.
+    Eigen::Vector3d a =
+        cam0_from_world * Eigen::Vector3d(grid_mesh.V.row(grid_mesh.F(e.point.face, 0)));
+    Eigen::Vector3d b =
+        cam0_from_world * Eigen::Vector3d(grid_mesh.V.row(grid_mesh.F(e.point.face, 1)));
+    Eigen::Vector3d c =
+        cam0_from_world * Eigen::Vector3d(grid_mesh.V.row(grid_mesh.F(e.point.face, 2)));
+    const Eigen::Vector3d ray = cam.Unproject(t->uv, 1.0), nrm = (b - a).cross(c - a);
+    if (std::abs(nrm.dot(ray)) > 1e-12) {
+      const Eigen::Vector3d x = ray * (nrm.dot(a) / nrm.dot(ray));
+      const double area = nrm.norm();
+      const Eigen::Vector3d nu = nrm / area;
+      const double wa = (b - x).cross(c - x).dot(nu) / area,
+                   wb = (c - x).cross(a - x).dot(nu) / area;
+      e.point.bary = Eigen::Vector3d(wa, wb, 1 - wa - wb);
+    }
+    point_of_track[t->track_id] = static_cast<int>(embedded.size());
+    embedded.push_back(e);
+  }
+  std::vector<EmbeddedPoint> points;
+  for (const auto& e : embedded) points.push_back(e.point);
+  r->embedded_points = static_cast<int>(points.size());
+  r->rest = grid_mesh;
+
+  // The LK tracker's patches, taken once from frame 0.
+  std::vector<ReferencePatch> patches(embedded.size());
+  std::vector<bool> lk_alive(embedded.size(), false);
+  std::vector<Eigen::Vector2d> lk_uv(embedded.size());
+  TrackerOptions lk = o.tracker;
+  if (o.correspondences == "lk") {
+    cv::Mat img0;
+    SDSLAM_RETURN_IF_ERROR(seq.LoadImage(0, &img0));
+    const ImagePyramid pyr = BuildPyramid(img0, lk.lk.levels, true);
+    for (size_t i = 0; i < embedded.size(); ++i) {
+      lk_uv[i] = seeds[i]->uv;
+      lk_alive[i] = MakeReferencePatch(pyr, lk_uv[i], lk.lk.window, lk.lk.levels, &patches[i]);
+    }
+  }
+
+  Rng rng(o.seed * 7919 + 13);
+  Rigid3d T = world_from_cam0.Inverse();
+  MatrixX3d X = tmpl.V_rest;
+  RunData& run = r->run;
+  run = RunData();
+  double ms_sum = 0, inlier_sum = 0;
+  int optimised = 0;
+  for (int f = 0; f < n; ++f) {
+    if (f > 0)
+      r->path_length_m +=
+          (poses[f].world_from_cam.translation - poses[f - 1].world_from_cam.translation).norm();
+    // Observations of the embedded points in this frame.
+    std::vector<SftObservation> obs;
+    if (f == 0) {
+      for (size_t i = 0; i < embedded.size(); ++i)
+        obs.push_back({static_cast<int>(i), seeds[i]->uv});
+    } else if (o.correspondences == "gt") {
+      for (const TrackRow* t : by_frame[f]) {
+        auto it = point_of_track.find(t->track_id);
+        if (!t->visible || it == point_of_track.end()) continue;
+        Eigen::Vector2d uv = t->uv + o.noise_px * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
+        if (rng.Uniform() < o.outliers) {
+          const double a = rng.Uniform(0, 2 * M_PI), d = rng.Uniform(20, 60);
+          uv += d * Eigen::Vector2d(std::cos(a), std::sin(a));
+        }
+        obs.push_back({it->second, uv});
+      }
+    } else {
+      cv::Mat img;
+      SDSLAM_RETURN_IF_ERROR(seq.LoadImage(f, &img));
+      const ImagePyramid pyr = BuildPyramid(img, lk.lk.levels, false);
+      for (size_t i = 0; i < embedded.size(); ++i) {
+        if (!lk_alive[i]) continue;
+        const TrackResult tr = TrackPatch(patches[i], pyr, lk_uv[i], nullptr, lk);
+        if (!tr.tracked()) {
+          lk_alive[i] = false;
+          continue;
+        }
+        lk_uv[i] = tr.uv;
+        obs.push_back({static_cast<int>(i), tr.uv});
+      }
+    }
+    RunFrameRow row;
+    row.frame = f;
+    row.timestamp = seq.times()[f];
+    row.n_tracked = static_cast<int>(obs.size());
+    row.n_map_points = static_cast<int>(embedded.size());
+    std::vector<bool> inlier(obs.size(), true);
+    if (f == 0) {
+      row.state = TrackingState::kOk;
+      row.keyframe = true;
+      row.n_inliers = row.n_tracked;
+    } else {
+      Rigid3d estimate = T;
+      MatrixX3d Xe = X;
+      const SftSummary s = OptimizeFrame(tmpl, points, obs, cam, T, o.sft, &estimate, &Xe, &inlier);
+      row.ms_total = s.time_ms;
+      ms_sum += s.time_ms;
+      r->max_ms_per_frame = std::max(r->max_ms_per_frame, s.time_ms);
+      ++optimised;
+      if (s.ok) {
+        T = estimate;
+        X = Xe;
+        row.state = TrackingState::kOk;
+        row.n_inliers = s.inliers;
+        inlier_sum += obs.empty() ? 0 : static_cast<double>(s.inliers) / obs.size();
+      } else {
+        row.state = TrackingState::kLost;
+        ++r->lost_frames;
+        std::fill(inlier.begin(), inlier.end(), false);
+      }
+    }
+    run.frames.push_back(row);
+    if (row.state == TrackingState::kOk) {
+      run.trajectory.push_back({row.timestamp, T.Inverse()});
+      for (size_t i = 0; i < obs.size(); ++i)
+        if (inlier[i])
+          run.points.push_back({f, embedded[obs[i].point].track_id, obs[i].uv,
+                                T * PointOnMesh(tmpl.F, X, points[obs[i].point])});
+    }
+    if (progress) progress(f + 1, n);
+  }
+  r->final_mesh = grid_mesh;
+  r->final_mesh.V = X;
+  r->mean_ms_per_frame = optimised ? ms_sum / optimised : 0;
+  r->mean_inlier_fraction = optimised ? inlier_sum / optimised : 0;
+  return Status::Ok();
+}
+
+Status WriteRunFolder(const std::string& dir, const RunData& run, const std::string& run_yaml,
+                      const std::vector<std::pair<std::string, TriangleMesh>>& meshes) {
+  SDSLAM_RETURN_IF_ERROR(MakeDirectories(dir + "/map"));
+  std::string traj = "# T_world_cam per tracked frame: timestamp tx ty tz qx qy qz qw\n";
+  for (const StampedPose& p : run.trajectory) traj += FormatTumLine(p.timestamp, p.world_from_cam);
+  std::string frames = kFramesHeader, points = kPointsHeader;
+  for (const RunFrameRow& f : run.frames) AppendFrameRow(&frames, f);
+  for (const RunPointRow& p : run.points) AppendPointRow(&points, p);
+  SDSLAM_RETURN_IF_ERROR(WriteFileAtomic(dir + "/trajectory.txt", traj));
+  SDSLAM_RETURN_IF_ERROR(WriteFileAtomic(dir + "/frames.csv", frames));
+  SDSLAM_RETURN_IF_ERROR(WriteFileAtomic(dir + "/points.csv", points));
+  for (const auto& [name, mesh] : meshes)
+    SDSLAM_RETURN_IF_ERROR(WritePly(dir + "/map/" + name + ".ply", mesh));
+  return WriteFileAtomic(dir + "/run.yaml", run_yaml);
+}
+
+}  // namespace sdslam

@@ -1,0 +1,52 @@
+// The shape-from-template experiment (`sdslam sft`): a template is built from the ground-truth
+// surface at frame 0 over the visible region (a regular grid), the tracks visible there are
+// embedded in it, and every later frame's camera pose and deformation are estimated from the
+// previous one by the deformable optimiser, from ground-truth correspondences (with optional
+// pixel noise and outliers) or from the gain-bias LK tracker. The result is a run folder
+// (FORMATS.md) that `sdslam evaluate` scores.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "core/io/run_io.h"
+#include "core/io/sequence.h"
+#include "core/status.h"
+#include "slam/deformation/sft_optimizer.h"
+#include "slam/photometric/options.h"
+
+namespace sdslam {
+
+struct SftExperimentOptions {
+  std::string correspondences = "gt";  // gt | lk
+  int grid = 10;                       // template nodes per side
+  double noise_px = 0;                 // gt: Gaussian pixel noise (std. dev.) on the observations
+  double outliers = 0;  // gt: fraction of observations replaced by gross outliers (20-60 px off)
+  uint64_t seed = 1;    // for noise and outliers
+  int max_frames = 0;   // 0 = all
+  int max_points = 0;   // embed at most this many tracks (an even subset); 0 = all
+  SftOptions sft;
+  TrackerOptions tracker;  // lk: the tracker (gain-bias by default)
+  bool Check(std::string* why) const;
+};
+
+struct SftExperimentResult {
+  RunData run;                    // frames, points, trajectory
+  TriangleMesh rest, final_mesh;  // the template at rest and at the last frame
+  double mean_ms_per_frame = 0, max_ms_per_frame = 0;
+  double mean_inlier_fraction = 0;
+  double path_length_m = 0;  // of the true camera
+  int lost_frames = 0;
+  int embedded_points = 0;
+};
+
+Status RunSftExperiment(const SequenceReader& sequence, const SftExperimentOptions& options,
+                        SftExperimentResult* result,
+                        const std::function<void(int, int)>& progress = nullptr);
+
+// Writes a run folder: run.yaml (with `run_yaml_extra` appended), trajectory.txt, frames.csv,
+// points.csv and map/*.ply.
+Status WriteRunFolder(const std::string& dir, const RunData& run, const std::string& run_yaml,
+                      const std::vector<std::pair<std::string, TriangleMesh>>& meshes);
+
+}  // namespace sdslam

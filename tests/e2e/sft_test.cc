@@ -1,0 +1,101 @@
+// Shape-from-template on generated mandala sequences, scored by the evaluator: the claims of
+// the deformable-tracking issue, with ground-truth correspondences and 0.5 px noise.
+#include "experiments/sft_experiment.h"
+
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "core/metrics/evaluate.h"
+#include "sim/synthesize.h"
+#include "tests/test_util.h"
+
+namespace sdslam {
+namespace {
+
+using testing::TempDir;
+
+class SftBench : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { dir_ = new TempDir(); }
+  static void TearDownTestSuite() { delete dir_; }
+
+  static const SequenceReader& Mandala(int level) {
+    auto it = cache_.find(level);
+    if (it != cache_.end()) return it->second;
+    SceneOptions o;
+    o.scene = "mandala";
+    o.level = level;
+    o.frames = 45;
+    o.seed = 1;
+    const std::string path = *dir_ / ("mandala" + std::to_string(level));
+    FolderSequenceWriter w(path);
+    EXPECT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
+    EXPECT_TRUE(cache_[level].Open(path).ok());
+    return cache_[level];
+  }
+
+  struct Score {
+    double rmse_mm, ate_mm, path_m;
+  };
+  static Score Run(int level, SftExperimentOptions o = Defaults(), bool expect_no_loss = true) {
+    const SequenceReader& seq = Mandala(level);
+    SftExperimentResult r;
+    EXPECT_TRUE(RunSftExperiment(seq, o, &r).ok());
+    if (expect_no_loss) {
+      EXPECT_EQ(r.lost_frames, 0);
+    }
+    r.run.dir = "run";
+    EvaluationResult e;
+    EXPECT_TRUE(EvaluateRun(seq, r.run, EvaluateOptions(), &e).ok());
+    if (expect_no_loss) {
+      EXPECT_EQ(e.frames_evaluated, 45) << "level " << level;
+    }
+    return {e.rmse_mm, e.ate_rmse_mm.value_or(1e9), r.path_length_m};
+  }
+  static SftExperimentOptions Defaults() {
+    SftExperimentOptions o;
+    o.noise_px = 0.5;
+    return o;
+  }
+
+  static TempDir* dir_;
+  static std::map<int, SequenceReader> cache_;
+};
+TempDir* SftBench::dir_ = nullptr;
+std::map<int, SequenceReader> SftBench::cache_;
+
+TEST_F(SftBench, ErrorGrowsWithTheLevelWithinTheBounds) {
+  const Score l0 = Run(0), l2 = Run(2), l4 = Run(4);
+  EXPECT_LE(l0.rmse_mm, 2.0);
+  EXPECT_LE(l4.rmse_mm, 10.0);
+  EXPECT_LT(l0.rmse_mm, l2.rmse_mm);
+  EXPECT_LT(l2.rmse_mm, l4.rmse_mm);
+  // On the rigid cloth the trajectory is within 1 % of the camera's path length.
+  EXPECT_LE(l0.ate_mm, 0.01 * 1000 * l0.path_m) << "path " << l0.path_m << " m";
+}
+
+TEST_F(SftBench, GrossOutliersCostLittle) {
+  for (int level : {0, 4}) {
+    SftExperimentOptions o = Defaults();
+    o.outliers = 0.2;
+    const Score clean = Run(level), dirty = Run(level, o);
+    EXPECT_LE(dirty.rmse_mm, 1.3 * clean.rmse_mm) << "level " << level;
+  }
+}
+
+TEST_F(SftBench, StretchingAndBendingEachDoTheirJob) {
+  const Score full = Run(4);
+  SftExperimentOptions no_stretch = Defaults();
+  no_stretch.sft.stretch_weight = 0;
+  EXPECT_GT(Run(4, no_stretch, false).rmse_mm, 2 * full.rmse_mm);
+  // Bending carries the shape into faces no point observes: 40 points on 162 faces.
+  SftExperimentOptions sparse = Defaults(), sparse_no_bend = Defaults();
+  sparse.max_points = sparse_no_bend.max_points = 40;
+  sparse_no_bend.sft.bending = BendingForm::kNone;
+  const Score with = Run(4, sparse, false), without = Run(4, sparse_no_bend, false);  // few points: some frames < 20
+  EXPECT_GT(without.rmse_mm, 1.2 * with.rmse_mm) << "with bending " << with.rmse_mm << " without " << without.rmse_mm;
+}
+
+}  // namespace
+}  // namespace sdslam
