@@ -1,0 +1,51 @@
+// `sdslam sft` then `sdslam evaluate`, as a user runs them: a complete run folder, scored.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "tests/experiments/run_sdslam.h"
+#include "tests/test_util.h"
+
+namespace sdslam {
+namespace {
+
+using testing::ReadAll;
+using testing::Result;
+using testing::RunSdslam;
+using testing::TempDir;
+
+TEST(SftCommand, WritesARunFolderThatEvaluateScores) {
+  TempDir dir;
+  const std::string seq = dir / "seq", run = dir / "run";
+  Result r = RunSdslam("simulate --scene mandala --level 1 --frames 8 --width 320 --height 240 --grid 41 --quiet --out " + seq);
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* corr : {"gt", "lk"}) {
+    r = RunSdslam("sft --quiet --sequence " + seq + " --out " + run + " --noise-px 0.5 --correspondences " + corr);
+    ASSERT_EQ(r.code, 0) << r.output;
+    for (const char* f : {"run.yaml", "trajectory.txt", "frames.csv", "points.csv", "map/template_rest.ply", "map/template_final.ply"})
+      EXPECT_TRUE(std::filesystem::is_regular_file(run + "/" + f)) << f;
+    EXPECT_NE(ReadAll(run + "/run.yaml").find("correspondences: " + std::string(corr)), std::string::npos);
+    r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + seq);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(ReadAll(run + "/metrics.json").find("\"frames_evaluated\": 8"), std::string::npos) << ReadAll(run + "/metrics.json");
+  }
+}
+
+TEST(SftCommand, BadOptionsFailClearly) {
+  TempDir dir;
+  Result r = RunSdslam("sft --sequence " + (dir / "none") + " --out " + (dir / "run"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("no such sequence folder"), std::string::npos) << r.output;
+  r = RunSdslam("sft --sequence " + (dir / "none") + " --out " + (dir / "run") + " --grid 2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("grid 2 out of range"), std::string::npos) << r.output;
+  r = RunSdslam("sft --sequence x --out y --bending wobbly");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("bending must be"), std::string::npos) << r.output;
+  r = RunSdslam("sft --sequence x --out y --thresholds 5,a");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--thresholds"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace sdslam
