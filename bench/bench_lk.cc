@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -48,7 +47,8 @@ struct Fixture {
     for (const TrackRow& r : rows)
       if (r.frame == 0 && r.visible) first[r.track_id] = r;
     for (const TrackRow& r : rows) {
-      if (r.frame != 1 || !r.visible || !first.count(r.track_id) || f->ref_uv.size() >= 200) continue;
+      if (r.frame != 1 || !r.visible || !first.count(r.track_id) || f->ref_uv.size() >= 200)
+        continue;
       const Eigen::Vector2d u = first[r.track_id].uv;
       if (u.x() < 8 || u.y() < 8 || u.x() > 631 || u.y() > 471) continue;
       f->ref_uv.push_back(u);
@@ -74,8 +74,10 @@ void Report(benchmark::State& state, const std::vector<TrackResult>& res, const 
   std::map<std::string, int> lost;
   for (size_t i = 0; i < res.size(); ++i) {
     iterations += res[i].iterations;
-    if (res[i].tracked()) err.push_back((res[i].uv - f.cur_uv[i]).norm());
-    else ++lost[TrackStatusName(res[i].status)];
+    if (res[i].tracked())
+      err.push_back((res[i].uv - f.cur_uv[i]).norm());
+    else
+      ++lost[TrackStatusName(res[i].status)];
   }
   state.counters["iterations"] = iterations / res.size();
   std::string label;
@@ -83,12 +85,14 @@ void Report(benchmark::State& state, const std::vector<TrackResult>& res, const 
   state.SetLabel(label);
   std::sort(err.begin(), err.end());
   const double per_iteration = static_cast<double>(state.iterations()) * res.size();
-  state.counters["us_per_track"] = benchmark::Counter(per_iteration, benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
-                                                      benchmark::Counter::OneK::kIs1000);
+  state.counters["us_per_track"] =
+      benchmark::Counter(per_iteration, benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
+                         benchmark::Counter::OneK::kIs1000);
   state.counters["tracks"] = static_cast<double>(res.size());
   state.counters["tracked"] = static_cast<double>(err.size());
   state.counters["median_err_px"] = err.empty() ? -1 : err[err.size() / 2];
-  if (err.size() < res.size() * 8 / 10) state.SkipWithError("fewer than 80 % of the tracks were tracked");
+  if (err.size() < res.size() * 8 / 10)
+    state.SkipWithError("fewer than 80 % of the tracks were tracked");
 }
 
 // Our trackers: patches taken once from the reference frame; the timed loop tracks all of them
@@ -99,14 +103,16 @@ void BM_Track(benchmark::State& state, TrackerModel model) {
   const ImagePyramid ref = BuildPyramid(f.ref_bgr, o.lk.levels, true);
   const ImagePyramid cur = BuildPyramid(f.cur_bgr, o.lk.levels, false);
   std::vector<ReferencePatch> patches(f.ref_uv.size());
-  for (size_t i = 0; i < patches.size(); ++i) SDSLAM_CHECK(MakeReferencePatch(ref, f.ref_uv[i], 11, 5, &patches[i]));
+  for (size_t i = 0; i < patches.size(); ++i)
+    SDSLAM_CHECK(MakeReferencePatch(ref, f.ref_uv[i], 11, 5, &patches[i]));
   // The homography model gets the true local motion: here a translation to the true position.
   std::vector<Eigen::Matrix3d> H(patches.size(), Eigen::Matrix3d::Identity());
   for (size_t i = 0; i < H.size(); ++i) H[i].topRightCorner<2, 1>() = f.cur_uv[i] - f.ref_uv[i];
   std::vector<TrackResult> res(patches.size());
   for (auto _ : state)
     for (size_t i = 0; i < patches.size(); ++i)
-      res[i] = TrackPatch(patches[i], cur, f.ref_uv[i], model == TrackerModel::kHomography ? &H[i] : nullptr, o);
+      res[i] = TrackPatch(patches[i], cur, f.ref_uv[i],
+                          model == TrackerModel::kHomography ? &H[i] : nullptr, o);
   Report(state, res, f);
 }
 BENCHMARK_CAPTURE(BM_Track, basic, TrackerModel::kBasic)->Unit(benchmark::kMicrosecond);
@@ -122,21 +128,25 @@ void BM_TrackOpenCv(benchmark::State& state) {
   cv::cvtColor(f.ref_bgr, g0, cv::COLOR_BGR2GRAY);
   cv::cvtColor(f.cur_bgr, g1, cv::COLOR_BGR2GRAY);
   const auto p0 = BuildOpenCvPyramid(g0, o.lk), p1 = BuildOpenCvPyramid(g1, o.lk);
-  const ImagePyramid ref = BuildPyramid(f.ref_bgr, 1, true), cur = BuildPyramid(f.cur_bgr, 1, false);
+  const ImagePyramid ref = BuildPyramid(f.ref_bgr, 1, true),
+                     cur = BuildPyramid(f.cur_bgr, 1, false);
   std::vector<ReferencePatch> patches(f.ref_uv.size());
-  for (size_t i = 0; i < patches.size(); ++i) SDSLAM_CHECK(MakeReferencePatch(ref, f.ref_uv[i], 11, 1, &patches[i]));
+  for (size_t i = 0; i < patches.size(); ++i)
+    SDSLAM_CHECK(MakeReferencePatch(ref, f.ref_uv[i], 11, 1, &patches[i]));
   std::vector<TrackResult> res;
   if (!o.ssim.enabled) {
     // Plain calcOpticalFlowPyrLK: the reference point of the issue (about 4 us a track).
     std::vector<cv::Point2f> prev, next;
-    for (const auto& u : f.ref_uv) prev.emplace_back(static_cast<float>(u.x()), static_cast<float>(u.y()));
+    for (const auto& u : f.ref_uv)
+      prev.emplace_back(static_cast<float>(u.x()), static_cast<float>(u.y()));
     std::vector<uchar> status;
     std::vector<float> err;
     for (auto _ : state) {
       next = prev;
-      cv::calcOpticalFlowPyrLK(p0, p1, prev, next, status, err, cv::Size(11, 11), 4,
-                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01),
-                               cv::OPTFLOW_USE_INITIAL_FLOW);
+      cv::calcOpticalFlowPyrLK(
+          p0, p1, prev, next, status, err, cv::Size(11, 11), 4,
+          cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01),
+          cv::OPTFLOW_USE_INITIAL_FLOW);
     }
     res.resize(prev.size());
     for (size_t i = 0; i < prev.size(); ++i) {
@@ -154,7 +164,13 @@ BENCHMARK(BM_TrackOpenCv)->ArgName("ssim")->Arg(0)->Arg(1)->Unit(benchmark::kMic
 void BM_SsimFromSums(benchmark::State& state) {
   Rng rng(1);
   std::vector<SsimSums> sums(256);
-  for (auto& s : sums) s = {121, rng.Uniform(1e4, 2e4), rng.Uniform(1e4, 2e4), rng.Uniform(1e6, 2e6), rng.Uniform(1e6, 2e6), rng.Uniform(1e6, 2e6)};
+  for (auto& s : sums)
+    s = {121,
+         rng.Uniform(1e4, 2e4),
+         rng.Uniform(1e4, 2e4),
+         rng.Uniform(1e6, 2e6),
+         rng.Uniform(1e6, 2e6),
+         rng.Uniform(1e6, 2e6)};
   size_t i = 0;
   double acc = 0;
   for (auto _ : state) {

@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
 
 #include "core/random.h"
 #include "slam/deformation/sft_optimizer.h"
@@ -36,7 +37,8 @@ struct Problem {
     Rng rng(3);
     for (int i = 0; i < n_obs; ++i) {
       EmbeddedPoint p;
-      LocateOnGrid(grid, grid, {rng.Uniform(0.02, 0.98), rng.Uniform(0.02, 0.98)}, &p.face, &p.bary);
+      LocateOnGrid(grid, grid, {rng.Uniform(0.02, 0.98), rng.Uniform(0.02, 0.98)}, &p.face,
+                   &p.bary);
       points.push_back(p);
       Eigen::Vector2d uv = cam.Project(truth * PointOnMesh(tmpl.F, X_true, p));
       uv += 0.5 * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
@@ -50,7 +52,10 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver) {
   const int grid = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
   const Problem p(grid, n);
   SftOptions o;
-  o.linear_solver = solver;
+  if (std::string(solver) == "banded")
+    o.solver = "banded";
+  else
+    o.linear_solver = solver;
   o.num_threads = 1;
   SftSummary s;
   Rigid3d T;
@@ -64,9 +69,11 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver) {
   double err = 0;
   for (int i = 0; i < X.rows(); ++i) err = std::max(err, (X.row(i) - p.X_true.row(i)).norm());
   state.counters["iterations"] = s.iterations;
+  state.counters["final_cost"] = s.final_cost;
   state.counters["inliers"] = s.inliers;
   state.counters["rms_px"] = s.rms_reprojection_px;
-  state.counters["pose_err_mm"] = 1000 * (T.Inverse().translation - p.truth.Inverse().translation).norm();
+  state.counters["pose_err_mm"] =
+      1000 * (T.Inverse().translation - p.truth.Inverse().translation).norm();
   state.counters["max_node_err_mm"] = 1000 * err;
   state.counters["unknowns"] = 3 * s.free_nodes + 6;
 }
@@ -78,6 +85,7 @@ void Sizes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky, "sparse-cholesky")->Apply(Sizes);
 BENCHMARK_CAPTURE(BM_OptimizeFrame, cgnr, "cgnr")->Apply(Sizes);
+BENCHMARK_CAPTURE(BM_OptimizeFrame, banded, "banded")->Apply(Sizes);
 // Dense normal equations for reference, on the small template only (seconds on the large one).
 BENCHMARK_CAPTURE(BM_OptimizeFrame, dense_cholesky, "dense-cholesky")
     ->ArgNames({"grid", "obs"})

@@ -34,8 +34,10 @@ void BM_SimulateMandala(benchmark::State& state) {
     }
   }
   std::filesystem::remove_all(dir);
-  if (summary.mean_visible_tracks < 100) state.SkipWithError("too few visible tracks: ground truth broken?");
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames) * state.iterations(), benchmark::Counter::kIsRate);
+  if (summary.mean_visible_tracks < 100)
+    state.SkipWithError("too few visible tracks: ground truth broken?");
+  state.counters["frames_per_s"] = benchmark::Counter(
+      static_cast<double>(frames) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["visible_tracks"] = summary.mean_visible_tracks;
 }
 BENCHMARK(BM_SimulateMandala)->Arg(60)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
@@ -95,7 +97,8 @@ void BM_RenderMandalaFrame(benchmark::State& state) {
   RenderOutput out;
   for (auto _ : state) r.Render({it}, scene->Light(0, scene->WorldFromCam(0)), 0.25f, &out);
   state.counters["triangles"] = rest.num_faces();
-  if (cv::countNonZero(out.depth) < 640 * 480 / 2) state.SkipWithError("the cloth does not fill the view");
+  if (cv::countNonZero(out.depth) < 640 * 480 / 2)
+    state.SkipWithError("the cloth does not fill the view");
 }
 BENCHMARK(BM_RenderMandalaFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 

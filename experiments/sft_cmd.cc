@@ -49,6 +49,10 @@ int SftCommand(int argc, char** argv) {
                "outlier thresholds of the rounds, pixels, comma-separated (default 6,4,2.5)");
   flags.Int("rings", &o.sft.rings, "rings of free nodes around the observed faces");
   flags.Int("iterations", &o.sft.iterations_per_round, "LM iterations per outlier round");
+  flags.String("solver", &o.sft.solver,
+               "ceres (reference) | banded (our LM with a banded Cholesky)");
+  flags.String("linear-solver", &o.sft.linear_solver,
+               "ceres: sparse-cholesky | cgnr | dense-cholesky");
   flags.Bool("quiet", &quiet, "no progress output");
   flags.Require("sequence");
   flags.Require("out");
@@ -107,6 +111,8 @@ int SftCommand(int argc, char** argv) {
   y.Value("camera_prior_translation", w_trans);
   y.Value("rings", o.sft.rings);
   y.Value("iterations_per_round", o.sft.iterations_per_round);
+  y.Value("solver", o.sft.solver);
+  y.Value("linear_solver", o.sft.linear_solver);
   std::vector<double> thr(o.sft.outlier_thresholds_px.begin(), o.sft.outlier_thresholds_px.end());
   y.Numbers("outlier_thresholds_px", thr);
   y.EndMap();

@@ -1,7 +1,9 @@
 add_library(sdslam_deformation
+  banded_solver.cc
   energies.cc
   sft_optimizer.cc
   template.cc
 )
 target_include_directories(sdslam_deformation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_deformation PUBLIC sdslam_core Ceres::ceres PRIVATE sdslam_flags)
+target_compile_options(sdslam_deformation PRIVATE -fopenmp-simd)

@@ -6,8 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <set>
 
+#include "slam/deformation/banded_solver.h"
 #include "slam/deformation/energies.h"
 
 namespace sdslam {
@@ -27,8 +29,12 @@ bool SftOptions::Check(std::string* why) const {
   for (double t : outlier_thresholds_px)
     if (!(t > 0)) return fail("outlier thresholds must be > 0");
   if (iterations_per_round < 1) return fail("iterations per round must be >= 1");
-  if (linear_solver != "sparse-cholesky" && linear_solver != "cgnr" && linear_solver != "dense-cholesky")
-    return fail("linear solver must be sparse-cholesky, cgnr or dense-cholesky, not '" + linear_solver + "'");
+  if (solver != "ceres" && solver != "banded")
+    return fail("solver must be ceres or banded, not '" + solver + "'");
+  if (linear_solver != "sparse-cholesky" && linear_solver != "cgnr" &&
+      linear_solver != "dense-cholesky")
+    return fail("linear solver must be sparse-cholesky, cgnr or dense-cholesky, not '" +
+                linear_solver + "'");
   return true;
 }
 
@@ -40,6 +46,334 @@ double ReprojectionErrorPx(const Template& t, const EmbeddedPoint& p, const Came
   if (!(pc.z() > 1e-9)) return std::numeric_limits<double>::infinity();
   return (cam.Project(pc) - uv).norm();
 }
+
+}  // namespace
+
+namespace {
+
+// One residual block of the problem, shared by both solvers. Blocks: -1 is the pose, n >= 0 the
+// node n.
+struct Term {
+  std::unique_ptr<ceres::CostFunction> cost;
+  double scale = 1;  // the term's weight (ScaledLoss)
+  double huber = 0;  // Huber threshold on the residual norm; 0 = squared loss
+  std::vector<int> blocks;
+};
+
+// The terms of eq. 4-5 for the current inliers, with the free nodes.
+std::vector<Term> BuildTerms(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
+                             const std::vector<SftObservation>& obs,
+                             const std::vector<bool>& inlier, const std::vector<bool>& is_free,
+                             const std::vector<int>& zone, const Camera& camera,
+                             const Rigid3d& previous, const SftOptions& o) {
+  std::vector<Term> terms;
+  const double ell = tmpl.mean_edge;
+  int n_in = 0;
+  for (size_t i = 0; i < obs.size(); ++i) n_in += inlier[i];
+  auto add = [&](ceres::CostFunction* c, double scale, double huber, std::vector<int> blocks) {
+    Term t;
+    t.cost.reset(c);
+    t.scale = scale;
+    t.huber = huber;
+    t.blocks = std::move(blocks);
+    terms.push_back(std::move(t));
+  };
+  // Reprojection, robust.
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (!inlier[i]) continue;
+    const EmbeddedPoint& p = points[obs[i].point];
+    add(new ReprojectionCost(camera, p.bary, obs[i].uv), o.reprojection_weight / n_in, o.huber_px,
+        {-1, tmpl.F(p.face, 0), tmpl.F(p.face, 1), tmpl.F(p.face, 2)});
+  }
+  // Stretching: every edge touching a free node.
+  std::vector<int> edges;
+  for (size_t e = 0; e < tmpl.edges.size(); ++e)
+    if (is_free[tmpl.edges[e][0]] || is_free[tmpl.edges[e][1]])
+      edges.push_back(static_cast<int>(e));
+  if (o.stretch_weight > 0)
+    for (int e : edges)
+      add(new StretchCost(tmpl.rest_length[e]), o.stretch_weight / edges.size(), 0,
+          {tmpl.edges[e][0], tmpl.edges[e][1]});
+  // Bending: interior nodes whose ring touches a free node.
+  if (o.bending_weight > 0 && o.bending != BendingForm::kNone) {
+    std::vector<const Template::Ring*> rings;
+    for (const auto& r : tmpl.rings) {
+      bool touches = is_free[r.node];
+      for (int n : r.neighbours) touches = touches || is_free[n];
+      if (touches) rings.push_back(&r);
+    }
+    for (const Template::Ring* r : rings) {
+      std::vector<int> blocks = {r->node};
+      blocks.insert(blocks.end(), r->neighbours.begin(), r->neighbours.end());
+      ceres::CostFunction* cost =
+          o.bending == BendingForm::kLength
+              ? static_cast<ceres::CostFunction*>(new BendingLengthCost(*r, ell))
+              : MakeBendingVectorCost(*r, tmpl.V_rest, ell);
+      add(cost, o.bending_weight / rings.size(), 0, blocks);
+    }
+  }
+  // A weak pull of the free nodes toward rest.
+  if (o.rest_weight > 0)
+    for (int n : zone)
+      add(new RestPullCost(tmpl.V_rest.row(n).transpose(), ell), o.rest_weight / zone.size(), 0,
+          {n});
+  // The gauge: the free nodes' rigid placement stays near rest.
+  if (o.drift_weight > 0 && !zone.empty()) {
+    std::vector<Eigen::Vector3d> rest;
+    for (int n : zone) rest.push_back(tmpl.V_rest.row(n).transpose());
+    add(new RigidDriftCost(rest, ell), o.drift_weight, 0, zone);
+  }
+  // Camera motion prior.
+  if ((o.camera_prior.array() > 0).any())
+    add(new CameraMotionCost(previous, o.camera_prior.cwiseSqrt()), 1.0, 0, {-1});
+  return terms;
+}
+
+using NodeMatrix = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+struct SolveResult {
+  bool ok = true;
+  std::string message;
+  double initial_cost = 0, final_cost = 0;
+  int iterations = 0;
+};
+
+SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is_free,
+                           const SftOptions& o, double* pose, NodeMatrix* nodes) {
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  PoseManifold manifold;
+  problem.AddParameterBlock(pose, 7, &manifold);
+  std::set<int> used;
+  auto block = [&](int b) -> double* {
+    if (b < 0) return pose;
+    double* p = nodes->row(b).data();
+    if (used.insert(b).second) {
+      problem.AddParameterBlock(p, 3);
+      if (!is_free[b]) problem.SetParameterBlockConstant(p);
+    }
+    return p;
+  };
+  for (Term& t : terms) {
+    std::vector<double*> blocks;
+    for (int b : t.blocks) blocks.push_back(block(b));
+    ceres::LossFunction* loss = new ceres::ScaledLoss(
+        t.huber > 0 ? new ceres::HuberLoss(t.huber) : nullptr, t.scale, ceres::TAKE_OWNERSHIP);
+    problem.AddResidualBlock(t.cost.get(), loss, blocks);
+  }
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = o.linear_solver == "cgnr"             ? ceres::CGNR
+                          : o.linear_solver == "dense-cholesky" ? ceres::DENSE_NORMAL_CHOLESKY
+                                                                : ceres::SPARSE_NORMAL_CHOLESKY;
+  // Eigen's simplicial Cholesky: the grid is banded (plus the pose), and CHOLMOD's supernodal
+  // BLAS path costs more than it saves at a few hundred unknowns.
+  so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  // Eliminate the nodes first and the pose (coupled to all of them) last: no fill-in from it.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (int i : used)
+    if (is_free[i]) ordering->AddElementToGroup(nodes->row(i).data(), 0);
+  ordering->AddElementToGroup(pose, 1);
+  so.linear_solver_ordering = ordering;
+  so.max_num_iterations = o.iterations_per_round;
+  so.num_threads = o.num_threads;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary cs;
+  ceres::Solve(so, &problem, &cs);
+  SolveResult r;
+  r.initial_cost = cs.initial_cost;
+  r.final_cost = cs.final_cost;
+  r.iterations = static_cast<int>(cs.iterations.size()) - 1;
+  r.message = cs.message;
+  r.ok = cs.termination_type != ceres::FAILURE && std::isfinite(cs.final_cost);
+  return r;
+}
+
+// The banded fast path: Levenberg-Marquardt with the Gauss-Newton normal equations (robust
+// terms by their first-order weight, as Ceres does without its curvature correction).
+class BandedProblem {
+ public:
+  BandedProblem(std::vector<Term>& terms, const std::vector<int>& zone)
+      : terms_(terms), zone_(zone) {
+    index_.assign(zone.empty() ? 0 : *std::max_element(zone.begin(), zone.end()) + 1, -1);
+    for (size_t k = 0; k < zone.size(); ++k) index_[zone[k]] = static_cast<int>(k);
+    n_ = 3 * static_cast<int>(zone.size());
+    band_ = 2;
+    for (const Term& t : terms_) {
+      int lo = n_, hi = -1;
+      for (int b : t.blocks)
+        if (Free(b)) {
+          lo = std::min(lo, 3 * index_[b]);
+          hi = std::max(hi, 3 * index_[b] + 2);
+        }
+      if (hi >= 0) band_ = std::max(band_, hi - lo);
+    }
+  }
+
+  // Cost (Ceres' convention: half the sum of the scaled losses), and optionally H and g.
+  bool Evaluate(const double* pose, const NodeMatrix& nodes, double* cost, bool linearize) {
+    if (linearize) {
+      A_.Resize(n_, band_);
+      B_.setZero(n_, 6);
+      C_.setZero();
+      a_.setZero(n_);
+      c_.setZero();
+    }
+    double total = 0;
+    std::vector<const double*> params;
+    std::vector<std::vector<double>> jac;
+    std::vector<double*> jptr;
+    std::vector<double> r;
+    for (const Term& t : terms_) {
+      const int nr = t.cost->num_residuals();
+      const auto& sizes = t.cost->parameter_block_sizes();
+      params.clear();
+      for (int b : t.blocks) params.push_back(b < 0 ? pose : nodes.row(b).data());
+      r.assign(nr, 0);
+      jac.resize(t.blocks.size());
+      jptr.assign(t.blocks.size(), nullptr);
+      if (linearize)
+        for (size_t k = 0; k < t.blocks.size(); ++k)
+          if (t.blocks[k] < 0 || Free(t.blocks[k])) {
+            jac[k].resize(nr * sizes[k]);
+            jptr[k] = jac[k].data();
+          }
+      if (!t.cost->Evaluate(params.data(), r.data(), linearize ? jptr.data() : nullptr))
+        return false;
+      double sq = 0;
+      for (double v : r) sq += v * v;
+      double rho = sq, w = 1;
+      if (t.huber > 0 && sq > t.huber * t.huber) {
+        const double n = std::sqrt(sq);
+        rho = 2 * t.huber * n - t.huber * t.huber;
+        w = t.huber / n;
+      }
+      total += 0.5 * t.scale * rho;
+      if (!linearize) continue;
+      const double sw = t.scale * w;
+      // Accumulate J^T J and J^T r over the term's unknown blocks (pose: 6 tangent columns).
+      for (size_t p = 0; p < t.blocks.size(); ++p) {
+        if (!jptr[p]) continue;
+        const int cp = t.blocks[p] < 0 ? 6 : 3, sp = sizes[p];
+        for (size_t q = p; q < t.blocks.size(); ++q) {
+          if (!jptr[q]) continue;
+          const int cq = t.blocks[q] < 0 ? 6 : 3, sq_ = sizes[q];
+          for (int i = 0; i < cp; ++i)
+            for (int j = 0; j < cq; ++j) {
+              double h = 0;
+              for (int k = 0; k < nr; ++k) h += jac[p][k * sp + i] * jac[q][k * sq_ + j];
+              AddH(t.blocks[p], i, t.blocks[q], j, sw * h, p == q);
+            }
+        }
+        for (int i = 0; i < cp; ++i) {
+          double g = 0;
+          for (int k = 0; k < nr; ++k) g += jac[p][k * sp + i] * r[k];
+          if (t.blocks[p] < 0)
+            c_[i] += sw * g;
+          else
+            a_[3 * index_[t.blocks[p]] + i] += sw * g;
+        }
+      }
+    }
+    *cost = total;
+    return std::isfinite(total);
+  }
+
+  SolveResult Solve(const SftOptions& o, double* pose, NodeMatrix* nodes) {
+    SolveResult res;
+    PoseManifold manifold;
+    double cost;
+    if (!Evaluate(pose, *nodes, &cost, true)) {
+      res.ok = false;
+      res.message = "the start point cannot be evaluated (a point behind the camera?)";
+      return res;
+    }
+    res.initial_cost = res.final_cost = cost;
+    double lambda = 1e-4;
+    for (int it = 0; it < o.iterations_per_round; ++it) {
+      bool accepted = false;
+      for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
+        BandMatrix A = A_;
+        Eigen::Matrix<double, 6, 6> C = C_;
+        for (int i = 0; i < n_; ++i) A.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
+        for (int i = 0; i < 6; ++i) C(i, i) += lambda * std::max(C_(i, i), 1e-12);
+        Eigen::VectorXd dx;
+        Eigen::Matrix<double, 6, 1> dy;
+        if (!SolveBandedWithBorder(A, B_, C, -a_, -c_, &dx, &dy)) {
+          lambda *= 10;
+          continue;
+        }
+        double trial_pose[7];
+        manifold.Plus(pose, dy.data(), trial_pose);
+        NodeMatrix trial = *nodes;
+        for (size_t k = 0; k < zone_.size(); ++k)
+          trial.row(zone_[k]) += dx.segment<3>(3 * k).transpose();
+        double trial_cost;
+        if (Evaluate(trial_pose, trial, &trial_cost, false) && trial_cost < cost) {
+          const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
+          std::copy(trial_pose, trial_pose + 7, pose);
+          *nodes = trial;
+          cost = trial_cost;
+          lambda = std::max(lambda * 0.3, 1e-10);
+          accepted = true;
+          ++res.iterations;
+          if (decrease < 1e-6) {
+            res.final_cost = cost;
+            res.message = "converged (relative decrease below 1e-6)";
+            return res;
+          }
+          Evaluate(pose, *nodes, &cost, true);
+        } else {
+          lambda *= 10;
+        }
+      }
+      if (!accepted) {
+        res.message = "converged (no step decreases the cost)";
+        break;
+      }
+    }
+    res.final_cost = cost;
+    if (res.message.empty()) res.message = "maximum iterations reached";
+    return res;
+  }
+
+ private:
+  bool Free(int b) const { return b >= 0 && b < static_cast<int>(index_.size()) && index_[b] >= 0; }
+  // Adds h to H(block p, component i ; block q, component j) and its transpose.
+  void AddH(int bp, int i, int bq, int j, double h, bool same_block) {
+    const bool pp = bp < 0, pq = bq < 0;
+    if (pp && pq) {
+      C_(i, j) += h;
+      if (!same_block) C_(j, i) += h;
+    } else if (pp) {
+      B_(3 * index_[bq] + j, i) += h;
+    } else if (pq) {
+      B_(3 * index_[bp] + i, j) += h;
+    } else {
+      // Only the lower band is stored: an off-diagonal block pair lands once, at (max, min);
+      // within one block the loops visit (i, j) and (j, i) both, so keep the lower one.
+      const int r = 3 * index_[bp] + i, c = 3 * index_[bq] + j;
+      if (same_block) {
+        if (r >= c) A_.Lower(r, c) += h;
+      } else {
+        A_.Lower(std::max(r, c), std::min(r, c)) += h;
+      }
+    }
+  }
+
+  std::vector<Term>& terms_;
+  std::vector<int> zone_, index_;
+  int n_ = 0, band_ = 0;
+  BandMatrix A_;
+  Eigen::MatrixXd B_;
+  Eigen::Matrix<double, 6, 6> C_;
+  Eigen::VectorXd a_;
+  Eigen::Matrix<double, 6, 1> c_;
+};
 
 }  // namespace
 
@@ -56,16 +390,16 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
   }
   s.observations = static_cast<int>(obs.size());
   std::vector<bool> inlier(obs.size(), true);
-  for (size_t i = 0; i < obs.size(); ++i)
-    if (obs[i].point < 0 || obs[i].point >= static_cast<int>(points.size()) ||
-        points[obs[i].point].face < 0)
-      inlier[i] = false;
+  auto valid = [&](size_t i) {
+    return obs[i].point >= 0 && obs[i].point < static_cast<int>(points.size()) &&
+           points[obs[i].point].face >= 0;
+  };
+  for (size_t i = 0; i < obs.size(); ++i) inlier[i] = valid(i);
 
-  // Row-major copy of the nodes: Ceres optimises them in place.
-  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> nodes = *X;
+  // Row-major copy of the nodes: the solvers optimise them in place.
+  NodeMatrix nodes = *X;
   double pose[7];
   PoseToBlock(*cam_from_world, pose);
-  const double ell = tmpl.mean_edge;
 
   for (size_t round = 0; round < o.outlier_thresholds_px.size(); ++round) {
     int n_in = 0;
@@ -85,138 +419,43 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
     std::vector<bool> is_free(tmpl.num_nodes(), false);
     for (int n : zone) is_free[n] = true;
     s.free_nodes = static_cast<int>(zone.size());
-
-    ceres::Problem::Options po;
-    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
-    PoseManifold manifold;
-    problem.AddParameterBlock(pose, 7, &manifold);
-    auto node = [&](int i) { return nodes.row(i).data(); };
-    std::set<int> used;
-    auto use = [&](int i) {
-      if (used.insert(i).second) {
-        problem.AddParameterBlock(node(i), 3);
-        if (!is_free[i]) problem.SetParameterBlockConstant(node(i));
-      }
-    };
-    // Reprojection, robust.
-    for (size_t i = 0; i < obs.size(); ++i) {
-      if (!inlier[i]) continue;
-      const EmbeddedPoint& p = points[obs[i].point];
-      for (int k = 0; k < 3; ++k) use(tmpl.F(p.face, k));
-      problem.AddResidualBlock(
-          new ReprojectionCost(camera, p.bary, obs[i].uv),
-          new ceres::ScaledLoss(new ceres::HuberLoss(o.huber_px), o.reprojection_weight / n_in,
-                                ceres::TAKE_OWNERSHIP),
-          pose, node(tmpl.F(p.face, 0)), node(tmpl.F(p.face, 1)), node(tmpl.F(p.face, 2)));
+    std::vector<Term> terms =
+        BuildTerms(tmpl, points, obs, inlier, is_free, zone, camera, previous, o);
+    SolveResult r;
+    if (o.solver == "banded") {
+      BandedProblem bp(terms, zone);
+      r = bp.Solve(o, pose, &nodes);
+    } else {
+      r = SolveWithCeres(terms, is_free, o, pose, &nodes);
     }
-    // Stretching: every edge touching a free node.
-    std::vector<int> edges;
-    for (size_t e = 0; e < tmpl.edges.size(); ++e)
-      if (is_free[tmpl.edges[e][0]] || is_free[tmpl.edges[e][1]])
-        edges.push_back(static_cast<int>(e));
-    if (o.stretch_weight > 0)
-      for (int e : edges) {
-        const int a = tmpl.edges[e][0], b = tmpl.edges[e][1];
-        use(a);
-        use(b);
-        problem.AddResidualBlock(
-            new StretchCost(tmpl.rest_length[e]),
-            new ceres::ScaledLoss(nullptr, o.stretch_weight / edges.size(), ceres::TAKE_OWNERSHIP),
-            node(a), node(b));
-      }
-    // Bending: interior nodes whose ring touches a free node.
-    if (o.bending_weight > 0 && o.bending != BendingForm::kNone) {
-      std::vector<const Template::Ring*> rings;
-      for (const auto& r : tmpl.rings) {
-        bool touches = is_free[r.node];
-        for (int n : r.neighbours) touches = touches || is_free[n];
-        if (touches) rings.push_back(&r);
-      }
-      for (const Template::Ring* r : rings) {
-        std::vector<double*> blocks = {node(r->node)};
-        use(r->node);
-        for (int n : r->neighbours) {
-          use(n);
-          blocks.push_back(node(n));
-        }
-        ceres::CostFunction* cost =
-            o.bending == BendingForm::kLength
-                ? static_cast<ceres::CostFunction*>(new BendingLengthCost(*r, ell))
-                : MakeBendingVectorCost(*r, tmpl.V_rest, ell);
-        problem.AddResidualBlock(
-            cost,
-            new ceres::ScaledLoss(nullptr, o.bending_weight / rings.size(), ceres::TAKE_OWNERSHIP),
-            blocks);
-      }
-    }
-    // A weak pull of the free nodes toward rest.
-    if (o.rest_weight > 0)
-      for (int n : zone) {
-        use(n);
-        problem.AddResidualBlock(
-            new RestPullCost(tmpl.V_rest.row(n).transpose(), ell),
-            new ceres::ScaledLoss(nullptr, o.rest_weight / zone.size(), ceres::TAKE_OWNERSHIP),
-            node(n));
-      }
-    // The gauge: the free nodes' rigid placement stays near rest.
-    if (o.drift_weight > 0 && !zone.empty()) {
-      std::vector<Eigen::Vector3d> rest;
-      std::vector<double*> blocks;
-      for (int n : zone) {
-        rest.push_back(tmpl.V_rest.row(n).transpose());
-        blocks.push_back(node(n));
-      }
-      problem.AddResidualBlock(
-          new RigidDriftCost(rest, ell),
-          new ceres::ScaledLoss(nullptr, o.drift_weight, ceres::TAKE_OWNERSHIP), blocks);
-    }
-    // Camera motion prior.
-    if ((o.camera_prior.array() > 0).any())
-      problem.AddResidualBlock(new CameraMotionCost(previous, o.camera_prior.cwiseSqrt()), nullptr,
-                               pose);
-
-    ceres::Solver::Options so;
-    so.minimizer_type = ceres::TRUST_REGION;
-    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    so.linear_solver_type = o.linear_solver == "cgnr"             ? ceres::CGNR
-                            : o.linear_solver == "dense-cholesky" ? ceres::DENSE_NORMAL_CHOLESKY
-                                                                  : ceres::SPARSE_NORMAL_CHOLESKY;
-    // Eigen's simplicial Cholesky: the grid is banded (plus the pose), and CHOLMOD's supernodal
-    // BLAS path costs more than it saves at a few hundred unknowns.
-    so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-    // Eliminate the nodes first and the pose (coupled to all of them) last: no fill-in from it.
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (int i : used)
-      if (is_free[i]) ordering->AddElementToGroup(node(i), 0);
-    ordering->AddElementToGroup(pose, 1);
-    so.linear_solver_ordering = ordering;
-    so.max_num_iterations = o.iterations_per_round;
-    so.num_threads = o.num_threads;
-    so.logging_type = ceres::SILENT;
-    so.minimizer_progress_to_stdout = false;
-    ceres::Solver::Summary cs;
-    ceres::Solve(so, &problem, &cs);
-    if (round == 0) s.initial_cost = cs.initial_cost;
-    s.final_cost = cs.final_cost;
-    s.iterations += static_cast<int>(cs.iterations.size()) - 1;
+    if (round == 0) s.initial_cost = r.initial_cost;
+    s.final_cost = r.final_cost;
+    s.iterations += r.iterations;
     s.rounds = static_cast<int>(round) + 1;
-    s.message = cs.message;
-    if (cs.termination_type == ceres::FAILURE || !std::isfinite(cs.final_cost)) {
-      s.message = "solver failed: " + cs.message;
+    s.message = r.message;
+    if (!r.ok) {
+      s.message = "solver failed: " + r.message;
       return s;
     }
     // Re-classify every observation with this round's threshold (a point that fits badly
-    // because the template is coarse is dropped too: measured on mandala level 4, keeping those
-    // makes the pose and shape worse, 7.5 vs 6.3 mm).
+    // because the template is coarse is dropped too: measured on mandala level 4, keeping
+    // those makes the pose and shape worse, 7.5 vs 6.3 mm).
     const Rigid3d T = PoseFromBlock(pose);
     const MatrixX3d Xn = nodes;
-    for (size_t i = 0; i < obs.size(); ++i) {
-      if (obs[i].point < 0 || obs[i].point >= static_cast<int>(points.size()) ||
-          points[obs[i].point].face < 0)
-        continue;
-      inlier[i] = ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn, obs[i].uv) <=
-                  o.outlier_thresholds_px[round];
+    const std::vector<bool> solved_with = inlier;
+    for (size_t i = 0; i < obs.size(); ++i)
+      if (valid(i))
+        inlier[i] = ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn, obs[i].uv) <=
+                    o.outlier_thresholds_px[round];
+    // Nothing changed and the tighter thresholds to come keep the same points: the next round
+    // would solve the same problem again.
+    if (inlier == solved_with && round + 1 < o.outlier_thresholds_px.size()) {
+      bool stable = true;
+      for (size_t i = 0; i < obs.size() && stable; ++i)
+        if (inlier[i])
+          stable = ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn, obs[i].uv) <=
+                   o.outlier_thresholds_px.back();
+      if (stable) break;
     }
   }
   *cam_from_world = PoseFromBlock(pose);

@@ -37,6 +37,9 @@ struct SftOptions {
   // Ceres linear solver: "sparse-cholesky" (SPARSE_NORMAL_CHOLESKY, Eigen's simplicial LDLT),
   // "cgnr" (conjugate gradients, Jacobi preconditioner) or "dense-cholesky".
   std::string linear_solver = "sparse-cholesky";
+  // "ceres" (the reference) or "banded": our Levenberg-Marquardt over the same residuals with a
+  // banded Cholesky of the node block and the pose eliminated by a Schur complement.
+  std::string solver = "ceres";
   int num_threads = 1;
   bool Check(std::string* why) const;
 };

@@ -2,10 +2,10 @@
 // ground truth, scaled, perturbed and thinned in known ways.
 #include "core/metrics/evaluate.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <map>
-
-#include <gtest/gtest.h>
 
 #include "core/io/atomic_file.h"
 #include "core/io/run_io.h"
@@ -84,8 +84,9 @@ std::vector<StampedPose> EvaluateTest::poses_;
 TEST_F(EvaluateTest, ExactScaledPointsHaveNoErrorAndTheInverseScale) {
   RunData run = MakeRun(0, 0);
   // The trajectory: a scaled, rotated and shifted copy of the truth.
-  const Rigid3d S(Eigen::Quaterniond(Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -1, 0.2).normalized())),
-                  Eigen::Vector3d(2, -3, 0.5));
+  const Rigid3d S(
+      Eigen::Quaterniond(Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -1, 0.2).normalized())),
+      Eigen::Vector3d(2, -3, 0.5));
   for (const StampedPose& p : poses_) {
     Rigid3d T = S * p.world_from_cam;
     T.translation *= 0.25;
@@ -108,9 +109,12 @@ TEST_F(EvaluateTest, ExactScaledPointsHaveNoErrorAndTheInverseScale) {
     std::sort(v.begin(), v.end());
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   };
-  const double expected_drift = median({inv.end() - 10, inv.end()}) / median({inv.begin(), inv.begin() + 10});
+  const double expected_drift =
+      median({inv.end() - 10, inv.end()}) / median({inv.begin(), inv.begin() + 10});
   EXPECT_NEAR(r.scale_drift / expected_drift, 1.0, 1e-5);
-  EXPECT_NEAR(r.scale_max_over_min / (*std::max_element(inv.begin(), inv.end()) / *std::min_element(inv.begin(), inv.end())), 1.0, 1e-5);
+  EXPECT_NEAR(r.scale_max_over_min / (*std::max_element(inv.begin(), inv.end()) /
+                                      *std::min_element(inv.begin(), inv.end())),
+              1.0, 1e-5);
   ASSERT_TRUE(r.ate_rmse_mm.has_value());
   EXPECT_LT(*r.ate_rmse_mm, 1e-3);
   EXPECT_EQ(r.ate_frames, kFrames);
@@ -137,7 +141,9 @@ TEST_F(EvaluateTest, ExactPointsOnADeformingSurfaceAreLimitedOnlyByTheDepthMap) 
   ASSERT_TRUE(s.LoadPoses(&poses).ok());
   RunData run;
   for (const TrackRow& r : tracks)
-    if (r.visible) run.points.push_back({r.frame, r.track_id, r.uv, 2.0 * (poses[r.frame].world_from_cam.Inverse() * r.p_in_world)});
+    if (r.visible)
+      run.points.push_back({r.frame, r.track_id, r.uv,
+                            2.0 * (poses[r.frame].world_from_cam.Inverse() * r.p_in_world)});
   EvaluationResult r;
   ASSERT_TRUE(EvaluateRun(s, run, EvaluateOptions(), &r).ok());
   EXPECT_EQ(r.frames_evaluated, 8);

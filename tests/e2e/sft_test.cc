@@ -1,12 +1,11 @@
 // Shape-from-template on generated mandala sequences, scored by the evaluator: the claims of
 // the deformable-tracking issue, with ground-truth correspondences and 0.5 px noise.
-#include "experiments/sft_experiment.h"
+#include <gtest/gtest.h>
 
 #include <map>
 
-#include <gtest/gtest.h>
-
 #include "core/metrics/evaluate.h"
+#include "experiments/sft_experiment.h"
 #include "sim/synthesize.h"
 #include "tests/test_util.h"
 
@@ -93,8 +92,10 @@ TEST_F(SftBench, StretchingAndBendingEachDoTheirJob) {
   SftExperimentOptions sparse = Defaults(), sparse_no_bend = Defaults();
   sparse.max_points = sparse_no_bend.max_points = 40;
   sparse_no_bend.sft.bending = BendingForm::kNone;
-  const Score with = Run(4, sparse, false), without = Run(4, sparse_no_bend, false);  // few points: some frames < 20
-  EXPECT_GT(without.rmse_mm, 1.2 * with.rmse_mm) << "with bending " << with.rmse_mm << " without " << without.rmse_mm;
+  const Score with = Run(4, sparse, false),
+              without = Run(4, sparse_no_bend, false);  // few points: some frames < 20
+  EXPECT_GT(without.rmse_mm, 1.2 * with.rmse_mm)
+      << "with bending " << with.rmse_mm << " without " << without.rmse_mm;
 }
 
 }  // namespace

@@ -1,11 +1,10 @@
 // The point-tracking bench on generated sequences: the claims of the paper's section III-A,
 // measured against ground-truth tracks.
-#include "experiments/track_experiment.h"
+#include <gtest/gtest.h>
 
 #include <map>
 
-#include <gtest/gtest.h>
-
+#include "experiments/track_experiment.h"
 #include "sim/synthesize.h"
 #include "tests/test_util.h"
 
@@ -19,7 +18,8 @@ class TrackBench : public ::testing::Test {
   static void SetUpTestSuite() { dir_ = new TempDir(); }
   static void TearDownTestSuite() { delete dir_; }
 
-  static const SequenceReader& Sequence(const std::string& scene, int level, int frames, int tools) {
+  static const SequenceReader& Sequence(const std::string& scene, int level, int frames,
+                                        int tools) {
     const std::string name = scene + std::to_string(level) + "_" + std::to_string(tools);
     auto it = cache_.find(name);
     if (it != cache_.end()) return it->second;
@@ -36,7 +36,8 @@ class TrackBench : public ::testing::Test {
     return r;
   }
 
-  static PointTrackingMetrics Track(const SequenceReader& seq, TrackerModel model, bool ssim, int frames = 0) {
+  static PointTrackingMetrics Track(const SequenceReader& seq, TrackerModel model, bool ssim,
+                                    int frames = 0) {
     TrackExperimentOptions o;
     o.tracker.model = model;
     o.tracker.ssim.enabled = ssim;
@@ -64,7 +65,8 @@ TEST_F(TrackBench, OrganGainBiasIsSubPixelAndOutlivesBasic) {
   EXPECT_GT(basic10.median_error_px, 3 * gb10.median_error_px);
   const PointTrackingMetrics gb = Track(seq, TrackerModel::kGainBias, true, 20);
   const PointTrackingMetrics basic = Track(seq, TrackerModel::kBasic, true, 20);
-  EXPECT_GE(gb.survival, 1.5 * basic.survival) << "gain-bias " << gb.survival << " basic " << basic.survival;
+  EXPECT_GE(gb.survival, 1.5 * basic.survival)
+      << "gain-bias " << gb.survival << " basic " << basic.survival;
   // The homography model, which absorbs the scale change, stays accurate for longer.
   EXPECT_LT(Track(seq, TrackerModel::kHomography, true, 20).median_error_px, gb.median_error_px);
 }
@@ -74,7 +76,8 @@ TEST_F(TrackBench, HeartSsimHalvesTheFalseTrackRate) {
   const SequenceReader& seq = Sequence("heart", 2, 90, 2);
   for (TrackerModel m : {TrackerModel::kGainBias, TrackerModel::kOpenCv}) {
     const PointTrackingMetrics with = Track(seq, m, true), without = Track(seq, m, false);
-    ASSERT_GE(without.false_track_rate * without.reported_pairs, 8) << TrackerModelName(m) << ": too few false tracks to measure";
+    ASSERT_GE(without.false_track_rate * without.reported_pairs, 8)
+        << TrackerModelName(m) << ": too few false tracks to measure";
     EXPECT_LE(with.false_track_rate, 0.5 * without.false_track_rate) << TrackerModelName(m);
   }
 }

@@ -2,9 +2,9 @@
 // invariants: a rigid motion costs no stretching or bending; the Laplacian of a plane is zero.
 #include "slam/deformation/energies.h"
 
-#include <memory>
-
 #include <gtest/gtest.h>
+
+#include <memory>
 
 #include "core/random.h"
 
@@ -65,15 +65,20 @@ std::vector<double> PoseBlock(const Rigid3d& T) {
   return b;
 }
 Rigid3d RandomPose(Rng* rng, double angle) {
-  const Eigen::Vector3d axis = Eigen::Vector3d(rng->Gaussian(), rng->Gaussian(), rng->Gaussian()).normalized();
-  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(rng->Uniform(-angle, angle), axis)),
-                 Eigen::Vector3d(rng->Uniform(-0.1, 0.1), rng->Uniform(-0.1, 0.1), rng->Uniform(0.5, 0.9)));
+  const Eigen::Vector3d axis =
+      Eigen::Vector3d(rng->Gaussian(), rng->Gaussian(), rng->Gaussian()).normalized();
+  return Rigid3d(
+      Eigen::Quaterniond(Eigen::AngleAxisd(rng->Uniform(-angle, angle), axis)),
+      Eigen::Vector3d(rng->Uniform(-0.1, 0.1), rng->Uniform(-0.1, 0.1), rng->Uniform(0.5, 0.9)));
 }
-Eigen::Vector3d RandomPoint(Rng* rng, double s) { return {rng->Uniform(-s, s), rng->Uniform(-s, s), rng->Uniform(-s, s)}; }
+Eigen::Vector3d RandomPoint(Rng* rng, double s) {
+  return {rng->Uniform(-s, s), rng->Uniform(-s, s), rng->Uniform(-s, s)};
+}
 
 // A bumpy grid: interior nodes with full rings.
 TriangleMesh Bumpy(Rng* rng) {
-  TriangleMesh m = MakeGridMesh(6, 6, [](double u, double v) { return Eigen::Vector3d(u * 0.3, v * 0.3, 0); });
+  TriangleMesh m =
+      MakeGridMesh(6, 6, [](double u, double v) { return Eigen::Vector3d(u * 0.3, v * 0.3, 0); });
   for (int i = 0; i < m.num_vertices(); ++i) m.V.row(i) += RandomPoint(rng, 0.01).transpose();
   return m;
 }
@@ -82,9 +87,12 @@ TEST(Energies, ReprojectionJacobian) {
   Rng rng(1);
   const Camera cam = MakeDefaultCamera(640, 480, 30);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector3d bary = Eigen::Vector3d(rng.Uniform(0.1, 1), rng.Uniform(0.1, 1), rng.Uniform(0.1, 1)).normalized();
+    const Eigen::Vector3d bary =
+        Eigen::Vector3d(rng.Uniform(0.1, 1), rng.Uniform(0.1, 1), rng.Uniform(0.1, 1)).normalized();
     const ReprojectionCost cost(cam, bary / bary.sum(), {rng.Uniform(0, 640), rng.Uniform(0, 480)});
-    ExpectJacobiansMatch(cost, {PoseBlock(RandomPose(&rng, 1.0)), V3(RandomPoint(&rng, 0.2)), V3(RandomPoint(&rng, 0.2)), V3(RandomPoint(&rng, 0.2))},
+    ExpectJacobiansMatch(cost,
+                         {PoseBlock(RandomPose(&rng, 1.0)), V3(RandomPoint(&rng, 0.2)),
+                          V3(RandomPoint(&rng, 0.2)), V3(RandomPoint(&rng, 0.2))},
                          {true, false, false, false}, 1e-5, "reprojection");
   }
 }
@@ -92,27 +100,34 @@ TEST(Energies, ReprojectionJacobian) {
 TEST(Energies, StretchRestPullAndCameraPriorJacobians) {
   Rng rng(2);
   for (int i = 0; i < 100; ++i) {
-    ExpectJacobiansMatch(StretchCost(rng.Uniform(0.01, 0.1)), {V3(RandomPoint(&rng, 0.1)), V3(RandomPoint(&rng, 0.1))},
-                         {false, false}, 1e-6, "stretch");
-    ExpectJacobiansMatch(RestPullCost(RandomPoint(&rng, 0.1), 0.05), {V3(RandomPoint(&rng, 0.1))}, {false}, 1e-6, "rest pull");
+    ExpectJacobiansMatch(StretchCost(rng.Uniform(0.01, 0.1)),
+                         {V3(RandomPoint(&rng, 0.1)), V3(RandomPoint(&rng, 0.1))}, {false, false},
+                         1e-6, "stretch");
+    ExpectJacobiansMatch(RestPullCost(RandomPoint(&rng, 0.1), 0.05), {V3(RandomPoint(&rng, 0.1))},
+                         {false}, 1e-6, "rest pull");
     Eigen::Matrix<double, 6, 1> w;
     w << 1, 2, 3, 4, 5, 6;
-    ExpectJacobiansMatch(CameraMotionCost(RandomPose(&rng, 2.5), w), {PoseBlock(RandomPose(&rng, 2.5))}, {true}, 1e-5, "camera prior");
+    ExpectJacobiansMatch(CameraMotionCost(RandomPose(&rng, 2.5), w),
+                         {PoseBlock(RandomPose(&rng, 2.5))}, {true}, 1e-5, "camera prior");
   }
 }
 
 TEST(Energies, BendingJacobiansBothForms) {
   Rng rng(3);
-  for (LaplacianWeights kind : {LaplacianWeights::kUniform, LaplacianWeights::kCotangent, LaplacianWeights::kMeanValue}) {
+  for (LaplacianWeights kind :
+       {LaplacianWeights::kUniform, LaplacianWeights::kCotangent, LaplacianWeights::kMeanValue}) {
     const TriangleMesh m = Bumpy(&rng);
     const Template t = BuildTemplate(m.V, m.F, kind);
     ASSERT_EQ(t.rings.size(), 16u);  // the 4 x 4 interior nodes of a 6 x 6 grid
     for (const auto& ring : t.rings) {
       // A deformed state: rest plus noise.
-      std::vector<std::vector<double>> blocks = {V3(Eigen::Vector3d(t.V_rest.row(ring.node)) + RandomPoint(&rng, 0.01))};
-      for (int n : ring.neighbours) blocks.push_back(V3(Eigen::Vector3d(t.V_rest.row(n)) + RandomPoint(&rng, 0.01)));
+      std::vector<std::vector<double>> blocks = {
+          V3(Eigen::Vector3d(t.V_rest.row(ring.node)) + RandomPoint(&rng, 0.01))};
+      for (int n : ring.neighbours)
+        blocks.push_back(V3(Eigen::Vector3d(t.V_rest.row(n)) + RandomPoint(&rng, 0.01)));
       const std::vector<bool> no_pose(blocks.size(), false);
-      ExpectJacobiansMatch(BendingLengthCost(ring, t.mean_edge), blocks, no_pose, 1e-5, "bending length");
+      ExpectJacobiansMatch(BendingLengthCost(ring, t.mean_edge), blocks, no_pose, 1e-5,
+                           "bending length");
       std::unique_ptr<ceres::CostFunction> vec(MakeBendingVectorCost(ring, t.V_rest, t.mean_edge));
       ExpectJacobiansMatch(*vec, blocks, no_pose, 1e-5, "bending vector");
     }
@@ -136,9 +151,12 @@ TEST(Energies, RigidMotionCostsNoStretchingOrBending) {
     const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
     const Rigid3d T = RandomPose(&rng, 3.0);
     MatrixX3d X(m.V.rows(), 3);
-    for (int i = 0; i < m.num_vertices(); ++i) X.row(i) = (T * Eigen::Vector3d(m.V.row(i))).transpose();
+    for (int i = 0; i < m.num_vertices(); ++i)
+      X.row(i) = (T * Eigen::Vector3d(m.V.row(i))).transpose();
     for (size_t e = 0; e < t.edges.size(); ++e)
-      EXPECT_LT(Residual(StretchCost(t.rest_length[e]), {V3(X.row(t.edges[e][0])), V3(X.row(t.edges[e][1]))}), 1e-12);
+      EXPECT_LT(Residual(StretchCost(t.rest_length[e]),
+                         {V3(X.row(t.edges[e][0])), V3(X.row(t.edges[e][1]))}),
+                1e-12);
     for (const auto& ring : t.rings) {
       std::vector<std::vector<double>> blocks = {V3(X.row(ring.node))};
       for (int n : ring.neighbours) blocks.push_back(V3(X.row(n)));
@@ -164,7 +182,8 @@ TEST(Energies, LaplacianOfAPlaneIsZero) {
     m.V(i, 1) += rng.Uniform(-0.03, 0.03);
   }
   const Rigid3d T = RandomPose(&rng, 1.0);
-  for (int i = 0; i < m.num_vertices(); ++i) m.V.row(i) = (T * Eigen::Vector3d(m.V.row(i))).transpose();
+  for (int i = 0; i < m.num_vertices(); ++i)
+    m.V.row(i) = (T * Eigen::Vector3d(m.V.row(i))).transpose();
   for (LaplacianWeights kind : {LaplacianWeights::kCotangent, LaplacianWeights::kMeanValue}) {
     const Template t = BuildTemplate(m.V, m.F, kind);
     for (const auto& ring : t.rings) {
@@ -179,8 +198,10 @@ TEST(Energies, LaplacianOfAPlaneIsZero) {
     }
   }
   // On the regular grid, the uniform Laplacian vanishes too.
-  const TriangleMesh g = MakeGridMesh(5, 5, [](double u, double v) { return Eigen::Vector3d(u, v, 0.3 * u - 0.2 * v); });
-  for (const auto& ring : BuildTemplate(g.V, g.F, LaplacianWeights::kUniform).rings) EXPECT_LT(RingLaplacian(ring, g.V).norm(), 1e-12);
+  const TriangleMesh g = MakeGridMesh(
+      5, 5, [](double u, double v) { return Eigen::Vector3d(u, v, 0.3 * u - 0.2 * v); });
+  for (const auto& ring : BuildTemplate(g.V, g.F, LaplacianWeights::kUniform).rings)
+    EXPECT_LT(RingLaplacian(ring, g.V).norm(), 1e-12);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/random.h"
+#include "slam/deformation/banded_solver.h"
 
 namespace sdslam {
 namespace {
@@ -10,7 +11,8 @@ namespace {
 // A flat 0.6 m template at z = 0, seen from z = -0.7 by a camera that moves; exact observations
 // of 150 embedded points: the pose comes back exactly and the surface stays flat.
 TEST(SftOptimizer, RecoversAMovedCameraOnARigidTemplate) {
-  const TriangleMesh m = MakeGridMesh(10, 10, [](double u, double v) { return Eigen::Vector3d(0.6 * u - 0.3, 0.6 * v - 0.3, 0); });
+  const TriangleMesh m = MakeGridMesh(
+      10, 10, [](double u, double v) { return Eigen::Vector3d(0.6 * u - 0.3, 0.6 * v - 0.3, 0); });
   const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
   const Camera cam = MakeDefaultCamera(640, 480, 30);
   Rng rng(7);
@@ -21,11 +23,14 @@ TEST(SftOptimizer, RecoversAMovedCameraOnARigidTemplate) {
     pts.push_back(p);
   }
   const Rigid3d prev = LookAt({0, 0, -0.7}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
-  const Rigid3d truth = LookAt({0.03, -0.02, -0.68}, {0.01, 0, 0}, Eigen::Vector3d(0.05, 1, 0)).Inverse();
+  const Rigid3d truth =
+      LookAt({0.03, -0.02, -0.68}, {0.01, 0, 0}, Eigen::Vector3d(0.05, 1, 0)).Inverse();
   std::vector<SftObservation> obs;
-  for (size_t i = 0; i < pts.size(); ++i) obs.push_back({static_cast<int>(i), cam.Project(truth * PointOnMesh(t.F, t.V_rest, pts[i]))});
+  for (size_t i = 0; i < pts.size(); ++i)
+    obs.push_back({static_cast<int>(i), cam.Project(truth * PointOnMesh(t.F, t.V_rest, pts[i]))});
   // 10 gross outliers.
-  for (int i = 0; i < 10; ++i) obs[i * 7].uv += Eigen::Vector2d(rng.Uniform(20, 40), rng.Uniform(-40, -20));
+  for (int i = 0; i < 10; ++i)
+    obs[i * 7].uv += Eigen::Vector2d(rng.Uniform(20, 40), rng.Uniform(-40, -20));
   Rigid3d T = prev;
   MatrixX3d X = t.V_rest;
   SftOptions o;
@@ -43,13 +48,85 @@ TEST(SftOptimizer, RecoversAMovedCameraOnARigidTemplate) {
 }
 
 TEST(SftOptimizer, TooFewObservationsIsAnExpectedFailure) {
-  const TriangleMesh m = MakeGridMesh(4, 4, [](double u, double v) { return Eigen::Vector3d(u, v, 0); });
+  const TriangleMesh m =
+      MakeGridMesh(4, 4, [](double u, double v) { return Eigen::Vector3d(u, v, 0); });
   const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
   Rigid3d T = LookAt({0.5, 0.5, -1}, {0.5, 0.5, 0}, Eigen::Vector3d::UnitY()).Inverse();
   MatrixX3d X = t.V_rest;
-  const SftSummary s = OptimizeFrame(t, {}, {}, MakeDefaultCamera(640, 480, 30), T, SftOptions(), &T, &X);
+  const SftSummary s =
+      OptimizeFrame(t, {}, {}, MakeDefaultCamera(640, 480, 30), T, SftOptions(), &T, &X);
   EXPECT_FALSE(s.ok);
   EXPECT_NE(s.message.find("too few observations"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sdslam
+
+namespace sdslam {
+namespace {
+
+TEST(BandedSolver, MatchesADenseSolve) {
+  Rng rng(11);
+  const int n = 40, band = 7;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - band); j <= i; ++j) A(i, j) = A(j, i) = rng.Uniform(-1, 1);
+  A += 2.0 * band * Eigen::MatrixXd::Identity(n, n);  // diagonally dominant: SPD
+  Eigen::MatrixXd B(n, 6);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 6; ++k) B(i, k) = rng.Uniform(-0.5, 0.5);
+  Eigen::Matrix<double, 6, 6> C = 30 * Eigen::Matrix<double, 6, 6>::Identity();
+  Eigen::VectorXd a(n);
+  for (int i = 0; i < n; ++i) a[i] = rng.Gaussian();
+  Eigen::Matrix<double, 6, 1> c;
+  for (int k = 0; k < 6; ++k) c[k] = rng.Gaussian();
+  BandMatrix Ab;
+  Ab.Resize(n, band);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - band); j <= i; ++j) Ab.Lower(i, j) = A(i, j);
+  Eigen::VectorXd x;
+  Eigen::Matrix<double, 6, 1> y;
+  ASSERT_TRUE(SolveBandedWithBorder(Ab, B, C, a, c, &x, &y));
+  Eigen::MatrixXd M(n + 6, n + 6);
+  M << A, B, B.transpose(), C;
+  Eigen::VectorXd rhs(n + 6);
+  rhs << a, c;
+  const Eigen::VectorXd ref = M.ldlt().solve(rhs);
+  EXPECT_LT((x - ref.head(n)).norm(), 1e-10);
+  EXPECT_LT((y - ref.tail(6)).norm(), 1e-10);
+}
+
+// The banded fast path minimises the same cost as Ceres: same final cost on the same problem.
+TEST(SftOptimizer, BandedFastPathReachesTheCeresCost) {
+  const TriangleMesh m = MakeGridMesh(8, 8, [](double u, double v) {
+    return Eigen::Vector3d(0.5 * u - 0.25, 0.5 * v - 0.25, 0.03 * std::sin(6 * u));
+  });
+  const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
+  const Camera cam = MakeDefaultCamera(640, 480, 30);
+  Rng rng(8);
+  std::vector<EmbeddedPoint> pts;
+  std::vector<SftObservation> obs;
+  const Rigid3d prev = LookAt({0, 0, -0.6}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  const Rigid3d truth =
+      LookAt({0.01, 0.004, -0.61}, {0.005, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  for (int i = 0; i < 200; ++i) {
+    EmbeddedPoint p;
+    LocateOnGrid(8, 8, {rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95)}, &p.face, &p.bary);
+    pts.push_back(p);
+    obs.push_back({i, cam.Project(truth * PointOnMesh(t.F, t.V_rest, p)) +
+                          0.5 * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian())});
+  }
+  SftOptions o;
+  o.iterations_per_round = 30;
+  Rigid3d T1 = prev, T2 = prev;
+  MatrixX3d X1 = t.V_rest, X2 = t.V_rest;
+  const SftSummary ceres = OptimizeFrame(t, pts, obs, cam, prev, o, &T1, &X1);
+  o.solver = "banded";
+  const SftSummary banded = OptimizeFrame(t, pts, obs, cam, prev, o, &T2, &X2);
+  ASSERT_TRUE(ceres.ok && banded.ok) << ceres.message << " / " << banded.message;
+  EXPECT_NEAR(banded.final_cost, ceres.final_cost, 1e-3 * ceres.final_cost);
+  EXPECT_LT((T1.translation - T2.translation).norm(), 1e-4);
+  EXPECT_LT((X1 - X2).cwiseAbs().maxCoeff(), 1e-4);
 }
 
 }  // namespace

@@ -1,0 +1,34 @@
+// A specialised Levenberg-Marquardt for the deformable-tracking problem (the fast path) uses
+// this: the normal equations of the nodes are banded (a grid couples only nearby nodes), and
+// the 6 pose unknowns, coupled to every node, form a border eliminated by a Schur complement.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace sdslam {
+
+// The lower band of a symmetric n x n matrix, stored by rows: row i's entries (i, i - band .. i)
+// are contiguous, so the dot products of a Cholesky factorisation run over contiguous memory.
+struct BandMatrix {
+  int n = 0, band = 0;
+  Eigen::MatrixXd data;  // (band + 1) x n, column i = row i of the band
+  void Resize(int size, int half_width) {
+    n = size;
+    band = half_width;
+    data.setZero(band + 1, n);
+  }
+  double& Lower(int i, int j) { return data(band - (i - j), i); }  // i >= j, i - j <= band
+  double Lower(int i, int j) const { return data(band - (i - j), i); }
+  const double* Row(int i, int j0) const {
+    return &data(band - (i - j0), i);
+  }  // (i, j0), (i, j0 + 1), ...
+};
+
+// Solves [A B; B^T C] [x; y] = [a; c] for SPD A (banded), B (n x 6), C (6 x 6). Returns false
+// when A or the Schur complement is not positive definite.
+bool SolveBandedWithBorder(BandMatrix A, const Eigen::MatrixXd& B,
+                           const Eigen::Matrix<double, 6, 6>& C, const Eigen::VectorXd& a,
+                           const Eigen::Matrix<double, 6, 1>& c, Eigen::VectorXd* x,
+                           Eigen::Matrix<double, 6, 1>* y);
+
+}  // namespace sdslam
