@@ -49,6 +49,8 @@ int SftCommand(int argc, char** argv) {
                "outlier thresholds of the rounds, pixels, comma-separated (default 6,4,2.5)");
   flags.Int("rings", &o.sft.rings, "rings of free nodes around the observed faces");
   flags.Int("iterations", &o.sft.iterations_per_round, "LM iterations per outlier round");
+  flags.Double("tolerance", &o.sft.function_tolerance,
+               "stop a round below this relative cost decrease");
   flags.String("solver", &o.sft.solver,
                "ceres (reference) | banded (our LM with a banded Cholesky)");
   flags.String("linear-solver", &o.sft.linear_solver,

@@ -29,6 +29,8 @@ bool SftOptions::Check(std::string* why) const {
   for (double t : outlier_thresholds_px)
     if (!(t > 0)) return fail("outlier thresholds must be > 0");
   if (iterations_per_round < 1) return fail("iterations per round must be >= 1");
+  if (!(function_tolerance > 0) || function_tolerance >= 1)
+    return fail("function tolerance must be in (0, 1)");
   if (solver != "ceres" && solver != "banded")
     return fail("solver must be ceres or banded, not '" + solver + "'");
   if (linear_solver != "sparse-cholesky" && linear_solver != "cgnr" &&
@@ -179,6 +181,7 @@ SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is
   ordering->AddElementToGroup(pose, 1);
   so.linear_solver_ordering = ordering;
   so.max_num_iterations = o.iterations_per_round;
+  so.function_tolerance = o.function_tolerance;
   so.num_threads = o.num_threads;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
@@ -321,9 +324,9 @@ class BandedProblem {
           lambda = std::max(lambda * 0.3, 1e-10);
           accepted = true;
           ++res.iterations;
-          if (decrease < 1e-6) {
+          if (decrease < o.function_tolerance) {
             res.final_cost = cost;
-            res.message = "converged (relative decrease below 1e-6)";
+            res.message = "converged (relative decrease below the function tolerance)";
             return res;
           }
           Evaluate(pose, *nodes, &cost, true);

@@ -34,6 +34,8 @@ struct SftOptions {
   // Robustness by rounds: solve, drop observations above the threshold, solve again.
   std::vector<double> outlier_thresholds_px = {6.0, 4.0, 2.5};
   int iterations_per_round = 5;
+  double function_tolerance =
+      1e-6;  // stop a round when a step lowers the cost by less than this, relative
   // Ceres linear solver: "sparse-cholesky" (SPARSE_NORMAL_CHOLESKY, Eigen's simplicial LDLT),
   // "cgnr" (conjugate gradients, Jacobi preconditioner) or "dense-cholesky".
   std::string linear_solver = "sparse-cholesky";
