@@ -41,8 +41,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
                         SftExperimentResult* r, const std::function<void(int, int)>& progress) {
   std::string why;
   if (!o.Check(&why)) return Status::Error(why);
-  if (!seq.has_groundtruth())
-    return Status::Error(seq.dir() + ": the sequence has no ground truth (groundtruth/ missing)");
+  SDSLAM_RETURN_IF_ERROR(seq.RequireGroundTruth());
   const Camera& cam = seq.camera();
   std::vector<StampedPose> poses;
   SDSLAM_RETURN_IF_ERROR(seq.LoadPoses(&poses));

@@ -110,8 +110,7 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
                           TrackExperimentResult* r, const std::function<void(int, int)>& progress) {
   std::string why;
   if (!o.Check(&why)) return Status::Error(why);
-  if (!seq.has_groundtruth())
-    return Status::Error(seq.dir() + ": the sequence has no ground truth (groundtruth/ missing)");
+  SDSLAM_RETURN_IF_ERROR(seq.RequireGroundTruth());
   std::vector<TrackRow> rows;
   SDSLAM_RETURN_IF_ERROR(seq.LoadTracks(&rows));
   const int n = o.max_frames > 0 ? std::min(o.max_frames, seq.num_frames()) : seq.num_frames();

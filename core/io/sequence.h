@@ -81,6 +81,8 @@ class SequenceReader {
   int num_frames() const { return static_cast<int>(times_.size()); }
   const std::vector<double>& times() const { return times_; }
   bool has_groundtruth() const;
+  // Ok, or an error naming the folder when it has no ground truth (experiments need it).
+  Status RequireGroundTruth() const;
 
   std::string ImagePath(int frame) const;
   // Loads frame `frame` (BGR, CV_8UC3); errors name the file (missing, unreadable, wrong size).

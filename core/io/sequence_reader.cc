@@ -30,6 +30,11 @@ Status SequenceReader::Open(const std::string& dir) {
 
 bool SequenceReader::has_groundtruth() const { return fs::is_regular_file(dir_ + "/groundtruth/poses.txt"); }
 
+Status SequenceReader::RequireGroundTruth() const {
+  if (has_groundtruth()) return Status::Ok();
+  return Status::Error(dir_ + ": the sequence has no ground truth (groundtruth/poses.txt missing)");
+}
+
 std::string SequenceReader::ImagePath(int frame) const { return dir_ + "/images/" + FrameName(frame) + ".png"; }
 
 namespace {

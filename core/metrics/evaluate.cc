@@ -78,8 +78,7 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
                    const std::function<void(int, int)>& progress) {
   std::string why;
   if (!o.Check(&why)) return Status::Error(why);
-  if (!seq.has_groundtruth())
-    return Status::Error(seq.dir() + ": the sequence has no ground truth (groundtruth/poses.txt missing)");
+  SDSLAM_RETURN_IF_ERROR(seq.RequireGroundTruth());
   const int n = seq.num_frames();
   *r = EvaluationResult();
   r->frames_total = n;
