@@ -1,2 +1,3 @@
 add_subdirectory(photometric)
 add_subdirectory(deformation)
+add_subdirectory(mapping)

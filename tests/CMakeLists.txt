@@ -27,10 +27,11 @@ gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 add_executable(slam_tests
   slam/deformation/energies_test.cc
   slam/deformation/sft_optimizer_test.cc
+  slam/mapping/spline_warp_test.cc
   slam/photometric/lk_tracker_test.cc
   slam/photometric/ssim_test.cc
 )
-target_link_libraries(slam_tests PRIVATE sdslam_photometric sdslam_deformation sdslam_test_util sdslam_flags)
+target_link_libraries(slam_tests PRIVATE sdslam_photometric sdslam_deformation sdslam_mapping sdslam_test_util sdslam_flags)
 gtest_discover_tests(slam_tests DISCOVERY_TIMEOUT 60)
 
 # End-to-end: generated sequences in a temporary folder, scored by the evaluator.

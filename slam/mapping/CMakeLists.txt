@@ -1,0 +1,5 @@
+add_library(sdslam_mapping
+  spline_warp.cc
+)
+target_include_directories(sdslam_mapping PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sdslam_mapping PUBLIC sdslam_core PRIVATE sdslam_flags)
