@@ -27,6 +27,7 @@ gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 add_executable(slam_tests
   slam/deformation/energies_test.cc
   slam/deformation/sft_optimizer_test.cc
+  slam/mapping/nrsfm_test.cc
   slam/mapping/spline_warp_test.cc
   slam/photometric/lk_tracker_test.cc
   slam/photometric/ssim_test.cc

@@ -1,4 +1,5 @@
 add_library(sdslam_mapping
+  nrsfm.cc
   spline_warp.cc
 )
 target_include_directories(sdslam_mapping PUBLIC ${PROJECT_SOURCE_DIR})

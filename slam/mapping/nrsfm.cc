@@ -1,0 +1,193 @@
+#include "slam/mapping/nrsfm.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+
+namespace sdslam {
+
+bool NrsfmOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!(k_range > 0)) return fail("k range must be > 0");
+  if (starts_per_side < 1) return fail("starts per side must be >= 1");
+  if (iterations < 1) return fail("iterations must be >= 1");
+  if (!(max_residual > 0)) return fail("max residual must be > 0");
+  return true;
+}
+
+namespace {
+
+// The metric tensor over rho^2 at normalised x for k.
+Eigen::Matrix2d Metric(const Eigen::Vector2d& x, const Eigen::Vector2d& k) {
+  const double u = x.x(), v = x.y(), q = 1 + u * u + v * v;
+  Eigen::Matrix2d g;
+  g(0, 0) = 1 - 2 * k.x() * u + k.x() * k.x() * q;
+  g(1, 1) = 1 - 2 * k.y() * v + k.y() * k.y() * q;
+  g(0, 1) = g(1, 0) = -k.x() * v - k.y() * u + k.x() * k.y() * q;
+  return g;
+}
+
+// k' of the other view, linear in k, from the transformation of the Christoffel symbols:
+// J G(k)_ij - d2eta_ij = G'(k')(J_i, J_j) for ij in {11, 12, 22} (6 equations, least squares).
+Eigen::Vector2d OtherK(const Eigen::Vector2d& k, const Eigen::Matrix2d& J,
+                       const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
+                       const Eigen::Vector2d& hyy) {
+  // G(k) as two 2x2 matrices: G^1 = [[-2k1, -k2], [-k2, 0]], G^2 = [[0, -k1], [-k1, -2k2]].
+  auto gamma = [](const Eigen::Vector2d& kk, int m) {
+    Eigen::Matrix2d G;
+    if (m == 0)
+      G << -2 * kk.x(), -kk.y(), -kk.y(), 0;
+    else
+      G << 0, -kk.x(), -kk.x(), -2 * kk.y();
+    return G;
+  };
+  const Eigen::Vector2d h[3] = {hxx, hxy, hyy};
+  const int ij[3][2] = {{0, 0}, {0, 1}, {1, 1}};
+  Eigen::Matrix<double, 6, 2> A;
+  Eigen::Matrix<double, 6, 1> b;
+  for (int e = 0; e < 3; ++e) {
+    const int i = ij[e][0], j = ij[e][1];
+    // Left: sum_m J(:, m) G^m_ij(k) - h_ij.
+    const Eigen::Vector2d lhs = J.col(0) * gamma(k, 0)(i, j) + J.col(1) * gamma(k, 1)(i, j) - h[e];
+    // Right: G'^m(k')(J_i, J_j), linear in k': the coefficients of k1' and k2'.
+    for (int c = 0; c < 2; ++c) {
+      Eigen::Vector2d unit = Eigen::Vector2d::Zero();
+      unit[c] = 1;
+      for (int m = 0; m < 2; ++m) A(2 * e + m, c) = J.col(i).dot(gamma(unit, m) * J.col(j));
+    }
+    b.segment<2>(2 * e) = lhs;
+  }
+  return A.colPivHouseholderQr().solve(b);
+}
+
+}  // namespace
+
+Eigen::Vector2d IsometryResiduals(const Eigen::Vector2d& x, const Eigen::Vector2d& k,
+                                  const Eigen::Vector2d& y, const Eigen::Matrix2d& J,
+                                  const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
+                                  const Eigen::Vector2d& hyy) {
+  const Eigen::Vector2d k2 = OtherK(k, J, hxx, hxy, hyy);
+  const Eigen::Matrix2d g1 = Metric(x, k), g2 = J.transpose() * Metric(y, k2) * J;
+  // g1 = r g2 for some r > 0: the two cross-ratios vanish. Normalised by the magnitudes so
+  // that residuals compare across points.
+  const double s = g1.norm() * g2.norm() + 1e-12;
+  return Eigen::Vector2d(g1(0, 0) * g2(0, 1) - g1(0, 1) * g2(0, 0),
+                         g1(0, 0) * g2(1, 1) - g1(1, 1) * g2(0, 0)) /
+         s;
+}
+
+NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
+                          const std::vector<SplineWarp>& warps, const NrsfmOptions& o,
+                          std::vector<NrsfmPoint>* out) {
+  NrsfmSummary s;
+  std::string why;
+  if (!o.Check(&why)) {
+    s.message = why;
+    return s;
+  }
+  s.points = static_cast<int>(points.size());
+  out->assign(points.size(), NrsfmPoint());
+  if (warps.size() < 2) {
+    s.message =
+        "NRSfM needs at least two warps (three keyframes), got " + std::to_string(warps.size());
+    return s;
+  }
+  for (const auto& w : warps)
+    if (!w.fitted()) {
+      s.message = "a warp is not fitted";
+      return s;
+    }
+  for (size_t p = 0; p < points.size(); ++p) {
+    const Eigen::Vector2d x = points[p];
+    struct Pair {
+      Eigen::Vector2d y, hxx, hxy, hyy;
+      Eigen::Matrix2d J;
+    };
+    std::vector<Pair> pairs;
+    for (const auto& w : warps) {
+      Pair q;
+      q.y = w.Apply(x);
+      q.J = w.Jacobian(x);
+      w.SecondDerivatives(x, &q.hxx, &q.hxy, &q.hyy);
+      pairs.push_back(q);
+    }
+    auto residuals = [&](const Eigen::Vector2d& k) {
+      Eigen::VectorXd r(2 * pairs.size());
+      for (size_t j = 0; j < pairs.size(); ++j)
+        r.segment<2>(2 * j) = IsometryResiduals(x, k, pairs[j].y, pairs[j].J, pairs[j].hxx,
+                                                pairs[j].hxy, pairs[j].hyy);
+      return r;
+    };
+    NrsfmPoint best;
+    double best_cost = std::numeric_limits<double>::infinity();
+    Eigen::Matrix2d best_H = Eigen::Matrix2d::Identity();
+    const int n = o.starts_per_side;
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        Eigen::Vector2d k(n == 1 ? 0.0 : -o.k_range + 2 * o.k_range * a / (n - 1),
+                          n == 1 ? 0.0 : -o.k_range + 2 * o.k_range * b / (n - 1));
+        Eigen::VectorXd r = residuals(k);
+        double cost = r.squaredNorm();
+        Eigen::Matrix2d H = Eigen::Matrix2d::Identity();
+        double mu = 1e-6;
+        for (int it = 0; it < o.iterations; ++it) {
+          // Numeric Jacobian (2 unknowns).
+          Eigen::MatrixXd Jr(r.size(), 2);
+          for (int c = 0; c < 2; ++c) {
+            Eigen::Vector2d d = Eigen::Vector2d::Zero();
+            d[c] = 1e-6 * std::max(1.0, std::abs(k[c]));
+            Jr.col(c) = (residuals(k + d) - residuals(k - d)) / (2 * d[c]);
+          }
+          H = Jr.transpose() * Jr;
+          const Eigen::Vector2d g = Jr.transpose() * r;
+          bool improved = false;
+          for (int t = 0; t < 10 && !improved; ++t) {
+            const Eigen::Vector2d step = -(H + mu * Eigen::Matrix2d(H.diagonal().asDiagonal()) +
+                                           1e-15 * Eigen::Matrix2d::Identity())
+                                              .ldlt()
+                                              .solve(g);
+            const Eigen::VectorXd r2 = residuals(k + step);
+            if (r2.squaredNorm() < cost) {
+              k += step;
+              r = r2;
+              const double previous = cost;
+              cost = r.squaredNorm();
+              mu = std::max(mu * 0.3, 1e-12);
+              improved = true;
+              if (previous - cost < 1e-16 + 1e-10 * previous) it = o.iterations;
+            } else {
+              mu *= 10;
+            }
+          }
+          if (!improved) break;
+        }
+        // Edge-on views (|k| -> infinity) make both metrics rank one and the equations vanish:
+        // that degenerate family is not a surface; keep solutions inside the searched range.
+        if (k.norm() > 2 * o.k_range * std::sqrt(2.0)) continue;
+        if (cost < best_cost) {
+          best_cost = cost;
+          best.k = k;
+          best_H = H;
+        }
+      }
+    best.residual = std::sqrt(best_cost / (2 * pairs.size()));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(best_H);
+    best.uncertainty = es.eigenvalues()(0) > 1e-30 ? std::sqrt(1.0 / es.eigenvalues()(0))
+                                                   : std::numeric_limits<double>::infinity();
+    Eigen::Vector3d nrm(best.k.x(), best.k.y(), 1 - best.k.x() * x.x() - best.k.y() * x.y());
+    nrm.normalize();
+    if (nrm.dot(Eigen::Vector3d(x.x(), x.y(), 1)) > 0) nrm = -nrm;  // facing the camera
+    best.normal = nrm;
+    best.ok = std::isfinite(best.residual) && best.residual <= o.max_residual;
+    if (best.ok) ++s.solved;
+    (*out)[p] = best;
+  }
+  s.ok = s.solved > 0;
+  if (!s.ok) s.message = "no point satisfies the isometry equations (degenerate motion or warps?)";
+  return s;
+}
+
+}  // namespace sdslam

@@ -1,0 +1,59 @@
+// Isometric NRSfM with infinitesimal planarity (Parashar, Pizarro, Bartoli, TPAMI 2017): the
+// normal of every point of a reference keyframe from the warps to its covisible keyframes.
+//
+// In normalised coordinates x = (u, v) of a view, a surface point is rho(x) (u, v, 1) and
+// k = (k1, k2) = -grad(rho) / rho; its normal is (k1, k2, 1 - k1 u - k2 v). Under
+// infinitesimal planarity the Christoffel symbols of the surface's metric are linear in k
+// (G^1_11 = -2 k1, G^1_12 = -k2, G^2_12 = -k1, G^2_22 = -2 k2, the others 0); an isometry
+// preserves the metric and the connection, so through a warp eta (reference -> other view,
+// normalised coordinates) the other view's k' is linear in k, and the two metric tensors,
+// proportional with an unknown depth ratio, give two polynomial equations in (k1, k2) per
+// view pair. Each point is solved by least squares over its pairs from several starts.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "slam/mapping/spline_warp.h"
+
+namespace sdslam {
+
+struct NrsfmOptions {
+  double k_range = 3.0;     // multi-start grid over [-k_range, k_range]^2 (normalised units)
+  int starts_per_side = 7;  // starts along each axis
+  int iterations = 30;      // Gauss-Newton iterations per start
+  double max_residual =
+      0.02;  // points whose final residual (RMS of the normalised equations) exceeds
+             // this fail; it grows with curvature (infinitesimal planarity)
+  bool Check(std::string* why) const;
+};
+
+struct NrsfmPoint {
+  bool ok = false;
+  Eigen::Vector2d k = Eigen::Vector2d::Zero();
+  Eigen::Vector3d normal =
+      Eigen::Vector3d::UnitZ();  // unit, camera frame of the reference, facing it
+  double residual = 0;           // RMS of the equations at the solution
+  double uncertainty = 0;  // sqrt of the largest eigenvalue of the inverse Gauss-Newton Hessian
+};
+
+struct NrsfmSummary {
+  bool ok = false;
+  std::string message;
+  int points = 0, solved = 0;
+};
+
+// `points`: normalised coordinates in the reference keyframe; `warps[j]`: reference -> view j
+// in normalised coordinates. Needs at least two warps.
+NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
+                          const std::vector<SplineWarp>& warps, const NrsfmOptions& options,
+                          std::vector<NrsfmPoint>* out);
+
+// The two residuals of one view pair at one point for a given k (exposed for tests).
+Eigen::Vector2d IsometryResiduals(const Eigen::Vector2d& x, const Eigen::Vector2d& k,
+                                  const Eigen::Vector2d& y, const Eigen::Matrix2d& J,
+                                  const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
+                                  const Eigen::Vector2d& hyy);
+
+}  // namespace sdslam

@@ -1,0 +1,105 @@
+// Isometric NRSfM on a sheet bent isometrically into cylinders of different radii and seen by
+// different cameras: the normals of the reference view must come back.
+#include "slam/mapping/nrsfm.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include "core/random.h"
+
+namespace sdslam {
+namespace {
+
+struct View {
+  double radius;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;  // cam_from_sheet
+};
+
+// The sheet point with arc-length coordinates (s, t), bent into a cylinder of radius r.
+Eigen::Vector3d Sheet(double s, double t, double r) {
+  return {r * std::sin(s / r), t, r * (1 - std::cos(s / r))};
+}
+Eigen::Vector3d SheetNormal(double s, double r) {
+  const Eigen::Vector3d ds(std::cos(s / r), 0, std::sin(s / r)), dt(0, 1, 0);
+  return ds.cross(dt).normalized();
+}
+
+std::vector<View> Views(double radius_scale) {
+  auto rot = [](double ax, double ay, double az) {
+    return (Eigen::AngleAxisd(az, Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(ay, Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(ax, Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+  };
+  const double k = radius_scale;
+  return {{0.35 * k, rot(0.1, -0.2, 0.0), {0.02, 0.0, 0.5}},
+          {0.6 * k, rot(-0.15, 0.25, 0.1), {-0.03, 0.02, 0.55}},
+          {0.25 * k, rot(0.2, 0.1, -0.15), {0.0, -0.02, 0.45}},
+          {1.5 * k, rot(0.0, -0.3, 0.05), {0.04, 0.01, 0.6}}};
+}
+
+// Median and 90th-percentile normal errors (degrees) over the interior points of the reference
+// view, for cylinders of radii scaled by `radius_scale` (base radii 0.25-1.5 m at 0.5 m).
+std::pair<double, double> NormalErrors(double radius_scale) {
+  const std::vector<View> views = Views(radius_scale);
+  std::vector<std::vector<Eigen::Vector2d>> x(views.size());
+  std::vector<Eigen::Vector3d> true_normal;
+  std::vector<bool> interior;
+  for (int i = 0; i < 25; ++i)
+    for (int j = 0; j < 25; ++j) {
+      const double s = -0.12 + 0.24 * i / 24, t = -0.12 + 0.24 * j / 24;
+      for (size_t v = 0; v < views.size(); ++v) {
+        const Eigen::Vector3d p = views[v].R * Sheet(s, t, views[v].radius) + views[v].t;
+        x[v].push_back(p.head<2>() / p.z());
+      }
+      Eigen::Vector3d n = views[0].R * SheetNormal(s, views[0].radius);
+      const Eigen::Vector3d p0 = views[0].R * Sheet(s, t, views[0].radius) + views[0].t;
+      if (n.dot(p0) > 0) n = -n;
+      true_normal.push_back(n);
+      interior.push_back(i >= 3 && i <= 21 && j >= 3 && j <= 21);
+    }
+  WarpOptions wo;
+  wo.grid = 8;
+  wo.smoothness = 1e-7;
+  wo.huber_px = 1e-3;  // normalised units
+  std::vector<SplineWarp> warps(views.size() - 1);
+  for (size_t v = 1; v < views.size(); ++v) EXPECT_TRUE(warps[v - 1].Fit(x[0], x[v], wo).ok);
+  std::vector<NrsfmPoint> out;
+  const NrsfmSummary s = SolveNormals(x[0], warps, NrsfmOptions(), &out);
+  EXPECT_TRUE(s.ok) << s.message;
+  std::vector<double> err;
+  for (size_t p = 0; p < out.size(); ++p) {
+    if (!interior[p]) continue;
+    EXPECT_TRUE(out[p].ok) << "point " << p << " residual " << out[p].residual;
+    err.push_back(std::acos(std::clamp(out[p].normal.dot(true_normal[p]), -1.0, 1.0)) * 180 / M_PI);
+  }
+  std::sort(err.begin(), err.end());
+  return {err[err.size() / 2], err[err.size() * 9 / 10]};
+}
+
+TEST(Nrsfm, ExactForAPlaneSeenFromSeveralViews) {
+  const auto [median, p90] = NormalErrors(1e6);  // radii of 250 km: a plane
+  EXPECT_LT(median, 0.05);
+  EXPECT_LT(p90, 0.1);
+}
+
+// Infinitesimal planarity is an approximation: the error grows with the curvature relative to
+// the depth (measured: 0.9 deg for radii 2-12 m, 1.8 deg for 1-6 m, 3.5 deg for 0.5-3 m,
+// 6.6 deg for 0.25-1.5 m, all at 0.5 m).
+TEST(Nrsfm, RecoversTheNormalsOfAnIsometricallyBentSheet) {
+  const auto [median, p90] = NormalErrors(4);  // radii 1.0-6 m, seen from about 0.5 m
+  EXPECT_LT(median, 3.0);
+  EXPECT_LT(p90, 4.0);
+}
+
+TEST(Nrsfm, NeedsTwoWarps) {
+  std::vector<NrsfmPoint> out;
+  const NrsfmSummary s = SolveNormals({{0, 0}}, {SplineWarp()}, NrsfmOptions(), &out);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("at least two warps"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sdslam
