@@ -1,5 +1,7 @@
 add_library(sdslam_mapping
+  bspline_grid.cc
   nrsfm.cc
+  shape_from_normals.cc
   spline_warp.cc
 )
 target_include_directories(sdslam_mapping PUBLIC ${PROJECT_SOURCE_DIR})

@@ -19,51 +19,6 @@ bool WarpOptions::Check(std::string* why) const {
   return true;
 }
 
-namespace {
-// Uniform cubic B-spline basis on u in [0, 1) and its first two derivatives.
-void Cubic(double u, double b[4], double d1[4], double d2[4]) {
-  const double u2 = u * u, u3 = u2 * u;
-  b[0] = (1 - 3 * u + 3 * u2 - u3) / 6;
-  b[1] = (4 - 6 * u2 + 3 * u3) / 6;
-  b[2] = (1 + 3 * u + 3 * u2 - 3 * u3) / 6;
-  b[3] = u3 / 6;
-  d1[0] = (-3 + 6 * u - 3 * u2) / 6;
-  d1[1] = (-12 * u + 9 * u2) / 6;
-  d1[2] = (3 + 6 * u - 9 * u2) / 6;
-  d1[3] = 3 * u2 / 6;
-  d2[0] = (6 - 6 * u) / 6;
-  d2[1] = (-12 + 18 * u) / 6;
-  d2[2] = (6 - 18 * u) / 6;
-  d2[3] = 6 * u / 6;
-}
-}  // namespace
-
-void SplineWarp::Basis(const Eigen::Vector2d& x, int order, double w[6][16], int idx[16]) const {
-  const double tx = std::clamp((x.x() - origin_.x()) / h_, 0.0, g_ - 1e-9);
-  const double ty = std::clamp((x.y() - origin_.y()) / h_, 0.0, g_ - 1e-9);
-  const int ix = std::min(static_cast<int>(tx), g_ - 1),
-            iy = std::min(static_cast<int>(ty), g_ - 1);
-  double bx[4], dx[4], ddx[4], by[4], dy[4], ddy[4];
-  Cubic(tx - ix, bx, dx, ddx);
-  Cubic(ty - iy, by, dy, ddy);
-  const double s1 = 1 / h_, s2 = 1 / (h_ * h_);
-  for (int b = 0; b < 4; ++b)
-    for (int a = 0; a < 4; ++a) {
-      const int k = b * 4 + a;
-      idx[k] = (iy + b) * n_ + (ix + a);
-      w[0][k] = bx[a] * by[b];
-      if (order >= 1) {
-        w[1][k] = dx[a] * by[b] * s1;
-        w[2][k] = bx[a] * dy[b] * s1;
-      }
-      if (order >= 2) {
-        w[3][k] = ddx[a] * by[b] * s2;
-        w[4][k] = dx[a] * dy[b] * s2;
-        w[5][k] = bx[a] * ddy[b] * s2;
-      }
-    }
-}
-
 WarpFitSummary SplineWarp::Fit(const std::vector<Eigen::Vector2d>& src,
                                const std::vector<Eigen::Vector2d>& dst, const WarpOptions& o) {
   WarpFitSummary s;
@@ -89,27 +44,13 @@ WarpFitSummary SplineWarp::Fit(const std::vector<Eigen::Vector2d>& src,
     s.message = "the correspondences cover no area";
     return s;
   }
-  g_ = o.grid;
-  n_ = g_ + 3;
-  h_ = extent * (1 + 1e-6) / g_;
-  origin_ = lo;
-  const int m = n_ * n_;
-  // Bending energy: integral over the domain of |eta_xx|^2 + 2|eta_xy|^2 + |eta_yy|^2, by
-  // 4x4 samples per cell (midpoint rule), in the same quadratic form for x and y.
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(m, m);
+  grid_ = CubicBSplineGrid(lo, extent, o.grid);
+  const int m = grid_.num_controls();
+  // Bending energy: integral over the domain of |eta_xx|^2 + 2|eta_xy|^2 + |eta_yy|^2, the
+  // same quadratic form for x and y.
+  const Eigen::MatrixXd R = grid_.BendingEnergy();
   double w[6][16];
   int idx[16];
-  const int q = 4;
-  const double area = (h_ / q) * (h_ / q);
-  for (int cy = 0; cy < g_ * q; ++cy)
-    for (int cx = 0; cx < g_ * q; ++cx) {
-      Basis(origin_ + h_ / q * Eigen::Vector2d(cx + 0.5, cy + 0.5), 2, w, idx);
-      for (int d : {3, 4, 5}) {
-        const double f = (d == 4 ? 2.0 : 1.0) * area;
-        for (int a = 0; a < 16; ++a)
-          for (int b = 0; b < 16; ++b) R(idx[a], idx[b]) += f * w[d][a] * w[d][b];
-      }
-    }
   // Normalise: the energy of the domain vs the mean residual, so `smoothness` is scale free.
   const double lambda = o.smoothness * std::pow(extent, 2) / src.size();
   std::vector<double> weight(src.size(), 1.0);
@@ -121,7 +62,7 @@ WarpFitSummary SplineWarp::Fit(const std::vector<Eigen::Vector2d>& src,
     Eigen::MatrixXd A = stiffen * lambda * src.size() * R;
     Eigen::MatrixXd b = Eigen::MatrixXd::Zero(m, 2);
     for (size_t k = 0; k < src.size(); ++k) {
-      Basis(src[k], 0, w, idx);
+      grid_.Basis(src[k], 0, w, idx);
       for (int a = 0; a < 16; ++a) {
         for (int c = 0; c < 16; ++c) A(idx[a], idx[c]) += weight[k] * w[0][a] * w[0][c];
         b.row(idx[a]) += weight[k] * w[0][a] * dst[k].transpose();
@@ -160,7 +101,7 @@ WarpFitSummary SplineWarp::Fit(const std::vector<Eigen::Vector2d>& src,
 Eigen::Vector2d SplineWarp::Apply(const Eigen::Vector2d& x) const {
   double w[6][16];
   int idx[16];
-  Basis(x, 0, w, idx);
+  grid_.Basis(x, 0, w, idx);
   Eigen::Vector2d y = Eigen::Vector2d::Zero();
   for (int k = 0; k < 16; ++k) y += w[0][k] * control_.row(idx[k]).transpose();
   return y;
@@ -169,7 +110,7 @@ Eigen::Vector2d SplineWarp::Apply(const Eigen::Vector2d& x) const {
 Eigen::Matrix2d SplineWarp::Jacobian(const Eigen::Vector2d& x) const {
   double w[6][16];
   int idx[16];
-  Basis(x, 1, w, idx);
+  grid_.Basis(x, 1, w, idx);
   Eigen::Matrix2d J = Eigen::Matrix2d::Zero();
   for (int k = 0; k < 16; ++k) {
     J.col(0) += w[1][k] * control_.row(idx[k]).transpose();
@@ -182,7 +123,7 @@ void SplineWarp::SecondDerivatives(const Eigen::Vector2d& x, Eigen::Vector2d* xx
                                    Eigen::Vector2d* xy, Eigen::Vector2d* yy) const {
   double w[6][16];
   int idx[16];
-  Basis(x, 2, w, idx);
+  grid_.Basis(x, 2, w, idx);
   xx->setZero();
   xy->setZero();
   yy->setZero();

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "slam/mapping/bspline_grid.h"
+
 namespace sdslam {
 
 struct WarpOptions {
@@ -43,13 +45,8 @@ class SplineWarp {
                          Eigen::Vector2d* yy) const;
 
  private:
-  // Basis weights (value, d/dx, d/dy, d2/dx2, d2/dxdy, d2/dy2) of the 16 control points that
-  // influence x, and their indices.
-  void Basis(const Eigen::Vector2d& x, int order, double w[6][16], int idx[16]) const;
   bool fitted_ = false;
-  int g_ = 0, n_ = 0;  // cells per side, control points per side (g + 3)
-  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
-  double h_ = 1;                                      // cell size, pixels
+  CubicBSplineGrid grid_;
   Eigen::Matrix<double, Eigen::Dynamic, 2> control_;  // n^2 x 2
 };
 

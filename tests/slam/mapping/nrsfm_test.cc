@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "core/random.h"
+#include "slam/mapping/shape_from_normals.h"
 
 namespace sdslam {
 namespace {
@@ -42,11 +43,34 @@ std::vector<View> Views(double radius_scale) {
 
 // Median and 90th-percentile normal errors (degrees) over the interior points of the reference
 // view, for cylinders of radii scaled by `radius_scale` (base radii 0.25-1.5 m at 0.5 m).
-std::pair<double, double> NormalErrors(double radius_scale) {
-  const std::vector<View> views = Views(radius_scale);
-  std::vector<std::vector<Eigen::Vector2d>> x(views.size());
+struct SheetCase {
+  std::vector<Eigen::Vector2d> x0;  // reference view, normalised
+  std::vector<double> depth0;       // true z-depth in the reference view
   std::vector<Eigen::Vector3d> true_normal;
   std::vector<bool> interior;
+  std::vector<NrsfmPoint> nrsfm;
+};
+SheetCase Solve(double radius_scale);
+
+std::pair<double, double> NormalErrors(double radius_scale) {
+  const SheetCase c = Solve(radius_scale);
+  std::vector<double> err;
+  for (size_t p = 0; p < c.nrsfm.size(); ++p) {
+    if (!c.interior[p]) continue;
+    EXPECT_TRUE(c.nrsfm[p].ok) << "point " << p << " residual " << c.nrsfm[p].residual;
+    err.push_back(std::acos(std::clamp(c.nrsfm[p].normal.dot(c.true_normal[p]), -1.0, 1.0)) * 180 /
+                  M_PI);
+  }
+  std::sort(err.begin(), err.end());
+  return {err[err.size() / 2], err[err.size() * 9 / 10]};
+}
+
+SheetCase Solve(double radius_scale) {
+  SheetCase c;
+  const std::vector<View> views = Views(radius_scale);
+  std::vector<std::vector<Eigen::Vector2d>> x(views.size());
+  std::vector<Eigen::Vector3d>& true_normal = c.true_normal;
+  std::vector<bool>& interior = c.interior;
   for (int i = 0; i < 25; ++i)
     for (int j = 0; j < 25; ++j) {
       const double s = -0.12 + 0.24 * i / 24, t = -0.12 + 0.24 * j / 24;
@@ -58,6 +82,7 @@ std::pair<double, double> NormalErrors(double radius_scale) {
       const Eigen::Vector3d p0 = views[0].R * Sheet(s, t, views[0].radius) + views[0].t;
       if (n.dot(p0) > 0) n = -n;
       true_normal.push_back(n);
+      c.depth0.push_back(p0.z());
       interior.push_back(i >= 3 && i <= 21 && j >= 3 && j <= 21);
     }
   WarpOptions wo;
@@ -66,17 +91,28 @@ std::pair<double, double> NormalErrors(double radius_scale) {
   wo.huber_px = 1e-3;  // normalised units
   std::vector<SplineWarp> warps(views.size() - 1);
   for (size_t v = 1; v < views.size(); ++v) EXPECT_TRUE(warps[v - 1].Fit(x[0], x[v], wo).ok);
-  std::vector<NrsfmPoint> out;
-  const NrsfmSummary s = SolveNormals(x[0], warps, NrsfmOptions(), &out);
+  const NrsfmSummary s = SolveNormals(x[0], warps, NrsfmOptions(), &c.nrsfm);
   EXPECT_TRUE(s.ok) << s.message;
-  std::vector<double> err;
-  for (size_t p = 0; p < out.size(); ++p) {
-    if (!interior[p]) continue;
-    EXPECT_TRUE(out[p].ok) << "point " << p << " residual " << out[p].residual;
-    err.push_back(std::acos(std::clamp(out[p].normal.dot(true_normal[p]), -1.0, 1.0)) * 180 / M_PI);
-  }
-  std::sort(err.begin(), err.end());
-  return {err[err.size() / 2], err[err.size() * 9 / 10]};
+  c.x0 = x[0];
+  return c;
+}
+
+// RMS depth error (percent of the mean depth) of a surface against the truth after the best scale.
+double DepthErrorPercent(const DepthSurface& d, const SheetCase& c) {
+  double num = 0, den = 0, mean = 0;
+  int n = 0;
+  for (size_t p = 0; p < c.x0.size(); ++p)
+    if (c.interior[p]) {
+      num += d.Depth(c.x0[p]) * c.depth0[p];
+      den += d.Depth(c.x0[p]) * d.Depth(c.x0[p]);
+      mean += c.depth0[p];
+      ++n;
+    }
+  const double s = num / den;
+  double sse = 0;
+  for (size_t p = 0; p < c.x0.size(); ++p)
+    if (c.interior[p]) sse += std::pow(s * d.Depth(c.x0[p]) - c.depth0[p], 2);
+  return 100 * std::sqrt(sse / n) / (mean / n);
 }
 
 TEST(Nrsfm, ExactForAPlaneSeenFromSeveralViews) {
@@ -92,6 +128,31 @@ TEST(Nrsfm, RecoversTheNormalsOfAnIsometricallyBentSheet) {
   const auto [median, p90] = NormalErrors(4);  // radii 1.0-6 m, seen from about 0.5 m
   EXPECT_LT(median, 3.0);
   EXPECT_LT(p90, 4.0);
+}
+
+TEST(ShapeFromNormals, IntegratesTrueNormalsToTheShape) {
+  const SheetCase c = Solve(1.0);  // strongly bent: radii 0.25-1.5 m
+  std::vector<Eigen::Vector2d> k;
+  for (size_t p = 0; p < c.x0.size(); ++p) {
+    const Eigen::Vector3d e(c.x0[p].x(), c.x0[p].y(), 1);
+    k.push_back(c.true_normal[p].head<2>() / c.true_normal[p].dot(e));
+  }
+  DepthSurface d;
+  ASSERT_TRUE(d.Fit(c.x0, k, {}, ShapeFromNormalsOptions()).ok);
+  EXPECT_LT(DepthErrorPercent(d, c), 0.1);
+}
+
+TEST(ShapeFromNormals, NrsfmNormalsGiveTheShapeWithinOnePercent) {
+  const SheetCase c = Solve(4);
+  std::vector<Eigen::Vector2d> pts, k;
+  for (size_t p = 0; p < c.x0.size(); ++p)
+    if (c.nrsfm[p].ok) {
+      pts.push_back(c.x0[p]);
+      k.push_back(c.nrsfm[p].k);
+    }
+  DepthSurface d;
+  ASSERT_TRUE(d.Fit(pts, k, {}, ShapeFromNormalsOptions()).ok);
+  EXPECT_LT(DepthErrorPercent(d, c), 1.0);
 }
 
 TEST(Nrsfm, NeedsTwoWarps) {
