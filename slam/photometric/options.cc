@@ -42,7 +42,7 @@ bool LkOptions::Check(std::string* why) const {
 }
 
 bool SsimOptions::Check(std::string* why) const {
-  if (!(threshold >= -1) || threshold > 1) {
+  if (!(threshold >= -1) || threshold > 1 || !(local_map_threshold >= -1) || local_map_threshold > 1) {
     std::ostringstream s;
     s << "ssim threshold " << threshold << " out of range -1..1";
     return Fail(why, s.str());

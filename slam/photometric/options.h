@@ -26,8 +26,8 @@ struct LkOptions {
 
 struct SsimOptions {
   bool enabled = true;
-  double threshold = 0.85;   // reject a track below this SSIM (DESIGN.md: 0.85 frame to frame,
-                             // 0.75 when re-finding local-map points)
+  double threshold = 0.85;   // reject a frame-to-frame track below this SSIM
+  double local_map_threshold = 0.75;  // the same when re-finding local-map points (homography LK)
   bool Check(std::string* why) const;
 };
 
