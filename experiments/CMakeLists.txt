@@ -1,6 +1,8 @@
 add_library(sdslam_cli STATIC
   evaluate_cmd.cc
   flags.cc
+  nrsfm_cmd.cc
+  nrsfm_experiment.cc
   output_dir.cc
   progress.cc
   sft_cmd.cc
@@ -8,9 +10,10 @@ add_library(sdslam_cli STATIC
   simulate_cmd.cc
   track_cmd.cc
   track_experiment.cc
+  track_surface.cc
 )
 target_include_directories(sdslam_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_sim sdslam_photometric sdslam_deformation opencv_imgcodecs PRIVATE sdslam_flags)
+target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_sim sdslam_photometric sdslam_deformation sdslam_mapping opencv_imgcodecs PRIVATE sdslam_flags)
 
 add_executable(sdslam main.cc)
 target_link_libraries(sdslam PRIVATE sdslam_cli sdslam_flags)

@@ -8,5 +8,6 @@ int SimulateCommand(int argc, char** argv);
 int EvaluateCommand(int argc, char** argv);
 int TrackCommand(int argc, char** argv);
 int SftCommand(int argc, char** argv);
+int NrsfmCommand(int argc, char** argv);
 
 }  // namespace sdslam

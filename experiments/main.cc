@@ -22,6 +22,8 @@ const Command kCommands[] = {
      sdslam::TrackCommand},
     {"sft", "shape-from-template bench: deformable tracking of pose and mesh, scored by evaluate",
      sdslam::SftCommand},
+    {"nrsfm", "mapping bench: warps, isometric NRSfM and shape-from-normals against ground truth",
+     sdslam::NrsfmCommand},
 };
 
 void PrintHelp() {

@@ -8,6 +8,7 @@
 #include "core/image.h"
 #include "core/io/text_io.h"
 #include "core/metrics/sim3.h"
+#include "experiments/track_surface.h"
 #include "slam/photometric/lk_tracker.h"
 #include "slam/photometric/opencv_lk.h"
 
@@ -26,58 +27,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Where each ground-truth track lies on the mesh: a face, found once at frame 0.
-struct SurfaceGeometry {
-  MatrixX3i F;
-  std::vector<MatrixX3d> vertices;  // per frame, world
-  std::vector<int> face_of_track;
-  std::vector<StampedPose> poses;
-};
-
-Status LoadGeometry(const SequenceReader& seq, const GroundTruthTracks& gt,
-                    const std::vector<TrackRow>& rows, SurfaceGeometry* g) {
-  TriangleMesh rest;
-  SDSLAM_RETURN_IF_ERROR(seq.LoadRestMesh(&rest));
-  SDSLAM_RETURN_IF_ERROR(seq.LoadVertices(rest.num_vertices(), &g->vertices));
-  SDSLAM_RETURN_IF_ERROR(seq.LoadPoses(&g->poses));
-  g->F = rest.F;
-  // Face bounding boxes at frame 0, then an exact point-in-triangle test (the tracks are
-  // barycentric points of the mesh, so one face holds each at distance ~0).
-  const MatrixX3d& V = g->vertices[0];
-  const int nf = static_cast<int>(g->F.rows());
-  std::vector<Eigen::AlignedBox3d> boxes(nf);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) boxes[f].extend(Eigen::Vector3d(V.row(g->F(f, k))));
-  g->face_of_track.assign(gt.num_tracks, -1);
-  for (const TrackRow& r : rows) {
-    if (r.frame != 0) continue;
-    double best = 1e-4;  // 0.1 mm
-    for (int f = 0; f < nf; ++f) {
-      if (boxes[f].exteriorDistance(r.p_in_world) > best) continue;
-      const Eigen::Vector3d a = V.row(g->F(f, 0)), b = V.row(g->F(f, 1)), c = V.row(g->F(f, 2));
-      const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
-      const Eigen::Vector3d p = r.p_in_world - n * n.dot(r.p_in_world - a);
-      // Barycentric inside test.
-      const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = p - a;
-      const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0),
-                   d21 = v2.dot(v1);
-      const double den = d00 * d11 - d01 * d01;
-      const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
-      if (v < -1e-6 || w < -1e-6 || v + w > 1 + 1e-6) continue;
-      const double dist = std::abs(n.dot(r.p_in_world - a));
-      if (dist <= best) {
-        best = dist;
-        g->face_of_track[r.track_id] = f;
-      }
-    }
-  }
-  return Status::Ok();
-}
-
 // Paper eq. 3 with ground-truth geometry: the local surface element's rigid motion from the
 // seed frame's camera to the current camera (Kabsch on its triangle), its normal and distance.
-bool GroundTruthHomography(const SurfaceGeometry& g, const Camera& cam, int track, int seed,
-                           int frame, Eigen::Matrix3d* H) {
+bool GroundTruthHomography(const TrackSurface& g, const Camera& cam, int track, int seed, int frame,
+                           Eigen::Matrix3d* H) {
   const int f = g.face_of_track[track];
   if (f < 0) return false;
   const Rigid3d c0 = g.poses[seed].world_from_cam.Inverse(),
@@ -129,8 +82,8 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
   const TrackerOptions& to = o.tracker;
   const bool homography = to.model == TrackerModel::kHomography;
   const bool opencv = to.model == TrackerModel::kOpenCv;
-  SurfaceGeometry geometry;
-  if (homography) SDSLAM_RETURN_IF_ERROR(LoadGeometry(seq, gt, rows, &geometry));
+  TrackSurface geometry;
+  if (homography) SDSLAM_RETURN_IF_ERROR(LoadTrackSurface(seq, rows, gt.num_tracks, &geometry));
 
   *r = TrackExperimentResult();
   r->frames = n;

@@ -1,7 +1,7 @@
 // `sdslam evaluate` run as a user would: files written, table printed, errors named.
-#include <filesystem>
-
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 #include "core/io/atomic_file.h"
 #include "core/io/run_io.h"
@@ -20,7 +20,10 @@ using testing::TempDir;
 TEST(EvaluateCommand, ScoresARunBuiltFromTheGroundTruth) {
   TempDir dir;
   const std::string seq = dir / "seq", run = dir / "run";
-  Result r = RunSdslam("simulate --scene mandala --level 1 --frames 6 --width 160 --height 120 --grid 41 --quiet --out " + seq);
+  Result r = RunSdslam(
+      "simulate --scene mandala --level 1 --frames 6 --width 160 --height 120 --grid 41 --quiet "
+      "--out " +
+      seq);
   ASSERT_EQ(r.code, 0) << r.output;
   SequenceReader reader;
   ASSERT_TRUE(reader.Open(seq).ok());
@@ -38,7 +41,9 @@ TEST(EvaluateCommand, ScoresARunBuiltFromTheGroundTruth) {
     traj += FormatTumLine(poses[t].timestamp, poses[t].world_from_cam);
   }
   for (const TrackRow& t : tracks)
-    if (t.visible) AppendPointRow(&points, {t.frame, t.track_id, t.uv, 3.0 * (poses[t.frame].world_from_cam.Inverse() * t.p_in_world)});
+    if (t.visible)
+      AppendPointRow(&points, {t.frame, t.track_id, t.uv,
+                               3.0 * (poses[t.frame].world_from_cam.Inverse() * t.p_in_world)});
   ASSERT_TRUE(MakeDirectories(run).ok());
   ASSERT_TRUE(WriteFileAtomic(run + "/frames.csv", frames).ok());
   ASSERT_TRUE(WriteFileAtomic(run + "/points.csv", points).ok());
@@ -49,9 +54,11 @@ TEST(EvaluateCommand, ScoresARunBuiltFromTheGroundTruth) {
   EXPECT_NE(r.output.find("rmse_mm"), std::string::npos);
   EXPECT_NE(r.output.find("6 / 6"), std::string::npos) << r.output;
   const std::string json = ReadAll(run + "/metrics.json");
-  for (const char* key : {"\"rmse_mm\"", "\"mean_error_mm\"", "\"scale_drift\"", "\"scale_max_over_min\"", "\"frames_evaluated\": 6",
-                          "\"frames_total\": 6", "\"tracked_fraction\": 1", "\"ate_rmse_mm\"", "\"protocol\": \"sd-defslam\"",
-                          "\"min_points\": 20", "\"inlier_sigmas\": 2.5"})
+  for (const char* key :
+       {"\"rmse_mm\"", "\"mean_error_mm\"", "\"scale_drift\"", "\"scale_max_over_min\"",
+        "\"frames_evaluated\": 6", "\"frames_total\": 6", "\"tracked_fraction\": 1",
+        "\"ate_rmse_mm\"", "\"protocol\": \"sd-defslam\"", "\"min_points\": 20",
+        "\"inlier_sigmas\": 2.5"})
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
   const std::string csv = ReadAll(run + "/frames_eval.csv");
   EXPECT_EQ(csv.rfind("frame,n_points,n_usable,evaluated,scale_rmse,error_rmse_m", 0), 0u);

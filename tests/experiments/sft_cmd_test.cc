@@ -1,7 +1,7 @@
 // `sdslam sft` then `sdslam evaluate`, as a user runs them: a complete run folder, scored.
-#include <filesystem>
-
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 #include "tests/experiments/run_sdslam.h"
 #include "tests/test_util.h"
@@ -17,17 +17,24 @@ using testing::TempDir;
 TEST(SftCommand, WritesARunFolderThatEvaluateScores) {
   TempDir dir;
   const std::string seq = dir / "seq", run = dir / "run";
-  Result r = RunSdslam("simulate --scene mandala --level 1 --frames 8 --width 320 --height 240 --grid 41 --quiet --out " + seq);
+  Result r = RunSdslam(
+      "simulate --scene mandala --level 1 --frames 8 --width 320 --height 240 --grid 41 --quiet "
+      "--out " +
+      seq);
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* corr : {"gt", "lk"}) {
-    r = RunSdslam("sft --quiet --sequence " + seq + " --out " + run + " --noise-px 0.5 --correspondences " + corr);
+    r = RunSdslam("sft --quiet --sequence " + seq + " --out " + run +
+                  " --noise-px 0.5 --correspondences " + corr);
     ASSERT_EQ(r.code, 0) << r.output;
-    for (const char* f : {"run.yaml", "trajectory.txt", "frames.csv", "points.csv", "map/template_rest.ply", "map/template_final.ply"})
+    for (const char* f : {"run.yaml", "trajectory.txt", "frames.csv", "points.csv",
+                          "map/template_rest.ply", "map/template_final.ply"})
       EXPECT_TRUE(std::filesystem::is_regular_file(run + "/" + f)) << f;
-    EXPECT_NE(ReadAll(run + "/run.yaml").find("correspondences: " + std::string(corr)), std::string::npos);
+    EXPECT_NE(ReadAll(run + "/run.yaml").find("correspondences: " + std::string(corr)),
+              std::string::npos);
     r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + seq);
     ASSERT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(ReadAll(run + "/metrics.json").find("\"frames_evaluated\": 8"), std::string::npos) << ReadAll(run + "/metrics.json");
+    EXPECT_NE(ReadAll(run + "/metrics.json").find("\"frames_evaluated\": 8"), std::string::npos)
+        << ReadAll(run + "/metrics.json");
   }
 }
 

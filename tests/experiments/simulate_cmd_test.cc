@@ -1,10 +1,10 @@
 // The `sdslam simulate` command line, run as a user would run it.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "tests/experiments/run_sdslam.h"
 #include "tests/test_util.h"
@@ -12,8 +12,8 @@
 namespace sdslam {
 namespace {
 
-using testing::RunSdslam;
 using testing::Result;
+using testing::RunSdslam;
 using testing::TempDir;
 using testing::WriteAll;
 
@@ -22,7 +22,8 @@ const char* kSmall = " --frames 3 --width 96 --height 72 --grid 21 --quiet";
 TEST(SimulateCommand, HelpListsEveryOptionWithItsDefault) {
   const Result r = RunSdslam("simulate --help");
   EXPECT_EQ(r.code, 0);
-  for (const char* opt : {"--scene", "--level", "--frames", "--seed", "--out", "--width", "--height", "--texture", "--tools", "--noise"})
+  for (const char* opt : {"--scene", "--level", "--frames", "--seed", "--out", "--width",
+                          "--height", "--texture", "--tools", "--noise"})
     EXPECT_NE(r.output.find(opt), std::string::npos) << opt;
   EXPECT_NE(r.output.find("(default: 640)"), std::string::npos);
   const Result top = RunSdslam("--help");
@@ -33,7 +34,8 @@ TEST(SimulateCommand, HelpListsEveryOptionWithItsDefault) {
 TEST(SimulateCommand, ListScenesPrintsOneLineEach) {
   const Result r = RunSdslam("simulate --list-scenes");
   EXPECT_EQ(r.code, 0);
-  for (const char* s : {"mandala ", "organ ", "heart ", "exploration "}) EXPECT_NE(r.output.find(s), std::string::npos) << s;
+  for (const char* s : {"mandala ", "organ ", "heart ", "exploration "})
+    EXPECT_NE(r.output.find(s), std::string::npos) << s;
 }
 
 TEST(SimulateCommand, WritesASequenceAndPrintsItsSummary) {
@@ -41,13 +43,15 @@ TEST(SimulateCommand, WritesASequenceAndPrintsItsSummary) {
   const Result r = RunSdslam("simulate --scene mandala --level 1 --out " + (dir / "seq") + kSmall);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("3 frames 96x72"), std::string::npos) << r.output;
-  for (const char* f : {"sequence.yaml", "calib.yaml", "times.txt", "images/000002.png", "groundtruth/poses.txt",
-                        "groundtruth/depth/000002.tiff", "groundtruth/masks/000002.png", "groundtruth/tracks.csv",
-                        "groundtruth/mesh/rest.ply", "groundtruth/mesh/vertices.bin", "groundtruth/lights.txt"})
+  for (const char* f :
+       {"sequence.yaml", "calib.yaml", "times.txt", "images/000002.png", "groundtruth/poses.txt",
+        "groundtruth/depth/000002.tiff", "groundtruth/masks/000002.png", "groundtruth/tracks.csv",
+        "groundtruth/mesh/rest.ply", "groundtruth/mesh/vertices.bin", "groundtruth/lights.txt"})
     EXPECT_TRUE(std::filesystem::is_regular_file(dir / ("seq/" + std::string(f)))) << f;
   EXPECT_FALSE(std::filesystem::exists(dir / "seq.partial"));
   // Running again replaces the previous sequence.
-  const Result again = RunSdslam("simulate --scene mandala --level 1 --frames 2 --out " + (dir / "seq") + " --width 96 --height 72 --grid 21 --quiet");
+  const Result again = RunSdslam("simulate --scene mandala --level 1 --frames 2 --out " +
+                                 (dir / "seq") + " --width 96 --height 72 --grid 21 --quiet");
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "seq/images/000002.png"));
 }
@@ -67,10 +71,12 @@ TEST(SimulateCommand, BadInputFailsClearly) {
   EXPECT_NE(r.output.find(dir / "file"), std::string::npos) << r.output;
   // An unreadable texture.
   WriteAll(dir / "tex.png", "this is not a png");
-  r = RunSdslam("simulate --scene mandala --texture " + (dir / "tex.png") + " --out " + (dir / "y") + kSmall);
+  r = RunSdslam("simulate --scene mandala --texture " + (dir / "tex.png") + " --out " +
+                (dir / "y") + kSmall);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("tex.png: cannot read as an image"), std::string::npos) << r.output;
-  r = RunSdslam("simulate --scene mandala --texture " + (dir / "none.png") + " --out " + (dir / "y") + kSmall);
+  r = RunSdslam("simulate --scene mandala --texture " + (dir / "none.png") + " --out " +
+                (dir / "y") + kSmall);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("none.png: no such file"), std::string::npos) << r.output;
   // A folder that holds something else is not replaced.
@@ -89,7 +95,8 @@ TEST(SimulateCommand, UserTextureIsUsed) {
   // A plain blue texture: the rendered cloth is blue.
   cv::Mat tex(64, 64, CV_8UC3, cv::Scalar(255, 0, 0));
   ASSERT_TRUE(cv::imwrite(dir / "blue.png", tex));
-  const Result r = RunSdslam("simulate --scene mandala --no-noise --texture " + (dir / "blue.png") + " --out " + (dir / "s") + kSmall);
+  const Result r = RunSdslam("simulate --scene mandala --no-noise --texture " + (dir / "blue.png") +
+                             " --out " + (dir / "s") + kSmall);
   ASSERT_EQ(r.code, 0) << r.output;
   const cv::Mat img = cv::imread(dir / "s/images/000000.png");
   const cv::Scalar m = cv::mean(img(cv::Rect(30, 20, 36, 32)));

@@ -1,0 +1,82 @@
+// sdslam nrsfm: the mapping bench (warps, isometric NRSfM, shape-from-normals) against ground
+// truth.
+#include <cstdio>
+#include <string>
+
+#include "core/io/atomic_file.h"
+#include "core/io/json_writer.h"
+#include "core/io/ply_io.h"
+#include "core/io/text_io.h"
+#include "experiments/commands.h"
+#include "experiments/flags.h"
+#include "experiments/nrsfm_experiment.h"
+
+namespace sdslam {
+
+int NrsfmCommand(int argc, char** argv) {
+  NrsfmExperimentOptions o;
+  std::string seq_dir, out, keyframes = "0,5,10,15,20";
+  FlagSet flags("sdslam nrsfm --sequence SEQ --keyframes 0,5,10,15,20 --out DIR [--noise-px S]",
+                "Isometric NRSfM for the first keyframe from the ground-truth tracks visible in "
+                "all the keyframes:\n"
+                "warps to the others, normals, shape-from-normals; writes DIR/metrics.json "
+                "(median_normal_error_deg,\n"
+                "depth_rmse_percent) and DIR/template.ply.");
+  flags.String("sequence", &seq_dir, "sequence folder with groundtruth/");
+  flags.String("keyframes", &keyframes,
+               "comma-separated frame indices; the first is the reference");
+  flags.String("out", &out, "output folder");
+  flags.Double("noise-px", &o.noise_px, "Gaussian noise on the correspondences, pixels");
+  flags.Uint64("seed", &o.seed, "seed of the noise");
+  flags.Int("warp-grid", &o.warp.grid, "B-spline cells per side of the warps");
+  flags.Double("warp-smoothness", &o.warp.smoothness, "bending weight of the warps");
+  flags.Int("template-grid", &o.template_grid, "nodes per side of the template");
+  flags.Require("sequence");
+  flags.Require("out");
+  if (const int code = ParseCommandLine(&flags, argc, argv, "nrsfm"); code >= 0) return code;
+  o.keyframes.clear();
+  for (auto f : SplitFields(keyframes, ',')) {
+    long k;
+    if (!ParseInt(f, &k))
+      return ReportError("nrsfm", "--keyframes: not a list of frame numbers: '" + keyframes + "'",
+                         2);
+    o.keyframes.push_back(static_cast<int>(k));
+  }
+  std::string why;
+  if (!o.Check(&why)) return ReportError("nrsfm", why, 2);
+  SequenceReader seq;
+  Status st = seq.Open(seq_dir);
+  if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
+  NrsfmExperimentResult r;
+  st = RunNrsfmExperiment(seq, o, &r);
+  if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
+  JsonWriter j;
+  j.Value("sequence", seq_dir);
+  j.Value("keyframes", keyframes);
+  j.Value("noise_px", o.noise_px);
+  j.Value("ok", r.ok);
+  j.Value("message", r.message);
+  j.Value("points", r.points);
+  j.Value("solved", r.solved);
+  j.Value("median_normal_error_deg",
+          r.ok ? std::optional<double>(r.median_normal_error_deg) : std::nullopt);
+  j.Value("p90_normal_error_deg",
+          r.ok ? std::optional<double>(r.p90_normal_error_deg) : std::nullopt);
+  j.Value("depth_rmse_percent", r.ok ? std::optional<double>(r.depth_rmse_percent) : std::nullopt);
+  st = MakeDirectories(out);
+  if (st.ok()) st = WriteFileAtomic(out + "/metrics.json", j.str());
+  if (st.ok() && r.ok) st = WritePly(out + "/template.ply", r.template_mesh);
+  if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
+  if (!r.ok) {
+    std::printf("nrsfm on %s: FAILED: %s (wrote %s/metrics.json)\n", seq_dir.c_str(),
+                r.message.c_str(), out.c_str());
+    return 1;
+  }
+  std::printf("nrsfm on %s, keyframes %s: %d points, %d solved\n", seq_dir.c_str(),
+              keyframes.c_str(), r.points, r.solved);
+  std::printf("  median_normal_error_deg %.2f (p90 %.2f)  depth_rmse_percent %.2f\n",
+              r.median_normal_error_deg, r.p90_normal_error_deg, r.depth_rmse_percent);
+  return 0;
+}
+
+}  // namespace sdslam

@@ -1,0 +1,42 @@
+// The mapping experiment (`sdslam nrsfm`): the ground-truth tracks visible in a set of
+// keyframes are the correspondences; warps from the first keyframe to the others, isometric
+// NRSfM normals and shape-from-normals are computed for the first keyframe and compared with
+// the true surface.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/io/sequence.h"
+#include "core/mesh.h"
+#include "core/status.h"
+#include "slam/mapping/nrsfm.h"
+#include "slam/mapping/shape_from_normals.h"
+
+namespace sdslam {
+
+struct NrsfmExperimentOptions {
+  std::vector<int> keyframes = {0, 5, 10, 15, 20};
+  double noise_px = 0;  // Gaussian noise on the correspondences
+  uint64_t seed = 1;
+  WarpOptions warp;
+  NrsfmOptions nrsfm;
+  ShapeFromNormalsOptions sfn;
+  int template_grid = 10;  // nodes per side of the template written as PLY
+  bool Check(std::string* why) const;
+};
+
+struct NrsfmExperimentResult {
+  bool ok = false;
+  std::string message;  // why it failed (degenerate input), for the summary
+  int points = 0, solved = 0;
+  double median_normal_error_deg = 0, p90_normal_error_deg = 0;
+  double depth_rmse_percent = 0;
+  std::vector<double> warp_rms_px;
+  TriangleMesh template_mesh;  // in the first keyframe's camera frame, relative scale
+};
+
+Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOptions& o,
+                          NrsfmExperimentResult* r);
+
+}  // namespace sdslam

@@ -1,0 +1,56 @@
+// `sdslam nrsfm` on a rigid cloth (exact for isometric NRSfM) and on degenerate input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "tests/experiments/run_sdslam.h"
+#include "tests/test_util.h"
+
+namespace sdslam {
+namespace {
+
+using testing::ReadAll;
+using testing::Result;
+using testing::RunSdslam;
+using testing::TempDir;
+
+double JsonNumber(const std::string& json, const std::string& key) {
+  const size_t p = json.find("\"" + key + "\": ");
+  return p == std::string::npos ? -1 : std::stod(json.substr(p + key.size() + 4));
+}
+
+TEST(NrsfmCommand, RigidClothNormalsAndShape) {
+  TempDir dir;
+  const std::string seq = dir / "seq";
+  Result r = RunSdslam("simulate --scene mandala --level 0 --frames 61 --quiet --out " + seq);
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,15,30,45,60 --out " + (dir / "out"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string json = ReadAll(dir / "out/metrics.json");
+  EXPECT_LT(JsonNumber(json, "median_normal_error_deg"), 2.0) << json;
+  EXPECT_LT(JsonNumber(json, "depth_rmse_percent"), 1.0) << json;
+  EXPECT_TRUE(std::filesystem::is_regular_file(dir / "out/template.ply"));
+}
+
+TEST(NrsfmCommand, DegenerateInputFailsInTheSummary) {
+  TempDir dir;
+  const std::string seq = dir / "seq";
+  Result r = RunSdslam(
+      "simulate --scene mandala --level 1 --frames 12 --width 320 --height 240 --quiet --out " +
+      seq);
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 5,5,5 --out " + (dir / "same"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("identical"), std::string::npos) << r.output;
+  EXPECT_NE(ReadAll(dir / "same/metrics.json").find("\"ok\": false"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "same/template.ply"));
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5 --out " + (dir / "two"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("at least 3 keyframes"), std::string::npos) << r.output;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,99 --out " + (dir / "far"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("keyframe 99 does not exist"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace sdslam
