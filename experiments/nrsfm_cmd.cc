@@ -31,6 +31,7 @@ int NrsfmCommand(int argc, char** argv) {
   flags.Int("warp-grid", &o.warp.grid, "B-spline cells per side of the warps");
   flags.Double("warp-smoothness", &o.warp.smoothness, "bending weight of the warps");
   flags.Int("template-grid", &o.template_grid, "nodes per side of the template");
+  flags.Double("max-residual", &o.nrsfm.max_residual, "NRSfM: points above this residual fail");
   flags.Require("sequence");
   flags.Require("out");
   if (const int code = ParseCommandLine(&flags, argc, argv, "nrsfm"); code >= 0) return code;
