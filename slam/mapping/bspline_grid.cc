@@ -26,6 +26,20 @@ void Cubic(double u, double b[4], double d1[4], double d2[4]) {
 CubicBSplineGrid::CubicBSplineGrid(const Eigen::Vector2d& origin, double extent, int cells)
     : origin_(origin), h_(extent * (1 + 1e-6) / cells), g_(cells) {}
 
+bool CubicBSplineGrid::Covering(const std::vector<Eigen::Vector2d>& points, int cells,
+                                CubicBSplineGrid* grid) {
+  if (points.empty()) return false;
+  Eigen::Vector2d lo = points[0], hi = points[0];
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double extent = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  if (!(extent > 1e-9)) return false;
+  *grid = CubicBSplineGrid(lo, extent, cells);
+  return true;
+}
+
 void CubicBSplineGrid::Basis(const Eigen::Vector2d& x, int order, double w[6][16],
                              int idx[16]) const {
   const double tx = std::clamp((x.x() - origin_.x()) / h_, 0.0, g_ - 1e-9);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace sdslam {
 
@@ -11,6 +12,10 @@ class CubicBSplineGrid {
   CubicBSplineGrid() = default;
   // `cells` cells per side over a square of side `extent` with corner `origin`.
   CubicBSplineGrid(const Eigen::Vector2d& origin, double extent, int cells);
+  // The grid over the bounding square of `points`; false when they cover no area.
+  static bool Covering(const std::vector<Eigen::Vector2d>& points, int cells,
+                       CubicBSplineGrid* grid);
+  double extent() const { return h_ * g_; }
   int cells() const { return g_; }
   int side() const { return g_ + 3; }  // control points per side
   int num_controls() const { return side() * side(); }

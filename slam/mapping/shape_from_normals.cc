@@ -33,17 +33,11 @@ ShapeFromNormalsSummary DepthSurface::Fit(const std::vector<Eigen::Vector2d>& po
                 std::to_string(points.size()) + ")";
     return s;
   }
-  Eigen::Vector2d lo = points[0], hi = points[0];
-  for (const auto& p : points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double extent = std::max(hi.x() - lo.x(), hi.y() - lo.y());
-  if (!(extent > 1e-9)) {
+  if (!CubicBSplineGrid::Covering(points, o.grid, &grid_)) {
     s.message = "the points cover no area";
     return s;
   }
-  grid_ = CubicBSplineGrid(lo, extent, o.grid);
+  const double extent = grid_.extent();
   const int m = grid_.num_controls();
   Eigen::MatrixXd A = o.smoothness * points.size() * grid_.BendingEnergy() / (extent * extent);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(m);

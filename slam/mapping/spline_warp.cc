@@ -34,17 +34,11 @@ WarpFitSummary SplineWarp::Fit(const std::vector<Eigen::Vector2d>& src,
                 std::to_string(o.min_points) + ")";
     return s;
   }
-  Eigen::Vector2d lo = src[0], hi = src[0];
-  for (const auto& p : src) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double extent = std::max(hi.x() - lo.x(), hi.y() - lo.y());
-  if (!(extent > 1e-6)) {
+  if (!CubicBSplineGrid::Covering(src, o.grid, &grid_)) {
     s.message = "the correspondences cover no area";
     return s;
   }
-  grid_ = CubicBSplineGrid(lo, extent, o.grid);
+  const double extent = grid_.extent();
   const int m = grid_.num_controls();
   // Bending energy: integral over the domain of |eta_xx|^2 + 2|eta_xy|^2 + |eta_yy|^2, the
   // same quadratic form for x and y.
