@@ -5,6 +5,9 @@ add_library(sdslam_cli STATIC
   nrsfm_experiment.cc
   output_dir.cc
   progress.cc
+  frame_source.cc
+  run_cmd.cc
+  run_folder.cc
   sft_cmd.cc
   sft_experiment.cc
   simulate_cmd.cc
@@ -13,7 +16,7 @@ add_library(sdslam_cli STATIC
   track_surface.cc
 )
 target_include_directories(sdslam_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_sim sdslam_photometric sdslam_deformation sdslam_mapping opencv_imgcodecs PRIVATE sdslam_flags)
+target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_sim sdslam_photometric sdslam_deformation sdslam_mapping sdslam_system opencv_imgcodecs opencv_videoio PRIVATE sdslam_flags)
 
 add_executable(sdslam main.cc)
 target_link_libraries(sdslam PRIVATE sdslam_cli sdslam_flags)

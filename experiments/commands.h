@@ -9,5 +9,6 @@ int EvaluateCommand(int argc, char** argv);
 int TrackCommand(int argc, char** argv);
 int SftCommand(int argc, char** argv);
 int NrsfmCommand(int argc, char** argv);
+int RunCommand(int argc, char** argv);
 
 }  // namespace sdslam

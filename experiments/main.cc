@@ -16,6 +16,8 @@ struct Command {
 const Command kCommands[] = {
     {"simulate", "render a synthetic deforming sequence with exact ground truth",
      sdslam::SimulateCommand},
+    {"run", "the SD-DefSLAM system on a sequence, an image folder or a video; writes a run folder",
+     sdslam::RunCommand},
     {"evaluate", "score a run against a sequence's ground truth (3D error, scale drift, ATE)",
      sdslam::EvaluateCommand},
     {"track", "point-tracking bench: photometric trackers against ground-truth tracks",

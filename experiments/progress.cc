@@ -32,6 +32,13 @@ void ProgressLine::Update(int done, int total) {
   std::fflush(stderr);
 }
 
+void ProgressLine::Note(const std::string& text) {
+  if (quiet_) return;
+  if (printed_ && tty_) std::fprintf(stderr, "\r\033[K");
+  std::fprintf(stderr, "%s: %s\n", label_.c_str(), text.c_str());
+  std::fflush(stderr);
+}
+
 void ProgressLine::Finish() {
   if (printed_ && tty_) std::fprintf(stderr, "\n");
   printed_ = false;

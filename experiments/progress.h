@@ -11,6 +11,8 @@ class ProgressLine {
   explicit ProgressLine(std::string label, bool quiet = false);
   void Update(int done, int total);
   void Finish();
+  // A message on its own line (clearing the progress line on a terminal).
+  void Note(const std::string& text);
 
  private:
   std::string label_;

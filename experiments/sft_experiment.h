@@ -12,6 +12,7 @@
 #include "core/io/run_io.h"
 #include "core/io/sequence.h"
 #include "core/status.h"
+#include "experiments/run_folder.h"
 #include "slam/deformation/sft_optimizer.h"
 #include "slam/photometric/options.h"
 
@@ -43,10 +44,5 @@ struct SftExperimentResult {
 Status RunSftExperiment(const SequenceReader& sequence, const SftExperimentOptions& options,
                         SftExperimentResult* result,
                         const std::function<void(int, int)>& progress = nullptr);
-
-// Writes a run folder: run.yaml (with `run_yaml_extra` appended), trajectory.txt, frames.csv,
-// points.csv and map/*.ply.
-Status WriteRunFolder(const std::string& dir, const RunData& run, const std::string& run_yaml,
-                      const std::vector<std::pair<std::string, TriangleMesh>>& meshes);
 
 }  // namespace sdslam

@@ -35,19 +35,12 @@ bool GroundTruthHomography(const TrackSurface& g, const Camera& cam, int track, 
   if (f < 0) return false;
   const Rigid3d c0 = g.poses[seed].world_from_cam.Inverse(),
                 c1 = g.poses[frame].world_from_cam.Inverse();
-  std::vector<Eigen::Vector3d> X, Y;
+  Eigen::Vector3d X[3], Y[3];
   for (int k = 0; k < 3; ++k) {
-    X.push_back(c0 * Eigen::Vector3d(g.vertices[seed].row(g.F(f, k))));
-    Y.push_back(c1 * Eigen::Vector3d(g.vertices[frame].row(g.F(f, k))));
+    X[k] = c0 * Eigen::Vector3d(g.vertices[seed].row(g.F(f, k)));
+    Y[k] = c1 * Eigen::Vector3d(g.vertices[frame].row(g.F(f, k)));
   }
-  Sim3 motion;
-  if (!AlignUmeyama(X, Y, false, &motion)) return false;
-  Eigen::Vector3d n = (X[1] - X[0]).cross(X[2] - X[0]).normalized();
-  if (n.dot(X[0]) > 0) n = -n;  // facing the camera
-  const double d = -n.dot(X[0]);
-  if (!(d > 1e-6)) return false;
-  *H = PlaneHomography(cam.K(), motion.R, motion.t, n, d);
-  return true;
+  return TriangleHomography(cam.K(), X, Y, H);
 }
 
 struct Instance {

@@ -1,3 +1,5 @@
 add_subdirectory(photometric)
+add_subdirectory(features)
 add_subdirectory(deformation)
 add_subdirectory(mapping)
+add_subdirectory(system)

@@ -52,4 +52,10 @@ inline Eigen::Vector3d PointOnMesh(const MatrixX3i& F, const MatrixX3d& X, const
          p.bary[2] * X.row(F(p.face, 2)).transpose();
 }
 
+// The first face of the mesh (vertices X in a camera frame) hit by the ray through the
+// normalised image point x, with the exact barycentric coordinates of the hit and its z-depth.
+// False when the ray misses every face in front of the camera.
+bool EmbedByRay(const MatrixX3i& F, const MatrixX3d& X_in_cam, const Eigen::Vector2d& x,
+                EmbeddedPoint* point, double* depth = nullptr);
+
 }  // namespace sdslam

@@ -3,6 +3,7 @@ add_library(sdslam_mapping
   nrsfm.cc
   shape_from_normals.cc
   spline_warp.cc
+  template_builder.cc
 )
 target_include_directories(sdslam_mapping PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sdslam_mapping PUBLIC sdslam_core PRIVATE sdslam_flags)
+target_link_libraries(sdslam_mapping PUBLIC sdslam_core CGAL::CGAL PRIVATE sdslam_flags)

@@ -1,6 +1,7 @@
 #include "slam/mapping/nrsfm.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -14,6 +15,7 @@ bool NrsfmOptions::Check(std::string* why) const {
   if (!(k_range > 0)) return fail("k range must be > 0");
   if (starts_per_side < 1) return fail("starts per side must be >= 1");
   if (iterations < 1) return fail("iterations must be >= 1");
+  if (refine_starts < 1) return fail("refine starts must be >= 1");
   if (!(max_residual > 0)) return fail("max residual must be > 0");
   return true;
 }
@@ -32,9 +34,15 @@ Eigen::Matrix2d Metric(const Eigen::Vector2d& x, const Eigen::Vector2d& k) {
 
 // k' of the other view, linear in k, from the transformation of the Christoffel symbols:
 // J G(k)_ij - d2eta_ij = G'(k')(J_i, J_j) for ij in {11, 12, 22} (6 equations, least squares).
-Eigen::Vector2d OtherK(const Eigen::Vector2d& k, const Eigen::Matrix2d& J,
-                       const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
-                       const Eigen::Vector2d& hyy) {
+// The system matrix does not depend on k and the right side is affine in it, so k' = M k + c.
+struct AffineK {
+  Eigen::Matrix2d M;
+  Eigen::Vector2d c;
+  Eigen::Vector2d operator()(const Eigen::Vector2d& k) const { return M * k + c; }
+};
+
+AffineK OtherKMap(const Eigen::Matrix2d& J, const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
+                  const Eigen::Vector2d& hyy) {
   // G(k) as two 2x2 matrices: G^1 = [[-2k1, -k2], [-k2, 0]], G^2 = [[0, -k1], [-k1, -2k2]].
   auto gamma = [](const Eigen::Vector2d& kk, int m) {
     Eigen::Matrix2d G;
@@ -46,21 +54,36 @@ Eigen::Vector2d OtherK(const Eigen::Vector2d& k, const Eigen::Matrix2d& J,
   };
   const Eigen::Vector2d h[3] = {hxx, hxy, hyy};
   const int ij[3][2] = {{0, 0}, {0, 1}, {1, 1}};
-  Eigen::Matrix<double, 6, 2> A;
-  Eigen::Matrix<double, 6, 1> b;
+  Eigen::Matrix<double, 6, 2> A, B;
+  Eigen::Matrix<double, 6, 1> b0;
   for (int e = 0; e < 3; ++e) {
     const int i = ij[e][0], j = ij[e][1];
-    // Left: sum_m J(:, m) G^m_ij(k) - h_ij.
-    const Eigen::Vector2d lhs = J.col(0) * gamma(k, 0)(i, j) + J.col(1) * gamma(k, 1)(i, j) - h[e];
-    // Right: G'^m(k')(J_i, J_j), linear in k': the coefficients of k1' and k2'.
+    // Left: sum_m J(:, m) G^m_ij(k) - h_ij, linear in k plus the constant -h_ij.
+    // Right: G'^m(k')(J_i, J_j), linear in k'.
     for (int c = 0; c < 2; ++c) {
       Eigen::Vector2d unit = Eigen::Vector2d::Zero();
       unit[c] = 1;
       for (int m = 0; m < 2; ++m) A(2 * e + m, c) = J.col(i).dot(gamma(unit, m) * J.col(j));
+      B.block<2, 1>(2 * e, c) = J.col(0) * gamma(unit, 0)(i, j) + J.col(1) * gamma(unit, 1)(i, j);
     }
-    b.segment<2>(2 * e) = lhs;
+    b0.segment<2>(2 * e) = -h[e];
   }
-  return A.colPivHouseholderQr().solve(b);
+  const auto qr = A.colPivHouseholderQr();
+  AffineK r;
+  r.M = qr.solve(B);
+  r.c = qr.solve(b0);
+  return r;
+}
+
+Eigen::Vector2d ResidualsWithOtherK(const Eigen::Vector2d& x, const Eigen::Vector2d& k, const Eigen::Vector2d& y,
+                                    const Eigen::Matrix2d& J, const Eigen::Vector2d& k2) {
+  const Eigen::Matrix2d g1 = Metric(x, k), g2 = J.transpose() * Metric(y, k2) * J;
+  // g1 = r g2 for some r > 0: the two cross-ratios vanish. Normalised by the magnitudes so
+  // that residuals compare across points.
+  const double s = g1.norm() * g2.norm() + 1e-12;
+  return Eigen::Vector2d(g1(0, 0) * g2(0, 1) - g1(0, 1) * g2(0, 0),
+                         g1(0, 0) * g2(1, 1) - g1(1, 1) * g2(0, 0)) /
+         s;
 }
 
 }  // namespace
@@ -69,14 +92,7 @@ Eigen::Vector2d IsometryResiduals(const Eigen::Vector2d& x, const Eigen::Vector2
                                   const Eigen::Vector2d& y, const Eigen::Matrix2d& J,
                                   const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
                                   const Eigen::Vector2d& hyy) {
-  const Eigen::Vector2d k2 = OtherK(k, J, hxx, hxy, hyy);
-  const Eigen::Matrix2d g1 = Metric(x, k), g2 = J.transpose() * Metric(y, k2) * J;
-  // g1 = r g2 for some r > 0: the two cross-ratios vanish. Normalised by the magnitudes so
-  // that residuals compare across points.
-  const double s = g1.norm() * g2.norm() + 1e-12;
-  return Eigen::Vector2d(g1(0, 0) * g2(0, 1) - g1(0, 1) * g2(0, 0),
-                         g1(0, 0) * g2(1, 1) - g1(1, 1) * g2(0, 0)) /
-         s;
+  return ResidualsWithOtherK(x, k, y, J, OtherKMap(J, hxx, hxy, hyy)(k));
 }
 
 NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
@@ -103,32 +119,44 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
   for (size_t p = 0; p < points.size(); ++p) {
     const Eigen::Vector2d x = points[p];
     struct Pair {
-      Eigen::Vector2d y, hxx, hxy, hyy;
+      Eigen::Vector2d y;
       Eigen::Matrix2d J;
+      AffineK other;
     };
     std::vector<Pair> pairs;
     for (const auto& w : warps) {
       Pair q;
+      Eigen::Vector2d hxx, hxy, hyy;
       q.y = w.Apply(x);
       q.J = w.Jacobian(x);
-      w.SecondDerivatives(x, &q.hxx, &q.hxy, &q.hyy);
+      w.SecondDerivatives(x, &hxx, &hxy, &hyy);
+      q.other = OtherKMap(q.J, hxx, hxy, hyy);
       pairs.push_back(q);
     }
     auto residuals = [&](const Eigen::Vector2d& k) {
       Eigen::VectorXd r(2 * pairs.size());
       for (size_t j = 0; j < pairs.size(); ++j)
-        r.segment<2>(2 * j) = IsometryResiduals(x, k, pairs[j].y, pairs[j].J, pairs[j].hxx,
-                                                pairs[j].hxy, pairs[j].hyy);
+        r.segment<2>(2 * j) = ResidualsWithOtherK(x, k, pairs[j].y, pairs[j].J, pairs[j].other(k));
       return r;
     };
     NrsfmPoint best;
     double best_cost = std::numeric_limits<double>::infinity();
     Eigen::Matrix2d best_H = Eigen::Matrix2d::Identity();
     const int n = o.starts_per_side;
+    // The cost on the grid of starts; Levenberg-Marquardt from the lowest few.
+    std::vector<std::pair<double, Eigen::Vector2d>> starts;
     for (int a = 0; a < n; ++a)
       for (int b = 0; b < n; ++b) {
-        Eigen::Vector2d k(n == 1 ? 0.0 : -o.k_range + 2 * o.k_range * a / (n - 1),
-                          n == 1 ? 0.0 : -o.k_range + 2 * o.k_range * b / (n - 1));
+        const Eigen::Vector2d k(n == 1 ? 0.0 : -o.k_range + 2 * o.k_range * a / (n - 1),
+                                n == 1 ? 0.0 : -o.k_range + 2 * o.k_range * b / (n - 1));
+        starts.emplace_back(residuals(k).squaredNorm(), k);
+      }
+    const int refine = std::min<int>(o.refine_starts, static_cast<int>(starts.size()));
+    std::partial_sort(starts.begin(), starts.begin() + refine, starts.end(),
+                      [](const auto& l, const auto& r) { return l.first < r.first; });
+    for (int st = 0; st < refine; ++st) {
+      {
+        Eigen::Vector2d k = starts[st].second;
         Eigen::VectorXd r = residuals(k);
         double cost = r.squaredNorm();
         Eigen::Matrix2d H = Eigen::Matrix2d::Identity();
@@ -173,6 +201,7 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
           best_H = H;
         }
       }
+    }
     best.residual = std::sqrt(best_cost / (2 * pairs.size()));
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(best_H);
     best.uncertainty = es.eigenvalues()(0) > 1e-30 ? std::sqrt(1.0 / es.eigenvalues()(0))

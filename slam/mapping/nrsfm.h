@@ -22,6 +22,7 @@ namespace sdslam {
 struct NrsfmOptions {
   double k_range = 3.0;     // multi-start grid over [-k_range, k_range]^2 (normalised units)
   int starts_per_side = 7;  // starts along each axis
+  int refine_starts = 49;   // Levenberg-Marquardt from this many starts of lowest cost (all: 49)
   int iterations = 30;      // Gauss-Newton iterations per start
   double max_residual =
       0.02;  // points whose final residual (RMS of the normalised equations) exceeds

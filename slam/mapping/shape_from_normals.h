@@ -16,6 +16,7 @@ struct ShapeFromNormalsOptions {
   int grid = 10;             // cells per side over the points' bounding box
   double smoothness = 1e-5;  // bending-energy weight relative to the gradient residuals
   int min_points = 10;
+  int robust_rounds = 3;  // reweighted rounds against wrong normals (0: plain least squares)
   bool Check(std::string* why) const;
 };
 
@@ -33,6 +34,12 @@ class DepthSurface {
                               const std::vector<Eigen::Vector2d>& k,
                               const std::vector<double>& weights,
                               const ShapeFromNormalsOptions& options);
+  // Fits the log-depth directly to known depths (> 0) at the points, with the same bending
+  // regulariser: a smooth surface through the map's current estimate, in its scale (no median
+  // normalisation).
+  ShapeFromNormalsSummary FitToDepths(const std::vector<Eigen::Vector2d>& points,
+                                      const std::vector<double>& depths,
+                                      const ShapeFromNormalsOptions& options);
   double Depth(const Eigen::Vector2d& x) const;  // relative z-depth (median 1 at the fitted points)
   Eigen::Vector3d Point(const Eigen::Vector2d& x) const {
     return Depth(x) * Eigen::Vector3d(x.x(), x.y(), 1);

@@ -1,5 +1,7 @@
 #include "slam/photometric/lk_tracker.h"
 
+#include "core/metrics/sim3.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -367,6 +369,21 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
 Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R,
                                 const Eigen::Vector3d& t, const Eigen::Vector3d& n, double d) {
   return K * (R - t * n.transpose() / d) * K.inverse();
+}
+
+bool TriangleHomography(const Eigen::Matrix3d& K, const Eigen::Vector3d ref[3], const Eigen::Vector3d cur[3],
+                        Eigen::Matrix3d* H) {
+  const std::vector<Eigen::Vector3d> X(ref, ref + 3), Y(cur, cur + 3);
+  Sim3 motion;
+  if (!AlignUmeyama(X, Y, false, &motion)) return false;
+  Eigen::Vector3d n = (X[1] - X[0]).cross(X[2] - X[0]);
+  if (!(n.norm() > 0)) return false;
+  n.normalize();
+  if (n.dot(X[0]) > 0) n = -n;  // facing the camera
+  const double d = -n.dot(X[0]);
+  if (!(d > 1e-9)) return false;
+  *H = PlaneHomography(K, motion.R, motion.t, n, d);
+  return true;
 }
 
 }  // namespace sdslam

@@ -64,4 +64,10 @@ double PatchSsim(const ReferencePatch& patch, const cv::Mat& cur, const Eigen::V
 Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                                 const Eigen::Vector3d& n, double d);
 
+// Eq. 3 from the local surface element: the rigid motion (Kabsch) of a triangle from its
+// position in the reference camera frame to the current one, its plane in the reference frame.
+// False for a degenerate triangle or one whose plane passes through the reference camera.
+bool TriangleHomography(const Eigen::Matrix3d& K, const Eigen::Vector3d ref[3], const Eigen::Vector3d cur[3],
+                        Eigen::Matrix3d* H);
+
 }  // namespace sdslam

@@ -1,0 +1,225 @@
+// sdslam run: the SD-DefSLAM system on a sequence folder, an image folder or a video.
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/io/sequence.h"
+#include "core/io/text_io.h"
+#include "core/io/yaml_writer.h"
+#include "experiments/commands.h"
+#include "experiments/flags.h"
+#include "experiments/frame_source.h"
+#include "experiments/output_dir.h"
+#include "experiments/progress.h"
+#include "experiments/run_folder.h"
+#include "slam/system/system.h"
+
+namespace sdslam {
+
+namespace {
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+const char* kTimingHeader =
+    "frame,pyramid_ms,lk_ms,opt1_ms,search_ms,opt2_ms,keyframe_ms,total_ms,local_map,found_step1,found_step2,"
+    "matched_fraction,inlier_fraction,new_template,reason\n";
+
+void AppendTiming(std::string* out, const FrameResult& r) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,%.4f,%.4f,%d,", r.row.frame,
+                r.ms.pyramid, r.ms.lk, r.ms.opt1, r.ms.search, r.ms.opt2, r.ms.keyframe, r.ms.total, r.local_map,
+                r.found_step1, r.found_step2, r.matched_fraction, r.inlier_fraction, r.new_template ? 1 : 0);
+  *out += line;
+  std::string reason = r.reason;
+  std::replace(reason.begin(), reason.end(), ',', ';');
+  *out += reason + "\n";
+}
+
+}  // namespace
+
+int RunCommand(int argc, char** argv) {
+  SystemOptions o;
+  std::string seq_dir, images, video, calib, out, policy = "fixed", templ = "grid", local = "homography";
+  bool gt_masks = false, sequential = false, quiet = false, no_ssim = false;
+  int max_frames = 0;
+  FlagSet flags(
+      "sdslam run (--sequence SEQ | --images DIR --calib calib.yaml | --video FILE --calib calib.yaml) --out RUN [options]",
+      "The SD-DefSLAM system: photometric deformable tracking at frame rate, NRSfM mapping on keyframes in\n"
+      "its own thread (or, with --sequential, in the same thread, deterministically). Writes a run folder\n"
+      "(FORMATS.md) plus timing.csv and mapping.log; score it with `sdslam evaluate`.");
+  flags.String("sequence", &seq_dir, "sequence folder (FORMATS.md)");
+  flags.String("images", &images, "folder of images (sorted by name), needs --calib");
+  flags.String("video", &video, "video file, needs --calib");
+  flags.String("calib", &calib, "ORB-SLAM / DefSLAM-style calibration YAML (Camera.fx, ...)");
+  flags.String("out", &out, "run folder to write");
+  flags.Bool("gt-masks", &gt_masks, "sequence: remove tool pixels with groundtruth/masks");
+  flags.Bool("sequential", &sequential, "mapping in the tracking thread: deterministic, identical files every run");
+  flags.Int("frames", &max_frames, "process at most N frames; 0 = all");
+  flags.String("keyframes", &policy, "keyframe policy: fixed (every N frames, template every M) | adaptive");
+  flags.Int("keyframe-every", &o.keyframe_every, "fixed: a keyframe every N frames");
+  flags.Int("template-every", &o.template_every, "fixed: a new template every M frames");
+  flags.Int("init-keyframes", &o.init_keyframes, "keyframes of the initial NRSfM");
+  flags.Int("init-keyframe-every", &o.init_keyframe_every, "frames between the initial keyframes");
+  flags.String("template", &templ, "template mesh: grid | delaunay");
+  flags.Int("template-grid", &o.mapping.templ.grid, "grid template: nodes per side");
+  flags.Int("max-points", &o.max_points, "tracked points the keyframes top up to");
+  flags.Int("min-inliers", &o.min_inliers, "fewer inliers: LOST");
+  flags.String("local-map", &local, "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
+  flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
+  flags.Double("w-stretch", &o.sft.stretch_weight, "deformable optimisation: stretching weight");
+  flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
+  flags.Double("w-rest", &o.sft.rest_weight, "deformable optimisation: pull toward rest");
+  flags.String("solver", &o.sft.solver, "deformable optimisation: ceres | banded");
+  flags.Bool("quiet", &quiet, "no progress output");
+  flags.Require("out");
+  if (const int code = ParseCommandLine(&flags, argc, argv, "run"); code >= 0) return code;
+  const int inputs = !seq_dir.empty() + !images.empty() + !video.empty();
+  if (inputs != 1) return ReportError("run", "give exactly one of --sequence, --images, --video", 2);
+  if (!seq_dir.empty() && !calib.empty())
+    return ReportError("run", "--calib is for --images and --video (a sequence has its calib.yaml)", 2);
+  if (seq_dir.empty() && calib.empty()) return ReportError("run", "--images and --video need --calib", 2);
+  if (gt_masks && seq_dir.empty()) return ReportError("run", "--gt-masks needs --sequence", 2);
+  if (!ParseKeyframePolicy(policy, &o.keyframe_policy))
+    return ReportError("run", "keyframes must be fixed or adaptive, not '" + policy + "'", 2);
+  if (!ParseTemplateKind(templ, &o.mapping.templ.kind))
+    return ReportError("run", "template must be grid or delaunay, not '" + templ + "'", 2);
+  if (!ParseTrackerModel(local, &o.local_map_tracker.model))
+    return ReportError("run", "unknown local-map tracker '" + local + "'", 2);
+  // Step 2 (DESIGN.md): one pyramid level, a few iterations, seeded at the projection.
+  o.local_map_tracker.lk.levels = 1;
+  o.local_map_tracker.lk.iterations = 6;
+  o.local_map_tracker.ssim.threshold = o.local_map_tracker.ssim.local_map_threshold;
+  o.frame_tracker.ssim.enabled = o.local_map_tracker.ssim.enabled = !no_ssim;
+  o.sequential = sequential;
+  if (max_frames < 0) return ReportError("run", "frames must be >= 0", 2);
+  std::string why;
+  if (!o.Check(&why)) return ReportError("run", why, 2);
+
+  std::unique_ptr<FrameSource> source;
+  Status st = !seq_dir.empty() ? OpenSequenceSource(seq_dir, gt_masks, &source)
+              : !images.empty() ? OpenImageFolderSource(images, calib, &source)
+                                : OpenVideoSource(video, calib, &source);
+  if (!st.ok()) return ReportError("run", st.message(), 1);
+  const int total = max_frames > 0 && source->num_frames() > 0 ? std::min(max_frames, source->num_frames())
+                                                                : (max_frames > 0 ? max_frames : source->num_frames());
+  StagedOutputDir staged;
+  st = staged.Begin(out, "run.yaml", "# sdslam run");
+  if (!st.ok()) return ReportError("run", st.message(), 1);
+
+  System system(source->camera(), o);
+  RunData run;
+  std::string timing = kTimingHeader;
+  std::vector<double> ms;
+  ProgressLine progress("run", quiet);
+  int done = 0, lost_streak_start = -1;
+  while (max_frames == 0 || done < max_frames) {
+    SourceFrame f;
+    bool got = false;
+    st = source->Next(&f, &got);
+    if (!st.ok()) return ReportError("run", st.message(), 1);
+    if (!got) break;
+    FrameResult r;
+    st = system.Track(f.index, f.timestamp, f.image, f.mask, &r);
+    if (!st.ok()) return ReportError("run", f.name + ": " + st.message(), 1);
+    run.frames.push_back(r.row);
+    if (r.has_pose) run.trajectory.push_back({f.timestamp, r.world_from_cam});
+    run.points.insert(run.points.end(), r.points.begin(), r.points.end());
+    AppendTiming(&timing, r);
+    if (r.row.state != TrackingState::kNotInitialized) ms.push_back(r.ms.total);
+    if (r.row.state == TrackingState::kLost) {
+      if (lost_streak_start < 0) {
+        lost_streak_start = f.index;
+        if (!quiet) progress.Note("frame " + std::to_string(f.index) + ": LOST (" + r.reason + ")");
+      }
+    } else {
+      lost_streak_start = -1;
+    }
+    ++done;
+    progress.Update(done, total > 0 ? total : done);
+  }
+  system.Finish();
+  progress.Finish();
+  if (done == 0) return ReportError("run", source->description() + ": no frames", 1);
+  const SystemStats& s = system.stats();
+  int after_init = 0, tracked = 0;
+  for (const RunFrameRow& f : run.frames)
+    if (f.state != TrackingState::kNotInitialized || after_init > 0) {
+      ++after_init;
+      tracked += f.state == TrackingState::kOk || f.state == TrackingState::kRelocalized;
+    }
+
+  YamlWriter y;
+  y.Comment("sdslam run (shared/spec/FORMATS.md v1)");
+  y.Value("format_version", kFormatVersion);
+  y.Value("command", JoinCommandLine(argc + 1, argv - 1));
+  y.Value("method", "sd-defslam: photometric deformable tracking + NRSfM mapping");
+  y.Value("input", source->description());
+  if (!seq_dir.empty()) y.Value("sequence", seq_dir);
+  y.Value("mode", sequential ? "sequential" : "parallel");
+  y.Value("gt_masks", gt_masks);
+  y.BeginMap("options");
+  y.Value("keyframe_policy", KeyframePolicyName(o.keyframe_policy));
+  y.Value("keyframe_every", o.keyframe_every);
+  y.Value("template_every", o.template_every);
+  y.Value("init_keyframes", o.init_keyframes);
+  y.Value("init_keyframe_every", o.init_keyframe_every);
+  y.Value("covisible_min_gap", o.covisible_min_gap);
+  y.Value("template", TemplateKindName(o.mapping.templ.kind));
+  y.Value("template_grid", o.mapping.templ.grid);
+  y.Value("max_points", o.max_points);
+  y.Value("min_inliers", o.min_inliers);
+  y.Value("frame_tracker", TrackerModelName(o.frame_tracker.model));
+  y.Value("local_map_tracker", TrackerModelName(o.local_map_tracker.model));
+  y.Value("ssim", !no_ssim);
+  y.Value("ssim_threshold", o.frame_tracker.ssim.threshold);
+  y.Value("ssim_local_map_threshold", o.local_map_tracker.ssim.threshold);
+  y.Value("lk_window", o.frame_tracker.lk.window);
+  y.Value("lk_levels", o.frame_tracker.lk.levels);
+  y.Value("stretch_weight", o.sft.stretch_weight);
+  y.Value("bending_weight", o.sft.bending_weight);
+  y.Value("rest_weight", o.sft.rest_weight);
+  y.Value("solver", o.sft.solver);
+  y.EndMap();
+  y.BeginMap("result");
+  y.Value("frames", done);
+  y.Value("initialized_at_frame", s.initialized_at);
+  y.Value("initialization", s.init_method.empty() ? "none" : s.init_method);
+  y.Value("tracked_frames", tracked);
+  y.Value("lost_frames", s.lost);
+  y.Value("keyframes", s.keyframes);
+  y.Value("templates", s.templates);
+  y.Value("templates_nrsfm", s.templates_nrsfm);
+  y.Value("templates_map_fit", s.templates_map_fit);
+  y.Value("templates_plane", s.templates_plane);
+  y.Value("mapping_failed", s.mapping_failed);
+  y.Value("mapping_skipped_busy", s.mapping_skipped_busy);
+  y.Value("mapping_ms_mean", s.mapping_log.empty() ? 0.0 : s.mapping_ms_total / s.mapping_log.size());
+  y.Value("mapping_ms_max", s.mapping_ms_max);
+  y.Value("ms_per_frame_median", Percentile(ms, 0.5));
+  y.Value("ms_per_frame_p95", Percentile(ms, 0.95));
+  y.EndMap();
+  std::string log;
+  for (const std::string& line : s.mapping_log) log += line + "\n";
+  st = WriteRunFolder(staged.staging_dir(), run, y.str(), system.MapMeshes(),
+                      {{"timing.csv", timing}, {"mapping.log", log}});
+  if (st.ok()) st = staged.Commit();
+  if (!st.ok()) return ReportError("run", st.message(), 1);
+  std::printf(
+      "run: %d frames, initialised at frame %d (%s), tracked %d of %d after it (%.1f %%), %d keyframes, %d templates "
+      "(%d nrsfm, %d map-fit), %.1f ms per frame (median; p95 %.1f)\n",
+      done, s.initialized_at, s.init_method.empty() ? "not initialised" : s.init_method.c_str(), tracked, after_init,
+      after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes, s.templates, s.templates_nrsfm, s.templates_map_fit,
+      Percentile(ms, 0.5), Percentile(ms, 0.95));
+  std::printf("  wrote %s%s\n", out.c_str(),
+              seq_dir.empty() ? "" : (" (score it: sdslam evaluate --run " + out + " --sequence " + seq_dir + ")").c_str());
+  return 0;
+}
+
+}  // namespace sdslam

@@ -1,0 +1,20 @@
+// A run folder (shared/spec/FORMATS.md) written from memory.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/io/run_io.h"
+#include "core/mesh.h"
+#include "core/status.h"
+
+namespace sdslam {
+
+// Writes a run folder: run.yaml (with `run_yaml_extra` appended), trajectory.txt, frames.csv,
+// points.csv, map/*.ply and any extra text files (name, content).
+Status WriteRunFolder(const std::string& dir, const RunData& run, const std::string& run_yaml,
+                      const std::vector<std::pair<std::string, TriangleMesh>>& meshes,
+                      const std::vector<std::pair<std::string, std::string>>& extra_files = {});
+
+}  // namespace sdslam

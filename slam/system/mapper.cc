@@ -1,0 +1,183 @@
+#include "slam/system/mapper.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "slam/mapping/shape_from_normals.h"
+
+namespace sdslam {
+
+namespace {
+
+bool Finite(const Eigen::Vector2d& x) { return std::isfinite(x.x()) && std::isfinite(x.y()); }
+
+// NRSfM and shape-from-normals on the keyframe: a relative depth surface, or false with why.
+bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurface* surface,
+                      MappingResult* r, std::string* why) {
+  // The covisible keyframes: as many (most recent first) as share enough points with all.
+  std::vector<int> use;
+  std::vector<int> shared;
+  for (size_t j = 0; j < job.others.size() && static_cast<int>(use.size()) < o.covisible_keyframes; ++j) {
+    std::vector<int> next;
+    for (size_t i = 0; i < job.x.size(); ++i) {
+      bool all = Finite(job.others[j][i]);
+      for (int u : use) all = all && Finite(job.others[u][i]);
+      if (all) next.push_back(static_cast<int>(i));
+    }
+    if (static_cast<int>(next.size()) < o.min_shared_points) continue;
+    use.push_back(static_cast<int>(j));
+    shared.swap(next);
+  }
+  r->covisible_used = static_cast<int>(use.size());
+  if (use.size() < 2) {
+    *why = "fewer than 2 covisible keyframes share " + std::to_string(o.min_shared_points) + " points";
+    return false;
+  }
+  std::vector<Eigen::Vector2d> x0;
+  for (int i : shared) x0.push_back(job.x[i]);
+  WarpOptions wo = o.warp;
+  wo.huber_px = o.warp.huber_px / job.camera.fx;  // normalised coordinates
+  std::vector<SplineWarp> warps(use.size());
+  double motion = 0;
+  for (size_t j = 0; j < use.size(); ++j) {
+    std::vector<Eigen::Vector2d> xj;
+    for (int i : shared) xj.push_back(job.others[use[j]][i]);
+    const WarpFitSummary ws = warps[j].Fit(x0, xj, wo);
+    if (!ws.ok) {
+      *why = "warp fit failed: " + ws.message;
+      return false;
+    }
+    motion = std::max(motion, (warps[j].Jacobian(x0[x0.size() / 2]) - Eigen::Matrix2d::Identity()).norm());
+  }
+  if (motion < 1e-4) {
+    *why = "the covisible keyframes barely differ: no shape information";
+    return false;
+  }
+  std::vector<NrsfmPoint> normals;
+  const NrsfmSummary ns = SolveNormals(x0, warps, o.nrsfm, &normals);
+  r->nrsfm_points = static_cast<int>(x0.size());
+  r->nrsfm_solved = ns.solved;
+  if (!ns.ok) {
+    *why = "NRSfM: " + ns.message;
+    return false;
+  }
+  if (ns.solved < o.min_solved_fraction * x0.size()) {
+    *why = "NRSfM solved only " + std::to_string(ns.solved) + " of " + std::to_string(x0.size()) + " points";
+    return false;
+  }
+  std::vector<Eigen::Vector2d> pts, ks;
+  for (size_t i = 0; i < x0.size(); ++i)
+    if (normals[i].ok) {
+      pts.push_back(x0[i]);
+      ks.push_back(normals[i].k);
+    }
+  const ShapeFromNormalsSummary ss = surface->Fit(pts, ks, {}, o.sfn);
+  if (!ss.ok) {
+    *why = "shape-from-normals: " + ss.message;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MappingResult r;
+  r.keyframe = job.keyframe;
+  r.frame = job.frame;
+  r.ids = job.ids;
+  auto ray = [](const Eigen::Vector2d& x) { return Eigen::Vector3d(x.x(), x.y(), 1); };
+  std::function<Eigen::Vector3d(const Eigen::Vector2d&)> place;
+  DepthSurface nrsfm_surface, fit_surface;
+  std::string why;
+  const bool have_nrsfm = SurfaceFromNrsfm(job, o, &nrsfm_surface, &r, &why);
+  if (!have_nrsfm) r.message = why;
+  // The map's estimate of the keyframe's points.
+  std::vector<Eigen::Vector2d> map_x;
+  std::vector<Eigen::Vector3d> map_p;
+  std::vector<double> map_z;
+  for (size_t i = 0; i < job.ids.size(); ++i)
+    if (job.has_map[i] && job.map_in_cam[i].z() > 0) {
+      map_x.push_back(job.x[i]);
+      map_p.push_back(job.map_in_cam[i]);
+      map_z.push_back(job.map_in_cam[i].z());
+    }
+  double mean_depth = 0;
+  for (double z : map_z) mean_depth += z / map_z.size();
+  if (job.initial) {
+    if (have_nrsfm) {
+      r.method = "nrsfm";
+      place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(nrsfm_surface.Point(x)); };
+    } else {
+      r.method = "plane";  // the original code's start: a fronto-parallel plane at depth 1
+      place = [&](const Eigen::Vector2d& x) { return ray(x); };
+    }
+  } else {
+    Sim3 align;
+    bool aligned = false;
+    if (have_nrsfm) {
+      std::vector<Eigen::Vector3d> surf;
+      for (const auto& x : map_x) surf.push_back(nrsfm_surface.Point(x));
+      const AlignmentResult a = AlignSurfaceToMap(surf, map_p, o.align);
+      if (!a.ok) {
+        r.message = "alignment: " + a.message;
+      } else if (a.rms > o.max_alignment_rms * mean_depth) {
+        r.message = "the NRSfM surface disagrees with the map (alignment RMS " +
+                    std::to_string(a.rms / mean_depth * 100) + " % of depth)";
+      } else {
+        aligned = true;
+        align = a.map_from_surface;
+        r.scale = align.scale;
+        r.alignment_rms = a.rms;
+      }
+    }
+    if (aligned) {
+      r.method = "nrsfm";
+      place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(align * nrsfm_surface.Point(x)); };
+    } else {
+      ShapeFromNormalsOptions fo = o.sfn;
+      fo.smoothness = o.map_fit_smoothness;
+      const ShapeFromNormalsSummary fs = fit_surface.FitToDepths(map_x, map_z, fo);
+      if (!fs.ok) {
+        r.message += (r.message.empty() ? "" : "; ") + std::string("map fit: ") + fs.message;
+        r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        return r;
+      }
+      r.method = "map-fit";
+      place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(fit_surface.Point(x)); };
+    }
+  }
+  TriangleMesh mesh;
+  if (!BuildSurfaceTemplate(job.x, place, o.templ, &mesh, &why)) {
+    r.message += (r.message.empty() ? "" : "; ") + std::string("template: ") + why;
+    r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+  r.embedding.resize(job.ids.size());
+  for (size_t i = 0; i < job.ids.size(); ++i)
+    if (!EmbedByRay(mesh.F, mesh.V, job.x[i], &r.embedding[i])) r.embedding[i].face = -1;
+  const Rigid3d world_from_cam = job.cam_from_world.Inverse();
+  r.mesh_in_world = mesh;
+  for (int v = 0; v < mesh.V.rows(); ++v)
+    r.mesh_in_world.V.row(v) = (world_from_cam * Eigen::Vector3d(mesh.V.row(v))).transpose();
+  r.ok = true;
+  r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+bool MappingOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (covisible_keyframes < 2) return fail("mapping needs at least 2 covisible keyframes");
+  if (min_shared_points < 12) return fail("min shared points must be >= 12");
+  if (!(min_solved_fraction >= 0) || min_solved_fraction > 1) return fail("min solved fraction out of range 0..1");
+  if (!(max_alignment_rms > 0)) return fail("max alignment RMS must be > 0");
+  if (!(map_fit_smoothness > 0)) return fail("map fit smoothness must be > 0");
+  return warp.Check(why) && nrsfm.Check(why) && sfn.Check(why) && templ.Check(why) && align.Check(why);
+}
+
+}  // namespace sdslam

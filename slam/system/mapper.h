@@ -1,0 +1,50 @@
+// What the mapping thread does with a keyframe (paper section III, DESIGN.md "Deformable
+// mapping"): warps to its covisible keyframes, isometric NRSfM, shape-from-normals, scale and
+// Sim(3) alignment to the map, and a new template over the keyframe's points. A plain function
+// of a self-contained job, so that the threaded and the sequential system run the same code.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/camera.h"
+#include "core/mesh.h"
+#include "core/rigid3.h"
+#include "slam/deformation/template.h"
+#include "slam/system/options.h"
+
+namespace sdslam {
+
+struct MappingJob {
+  int keyframe = 0;  // index of the keyframe in the system's list
+  int frame = 0;
+  bool initial = false;    // the first template: no map to align to, scale = median depth 1
+  Rigid3d cam_from_world;  // of the keyframe (identity for the first)
+  Camera camera;
+  std::vector<long> ids;         // the points observed in the keyframe
+  std::vector<Eigen::Vector2d> x;  // their normalised coordinates there
+  std::vector<bool> has_map;       // the map has an estimate of the point (embedded, tracked)
+  std::vector<Eigen::Vector3d> map_in_cam;  // that estimate, keyframe camera frame
+  // Covisible keyframes, most recent first: per keyframe, per point, normalised coordinates
+  // (NaN where the point was not observed).
+  std::vector<std::vector<Eigen::Vector2d>> others;
+};
+
+struct MappingResult {
+  bool ok = false;
+  std::string method;   // nrsfm | map-fit | plane
+  std::string message;  // what failed on the way (an NRSfM failure that fell back, ...)
+  int keyframe = 0, frame = 0;
+  TriangleMesh mesh_in_world;
+  std::vector<long> ids;
+  std::vector<EmbeddedPoint> embedding;  // per id; face -1 when outside the mesh
+  int nrsfm_points = 0, nrsfm_solved = 0, covisible_used = 0;
+  double scale = 1, alignment_rms = 0;  // map_from_surface scale, RMS over depth
+  double ms = 0;
+};
+
+MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& options);
+
+}  // namespace sdslam

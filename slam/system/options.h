@@ -1,0 +1,65 @@
+// Options of the SD-DefSLAM system (paper section III, Fig. 2; DESIGN.md).
+#pragma once
+
+#include <string>
+
+#include "slam/deformation/sft_optimizer.h"
+#include "slam/features/keypoints.h"
+#include "slam/mapping/nrsfm.h"
+#include "slam/mapping/shape_from_normals.h"
+#include "slam/mapping/spline_warp.h"
+#include "slam/mapping/template_builder.h"
+#include "slam/photometric/options.h"
+
+namespace sdslam {
+
+// fixed: the original code's rule (a keyframe every `keyframe_every` frames, a new template
+// every `template_every`); adaptive: a keyframe when the tracked map points fall below a share
+// of those at the last keyframe (or after `max_keyframe_gap` frames), a new template when a
+// large share of the tracked points lies outside the template or most of it is unseen.
+enum class KeyframePolicy { kFixed, kAdaptive };
+const char* KeyframePolicyName(KeyframePolicy p);
+bool ParseKeyframePolicy(const std::string& s, KeyframePolicy* p);
+
+struct MappingOptions {
+  WarpOptions warp;
+  NrsfmOptions nrsfm;
+  ShapeFromNormalsOptions sfn;
+  TemplateBuildOptions templ;
+  AlignmentOptions align;
+  int covisible_keyframes = 4;  // earlier keyframes used for the warps of a keyframe
+  int min_shared_points = 20;   // points a keyframe must share with all of them
+  double min_solved_fraction = 0.5;  // NRSfM: fewer points solved means the NRSfM failed
+  // A new NRSfM surface whose alignment to the map leaves an RMS above this share of the mean
+  // depth is rejected: the template is then fitted to the map's own estimate instead.
+  double max_alignment_rms = 0.05;
+  double map_fit_smoothness = 1e-4;  // smoothness of that fallback surface fit
+  bool Check(std::string* why) const;
+};
+
+struct SystemOptions {
+  TrackerOptions frame_tracker;      // step 1, frame to frame: gain-bias, SSIM 0.85
+  TrackerOptions local_map_tracker;  // step 2, local map from the reference keyframes: homography
+  SftOptions sft;
+  KeypointOptions keypoints;
+  MappingOptions mapping;
+  KeyframePolicy keyframe_policy = KeyframePolicy::kFixed;
+  int keyframe_every = 5;   // fixed policy
+  int template_every = 25;  // fixed policy
+  double adaptive_min_tracked = 0.75;  // adaptive: keyframe below this share of the last keyframe's
+  int max_keyframe_gap = 10;           // adaptive: keyframe after this many frames at the latest
+  double adaptive_outside = 0.3;  // adaptive: new template when this share of tracked points is
+                                  // outside the template, or less than this share of it is seen
+  int init_keyframes = 5;        // keyframes for the initial NRSfM ...
+  int init_keyframe_every = 10;  // ... this many frames apart (NRSfM needs the baseline)
+  int covisible_min_gap = 10;    // covisible keyframes of a new template: at least this many frames apart
+  int max_points = 300;    // tracked points the keyframes top up to
+  int min_inliers = 20;    // fewer inliers after the deformable optimisation: LOST
+  int min_local_map_search = 1;  // step 2 runs when at least this many map points are untracked
+  double local_map_max_px = 8;   // a re-found point further than this from its projection is dropped
+  int mask_margin = 6;           // pixels of dilation of the tool mask for tracking
+  bool sequential = true;  // mapping in the tracking thread (deterministic) or in its own thread
+  bool Check(std::string* why) const;
+};
+
+}  // namespace sdslam

@@ -1,0 +1,88 @@
+// The SD-DefSLAM system (paper section III, Fig. 2): deformable tracking at frame rate in
+// the caller's thread, deformable mapping on keyframes in its own thread (or in the same
+// thread, deterministically, in sequential mode).
+//
+// Per frame: (1) the map points' patches are tracked from the previous frame by the gain-bias
+// LK with SSIM rejection, then the camera pose and the template's deformation are optimised;
+// (2) the template's points not tracked are projected with that estimate and re-found by the
+// homography LK from their reference keyframes (homographies from the current geometry), and
+// the optimisation runs again. Keyframes top the points up with new FAST keypoints and feed
+// the mapping, whose new templates are swapped in at the start of a later frame.
+//
+// Initialisation: the first `init_keyframes` keyframes are tracked with LK only
+// (NOT_INITIALIZED); then the first template comes from NRSfM and shape-from-normals over
+// them (the original code's fronto-parallel plane at depth 1 when NRSfM fails), and the
+// buffered frames are replayed through the deformable optimisation to reach the current pose.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/camera.h"
+#include "core/io/run_io.h"
+#include "core/mesh.h"
+#include "core/rigid3.h"
+#include "core/status.h"
+#include "slam/system/options.h"
+
+namespace sdslam {
+
+// Milliseconds per stage of one frame's tracking.
+struct StageTimes {
+  double pyramid = 0;   // grey conversion, pyramid, mask
+  double lk = 0;        // step 1: frame-to-frame gain-bias LK, SSIM included
+  double opt1 = 0;      // step 1: deformable optimisation
+  double search = 0;    // step 2: local map projection and homography LK, SSIM included
+  double opt2 = 0;      // step 2: deformable optimisation
+  double keyframe = 0;  // keypoints, patches, embedding, mapping hand-over (sequential: the mapping too)
+  double total = 0;
+};
+
+struct FrameResult {
+  RunFrameRow row;                  // frames.csv
+  std::vector<RunPointRow> points;  // points.csv: the inliers of this frame
+  bool has_pose = false;
+  Rigid3d world_from_cam;
+  std::string reason;  // why LOST / NOT_INITIALIZED
+  bool new_template = false;  // a template was swapped in at the start of this frame
+  int local_map = 0, found_step1 = 0, found_step2 = 0;
+  double matched_fraction = 0, inlier_fraction = 0;  // METRICS.md, over the local map
+  StageTimes ms;
+};
+
+struct SystemStats {
+  int frames = 0, tracked = 0, lost = 0, keyframes = 0;
+  int templates = 0, templates_nrsfm = 0, templates_map_fit = 0, templates_plane = 0;
+  int mapping_failed = 0, mapping_skipped_busy = 0;
+  int initialized_at = -1;
+  std::string init_method;
+  double mapping_ms_total = 0, mapping_ms_max = 0;
+  std::vector<std::string> mapping_log;  // one line per mapping job
+};
+
+class System {
+ public:
+  System(const Camera& camera, const SystemOptions& options);
+  ~System();
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
+
+  // One frame: BGR or grey 8-bit image of the calibration's size; `mask` empty or CV_8UC1
+  // with 255 on tool pixels. Errors only for bad input (wrong size, wrong type).
+  Status Track(int index, double timestamp, const cv::Mat& image, const cv::Mat& mask, FrameResult* out);
+  // Waits for the mapping thread and applies nothing more.
+  void Finish();
+  const SystemStats& stats() const;
+  // Every template made so far (rest shape, world frame) and the active one's last deformed
+  // shape, named for map/*.ply.
+  std::vector<std::pair<std::string, TriangleMesh>> MapMeshes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sdslam
