@@ -1,0 +1,184 @@
+// `sdslam run` end to end: a short small mandala sequence, run then evaluate, with thresholds
+// a broken pipeline fails; determinism of the sequential mode; the parallel mode close to it;
+// image-folder and video inputs; bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tests/experiments/run_sdslam.h"
+#include "tests/test_util.h"
+
+namespace sdslam {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadAll;
+using testing::Result;
+using testing::RunSdslam;
+using testing::TempDir;
+
+double JsonNumber(const std::string& json, const std::string& key) {
+  const size_t p = json.find("\"" + key + "\": ");
+  return p == std::string::npos ? -1e9 : std::stod(json.substr(p + key.size() + 4));
+}
+
+// frames.csv without its timing column (ms_total, the last one).
+std::string FramesWithoutTiming(const std::string& path) {
+  std::istringstream in(ReadAll(path));
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+class RunCommandTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    const Result r = RunSdslam("simulate --scene mandala --level 1 --frames 70 --width 320 --height 240 --quiet --out " +
+                               seq());
+    ASSERT_EQ(r.code, 0) << r.output;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string seq() { return *dir_ / "seq"; }
+  static std::string path(const std::string& name) { return *dir_ / name; }
+  static inline TempDir* dir_ = nullptr;
+};
+
+TEST_F(RunCommandTest, SequentialRunIsAccurateAndDeterministic) {
+  const std::string common = "run --sequence " + seq() + " --init-keyframe-every 5 --sequential --quiet --out ";
+  Result r = RunSdslam(common + path("a"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("tracked"), std::string::npos) << r.output;
+  for (const char* f : {"run.yaml", "trajectory.txt", "frames.csv", "points.csv", "timing.csv", "mapping.log",
+                        "map/template_000_rest.ply"})
+    EXPECT_TRUE(fs::is_regular_file(path("a/") + f)) << f;
+  r = RunSdslam(common + path("b"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(ReadAll(path("a/points.csv")), ReadAll(path("b/points.csv")));
+  EXPECT_EQ(ReadAll(path("a/trajectory.txt")), ReadAll(path("b/trajectory.txt")));
+  EXPECT_EQ(FramesWithoutTiming(path("a/frames.csv")), FramesWithoutTiming(path("b/frames.csv")));
+  EXPECT_EQ(ReadAll(path("a/map/template_000_last.ply")), ReadAll(path("b/map/template_000_last.ply")));
+
+  r = RunSdslam("evaluate --quiet --run " + path("a") + " --sequence " + seq());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string m = ReadAll(path("a/metrics.json"));
+  // Measured 22.3 mm / ATE 2.3 mm (a 0.2 m path); a frozen pose or a template that never
+  // deforms or re-maps is several times off.
+  EXPECT_GE(JsonNumber(m, "tracked_fraction"), 0.95) << m;
+  EXPECT_LT(JsonNumber(m, "rmse_mm"), 30.0) << m;
+  EXPECT_LT(JsonNumber(m, "ate_rmse_mm"), 5.0) << m;
+  EXPECT_GT(JsonNumber(m, "scale_drift"), 0.8) << m;
+  EXPECT_LT(JsonNumber(m, "scale_drift"), 1.25) << m;
+  EXPECT_GE(JsonNumber(m, "frames_evaluated"), 45) << m;
+}
+
+TEST_F(RunCommandTest, ParallelModeIsCloseToSequential) {
+  Result r = RunSdslam("run --sequence " + seq() + " --init-keyframe-every 5 --quiet --out " + path("par"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(ReadAll(path("par/run.yaml")).find("mode: parallel"), std::string::npos);
+  r = RunSdslam("evaluate --quiet --run " + path("par") + " --sequence " + seq());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string m = ReadAll(path("par/metrics.json"));
+  EXPECT_GE(JsonNumber(m, "tracked_fraction"), 0.95) << m;
+  EXPECT_LT(JsonNumber(m, "rmse_mm"), 35.0) << m;
+}
+
+TEST_F(RunCommandTest, ImageFolderAndVideoInputs) {
+  // The sequence's images as a user's folder, and as an MJPEG video.
+  fs::create_directories(path("imgs"));
+  cv::VideoWriter video(path("v.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, cv::Size(320, 240));
+  ASSERT_TRUE(video.isOpened());
+  for (int i = 0; i < 45; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/images/%06d.png", i);
+    const cv::Mat img = cv::imread(seq() + name);
+    ASSERT_FALSE(img.empty());
+    std::snprintf(name, sizeof name, "/frame_%03d.jpg", i);
+    cv::imwrite(path("imgs") + name, img);
+    video.write(img);
+  }
+  video.release();
+  Result r = RunSdslam("run --images " + path("imgs") + " --calib " + seq() +
+                       "/calib.yaml --init-keyframe-every 5 --sequential --quiet --out " + path("from_images"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("45 frames"), std::string::npos) << r.output;
+  EXPECT_NE(ReadAll(path("from_images/frames.csv")).find(",OK,"), std::string::npos);
+  r = RunSdslam("run --video " + path("v.avi") + " --calib " + seq() +
+                "/calib.yaml --init-keyframe-every 5 --sequential --quiet --out " + path("from_video"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("45 frames"), std::string::npos) << r.output;
+  EXPECT_NE(ReadAll(path("from_video/frames.csv")).find(",OK,"), std::string::npos);
+}
+
+TEST_F(RunCommandTest, BlackStretchIsLostNotACrash) {
+  // A copy of the sequence whose frames 32-41 are black (a covered lens).
+  fs::copy(seq(), path("black"), fs::copy_options::recursive);
+  const cv::Mat black = cv::Mat::zeros(240, 320, CV_8UC3);
+  for (int i = 32; i < 42; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/images/%06d.png", i);
+    ASSERT_TRUE(cv::imwrite(path("black") + name, black));
+  }
+  Result r = RunSdslam("run --sequence " + path("black") + " --init-keyframe-every 5 --sequential --quiet --out " +
+                       path("black_run"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string frames = ReadAll(path("black_run/frames.csv"));
+  EXPECT_NE(frames.find("\n35,"), std::string::npos);
+  const size_t row = frames.find("\n35,");
+  EXPECT_NE(frames.substr(row, frames.find('\n', row + 1) - row).find("LOST"), std::string::npos) << frames;
+  // No point is reported while the image is black.
+  EXPECT_EQ(ReadAll(path("black_run/points.csv")).find("\n36,"), std::string::npos);
+}
+
+TEST_F(RunCommandTest, BadInputGivesClearErrors) {
+  fs::create_directories(path("empty"));
+  Result r = RunSdslam("run --images " + path("empty") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("no images"), std::string::npos) << r.output;
+
+  // A calibration without Camera.fx.
+  std::string calib = ReadAll(seq() + "/calib.yaml");
+  const size_t fx = calib.find("Camera.fx");
+  ASSERT_NE(fx, std::string::npos);
+  calib.erase(fx, calib.find('\n', fx) - fx + 1);
+  testing::WriteAll(path("nofx.yaml"), calib);
+  fs::create_directories(path("one"));
+  fs::copy_file(seq() + "/images/000000.png", path("one/000000.png"));
+  r = RunSdslam("run --images " + path("one") + " --calib " + path("nofx.yaml") + " --out " + path("x"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("Camera.fx"), std::string::npos) << r.output;
+
+  // A video that cannot be opened.
+  testing::WriteAll(path("bad.avi"), "this is not a video");
+  r = RunSdslam("run --video " + path("bad.avi") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("cannot open the video"), std::string::npos) << r.output;
+  r = RunSdslam("run --video " + path("missing.avi") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("no such video"), std::string::npos) << r.output;
+
+  // Frames of the wrong size.
+  fs::create_directories(path("big"));
+  cv::imwrite(path("big/000000.png"), cv::Mat::zeros(480, 640, CV_8UC3));
+  r = RunSdslam("run --images " + path("big") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("640x480 but the calibration says 320x240"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("big/000000.png"), std::string::npos) << r.output;
+
+  // Usage errors.
+  r = RunSdslam("run --out " + path("x"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("exactly one of"), std::string::npos) << r.output;
+  r = RunSdslam("run --images " + path("one") + " --out " + path("x"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("need --calib"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(path("x")));
+}
+
+}  // namespace
+}  // namespace sdslam
