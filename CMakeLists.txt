@@ -55,6 +55,17 @@ if(SDSLAM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+# ThreadSanitizer check of the threaded system: a separate build with SDSLAM_TSAN=ON that runs
+# system_tests (cmake --build build --target tsan_check).
+if(SDSLAM_BUILD_TESTS AND NOT SDSLAM_TSAN)
+  add_custom_target(tsan_check
+    COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_BINARY_DIR}/tsan -DSDSLAM_TSAN=ON
+            -DSDSLAM_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR}/tsan --target system_tests -j2
+    COMMAND ${CMAKE_COMMAND} -E env TSAN_OPTIONS=halt_on_error=1 ${CMAKE_BINARY_DIR}/tsan/bin/system_tests
+    USES_TERMINAL
+    COMMENT "ThreadSanitizer: system_tests in ${CMAKE_BINARY_DIR}/tsan")
+endif()
 if(SDSLAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

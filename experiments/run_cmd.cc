@@ -70,6 +70,8 @@ int RunCommand(int argc, char** argv) {
   flags.String("template", &templ, "template mesh: grid | delaunay");
   flags.Int("template-grid", &o.mapping.templ.grid, "grid template: nodes per side");
   flags.Int("max-points", &o.max_points, "tracked points the keyframes top up to");
+  flags.Double("max-alignment-rms", &o.mapping.max_alignment_rms,
+               "reject a new NRSfM surface whose scale alignment to the map leaves more RMS than this share of depth");
   flags.Int("min-inliers", &o.min_inliers, "fewer inliers: LOST");
   flags.String("local-map", &local, "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
   flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
@@ -174,6 +176,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("template", TemplateKindName(o.mapping.templ.kind));
   y.Value("template_grid", o.mapping.templ.grid);
   y.Value("max_points", o.max_points);
+  y.Value("max_alignment_rms", o.mapping.max_alignment_rms);
   y.Value("min_inliers", o.min_inliers);
   y.Value("frame_tracker", TrackerModelName(o.frame_tracker.model));
   y.Value("local_map_tracker", TrackerModelName(o.local_map_tracker.model));

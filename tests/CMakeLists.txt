@@ -29,11 +29,18 @@ add_executable(slam_tests
   slam/deformation/sft_optimizer_test.cc
   slam/mapping/nrsfm_test.cc
   slam/mapping/spline_warp_test.cc
+  slam/mapping/template_builder_test.cc
+  slam/features/keypoints_test.cc
   slam/photometric/lk_tracker_test.cc
   slam/photometric/ssim_test.cc
 )
-target_link_libraries(slam_tests PRIVATE sdslam_photometric sdslam_deformation sdslam_mapping sdslam_test_util sdslam_flags)
+target_link_libraries(slam_tests PRIVATE sdslam_photometric sdslam_features sdslam_deformation sdslam_mapping sdslam_test_util sdslam_flags)
 gtest_discover_tests(slam_tests DISCOVERY_TIMEOUT 60)
+
+# The system in-process (threads): also the ThreadSanitizer target's test.
+add_executable(system_tests slam/system/system_test.cc)
+target_link_libraries(system_tests PRIVATE sdslam_system sdslam_sim sdslam_test_util sdslam_flags)
+gtest_discover_tests(system_tests DISCOVERY_TIMEOUT 60)
 
 # End-to-end: generated sequences in a temporary folder, scored by the evaluator.
 add_executable(e2e_tests e2e/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc)

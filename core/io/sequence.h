@@ -48,6 +48,28 @@ class SequenceSink {
   virtual Status End() = 0;  // after the last frame: every file complete
 };
 
+// Keeps every frame in memory (tests, benchmarks): the generator's output without files.
+class MemorySequence : public SequenceSink {
+ public:
+  Status Begin(const SequenceInfo& info) override {
+    this->info = info;
+    return Status::Ok();
+  }
+  Status Add(FrameSample frame) override {
+    if (images_only) {
+      frame.depth.release();
+      frame.vertices.resize(0, 3);
+      frame.tracks.clear();
+    }
+    frames.push_back(std::move(frame));
+    return Status::Ok();
+  }
+  Status End() override { return Status::Ok(); }
+  bool images_only = false;  // drop depth, vertices and tracks as they arrive (keep image, mask, pose)
+  SequenceInfo info;
+  std::vector<FrameSample> frames;
+};
+
 // Six-digit zero-padded frame name: 42 -> "000042".
 std::string FrameName(int index);
 

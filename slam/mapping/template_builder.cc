@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 
+#include <Eigen/Eigenvalues>
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
@@ -99,6 +101,14 @@ bool BuildSurfaceTemplate(const std::vector<Eigen::Vector2d>& points,
     hi = hi.cwiseMax(p);
   }
   if (!((hi - lo).minCoeff() > 1e-9)) return fail("the points cover no area");
+  {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : points) mean += p / points.size();
+    Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+    for (const auto& p : points) C += (p - mean) * (p - mean).transpose();
+    const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(C).eigenvalues();
+    if (!(ev[0] > 1e-6 * ev[1])) return fail("the points are (nearly) collinear");
+  }
   if (o.kind == TemplateKind::kGrid) {
     const Eigen::Vector2d pad = o.margin * (hi - lo);
     lo -= pad;

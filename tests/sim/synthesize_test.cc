@@ -18,21 +18,6 @@ namespace {
 using testing::ReadAll;
 using testing::TempDir;
 
-class MemorySink : public SequenceSink {
- public:
-  Status Begin(const SequenceInfo& info) override {
-    info_ = info;
-    return Status::Ok();
-  }
-  Status Add(FrameSample f) override {
-    frames.push_back(std::move(f));
-    return Status::Ok();
-  }
-  Status End() override { return Status::Ok(); }
-  SequenceInfo info_;
-  std::vector<FrameSample> frames;
-};
-
 SceneOptions Small(const std::string& scene, int level, int frames) {
   SceneOptions o;
   o.scene = scene;
@@ -133,7 +118,7 @@ TEST(Synthesize, SameOptionsWriteTheSameBytesAndAnotherSeedDiffers) {
 }
 
 TEST(Synthesize, ToolsAppearInImagesDepthAndMasksAndHideTracks) {
-  MemorySink sink;
+  MemorySequence sink;
   SceneOptions o = Small("heart", 2, 40);
   ASSERT_TRUE(SynthesizeSequence(o, &sink, nullptr, nullptr).ok());
   int tool_frames = 0, hidden_by_tool = 0;
@@ -148,7 +133,7 @@ TEST(Synthesize, ToolsAppearInImagesDepthAndMasksAndHideTracks) {
     EXPECT_GT(dmin, 0);
     const Rigid3d cam_from_world = f.world_from_cam.Inverse();
     for (const TrackRow& r : f.tracks) {
-      const Camera cam = sink.info_.camera;
+      const Camera cam = sink.info.camera;
       if (!cam.InImage(r.uv)) continue;
       const int x = static_cast<int>(std::lround(r.uv.x())), y = static_cast<int>(std::lround(r.uv.y()));
       if (f.mask.at<uchar>(y, x)) {
@@ -162,7 +147,7 @@ TEST(Synthesize, ToolsAppearInImagesDepthAndMasksAndHideTracks) {
 }
 
 TEST(Synthesize, OrganBrightnessChangesAtLeastTwofoldWithTheCameraLight) {
-  MemorySink sink;
+  MemorySequence sink;
   SceneOptions o = Small("organ", 2, 60);
   o.noise_sigma = 0;
   o.fps = 10;  // 6 s: a full approach-retreat cycle of the camera
@@ -190,7 +175,7 @@ TEST(Synthesize, OrganBrightnessChangesAtLeastTwofoldWithTheCameraLight) {
 }
 
 TEST(Synthesize, ExplorationLosesTheViewAndReturnsOverSeenTissue) {
-  MemorySink sink;
+  MemorySequence sink;
   SceneOptions o = Small("exploration", 1, 50);
   ASSERT_TRUE(SynthesizeSequence(o, &sink, nullptr, nullptr).ok());
   const int lost_begin = 21, lost_end = 26;  // round(0.42 * 50), round(0.52 * 50)
@@ -215,7 +200,7 @@ TEST(Synthesize, ExplorationLosesTheViewAndReturnsOverSeenTissue) {
 }
 
 TEST(Synthesize, RejectsBadOptions) {
-  MemorySink sink;
+  MemorySequence sink;
   SceneOptions o = Small("nowhere", 1, 5);
   Status st = SynthesizeSequence(o, &sink, nullptr, nullptr);
   ASSERT_FALSE(st.ok());

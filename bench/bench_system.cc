@@ -1,0 +1,94 @@
+// Per-frame tracking latency of the whole system at 640x480: a 150-frame mandala sequence
+// (level 2) generated once in memory, run through the System in the parallel mode (mapping in
+// its own thread) and in the sequential mode (mapping inside the tracking call). Counters:
+// median and 95th percentile of the per-frame time after initialisation (the frame that
+// initialises excluded), the median of each
+// stage, and the mapping time per keyframe job.
+//   build/bin/bench_system --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "core/io/sequence.h"
+#include "sim/synthesize.h"
+#include "slam/system/system.h"
+
+namespace sdslam {
+namespace {
+
+const MemorySequence& Sequence() {
+  static MemorySequence* sink = [] {
+    auto* s = new MemorySequence();
+    s->images_only = true;
+    SceneOptions o;
+    o.scene = "mandala";
+    o.level = 2;
+    o.frames = 150;
+    o.seed = 1;
+    if (!SynthesizeSequence(o, s, nullptr, nullptr).ok()) std::abort();
+    return s;
+  }();
+  return *sink;
+}
+
+double Median(std::vector<double> v, double q = 0.5) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+void RunSystem(benchmark::State& state, bool sequential) {
+  const MemorySequence& seq = Sequence();
+  std::vector<double> total, lk, opt1, search, opt2, key;
+  double mapping_ms = 0;
+  int jobs = 0;
+  for (auto _ : state) {
+    SystemOptions o;
+    o.sequential = sequential;
+    o.local_map_tracker.model = TrackerModel::kHomography;
+    o.local_map_tracker.lk.levels = 1;
+    o.local_map_tracker.lk.iterations = 6;
+    o.local_map_tracker.ssim.threshold = o.local_map_tracker.ssim.local_map_threshold;
+    System system(seq.info.camera, o);
+    bool initialised = false;
+    for (size_t i = 0; i < seq.frames.size(); ++i) {
+      FrameResult r;
+      if (!system.Track(static_cast<int>(i), seq.frames[i].timestamp, seq.frames[i].image, cv::Mat(), &r).ok()) std::abort();
+      // Not the frames before initialisation, nor the one that runs it (NRSfM and the replay).
+      if (r.row.state == TrackingState::kNotInitialized) continue;
+      if (!initialised) {
+        initialised = true;
+        continue;
+      }
+      total.push_back(r.ms.total);
+      lk.push_back(r.ms.lk);
+      opt1.push_back(r.ms.opt1);
+      search.push_back(r.ms.search);
+      opt2.push_back(r.ms.opt2);
+      key.push_back(r.ms.keyframe);
+    }
+    system.Finish();
+    mapping_ms += system.stats().mapping_ms_total;
+    jobs += static_cast<int>(system.stats().mapping_log.size());
+  }
+  state.counters["median_ms"] = Median(total);
+  state.counters["p95_ms"] = Median(total, 0.95);
+  state.counters["lk_ms"] = Median(lk);
+  state.counters["opt1_ms"] = Median(opt1);
+  state.counters["search_ms"] = Median(search);
+  state.counters["opt2_ms"] = Median(opt2);
+  state.counters["keyframe_ms"] = Median(key, 0.95);
+  state.counters["mapping_ms_per_job"] = jobs ? mapping_ms / jobs : 0;
+}
+
+void BM_SystemParallel(benchmark::State& state) { RunSystem(state, false); }
+void BM_SystemSequential(benchmark::State& state) { RunSystem(state, true); }
+
+BENCHMARK(BM_SystemParallel)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_SystemSequential)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+}  // namespace sdslam
+
+BENCHMARK_MAIN();

@@ -1,0 +1,123 @@
+// The System in-process on a small generated sequence: both modes track it, the sequential
+// mode is deterministic, the threaded one is close (and is what the ThreadSanitizer target
+// runs: cmake --build build --target tsan_check); bad frames are errors, black ones LOST.
+#include <gtest/gtest.h>
+
+#include "core/io/sequence.h"
+#include "core/metrics/evaluate.h"
+#include "sim/synthesize.h"
+#include "slam/system/system.h"
+
+namespace sdslam {
+namespace {
+
+const MemorySequence& Small() {
+  static MemorySequence* seq = [] {
+    auto* s = new MemorySequence();
+    SceneOptions o;
+    o.scene = "mandala";
+    o.level = 0;
+    o.frames = 45;
+    o.width = 320;
+    o.height = 240;
+    o.seed = 2;
+    EXPECT_TRUE(SynthesizeSequence(o, s, nullptr, nullptr).ok());
+    return s;
+  }();
+  return *seq;
+}
+
+struct Outcome {
+  std::vector<FrameResult> frames;
+  SystemStats stats;
+};
+
+Outcome RunAll(bool sequential, int black_from = -1, int black_to = -1) {
+  const MemorySequence& seq = Small();
+  SystemOptions o;
+  o.sequential = sequential;
+  o.init_keyframe_every = 5;
+  o.local_map_tracker.model = TrackerModel::kHomography;
+  o.local_map_tracker.lk.levels = 1;
+  System system(seq.info.camera, o);
+  Outcome out;
+  for (const FrameSample& f : seq.frames) {
+    FrameResult r;
+    cv::Mat img = f.image;
+    if (f.index >= black_from && f.index < black_to) img = cv::Mat::zeros(img.size(), img.type());
+    EXPECT_TRUE(system.Track(f.index, f.timestamp, img, cv::Mat(), &r).ok());
+    out.frames.push_back(r);
+  }
+  system.Finish();
+  out.stats = system.stats();
+  return out;
+}
+
+// Mean per-frame RMS error (mm) after the per-frame scale, against the exact vertices.
+double MeanErrorMm(const Outcome& o) {
+  const MemorySequence& seq = Small();
+  double sum = 0;
+  int n = 0;
+  for (const FrameResult& r : o.frames) {
+    if (r.points.size() < 20) continue;
+    const FrameSample& f = seq.frames[r.row.frame];
+    cv::Mat mask = cv::Mat::zeros(f.image.size(), CV_8UC1);
+    std::vector<Eigen::Vector3d> P, Q;
+    for (const RunPointRow& p : r.points) {
+      Eigen::Vector3d q;
+      if (!GroundTruthPointAt(seq.info.camera, f.depth, mask, p.uv, 0.02, &q)) continue;
+      P.push_back(p.p_in_cam);
+      Q.push_back(q);
+    }
+    double num = 0, den = 0, sse = 0;
+    for (size_t i = 0; i < P.size(); ++i) {
+      num += P[i].dot(Q[i]);
+      den += P[i].squaredNorm();
+    }
+    for (size_t i = 0; i < P.size(); ++i) sse += (Q[i] - num / den * P[i]).squaredNorm();
+    sum += 1000 * std::sqrt(sse / P.size());
+    ++n;
+  }
+  return n ? sum / n : 1e9;
+}
+
+TEST(System, SequentialIsDeterministicAndThreadedIsClose) {
+  const Outcome a = RunAll(true), b = RunAll(true), p = RunAll(false);
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  int ok = 0;
+  for (size_t i = 0; i < a.frames.size(); ++i) {
+    ASSERT_EQ(a.frames[i].points.size(), b.frames[i].points.size()) << i;
+    for (size_t k = 0; k < a.frames[i].points.size(); ++k)
+      EXPECT_EQ(a.frames[i].points[k].p_in_cam, b.frames[i].points[k].p_in_cam);
+    ok += a.frames[i].row.state == TrackingState::kOk;
+  }
+  EXPECT_EQ(a.stats.initialized_at, 20);
+  EXPECT_EQ(ok, 25);  // every frame from the initialisation on
+  EXPECT_GE(a.stats.templates, 2);
+  const double ea = MeanErrorMm(a), ep = MeanErrorMm(p);
+  EXPECT_LT(ea, 30) << "sequential";
+  EXPECT_LT(ep, 1.5 * ea + 5) << "threaded";
+}
+
+TEST(System, BlackFramesAreLostAndBadFramesAreErrors) {
+  const Outcome o = RunAll(true, 28, 34);
+  for (const FrameResult& r : o.frames)
+    if (r.row.frame >= 28 && r.row.frame < 34) {
+      EXPECT_EQ(r.row.state, TrackingState::kLost) << r.row.frame;
+      EXPECT_FALSE(r.reason.empty());
+      EXPECT_TRUE(r.points.empty());
+    }
+  System system(Small().info.camera, SystemOptions());
+  FrameResult r;
+  EXPECT_FALSE(system.Track(0, 0, cv::Mat(), cv::Mat(), &r).ok());
+  const Status wrong = system.Track(0, 0, cv::Mat::zeros(100, 100, CV_8UC3), cv::Mat(), &r);
+  EXPECT_NE(wrong.message().find("100x100 but the calibration says 320x240"), std::string::npos) << wrong.message();
+  EXPECT_FALSE(system.Track(0, 0, cv::Mat::zeros(240, 320, CV_32FC1), cv::Mat(), &r).ok());
+  EXPECT_FALSE(system.Track(0, 0, cv::Mat::zeros(240, 320, CV_8UC3), cv::Mat::zeros(10, 10, CV_8UC1), &r).ok());
+  // A black first frame: no keypoints, not initialised, no crash.
+  EXPECT_TRUE(system.Track(0, 0, cv::Mat::zeros(240, 320, CV_8UC3), cv::Mat(), &r).ok());
+  EXPECT_EQ(r.row.state, TrackingState::kNotInitialized);
+}
+
+}  // namespace
+}  // namespace sdslam
