@@ -23,10 +23,12 @@ if(SDSLAM_NATIVE)
 endif()
 if(SDSLAM_ASAN)
   target_compile_options(sdslam_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_compile_definitions(sdslam_flags INTERFACE SDSLAM_SANITIZED)
   target_link_options(sdslam_flags INTERFACE -fsanitize=address,undefined)
 endif()
 if(SDSLAM_TSAN)
   target_compile_options(sdslam_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_compile_definitions(sdslam_flags INTERFACE SDSLAM_SANITIZED)
   target_link_options(sdslam_flags INTERFACE -fsanitize=thread)
 endif()
 
@@ -62,7 +64,8 @@ if(SDSLAM_BUILD_TESTS AND NOT SDSLAM_TSAN)
     COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_BINARY_DIR}/tsan -DSDSLAM_TSAN=ON
             -DSDSLAM_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
     COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR}/tsan --target system_tests -j2
-    COMMAND ${CMAKE_COMMAND} -E env TSAN_OPTIONS=halt_on_error=1 ${CMAKE_BINARY_DIR}/tsan/bin/system_tests
+    # LP_NUM_THREADS=0: llvmpipe renders the test sequence without its own (uninstrumented) threads.
+    COMMAND ${CMAKE_COMMAND} -E env TSAN_OPTIONS=halt_on_error=1 LP_NUM_THREADS=0 ${CMAKE_BINARY_DIR}/tsan/bin/system_tests
     USES_TERMINAL
     COMMENT "ThreadSanitizer: system_tests in ${CMAKE_BINARY_DIR}/tsan")
 endif()

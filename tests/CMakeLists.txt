@@ -40,7 +40,7 @@ gtest_discover_tests(slam_tests DISCOVERY_TIMEOUT 60)
 # The system in-process (threads): also the ThreadSanitizer target's test.
 add_executable(system_tests slam/system/system_test.cc)
 target_link_libraries(system_tests PRIVATE sdslam_system sdslam_sim sdslam_test_util sdslam_flags)
-gtest_discover_tests(system_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(system_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST)
 
 # End-to-end: generated sequences in a temporary folder, scored by the evaluator.
 add_executable(e2e_tests e2e/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc)

@@ -144,7 +144,7 @@ bool BuildSurfaceTemplate(const std::vector<Eigen::Vector2d>& points,
     mesh->F = F;
   }
   for (int i = 0; i < mesh->V.rows(); ++i)
-    if (!(mesh->V(i, 2) > 0) || !std::isfinite(mesh->V(i, 2))) return fail("the surface has a non-positive depth");
+    if (!(mesh->V(i, 2) > 0) || !std::isfinite(mesh->V(i, 2))) return fail("the surface has a vertex behind the camera or at infinity");
   return true;
 }
 

@@ -11,6 +11,14 @@
 
 #include "slam/photometric/ssim.h"
 
+// AVX2 and default clones of the hot loops, chosen at load time by an ifunc resolver. The
+// resolver runs before the sanitizers' runtimes start, so sanitized builds use one version.
+#if defined(SDSLAM_SANITIZED)
+#define SDSLAM_CLONES
+#else
+#define SDSLAM_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
 namespace sdslam {
 
 const char* TrackStatusName(TrackStatus s) {
@@ -79,7 +87,7 @@ struct StepSums {
 };
 
 // The sums one Gauss-Newton step needs from the samples J (vectorised reduction).
-__attribute__((target_clones("avx2", "default"))) StepSums Accumulate(const float* J,
+SDSLAM_CLONES StepSums Accumulate(const float* J,
                                                                       const float* gx,
                                                                       const float* gy,
                                                                       const float* I, int n) {
@@ -98,7 +106,7 @@ __attribute__((target_clones("avx2", "default"))) StepSums Accumulate(const floa
 
 // Bilinear samples of window rows starting at r0 with fixed weights (the patch is translated by
 // a sub-pixel offset, the same for every pixel). Compiled for AVX2 and plain SSE2.
-__attribute__((target_clones("avx2", "default"))) void SampleRows(const float* r0, size_t stride,
+SDSLAM_CLONES void SampleRows(const float* r0, size_t stride,
                                                                   int window, float w00, float w01,
                                                                   float w10, float w11, float* J) {
   for (int j = 0; j < window; ++j, r0 += stride) {
