@@ -46,7 +46,7 @@ void AppendTiming(std::string* out, const FrameResult& r) {
 
 int RunCommand(int argc, char** argv) {
   SystemOptions o;
-  std::string seq_dir, images, video, calib, out, policy = "fixed", templ = "grid", local = "homography";
+  std::string seq_dir, images, video, calib, out, policy = "adaptive", templ = "grid", local = "homography";
   bool gt_masks = false, sequential = false, quiet = false, no_ssim = false;
   int max_frames = 0;
   FlagSet flags(
@@ -62,9 +62,11 @@ int RunCommand(int argc, char** argv) {
   flags.Bool("gt-masks", &gt_masks, "sequence: remove tool pixels with groundtruth/masks");
   flags.Bool("sequential", &sequential, "mapping in the tracking thread: deterministic, identical files every run");
   flags.Int("frames", &max_frames, "process at most N frames; 0 = all");
-  flags.String("keyframes", &policy, "keyframe policy: fixed (every N frames, template every M) | adaptive");
+  flags.String("keyframes", &policy, "keyframe policy: adaptive (few tracked map points / much outside the template) | fixed (the original: every N frames, template every M)");
   flags.Int("keyframe-every", &o.keyframe_every, "fixed: a keyframe every N frames");
   flags.Int("template-every", &o.template_every, "fixed: a new template every M frames");
+  std::string init = "plane";
+  flags.String("init", &init, "first template: plane (the original code's start, at the first frame) | nrsfm (over the first keyframes; a plane if it fails)");
   flags.Int("init-keyframes", &o.init_keyframes, "keyframes of the initial NRSfM");
   flags.Int("init-keyframe-every", &o.init_keyframe_every, "frames between the initial keyframes");
   flags.String("template", &templ, "template mesh: grid | delaunay");
@@ -90,6 +92,8 @@ int RunCommand(int argc, char** argv) {
   if (gt_masks && seq_dir.empty()) return ReportError("run", "--gt-masks needs --sequence", 2);
   if (!ParseKeyframePolicy(policy, &o.keyframe_policy))
     return ReportError("run", "keyframes must be fixed or adaptive, not '" + policy + "'", 2);
+  if (init != "nrsfm" && init != "plane") return ReportError("run", "init must be nrsfm or plane, not '" + init + "'", 2);
+  o.mapping.initial_plane = init == "plane";
   if (!ParseTemplateKind(templ, &o.mapping.templ.kind))
     return ReportError("run", "template must be grid or delaunay, not '" + templ + "'", 2);
   if (!ParseTrackerModel(local, &o.local_map_tracker.model))
@@ -170,6 +174,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("keyframe_policy", KeyframePolicyName(o.keyframe_policy));
   y.Value("keyframe_every", o.keyframe_every);
   y.Value("template_every", o.template_every);
+  y.Value("init", init);
   y.Value("init_keyframes", o.init_keyframes);
   y.Value("init_keyframe_every", o.init_keyframe_every);
   y.Value("covisible_min_gap", o.covisible_min_gap);

@@ -86,7 +86,45 @@ Eigen::Vector2d ResidualsWithOtherK(const Eigen::Vector2d& x, const Eigen::Vecto
          s;
 }
 
+// The residuals of ResidualsWithOtherK and their analytic derivatives with respect to k.
+Eigen::Vector2d ResidualsAndJacobian(const Eigen::Vector2d& x, const Eigen::Vector2d& k, const Eigen::Vector2d& y,
+                                     const Eigen::Matrix2d& J, const AffineK& other, Eigen::Matrix2d* D) {
+  const Eigen::Vector2d k2 = other(k);
+  // d Metric / d k_c at (x, k), as symmetric 2x2 matrices.
+  auto dmetric = [](const Eigen::Vector2d& p, const Eigen::Vector2d& kk, int c) {
+    const double u = p.x(), v = p.y(), q = 1 + u * u + v * v;
+    Eigen::Matrix2d d;
+    if (c == 0)
+      d << -2 * u + 2 * kk.x() * q, -v + kk.y() * q, -v + kk.y() * q, 0;
+    else
+      d << 0, -u + kk.x() * q, -u + kk.x() * q, -2 * v + 2 * kk.y() * q;
+    return d;
+  };
+  const Eigen::Matrix2d g1 = Metric(x, k), g2 = J.transpose() * Metric(y, k2) * J;
+  const double n1 = g1.norm(), n2 = g2.norm(), s = n1 * n2 + 1e-12;
+  const double a = g1(0, 0) * g2(0, 1) - g1(0, 1) * g2(0, 0), b = g1(0, 0) * g2(1, 1) - g1(1, 1) * g2(0, 0);
+  const Eigen::Matrix2d e0 = J.transpose() * dmetric(y, k2, 0) * J, e1 = J.transpose() * dmetric(y, k2, 1) * J;
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Matrix2d d1 = dmetric(x, k, c);
+    const Eigen::Matrix2d d2 = other.M(0, c) * e0 + other.M(1, c) * e1;
+    const double da = d1(0, 0) * g2(0, 1) + g1(0, 0) * d2(0, 1) - d1(0, 1) * g2(0, 0) - g1(0, 1) * d2(0, 0);
+    const double db = d1(0, 0) * g2(1, 1) + g1(0, 0) * d2(1, 1) - d1(1, 1) * g2(0, 0) - g1(1, 1) * d2(0, 0);
+    const double dn1 = n1 > 0 ? (g1.array() * d1.array()).sum() / n1 : 0;
+    const double dn2 = n2 > 0 ? (g2.array() * d2.array()).sum() / n2 : 0;
+    const double ds = dn1 * n2 + n1 * dn2;
+    D->col(c) = Eigen::Vector2d(da, db) / s - Eigen::Vector2d(a, b) * ds / (s * s);
+  }
+  return Eigen::Vector2d(a, b) / s;
+}
+
 }  // namespace
+
+Eigen::Vector2d IsometryResidualsJacobian(const Eigen::Vector2d& x, const Eigen::Vector2d& k, const Eigen::Vector2d& y,
+                                          const Eigen::Matrix2d& J, const Eigen::Vector2d& hxx,
+                                          const Eigen::Vector2d& hxy, const Eigen::Vector2d& hyy,
+                                          Eigen::Matrix2d* D) {
+  return ResidualsAndJacobian(x, k, y, J, OtherKMap(J, hxx, hxy, hyy), D);
+}
 
 Eigen::Vector2d IsometryResiduals(const Eigen::Vector2d& x, const Eigen::Vector2d& k,
                                   const Eigen::Vector2d& y, const Eigen::Matrix2d& J,
@@ -162,12 +200,12 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
         Eigen::Matrix2d H = Eigen::Matrix2d::Identity();
         double mu = 1e-6;
         for (int it = 0; it < o.iterations; ++it) {
-          // Numeric Jacobian (2 unknowns).
+          // Analytic Jacobian (2 unknowns).
           Eigen::MatrixXd Jr(r.size(), 2);
-          for (int c = 0; c < 2; ++c) {
-            Eigen::Vector2d d = Eigen::Vector2d::Zero();
-            d[c] = 1e-6 * std::max(1.0, std::abs(k[c]));
-            Jr.col(c) = (residuals(k + d) - residuals(k - d)) / (2 * d[c]);
+          for (size_t j = 0; j < pairs.size(); ++j) {
+            Eigen::Matrix2d Dj;
+            ResidualsAndJacobian(x, k, pairs[j].y, pairs[j].J, pairs[j].other, &Dj);
+            Jr.block<2, 2>(2 * j, 0) = Dj;
           }
           H = Jr.transpose() * Jr;
           const Eigen::Vector2d g = Jr.transpose() * r;
@@ -191,6 +229,8 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
             }
           }
           if (!improved) break;
+          // Heading for the degenerate family below: no need to follow it further.
+          if (k.norm() > 2 * o.k_range * std::sqrt(2.0)) break;
         }
         // Edge-on views (|k| -> infinity) make both metrics rank one and the equations vanish:
         // that degenerate family is not a surface; keep solutions inside the searched range.

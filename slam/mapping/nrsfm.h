@@ -57,4 +57,11 @@ Eigen::Vector2d IsometryResiduals(const Eigen::Vector2d& x, const Eigen::Vector2
                                   const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
                                   const Eigen::Vector2d& hyy);
 
+// The same residuals and their derivatives with respect to k (D, 2x2), for the solver and the
+// Jacobian test.
+Eigen::Vector2d IsometryResidualsJacobian(const Eigen::Vector2d& x, const Eigen::Vector2d& k,
+                                          const Eigen::Vector2d& y, const Eigen::Matrix2d& J,
+                                          const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
+                                          const Eigen::Vector2d& hyy, Eigen::Matrix2d* D);
+
 }  // namespace sdslam

@@ -92,8 +92,8 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   std::function<Eigen::Vector3d(const Eigen::Vector2d&)> place;
   DepthSurface nrsfm_surface, fit_surface;
   std::string why;
-  const bool have_nrsfm = SurfaceFromNrsfm(job, o, &nrsfm_surface, &r, &why);
-  if (!have_nrsfm) r.message = why;
+  const bool have_nrsfm = !(job.initial && o.initial_plane) && SurfaceFromNrsfm(job, o, &nrsfm_surface, &r, &why);
+  if (!have_nrsfm) r.message = job.initial && o.initial_plane ? "plane start requested" : why;
   // The map's estimate of the keyframe's points.
   std::vector<Eigen::Vector2d> map_x;
   std::vector<Eigen::Vector3d> map_p;

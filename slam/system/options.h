@@ -34,6 +34,9 @@ struct MappingOptions {
   // depth is rejected: the template is then fitted to the map's own estimate instead.
   double max_alignment_rms = 0.05;
   double map_fit_smoothness = 1e-4;  // smoothness of that fallback surface fit
+  // The first template: NRSfM over the initial keyframes (a plane when it fails), or directly
+  // the original code's fronto-parallel plane at depth 1.
+  bool initial_plane = true;
   bool Check(std::string* why) const;
 };
 
@@ -43,7 +46,7 @@ struct SystemOptions {
   SftOptions sft;
   KeypointOptions keypoints;
   MappingOptions mapping;
-  KeyframePolicy keyframe_policy = KeyframePolicy::kFixed;
+  KeyframePolicy keyframe_policy = KeyframePolicy::kAdaptive;
   int keyframe_every = 5;   // fixed policy
   int template_every = 25;  // fixed policy
   double adaptive_min_tracked = 0.75;  // adaptive: keyframe below this share of the last keyframe's

@@ -419,6 +419,11 @@ struct System::Impl {
     std::vector<SftObservation> obs;
     std::vector<bool> inlier;
     bool ok = true;
+    if (init_obs.empty()) {  // the plane start at the first keyframe: its own observations
+      for (size_t i = 0; i < keyframes[0].ids.size(); ++i)
+        if (emb_of_point[keyframes[0].ids[i]] >= 0) obs.push_back({emb_of_point[keyframes[0].ids[i]], keyframes[0].uv[i]});
+      inlier.assign(obs.size(), true);
+    }
     for (size_t f = 0; f < init_obs.size(); ++f) {
       obs.clear();
       for (const auto& [id, uv] : init_obs[f])
@@ -456,6 +461,8 @@ struct System::Impl {
     out->row.state = TrackingState::kNotInitialized;
     if (keyframes.empty()) {
       RestartInitialisation(frame, out);
+      // The original code's start: a plane at depth 1 from the first keyframe on, no waiting.
+      if (!keyframes.empty() && o.mapping.initial_plane) Initialise(frame, out);
       return;
     }
     const int n = TrackFrameToFrame();

@@ -9,9 +9,11 @@
 // the optimisation runs again. Keyframes top the points up with new FAST keypoints and feed
 // the mapping, whose new templates are swapped in at the start of a later frame.
 //
-// Initialisation: the first `init_keyframes` keyframes are tracked with LK only
-// (NOT_INITIALIZED); then the first template comes from NRSfM and shape-from-normals over
-// them (the original code's fronto-parallel plane at depth 1 when NRSfM fails), and the
+// Initialisation (MappingOptions::initial_plane): by default the original code's start, a
+// fronto-parallel plane at depth 1 over the first frame's keypoints, tracked from the first
+// frame on (later templates come from NRSfM as keyframes accumulate). Or: the first
+// `init_keyframes` keyframes are tracked with LK only (NOT_INITIALIZED), the first template
+// comes from NRSfM and shape-from-normals over them (the plane when NRSfM fails), and the
 // buffered frames are replayed through the deformable optimisation to reach the current pose.
 #pragma once
 

@@ -49,43 +49,55 @@ class RunCommandTest : public ::testing::Test {
   static inline TempDir* dir_ = nullptr;
 };
 
-TEST_F(RunCommandTest, SequentialRunIsAccurateAndDeterministic) {
-  const std::string common = "run --sequence " + seq() + " --init-keyframe-every 5 --sequential --quiet --out ";
-  Result r = RunSdslam(common + path("a"));
+TEST_F(RunCommandTest, DefaultRunIsAccurate) {
+  Result r = RunSdslam("run --sequence " + seq() + " --sequential --quiet --out " + path("default"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("tracked"), std::string::npos) << r.output;
   for (const char* f : {"run.yaml", "trajectory.txt", "frames.csv", "points.csv", "timing.csv", "mapping.log",
-                        "map/template_000_rest.ply"})
-    EXPECT_TRUE(fs::is_regular_file(path("a/") + f)) << f;
-  r = RunSdslam(common + path("b"));
+                        "map/template_000_rest.ply", "map/template_000_last.ply"})
+    EXPECT_TRUE(fs::is_regular_file(path("default/") + f)) << f;
+  r = RunSdslam("evaluate --quiet --run " + path("default") + " --sequence " + seq());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string m = ReadAll(path("default/metrics.json"));
+  // Measured 5.3 mm, ATE 2.9 mm (of a 0.2 m path), scale drift 0.998: a frozen pose, a
+  // template that does not deform or a wrong scale are several times off.
+  EXPECT_GE(JsonNumber(m, "tracked_fraction"), 0.95) << m;
+  EXPECT_LT(JsonNumber(m, "rmse_mm"), 12.0) << m;
+  EXPECT_LT(JsonNumber(m, "ate_rmse_mm"), 5.0) << m;
+  EXPECT_GT(JsonNumber(m, "scale_drift"), 0.9) << m;
+  EXPECT_LT(JsonNumber(m, "scale_drift"), 1.1) << m;
+  EXPECT_GE(JsonNumber(m, "frames_evaluated"), 65) << m;
+}
+
+// The fixed keyframe rule makes a new template every 25 frames: the mapping (NRSfM) runs.
+TEST_F(RunCommandTest, SequentialIsDeterministicAndParallelIsClose) {
+  const std::string common = "run --sequence " + seq() + " --keyframes fixed --quiet --out ";
+  Result r = RunSdslam(common + path("a") + " --sequential");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(ReadAll(path("a/mapping.log")).find("template by nrsfm"), std::string::npos) << ReadAll(path("a/mapping.log"));
+  r = RunSdslam(common + path("b") + " --sequential");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(ReadAll(path("a/points.csv")), ReadAll(path("b/points.csv")));
   EXPECT_EQ(ReadAll(path("a/trajectory.txt")), ReadAll(path("b/trajectory.txt")));
   EXPECT_EQ(FramesWithoutTiming(path("a/frames.csv")), FramesWithoutTiming(path("b/frames.csv")));
-  EXPECT_EQ(ReadAll(path("a/map/template_000_last.ply")), ReadAll(path("b/map/template_000_last.ply")));
+  for (const char* f : {"map/template_000_rest.ply", "map/template_001_rest.ply", "map/template_002_last.ply"})
+    EXPECT_EQ(ReadAll(path("a/") + f), ReadAll(path("b/") + f)) << f;
 
-  r = RunSdslam("evaluate --quiet --run " + path("a") + " --sequence " + seq());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const std::string m = ReadAll(path("a/metrics.json"));
-  // Measured 22.3 mm / ATE 2.3 mm (a 0.2 m path); a frozen pose or a template that never
-  // deforms or re-maps is several times off.
-  EXPECT_GE(JsonNumber(m, "tracked_fraction"), 0.95) << m;
-  EXPECT_LT(JsonNumber(m, "rmse_mm"), 30.0) << m;
-  EXPECT_LT(JsonNumber(m, "ate_rmse_mm"), 5.0) << m;
-  EXPECT_GT(JsonNumber(m, "scale_drift"), 0.8) << m;
-  EXPECT_LT(JsonNumber(m, "scale_drift"), 1.25) << m;
-  EXPECT_GE(JsonNumber(m, "frames_evaluated"), 45) << m;
-}
-
-TEST_F(RunCommandTest, ParallelModeIsCloseToSequential) {
-  Result r = RunSdslam("run --sequence " + seq() + " --init-keyframe-every 5 --quiet --out " + path("par"));
+  r = RunSdslam(common + path("par"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(ReadAll(path("par/run.yaml")).find("mode: parallel"), std::string::npos);
-  r = RunSdslam("evaluate --quiet --run " + path("par") + " --sequence " + seq());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const std::string m = ReadAll(path("par/metrics.json"));
-  EXPECT_GE(JsonNumber(m, "tracked_fraction"), 0.95) << m;
-  EXPECT_LT(JsonNumber(m, "rmse_mm"), 35.0) << m;
+  double rmse[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string run = path(k == 0 ? "a" : "par");
+    r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + seq());
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string m = ReadAll(run + "/metrics.json");
+    EXPECT_GE(JsonNumber(m, "tracked_fraction"), 0.95) << m;
+    rmse[k] = JsonNumber(m, "rmse_mm");
+  }
+  // Measured 14.5 (sequential) and 14.4 mm (parallel).
+  EXPECT_LT(rmse[0], 25.0);
+  EXPECT_LT(rmse[1], 1.5 * rmse[0] + 3.0);
 }
 
 TEST_F(RunCommandTest, ImageFolderAndVideoInputs) {
@@ -104,12 +116,12 @@ TEST_F(RunCommandTest, ImageFolderAndVideoInputs) {
   }
   video.release();
   Result r = RunSdslam("run --images " + path("imgs") + " --calib " + seq() +
-                       "/calib.yaml --init-keyframe-every 5 --sequential --quiet --out " + path("from_images"));
+                       "/calib.yaml --sequential --quiet --out " + path("from_images"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("45 frames"), std::string::npos) << r.output;
   EXPECT_NE(ReadAll(path("from_images/frames.csv")).find(",OK,"), std::string::npos);
   r = RunSdslam("run --video " + path("v.avi") + " --calib " + seq() +
-                "/calib.yaml --init-keyframe-every 5 --sequential --quiet --out " + path("from_video"));
+                "/calib.yaml --sequential --quiet --out " + path("from_video"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("45 frames"), std::string::npos) << r.output;
   EXPECT_NE(ReadAll(path("from_video/frames.csv")).find(",OK,"), std::string::npos);
@@ -124,7 +136,7 @@ TEST_F(RunCommandTest, BlackStretchIsLostNotACrash) {
     std::snprintf(name, sizeof name, "/images/%06d.png", i);
     ASSERT_TRUE(cv::imwrite(path("black") + name, black));
   }
-  Result r = RunSdslam("run --sequence " + path("black") + " --init-keyframe-every 5 --sequential --quiet --out " +
+  Result r = RunSdslam("run --sequence " + path("black") + " --sequential --quiet --out " +
                        path("black_run"));
   ASSERT_EQ(r.code, 0) << r.output;
   const std::string frames = ReadAll(path("black_run/frames.csv"));

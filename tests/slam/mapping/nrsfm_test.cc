@@ -164,3 +164,31 @@ TEST(Nrsfm, NeedsTwoWarps) {
 
 }  // namespace
 }  // namespace sdslam
+
+namespace sdslam {
+namespace {
+
+TEST(Nrsfm, AnalyticJacobianMatchesCentralDifferences) {
+  Rng rng(17);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Vector2d x(rng.Uniform(-0.4, 0.4), rng.Uniform(-0.3, 0.3)), k(rng.Uniform(-3, 3), rng.Uniform(-3, 3));
+    const Eigen::Vector2d y = x + Eigen::Vector2d(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05));
+    Eigen::Matrix2d J;
+    J << 1 + rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), 1 + rng.Uniform(-0.1, 0.1);
+    const Eigen::Vector2d hxx(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5)),
+        hxy(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5)), hyy(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5));
+    Eigen::Matrix2d D;
+    const Eigen::Vector2d r = IsometryResidualsJacobian(x, k, y, J, hxx, hxy, hyy, &D);
+    EXPECT_LT((r - IsometryResiduals(x, k, y, J, hxx, hxy, hyy)).norm(), 1e-14);
+    for (int c = 0; c < 2; ++c) {
+      Eigen::Vector2d d = Eigen::Vector2d::Zero();
+      d[c] = 1e-6;
+      const Eigen::Vector2d num =
+          (IsometryResiduals(x, k + d, y, J, hxx, hxy, hyy) - IsometryResiduals(x, k - d, y, J, hxx, hxy, hyy)) / 2e-6;
+      EXPECT_LT((D.col(c) - num).norm(), 1e-6 * (1 + num.norm())) << "trial " << trial << " column " << c;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sdslam

@@ -37,6 +37,7 @@ Outcome RunAll(bool sequential, int black_from = -1, int black_to = -1) {
   SystemOptions o;
   o.sequential = sequential;
   o.init_keyframe_every = 5;
+  o.mapping.initial_plane = false;  // the NRSfM start (the command line's default is the plane)
   o.local_map_tracker.model = TrackerModel::kHomography;
   o.local_map_tracker.lk.levels = 1;
   System system(seq.info.camera, o);

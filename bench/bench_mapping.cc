@@ -1,0 +1,135 @@
+// Time per keyframe of each mapping step at 200 points and 5 covisible keyframes, one core:
+// warps (5 fits), NRSfM, shape-from-normals, the grid template and the scale alignment, and
+// the whole job as the system runs it (RunMappingJob). The data: a 0.3 m sheet bent into
+// cylinders of different radii in each keyframe (isometric), seen from about 0.5 m, with
+// 0.1 px of noise on the correspondences.
+//   build/bin/bench_mapping --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "core/random.h"
+#include "slam/mapping/nrsfm.h"
+#include "slam/mapping/shape_from_normals.h"
+#include "slam/mapping/spline_warp.h"
+#include "slam/mapping/template_builder.h"
+#include "slam/system/mapper.h"
+
+namespace sdslam {
+namespace {
+
+struct Data {
+  Camera cam = MakeDefaultCamera(640, 480, 30);
+  std::vector<std::vector<Eigen::Vector2d>> x;  // per keyframe (0 = reference), normalised
+  std::vector<Eigen::Vector3d> p0;              // reference camera frame
+  Data() {
+    Rng rng(7);
+    const double radii[6] = {0.6, 0.45, 0.8, 0.5, 1.2, 0.7};
+    std::vector<Eigen::Vector2d> st;
+    for (int i = 0; i < 200; ++i) st.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12));
+    for (int v = 0; v < 6; ++v) {
+      const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.04 * v, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(-0.03 * v, Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+      const Eigen::Vector3d t(0.01 * v, -0.005 * v, 0.5);
+      std::vector<Eigen::Vector2d> xs;
+      for (const auto& q : st) {
+        const double r = radii[v];
+        const Eigen::Vector3d p = R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) + t;
+        if (v == 0) p0.push_back(p);
+        const double noise = 0.1 / cam.fx;
+        xs.push_back(p.head<2>() / p.z() + noise * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian()));
+      }
+      x.push_back(xs);
+    }
+  }
+};
+
+const Data& D() {
+  static Data d;
+  return d;
+}
+
+MappingOptions Options() {
+  MappingOptions o;
+  o.covisible_keyframes = 5;
+  return o;
+}
+
+std::vector<SplineWarp> FitWarps(const MappingOptions& o) {
+  WarpOptions wo = o.warp;
+  wo.huber_px /= D().cam.fx;
+  std::vector<SplineWarp> w(5);
+  for (int j = 0; j < 5; ++j) w[j].Fit(D().x[0], D().x[j + 1], wo);
+  return w;
+}
+
+void BM_Warps(benchmark::State& state) {
+  const MappingOptions o = Options();
+  for (auto _ : state) benchmark::DoNotOptimize(FitWarps(o));
+}
+
+void BM_Nrsfm(benchmark::State& state) {
+  const MappingOptions o = Options();
+  const auto warps = FitWarps(o);
+  std::vector<NrsfmPoint> out;
+  int solved = 0;
+  for (auto _ : state) solved = SolveNormals(D().x[0], warps, o.nrsfm, &out).solved;
+  state.counters["solved"] = solved;
+}
+
+void BM_ShapeFromNormals(benchmark::State& state) {
+  const MappingOptions o = Options();
+  std::vector<NrsfmPoint> n;
+  SolveNormals(D().x[0], FitWarps(o), o.nrsfm, &n);
+  std::vector<Eigen::Vector2d> pts, ks;
+  for (size_t i = 0; i < n.size(); ++i)
+    if (n[i].ok) {
+      pts.push_back(D().x[0][i]);
+      ks.push_back(n[i].k);
+    }
+  for (auto _ : state) {
+    DepthSurface s;
+    benchmark::DoNotOptimize(s.Fit(pts, ks, {}, o.sfn));
+  }
+}
+
+void BM_TemplateAndAlignment(benchmark::State& state) {
+  const MappingOptions o = Options();
+  std::vector<Eigen::Vector3d> map;
+  for (const auto& p : D().p0) map.push_back(0.8 * p);
+  for (auto _ : state) {
+    TriangleMesh m;
+    std::string why;
+    BuildSurfaceTemplate(D().x[0], [](const Eigen::Vector2d& x) { return Eigen::Vector3d(x.x(), x.y(), 1); }, o.templ, &m, &why);
+    benchmark::DoNotOptimize(AlignSurfaceToMap(D().p0, map, o.align));
+  }
+}
+
+void BM_WholeKeyframe(benchmark::State& state) {
+  MappingJob job;
+  job.camera = D().cam;
+  for (size_t i = 0; i < D().x[0].size(); ++i) {
+    job.ids.push_back(static_cast<long>(i));
+    job.x.push_back(D().x[0][i]);
+    job.has_map.push_back(true);
+    job.map_in_cam.push_back(0.8 * D().p0[i]);
+  }
+  for (int j = 1; j <= 5; ++j) job.others.push_back(D().x[j]);
+  const MappingOptions o = Options();
+  std::string method;
+  for (auto _ : state) method = RunMappingJob(job, o).method;
+  state.SetLabel(method);
+}
+
+BENCHMARK(BM_Warps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Nrsfm)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShapeFromNormals)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TemplateAndAlignment)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WholeKeyframe)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace sdslam
+
+BENCHMARK_MAIN();
