@@ -38,7 +38,7 @@ double Median(std::vector<double> v, double q = 0.5) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
 
-void RunSystem(benchmark::State& state, bool sequential) {
+void RunSystem(benchmark::State& state, bool sequential, KeyframePolicy policy) {
   const MemorySequence& seq = Sequence();
   std::vector<double> total, lk, opt1, search, opt2, key;
   double mapping_ms = 0;
@@ -46,6 +46,7 @@ void RunSystem(benchmark::State& state, bool sequential) {
   for (auto _ : state) {
     SystemOptions o;
     o.sequential = sequential;
+    o.keyframe_policy = policy;
     o.local_map_tracker.model = TrackerModel::kHomography;
     o.local_map_tracker.lk.levels = 1;
     o.local_map_tracker.lk.iterations = 6;
@@ -82,11 +83,17 @@ void RunSystem(benchmark::State& state, bool sequential) {
   state.counters["mapping_ms_per_job"] = jobs ? mapping_ms / jobs : 0;
 }
 
-void BM_SystemParallel(benchmark::State& state) { RunSystem(state, false); }
-void BM_SystemSequential(benchmark::State& state) { RunSystem(state, true); }
+// The default (adaptive keyframes) and the original's fixed rule, whose new template every 25
+// frames keeps the mapping thread busy.
+void BM_SystemParallel(benchmark::State& state) { RunSystem(state, false, KeyframePolicy::kAdaptive); }
+void BM_SystemSequential(benchmark::State& state) { RunSystem(state, true, KeyframePolicy::kAdaptive); }
+void BM_SystemParallelFixedKeyframes(benchmark::State& state) { RunSystem(state, false, KeyframePolicy::kFixed); }
+void BM_SystemSequentialFixedKeyframes(benchmark::State& state) { RunSystem(state, true, KeyframePolicy::kFixed); }
 
 BENCHMARK(BM_SystemParallel)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_SystemSequential)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_SystemParallelFixedKeyframes)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_SystemSequentialFixedKeyframes)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 }  // namespace sdslam

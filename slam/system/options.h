@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "slam/deformation/sft_optimizer.h"
 #include "slam/features/keypoints.h"
@@ -43,7 +44,10 @@ struct MappingOptions {
 struct SystemOptions {
   TrackerOptions frame_tracker;      // step 1, frame to frame: gain-bias, SSIM 0.85
   TrackerOptions local_map_tracker;  // step 2, local map from the reference keyframes: homography
-  SftOptions sft;
+  SftOptions sft;         // step 1's optimisation (from the previous frame)
+  // Step 2's optimisation starts from step 1's solution: fewer, tighter rounds.
+  std::vector<double> refine_thresholds_px = {4.0, 2.5};
+  int refine_iterations = 3;
   KeypointOptions keypoints;
   MappingOptions mapping;
   KeyframePolicy keyframe_policy = KeyframePolicy::kAdaptive;

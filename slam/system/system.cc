@@ -51,6 +51,7 @@ bool SystemOptions::Check(std::string* why) const {
   if (min_inliers < 6) return fail("min inliers must be >= 6");
   if (!(local_map_max_px > 0)) return fail("local-map max distance must be > 0");
   if (mask_margin < 0) return fail("mask margin must be >= 0");
+  if (refine_thresholds_px.empty() || refine_iterations < 1) return fail("step 2 needs at least one round of one iteration");
   return frame_tracker.Check(why) && local_map_tracker.Check(why) && sft.Check(why) && keypoints.Check(why) &&
          mapping.Check(why);
 }
@@ -552,7 +553,12 @@ struct System::Impl {
     MatrixX3d X2 = X1;
     bool ok = ok1;
     if ((!found.empty() || !ok1) && static_cast<int>(obs.size()) >= o.min_inliers) {
-      const SftSummary s = OptimizeFrame(tmpl, emb, obs, cam, previous, o.sft, &T2, &X2, &inlier);
+      SftOptions refine = o.sft;
+      if (ok1) {  // from step 1's solution; when step 1 failed, the full rounds from the previous frame
+        refine.outlier_thresholds_px = o.refine_thresholds_px;
+        refine.iterations_per_round = o.refine_iterations;
+      }
+      const SftSummary s = OptimizeFrame(tmpl, emb, obs, cam, previous, refine, &T2, &X2, &inlier);
       ok = s.ok && s.inliers >= o.min_inliers;
       if (!ok) out->reason = "deformable optimisation: " + std::to_string(s.inliers) + " inliers of " +
                              std::to_string(obs.size()) + (s.ok ? "" : " (" + s.message + ")");
