@@ -39,4 +39,10 @@ inline void WriteAll(const std::string& path, const std::string& data) {
   out << data;
 }
 
+// The number after `"key": ` in a JSON text (metrics.json), or -1e9 when the key is absent.
+inline double JsonNumber(const std::string& json, const std::string& key) {
+  const size_t p = json.find("\"" + key + "\": ");
+  return p == std::string::npos ? -1e9 : std::stod(json.substr(p + key.size() + 4));
+}
+
 }  // namespace sdslam::testing

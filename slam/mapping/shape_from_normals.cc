@@ -6,6 +6,19 @@
 
 namespace sdslam {
 
+namespace {
+
+// Solves (A + eps I) x = b by LDLT; false when the factorisation fails.
+bool SolveRegularised(Eigen::MatrixXd* A, const Eigen::VectorXd& b, double eps, Eigen::VectorXd* x) {
+  A->diagonal().array() += eps;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(*A);
+  if (ldlt.info() != Eigen::Success) return false;
+  *x = ldlt.solve(b);
+  return x->allFinite();
+}
+
+}  // namespace
+
 bool ShapeFromNormalsOptions::Check(std::string* why) const {
   auto fail = [&](const std::string& s) {
     if (why) *why = s;
@@ -63,13 +76,10 @@ ShapeFromNormalsSummary DepthSurface::Fit(const std::vector<Eigen::Vector2d>& po
       for (int a = 0; a < 16; ++a)
         for (int c = 0; c < 16; ++c) A(idx[a], idx[c]) += 1e-6 * wi * w[0][a] * w[0][c];
     }
-    A.diagonal().array() += 1e-12;
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
-    if (ldlt.info() != Eigen::Success) {
+    if (!SolveRegularised(&A, b, 1e-12, &control_)) {
       s.message = "shape-from-normals normal equations are singular";
       return s;
     }
-    control_ = ldlt.solve(b);
     if (round == o.robust_rounds) break;
     std::vector<double> res(points.size());
     for (size_t i = 0; i < points.size(); ++i) {
@@ -138,13 +148,10 @@ ShapeFromNormalsSummary DepthSurface::FitToDepths(const std::vector<Eigen::Vecto
       b[idx[a]] += w[0][a] * target;
     }
   }
-  A.diagonal().array() += 1e-9;
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
-  if (ldlt.info() != Eigen::Success) {
+  if (!SolveRegularised(&A, b, 1e-9, &control_)) {
     s.message = "surface fit normal equations are singular";
     return s;
   }
-  control_ = ldlt.solve(b);
   offset_ = 0;
   double sse = 0;
   for (size_t i = 0; i < points.size(); ++i) sse += std::pow(LogDepth(points[i]) - std::log(depths[i]), 2);

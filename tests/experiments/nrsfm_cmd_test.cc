@@ -9,15 +9,12 @@
 namespace sdslam {
 namespace {
 
+using testing::JsonNumber;
 using testing::ReadAll;
 using testing::Result;
 using testing::RunSdslam;
 using testing::TempDir;
 
-double JsonNumber(const std::string& json, const std::string& key) {
-  const size_t p = json.find("\"" + key + "\": ");
-  return p == std::string::npos ? -1 : std::stod(json.substr(p + key.size() + 4));
-}
 
 TEST(NrsfmCommand, RigidClothNormalsAndShape) {
   TempDir dir;

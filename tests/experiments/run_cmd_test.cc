@@ -17,15 +17,12 @@ namespace sdslam {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::JsonNumber;
 using testing::ReadAll;
 using testing::Result;
 using testing::RunSdslam;
 using testing::TempDir;
 
-double JsonNumber(const std::string& json, const std::string& key) {
-  const size_t p = json.find("\"" + key + "\": ");
-  return p == std::string::npos ? -1e9 : std::stod(json.substr(p + key.size() + 4));
-}
 
 // frames.csv without its timing column (ms_total, the last one).
 std::string FramesWithoutTiming(const std::string& path) {
