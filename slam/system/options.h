@@ -48,6 +48,7 @@ struct SystemOptions {
   // Step 2's optimisation starts from step 1's solution: fewer, tighter rounds.
   std::vector<double> refine_thresholds_px = {4.0, 2.5};
   int refine_iterations = 3;
+  int min_refine_found = 10;  // step 2's optimisation runs when it re-found at least this many points
   KeypointOptions keypoints;
   MappingOptions mapping;
   KeyframePolicy keyframe_policy = KeyframePolicy::kAdaptive;
@@ -56,7 +57,7 @@ struct SystemOptions {
   double adaptive_min_tracked = 0.75;  // adaptive: keyframe below this share of the last keyframe's
   int max_keyframe_gap = 10;           // adaptive: keyframe after this many frames at the latest
   double adaptive_outside = 0.3;  // adaptive: new template when this share of tracked points is
-                                  // outside the template, or less than this share of it is seen
+                                  // outside the template, or less than this share of its nodes is in view
   int init_keyframes = 5;        // keyframes for the initial NRSfM ...
   int init_keyframe_every = 10;  // ... this many frames apart (NRSfM needs the baseline)
   int covisible_min_gap = 10;    // covisible keyframes of a new template: at least this many frames apart

@@ -52,6 +52,7 @@ bool SystemOptions::Check(std::string* why) const {
   if (!(local_map_max_px > 0)) return fail("local-map max distance must be > 0");
   if (mask_margin < 0) return fail("mask margin must be >= 0");
   if (refine_thresholds_px.empty() || refine_iterations < 1) return fail("step 2 needs at least one round of one iteration");
+  if (min_refine_found < 1) return fail("min refine found must be >= 1");
   return frame_tracker.Check(why) && local_map_tracker.Check(why) && sft.Check(why) && keypoints.Check(why) &&
          mapping.Check(why);
 }
@@ -552,7 +553,7 @@ struct System::Impl {
     Rigid3d T2 = T1;
     MatrixX3d X2 = X1;
     bool ok = ok1;
-    if ((!found.empty() || !ok1) && static_cast<int>(obs.size()) >= o.min_inliers) {
+    if ((static_cast<int>(found.size()) >= o.min_refine_found || !ok1) && static_cast<int>(obs.size()) >= o.min_inliers) {
       SftOptions refine = o.sft;
       if (ok1) {  // from step 1's solution; when step 1 failed, the full rounds from the previous frame
         refine.outlier_thresholds_px = o.refine_thresholds_px;
@@ -602,23 +603,22 @@ struct System::Impl {
       templ = key && frame - last_template_frame >= o.template_every;
     } else {
       int tracked = 0, outside = 0, embedded_tracked = 0;
-      std::vector<char> seen_face(tmpl.F.rows(), 0);
       for (const Point& p : points) {
         if (!p.tracked) continue;
         ++tracked;
-        if (p.embedded) {
-          ++embedded_tracked;
-          seen_face[p.emb.face] = 1;
-        } else {
-          ++outside;
-        }
+        if (p.embedded) ++embedded_tracked;
+        else ++outside;
       }
-      int faces_seen = 0;
-      for (char c : seen_face) faces_seen += c;
+      // How much of the template the camera sees: its nodes that project into the image.
+      int nodes_in_view = 0;
+      for (int v = 0; v < X.rows(); ++v) {
+        const Eigen::Vector3d pc = T * Eigen::Vector3d(X.row(v));
+        nodes_in_view += pc.z() > 0 && cam.InImage(cam.Project(pc));
+      }
       const int gap = frame - last_kf_frame;
       key = gap >= 2 && (gap >= o.max_keyframe_gap || embedded_tracked < o.adaptive_min_tracked * tracked_at_last_kf);
       templ = key && frame - last_template_frame >= 2 * o.keyframe_every &&
-              (outside > o.adaptive_outside * tracked || faces_seen < o.adaptive_outside * tmpl.F.rows());
+              (outside > o.adaptive_outside * tracked || nodes_in_view < o.adaptive_outside * X.rows());
     }
     if (!key) return;
     const int kf = AddKeyFrame(frame, true);
