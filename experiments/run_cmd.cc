@@ -76,6 +76,13 @@ int RunCommand(int argc, char** argv) {
                "reject a new NRSfM surface whose scale alignment to the map leaves more RMS than this share of depth");
   flags.Int("min-inliers", &o.min_inliers, "fewer inliers: LOST");
   flags.String("local-map", &local, "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
+  std::string step1 = "homography";
+  flags.String("step1", &step1, "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | gain-bias (translation, eq. 2)");
+  flags.Int("max-templates", &o.max_templates, "make at most N templates (the first included); 0 = no limit");
+  bool defer_new = false;
+  flags.Bool("defer-new-points", &defer_new, "new keypoints wait for the next template instead of joining the current one");
+  flags.Int("embed-new-below", &o.embed_new_below,
+            "new keypoints join the current template only while fewer than N of its points are tracked; 0 = always");
   flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
   flags.Double("w-stretch", &o.sft.stretch_weight, "deformable optimisation: stretching weight");
   flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
@@ -103,6 +110,10 @@ int RunCommand(int argc, char** argv) {
   o.local_map_tracker.lk.iterations = 6;
   o.local_map_tracker.ssim.threshold = o.local_map_tracker.ssim.local_map_threshold;
   o.frame_tracker.ssim.enabled = o.local_map_tracker.ssim.enabled = !no_ssim;
+  if (step1 != "gain-bias" && step1 != "homography")
+    return ReportError("run", "step1 must be gain-bias or homography, not '" + step1 + "'", 2);
+  o.step1_homography = step1 == "homography";
+  o.embed_new_points = !defer_new;
   o.sequential = sequential;
   if (max_frames < 0) return ReportError("run", "frames must be >= 0", 2);
   std::string why;
@@ -181,9 +192,12 @@ int RunCommand(int argc, char** argv) {
   y.Value("template", TemplateKindName(o.mapping.templ.kind));
   y.Value("template_grid", o.mapping.templ.grid);
   y.Value("max_points", o.max_points);
+  y.Value("embed_new_points", o.embed_new_points);
+  y.Value("embed_new_below", o.embed_new_below);
+  y.Value("max_templates", o.max_templates);
   y.Value("max_alignment_rms", o.mapping.max_alignment_rms);
   y.Value("min_inliers", o.min_inliers);
-  y.Value("frame_tracker", TrackerModelName(o.frame_tracker.model));
+  y.Value("frame_tracker", o.step1_homography ? "homography (from the last estimate)" : TrackerModelName(o.frame_tracker.model));
   y.Value("local_map_tracker", TrackerModelName(o.local_map_tracker.model));
   y.Value("ssim", !no_ssim);
   y.Value("ssim_threshold", o.frame_tracker.ssim.threshold);

@@ -145,21 +145,37 @@ bool TranslatedInside(const cv::Mat& img, const Eigen::Vector2d& c, int window) 
   const int h = window / 2;
   return c.x() - h >= 0 && c.y() - h >= 0 && c.x() + h < img.cols - 1 && c.y() + h < img.rows - 1;
 }
-bool WarpedInside(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos,
-                  const Eigen::Vector2d& d) {
-  for (const auto& p : pos) {
-    const double x = p.x() + d.x(), y = p.y() + d.y();
+// The warped patch's sample positions (level pixels), row-major, float.
+struct WarpedGrid {
+  float x[31 * 31], y[31 * 31];
+  int n = 0, w = 0;
+};
+
+// Inside the image (bilinear neighbours included) when shifted by d: a homography that keeps
+// the patch in front maps the square onto a convex quadrilateral, so its corners decide.
+bool WarpedInside(const cv::Mat& img, const WarpedGrid& g, const Eigen::Vector2d& d) {
+  const int corners[4] = {0, g.w - 1, g.n - g.w, g.n - 1};
+  for (int k : corners) {
+    const double x = g.x[k] + d.x(), y = g.y[k] + d.y();
     if (!(x >= 0 && y >= 0 && x < img.cols - 1 && y < img.rows - 1)) return false;
   }
   return true;
 }
 
-void SampleWarped(const cv::Mat& img, const std::vector<Eigen::Vector2d>& pos,
-                  const Eigen::Vector2d& d, float* J) {
-  for (size_t k = 0; k < pos.size(); ++k)
-    J[k] = SampleBilinear(img, pos[k].x() + d.x(), pos[k].y() + d.y());
+// Bilinear samples at the warped positions shifted by d; every position is inside.
+SDSLAM_CLONES void SampleWarped(const cv::Mat& img, const WarpedGrid& g, const Eigen::Vector2d& d, float* J) {
+  const float dx = static_cast<float>(d.x()), dy = static_cast<float>(d.y());
+  const float* data = img.ptr<float>(0);
+  const size_t stride = img.step1();
+  for (int k = 0; k < g.n; ++k) {
+    const float x = g.x[k] + dx, y = g.y[k] + dy;
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+    const float a = x - x0, b = y - y0;
+    const float* r0 = data + y0 * stride + x0;
+    const float* r1 = r0 + stride;
+    J[k] = (1 - b) * ((1 - a) * r0[0] + a * r0[1]) + b * ((1 - a) * r1[0] + a * r1[1]);
+  }
 }
-
 
 Eigen::Vector2d ApplyH(const Eigen::Matrix3d& H, const Eigen::Vector2d& x) {
   const Eigen::Vector3d y = H * x.homogeneous();
@@ -190,8 +206,7 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
   const int top =
       std::min({o.lk.levels, static_cast<int>(patch.levels.size()), cur.num_levels()}) - 1;
   float J[31 * 31];
-  std::vector<Eigen::Vector2d> base(warped ? n : 0);
-  std::vector<float> tgx(warped ? n : 0), tgy(warped ? n : 0);
+  WarpedGrid base;
   Eigen::Matrix2d AinvT = Eigen::Matrix2d::Identity();
   if (warped) {
     // Local affine part of H at the reference point: gradients map by A^-T.
@@ -226,23 +241,33 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
       S(0, 0) = S(1, 1) = s;
       const Eigen::Matrix3d Hl = S * (*cur_from_ref) * S.inverse();
       const Eigen::Vector2d ref_l = patch.uv_ref * s;
-      gxx = gxy = gyy = sgx = sgy = sgxI = sgyI = 0;
-      for (int j = 0, k = 0; j < w; ++j)
+      // Sample positions: H applied to the patch grid, numerator and denominator stepped
+      // along each row.
+      base.n = n;
+      base.w = w;
+      for (int j = 0, k = 0; j < w; ++j) {
+        const Eigen::Vector3d row0 = Hl * Eigen::Vector3d(ref_l.x() - h, ref_l.y() + j - h, 1.0);
+        const Eigen::Vector3d dx = Hl.col(0);
         for (int i = 0; i < w; ++i, ++k) {
-          base[k] = ApplyH(Hl, ref_l + Eigen::Vector2d(i - h, j - h));
-          const Eigen::Vector2d g = AinvT * Eigen::Vector2d(L.gx[k], L.gy[k]);
-          tgx[k] = static_cast<float>(g.x());
-          tgy[k] = static_cast<float>(g.y());
-          gxx += g.x() * g.x();
-          gxy += g.x() * g.y();
-          gyy += g.y() * g.y();
-          sgx += g.x();
-          sgy += g.y();
-          sgxI += g.x() * L.I[k];
-          sgyI += g.y() * L.I[k];
+          const Eigen::Vector3d q = row0 + i * dx;
+          base.x[k] = static_cast<float>(q.x() / q.z());
+          base.y[k] = static_cast<float>(q.y() / q.z());
         }
-      gx = tgx.data();
-      gy = tgy.data();
+      }
+      // The gradients map by one A^-T (the local affine part at the reference point), so
+      // their sums follow from the reference patch's by a congruence: no per-pixel work.
+      const Eigen::Matrix2d& M = AinvT;
+      Eigen::Matrix2d G;
+      G << L.gxx, L.gxy, L.gxy, L.gyy;
+      const Eigen::Matrix2d Gt = M * G * M.transpose();
+      gxx = Gt(0, 0);
+      gxy = Gt(0, 1);
+      gyy = Gt(1, 1);
+      const Eigen::Vector2d sg = M * Eigen::Vector2d(L.sgx, L.sgy), sgI = M * Eigen::Vector2d(L.sgxI, L.sgyI);
+      sgx = sg.x();
+      sgy = sg.y();
+      sgxI = sgI.x();
+      sgyI = sgI.y();
     }
     if (MinEigenvalue(gxx, gxy, gyy) / n < o.lk.min_eigenvalue) {
       if (l == 0) {
@@ -267,7 +292,12 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
       else
         SampleTranslated(img, cl.x(), cl.y(), w, J);
       ++r.iterations;
-      const StepSums t = Accumulate(J, gx, gy, L.I.data(), n);
+      StepSums t = Accumulate(J, gx, gy, L.I.data(), n);
+      if (warped) {  // the sums with the reference gradients, mapped by A^-T
+        const Eigen::Vector2d m = AinvT * Eigen::Vector2d(t.sgxJ, t.sgyJ);
+        t.sgxJ = static_cast<float>(m.x());
+        t.sgyJ = static_cast<float>(m.y());
+      }
       if (photometric && l > 0) {
         // Coarse levels: the gain is poorly determined on blurred, possibly misaligned patches
         // (a joint step can trade contrast for displacement), so gain and bias follow by
@@ -358,6 +388,10 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
   if (have_final_sums) {
     ss = {static_cast<double>(n), L0.sI, final_sums.sJ, L0.sII, final_sums.sJJ, final_sums.sJI};
   } else {
+    if (warped && !WarpedInside(base0, base, c)) {
+      r.status = TrackStatus::kLostOutOfImage;
+      return r;
+    }
     if (warped)
       SampleWarped(base0, base, c, J);  // base holds the level-0 positions
     else

@@ -43,6 +43,10 @@ struct MappingOptions {
 
 struct SystemOptions {
   TrackerOptions frame_tracker;      // step 1, frame to frame: gain-bias, SSIM 0.85
+  // Step 1 with the patch warped by the homography of the last estimate (eq. 3 from the
+  // previous frame's geometry) instead of the translation-only gain-bias model.
+  bool step1_homography = true;
+  int step1_homography_levels = 3;  // pyramid levels of that warped step (the warp predicts the shape)
   TrackerOptions local_map_tracker;  // step 2, local map from the reference keyframes: homography
   SftOptions sft;         // step 1's optimisation (from the previous frame)
   // Step 2's optimisation starts from step 1's solution: fewer, tighter rounds.
@@ -61,6 +65,12 @@ struct SystemOptions {
   int init_keyframes = 5;        // keyframes for the initial NRSfM ...
   int init_keyframe_every = 10;  // ... this many frames apart (NRSfM needs the baseline)
   int covisible_min_gap = 10;    // covisible keyframes of a new template: at least this many frames apart
+  // New keypoints join the current template (their ray cast onto the estimated surface) or
+  // wait, tracked, for the next template; they join only while fewer than embed_new_below of
+  // the template's points are tracked (0: always).
+  bool embed_new_points = true;
+  int embed_new_below = 150;
+  int max_templates = 0;  // stop making new templates after this many (the first included); 0: no limit
   int max_points = 300;    // tracked points the keyframes top up to
   int min_inliers = 20;    // fewer inliers after the deformable optimisation: LOST
   int min_local_map_search = 1;  // step 2 runs when at least this many map points are untracked

@@ -51,6 +51,9 @@ bool SystemOptions::Check(std::string* why) const {
   if (min_inliers < 6) return fail("min inliers must be >= 6");
   if (!(local_map_max_px > 0)) return fail("local-map max distance must be > 0");
   if (mask_margin < 0) return fail("mask margin must be >= 0");
+  if (max_templates < 0) return fail("max templates must be >= 0");
+  if (step1_homography_levels < 1) return fail("step-1 homography levels must be >= 1");
+  if (embed_new_below < 0) return fail("embed-new-below must be >= 0");
   if (refine_thresholds_px.empty() || refine_iterations < 1) return fail("step 2 needs at least one round of one iteration");
   if (min_refine_found < 1) return fail("min refine found must be >= 1");
   return frame_tracker.Check(why) && local_map_tracker.Check(why) && sft.Check(why) && keypoints.Check(why) &&
@@ -196,12 +199,39 @@ struct System::Impl {
     for (int k = 0; k < 3; ++k) p->tri_ref[k] = ref_from_world * Eigen::Vector3d(V.row(tmpl.F(p->emb.face, k)));
   }
 
+  // The patch's shape in the previous frame from the last estimate (eq. 3: the rigid motion of
+  // its triangle from the reference keyframe), moved so that it lands on the previous tracked
+  // position: the warp step 1 starts from.
+  bool PreviousHomography(const Point& p, Eigen::Matrix3d* H) const {
+    Eigen::Vector3d tri[3];
+    for (int k = 0; k < 3; ++k) tri[k] = T * Eigen::Vector3d(X.row(tmpl.F(p.emb.face, k)));
+    if (!TriangleHomography(cam.K(), p.tri_ref, tri, H)) return false;
+    const Eigen::Vector3d h = *H * Eigen::Vector3d(p.patch.uv_ref.x(), p.patch.uv_ref.y(), 1.0);
+    if (!(h.z() > 0)) return false;
+    const Eigen::Vector2d shift = p.uv - h.head<2>() / h.z();
+    Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+    S(0, 2) = shift.x();
+    S(1, 2) = shift.y();
+    *H = S * *H;
+    return true;
+  }
+
   // Step 1 (and the initialisation's tracking): every tracked point from its last position.
   int TrackFrameToFrame() {
     int n = 0;
+    TrackerOptions warped = o.frame_tracker;
+    warped.model = TrackerModel::kHomography;
+    warped.lk.levels = std::min(warped.lk.levels, o.step1_homography_levels);
     for (Point& p : points) {
       if (!p.tracked) continue;
-      const TrackResult r = TrackPatch(p.patch, pyr, p.uv, nullptr, o.frame_tracker);
+      TrackResult r;
+      Eigen::Matrix3d H;
+      if (o.step1_homography && has_template && p.embedded && p.patch.levels.size() > 1 &&
+          PreviousHomography(p, &H)) {
+        r = TrackPatch(p.patch, pyr, p.uv, &H, warped);
+      } else {
+        r = TrackPatch(p.patch, pyr, p.uv, nullptr, o.frame_tracker);
+      }
       if (r.tracked() && !Masked(r.uv)) {
         p.uv = r.uv;
         ++n;
@@ -232,7 +262,7 @@ struct System::Impl {
     kf.frame = frame;
     kf.cam_from_world = T;
     const int kf_index = static_cast<int>(keyframes.size());
-    int tracked = 0;
+    int tracked = 0, tracked_in_template = 0;
     std::vector<Eigen::Vector2d> existing;
     for (const Point& p : points)
       if (p.tracked) {
@@ -240,7 +270,23 @@ struct System::Impl {
         kf.ids.push_back(p.id);
         kf.uv.push_back(p.uv);
         ++tracked;
+        tracked_in_template += p.embedded;
       }
+    // New points join the template (cast onto its estimated shape, which bakes the estimate's
+    // error into their embedding) only while the template runs short of tracked points; the
+    // others wait, tracked, for the next template. Points that waited join too when it does.
+    const bool embed = has_template && o.embed_new_points &&
+                       (o.embed_new_below == 0 || tracked_in_template < o.embed_new_below);
+    MatrixX3d Xc;
+    if (embed) {
+      Xc.resize(X.rows(), 3);
+      for (int v = 0; v < X.rows(); ++v) Xc.row(v) = (T * Eigen::Vector3d(X.row(v))).transpose();
+      for (Point& p : points)
+        if (p.tracked && !p.embedded && p.alive() && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(p.uv), &p.emb)) {
+          p.embedded = true;
+          SetTriRef(&p, keyframes[p.ref_kf].cam_from_world, tmpl.V_rest);
+        }
+    }
     if (detect) {
       KeypointOptions ko = o.keypoints;
       ko.max_points = first ? o.max_points : std::min(ko.max_points, std::max(0, o.max_points - tracked));
@@ -249,11 +295,6 @@ struct System::Impl {
         gray.convertTo(gray8, CV_8U);
         const std::vector<Eigen::Vector2d> fresh = DetectKeypoints(gray8, mask, existing, ko);
         const ImagePyramid pg = BuildPyramid(gray, o.frame_tracker.lk.levels, true);
-        MatrixX3d Xc;
-        if (has_template) {
-          Xc.resize(X.rows(), 3);
-          for (int v = 0; v < X.rows(); ++v) Xc.row(v) = (T * Eigen::Vector3d(X.row(v))).transpose();
-        }
         for (const Eigen::Vector2d& uv : fresh) {
           Point p;
           if (!MakeReferencePatch(pg, uv, o.frame_tracker.lk.window, o.frame_tracker.lk.levels, &p.patch)) continue;
@@ -261,7 +302,7 @@ struct System::Impl {
           p.ref_kf = kf_index;
           p.tracked = true;
           p.uv = uv;
-          if (has_template && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(uv), &p.emb)) {
+          if (embed && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(uv), &p.emb)) {
             p.embedded = true;
             for (int k = 0; k < 3; ++k) p.tri_ref[k] = Xc.row(tmpl.F(p.emb.face, k)).transpose();
           }
@@ -621,6 +662,7 @@ struct System::Impl {
               (outside > o.adaptive_outside * tracked || nodes_in_view < o.adaptive_outside * X.rows());
     }
     if (!key) return;
+    if (o.max_templates > 0 && stats.templates >= o.max_templates) templ = false;
     const int kf = AddKeyFrame(frame, true);
     out->row.keyframe = true;
     if (templ) {
