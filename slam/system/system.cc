@@ -73,7 +73,8 @@ struct Point {
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();
   bool embedded = false;
   EmbeddedPoint emb;
-  Eigen::Vector3d tri_ref[3];  // its face in the reference keyframe's camera frame
+  Eigen::Vector3d tri_ref[3];  // its face in the camera frame of the frame its patch comes from
+  Rigid3d ref_pose;            // cam_from_world of that frame
   bool alive() const { return !patch.levels.empty(); }
 };
 
@@ -195,8 +196,19 @@ struct System::Impl {
       }
   }
 
-  void SetTriRef(Point* p, const Rigid3d& ref_from_world, const MatrixX3d& V) {
-    for (int k = 0; k < 3; ++k) p->tri_ref[k] = ref_from_world * Eigen::Vector3d(V.row(tmpl.F(p->emb.face, k)));
+  void SetTriRef(Point* p, const MatrixX3d& V) {
+    for (int k = 0; k < 3; ++k) p->tri_ref[k] = p->ref_pose * Eigen::Vector3d(V.row(tmpl.F(p->emb.face, k)));
+  }
+
+  // A new patch for a tracked point from this frame (pyramid with gradients), with its face's
+  // current estimate (camera frame Xc) as the geometry the homographies start from: the patch
+  // and the triangle then describe the same instant.
+  void Reanchor(Point* p, const ImagePyramid& pg, const MatrixX3d& Xc) {
+    ReferencePatch patch;
+    if (!MakeReferencePatch(pg, p->uv, o.frame_tracker.lk.window, o.frame_tracker.lk.levels, &patch)) return;
+    p->patch = std::move(patch);
+    p->ref_pose = T;
+    for (int k = 0; k < 3; ++k) p->tri_ref[k] = Xc.row(tmpl.F(p->emb.face, k)).transpose();
   }
 
   // The patch's shape in the previous frame from the last estimate (eq. 3: the rigid motion of
@@ -281,10 +293,11 @@ struct System::Impl {
     if (embed) {
       Xc.resize(X.rows(), 3);
       for (int v = 0; v < X.rows(); ++v) Xc.row(v) = (T * Eigen::Vector3d(X.row(v))).transpose();
+      const ImagePyramid pg = BuildPyramid(gray, o.frame_tracker.lk.levels, true);
       for (Point& p : points)
         if (p.tracked && !p.embedded && p.alive() && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(p.uv), &p.emb)) {
           p.embedded = true;
-          SetTriRef(&p, keyframes[p.ref_kf].cam_from_world, tmpl.V_rest);
+          Reanchor(&p, pg, Xc);
         }
     }
     if (detect) {
@@ -300,6 +313,7 @@ struct System::Impl {
           if (!MakeReferencePatch(pg, uv, o.frame_tracker.lk.window, o.frame_tracker.lk.levels, &p.patch)) continue;
           p.id = static_cast<long>(points.size());
           p.ref_kf = kf_index;
+          p.ref_pose = T;
           p.tracked = true;
           p.uv = uv;
           if (embed && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(uv), &p.emb)) {
@@ -374,7 +388,7 @@ struct System::Impl {
 
   // Swaps in a new template: points of the keyframe by the mapping's embedding, points
   // tracked since by casting their last ray onto it.
-  void ApplyTemplate(const MappingResult& r) {
+  void ApplyTemplate(const MappingResult& r, bool reanchor) {
     if (has_template) {
       char name[64];
       std::snprintf(name, sizeof name, "template_%03d_rest", static_cast<int>(finished.size() / 2));
@@ -396,7 +410,7 @@ struct System::Impl {
       if (r.embedding[i].face < 0 || !p.alive()) continue;
       p.embedded = true;
       p.emb = r.embedding[i];
-      SetTriRef(&p, keyframes[p.ref_kf].cam_from_world, tmpl.V_rest);
+      SetTriRef(&p, tmpl.V_rest);  // the rest shape stands for the shape when the patch was taken
     }
     MatrixX3d Xc(X.rows(), 3);
     for (int v = 0; v < X.rows(); ++v) Xc.row(v) = (T * Eigen::Vector3d(X.row(v))).transpose();
@@ -404,8 +418,15 @@ struct System::Impl {
       if (done[p.id] || !p.tracked || !p.alive()) continue;
       if (EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(p.uv), &p.emb)) {
         p.embedded = true;
-        SetTriRef(&p, keyframes[p.ref_kf].cam_from_world, tmpl.V_rest);
+        SetTriRef(&p, tmpl.V_rest);
       }
+    }
+    // The tracked points take their patches anew from the last frame (`gray`, `T` and their
+    // `uv` all describe it), where the new template's rest shape is the estimate.
+    if (reanchor && !gray.empty()) {
+      const ImagePyramid pg = BuildPyramid(gray, o.frame_tracker.lk.levels, true);
+      for (Point& p : points)
+        if (p.tracked && p.embedded && p.alive()) Reanchor(&p, pg, Xc);
     }
     RebuildEmbedding();
     ++stats.templates;
@@ -455,7 +476,7 @@ struct System::Impl {
       RestartInitialisation(frame, out);
       return;
     }
-    ApplyTemplate(r);
+    ApplyTemplate(r, false);
     stats.init_method = r.method;
     // Replay the buffered frames to reach the current pose.
     T = Rigid3d();
@@ -679,7 +700,7 @@ struct System::Impl {
       ++stats.mapping_failed;
       return;
     }
-    ApplyTemplate(*r);
+    ApplyTemplate(*r, true);
     out->new_template = true;
   }
 };
