@@ -1,0 +1,101 @@
+// The mapping job on closed-form scenes: a bent sheet seen by five keyframes gives an NRSfM
+// template at the map's scale; a frontal plane seen by sideways-translating keyframes carries
+// no shape information and says so (falling back to the map's own estimate).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "core/random.h"
+#include "slam/system/mapper.h"
+
+namespace sdslam {
+namespace {
+
+// Keyframe 0 sees the points; the others see them as `view(k, p)` gives (camera frame).
+template <typename ViewFn>
+MappingJob MakeJob(int n, double map_scale, ViewFn view) {
+  MappingJob job;
+  job.camera = MakeDefaultCamera(640, 480, 30);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = view(0, i);
+    job.ids.push_back(i);
+    job.x.push_back(p.head<2>() / p.z());
+    job.has_map.push_back(true);
+    job.map_in_cam.push_back(map_scale * p);
+  }
+  for (int k = 1; k <= 4; ++k) {
+    std::vector<Eigen::Vector2d> xs;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d p = view(k, i);
+      xs.push_back(p.head<2>() / p.z());
+    }
+    job.others.push_back(xs);
+  }
+  return job;
+}
+
+TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
+  Rng rng(3);
+  std::vector<Eigen::Vector2d> st;
+  for (int i = 0; i < 200; ++i) st.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12));
+  const double radii[5] = {0.6, 0.45, 0.8, 0.5, 1.2};
+  auto view = [&](int k, int i) {
+    const double r = radii[k];
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.05 * k, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(-0.04 * k, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    const Eigen::Vector2d q = st[i];
+    return Eigen::Vector3d(R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) +
+                           Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5));
+  };
+  MappingOptions o;
+  const MappingResult r = RunMappingJob(MakeJob(200, 0.3, view), o);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.method, "nrsfm") << r.message;
+  // The scale maps shape-from-normals' surface (median depth 1) to the map's units: 0.3 times
+  // the true median depth.
+  std::vector<double> z;
+  for (int i = 0; i < 200; ++i) z.push_back(view(0, i).z());
+  std::nth_element(z.begin(), z.begin() + 100, z.end());
+  EXPECT_NEAR(r.scale, 0.3 * z[100], 0.3 * z[100] * 0.02) << r.scale;
+  EXPECT_GT(r.nrsfm_solved, 150);
+  // The points embed on the template near their (scaled) true positions.
+  double sse = 0;
+  int n = 0;
+  for (size_t i = 0; i < r.ids.size(); ++i) {
+    if (r.embedding[i].face < 0) continue;
+    const Eigen::Vector3d p = PointOnMesh(r.mesh_in_world.F, r.mesh_in_world.V, r.embedding[i]);
+    sse += (p - 0.3 * view(0, static_cast<int>(i))).squaredNorm();
+    ++n;
+  }
+  ASSERT_GT(n, 190);
+  // Measured 1.06 % of the depth (the planarity approximation on radii down to 0.45 m).
+  EXPECT_LT(std::sqrt(sse / n), 0.015 * 0.3 * 0.5) << "RMS within 1.5 % of the depth";
+}
+
+TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
+  Rng rng(4);
+  std::vector<Eigen::Vector2d> xy;
+  for (int i = 0; i < 150; ++i) xy.emplace_back(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.15, 0.15));
+  auto view = [&](int k, int i) { return Eigen::Vector3d(xy[i].x() - 0.01 * k, xy[i].y() + 0.005 * k, 0.6); };
+  const MappingResult r = RunMappingJob(MakeJob(150, 0.5, view), MappingOptions());
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.method, "map-fit");
+  EXPECT_NE(r.message.find("no shape information"), std::string::npos) << r.message;
+  // The fallback surface is the map's own plane.
+  for (int v = 0; v < r.mesh_in_world.V.rows(); ++v) EXPECT_NEAR(r.mesh_in_world.V(v, 2), 0.3, 1e-3);
+  // The first template of such a start is the plane at depth 1.
+  MappingJob first = MakeJob(150, 0.5, view);
+  first.initial = true;
+  MappingOptions nrsfm_start;
+  nrsfm_start.initial_plane = false;
+  const MappingResult f = RunMappingJob(first, nrsfm_start);
+  ASSERT_TRUE(f.ok);
+  EXPECT_EQ(f.method, "plane");
+  for (int v = 0; v < f.mesh_in_world.V.rows(); ++v) EXPECT_NEAR(f.mesh_in_world.V(v, 2), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace sdslam
