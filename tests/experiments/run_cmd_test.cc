@@ -3,6 +3,8 @@
 // image-folder and video inputs; bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -142,6 +144,44 @@ TEST_F(RunCommandTest, BlackStretchIsLostNotACrash) {
   EXPECT_NE(frames.substr(row, frames.find('\n', row + 1) - row).find("LOST"), std::string::npos) << frames;
   // No point is reported while the image is black.
   EXPECT_EQ(ReadAll(path("black_run/points.csv")).find("\n36,"), std::string::npos);
+}
+
+TEST_F(RunCommandTest, GroundTruthMasksKeepPointsOffTheTools) {
+  Result r = RunSdslam("simulate --scene heart --frames 30 --width 320 --height 240 --quiet --out " + path("heart"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = RunSdslam("run --sequence " + path("heart") + " --gt-masks --sequential --quiet --out " + path("heart_run"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(ReadAll(path("heart_run/run.yaml")).find("gt_masks: true"), std::string::npos);
+  // No reported point lies on a tool pixel of its frame.
+  std::istringstream in(ReadAll(path("heart_run/points.csv")));
+  std::string line;
+  std::getline(in, line);
+  int points = 0, on_tool = 0, masked_pixels = 0;
+  int loaded = -1;
+  cv::Mat mask;
+  while (std::getline(in, line)) {
+    int frame;
+    long id;
+    double u, v;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%ld,%lf,%lf", &frame, &id, &u, &v), 4) << line;
+    if (frame != loaded) {
+      char name[64];
+      std::snprintf(name, sizeof name, "/groundtruth/masks/%06d.png", frame);
+      mask = cv::imread(path("heart") + name, cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(mask.empty());
+      masked_pixels += cv::countNonZero(mask);
+      loaded = frame;
+    }
+    ++points;
+    on_tool += mask.at<uint8_t>(static_cast<int>(std::lround(v)), static_cast<int>(std::lround(u))) != 0;
+  }
+  EXPECT_GT(points, 1000);
+  EXPECT_GT(masked_pixels, 0) << "the tool must be in view for this test to mean anything";
+  EXPECT_EQ(on_tool, 0);
+  r = RunSdslam("run --images " + path("heart/images") + " --calib " + path("heart/calib.yaml") + " --gt-masks --out " +
+                path("x"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--gt-masks needs --sequence"), std::string::npos) << r.output;
 }
 
 TEST_F(RunCommandTest, BadInputGivesClearErrors) {
