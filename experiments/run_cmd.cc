@@ -76,6 +76,9 @@ int RunCommand(int argc, char** argv) {
                "reject a new NRSfM surface whose scale alignment to the map leaves more RMS than this share of depth");
   flags.Int("min-inliers", &o.min_inliers, "fewer inliers: LOST");
   flags.String("local-map", &local, "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
+  int local_levels = 1;
+  flags.Int("local-map-levels", &local_levels, "step-2 tracker: pyramid levels (DESIGN.md: 1)");
+  flags.Double("local-map-max-px", &o.local_map_max_px, "step 2: a re-found point further than this from its projection is dropped");
   std::string step1 = "homography";
   flags.String("step1", &step1, "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | gain-bias (translation, eq. 2)");
   flags.Int("max-templates", &o.max_templates, "make at most N templates (the first included); 0 = no limit");
@@ -106,7 +109,7 @@ int RunCommand(int argc, char** argv) {
   if (!ParseTrackerModel(local, &o.local_map_tracker.model))
     return ReportError("run", "unknown local-map tracker '" + local + "'", 2);
   // Step 2 (DESIGN.md): one pyramid level, a few iterations, seeded at the projection.
-  o.local_map_tracker.lk.levels = 1;
+  o.local_map_tracker.lk.levels = local_levels;
   o.local_map_tracker.lk.iterations = 6;
   o.local_map_tracker.ssim.threshold = o.local_map_tracker.ssim.local_map_threshold;
   o.frame_tracker.ssim.enabled = o.local_map_tracker.ssim.enabled = !no_ssim;
@@ -199,6 +202,8 @@ int RunCommand(int argc, char** argv) {
   y.Value("min_inliers", o.min_inliers);
   y.Value("frame_tracker", o.step1_homography ? "homography (from the last estimate)" : TrackerModelName(o.frame_tracker.model));
   y.Value("local_map_tracker", TrackerModelName(o.local_map_tracker.model));
+  y.Value("local_map_levels", o.local_map_tracker.lk.levels);
+  y.Value("local_map_max_px", o.local_map_max_px);
   y.Value("ssim", !no_ssim);
   y.Value("ssim_threshold", o.frame_tracker.ssim.threshold);
   y.Value("ssim_local_map_threshold", o.local_map_tracker.ssim.threshold);
