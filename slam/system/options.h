@@ -53,6 +53,12 @@ struct SystemOptions {
   std::vector<double> refine_thresholds_px = {4.0, 2.5};
   int refine_iterations = 3;
   int min_refine_found = 10;  // step 2's optimisation runs when it re-found at least this many points
+  // When step 1 fails (fewer than min_inliers), step 2 alone brings the frame back only with
+  // this many re-found points, each above the frame-to-frame SSIM threshold.
+  int rescue_min_points = 20;
+  // A frame whose coarse image correlates less than this with the previous one is an abrupt
+  // change (a covered lens, a cut): LOST, every track dropped.
+  double min_frame_ncc = 0.5;
   KeypointOptions keypoints;
   MappingOptions mapping;
   KeyframePolicy keyframe_policy = KeyframePolicy::kAdaptive;

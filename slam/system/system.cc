@@ -56,6 +56,8 @@ bool SystemOptions::Check(std::string* why) const {
   if (embed_new_below < 0) return fail("embed-new-below must be >= 0");
   if (refine_thresholds_px.empty() || refine_iterations < 1) return fail("step 2 needs at least one round of one iteration");
   if (min_refine_found < 1) return fail("min refine found must be >= 1");
+  if (rescue_min_points < min_inliers) return fail("rescue min points must be >= min inliers");
+  if (!(min_frame_ncc >= -1 && min_frame_ncc <= 1)) return fail("min frame correlation out of range -1..1");
   return frame_tracker.Check(why) && local_map_tracker.Check(why) && sft.Check(why) && keypoints.Check(why) &&
          mapping.Check(why);
 }
@@ -175,6 +177,19 @@ struct System::Impl {
 
   // Per frame.
   cv::Mat gray, mask;
+  cv::Mat previous_small;  // the previous frame at a coarse pyramid level (abrupt-change test)
+  cv::Mat last_ok_small;   // the last tracked frame at that level
+  bool last_lost = false;
+
+  static double Ncc(const cv::Mat& a, const cv::Mat& b) {
+    if (a.empty() || a.size() != b.size()) return 1;
+    cv::Scalar ma, sa, mb, sb;
+    cv::meanStdDev(a, ma, sa);
+    cv::meanStdDev(b, mb, sb);
+    if (sa[0] < 1e-6 || sb[0] < 1e-6) return (sa[0] < 1e-6 && sb[0] < 1e-6) ? 1 : 0;
+    return cv::mean((a - ma[0]).mul(b - mb[0]))[0] / (sa[0] * sb[0]);
+  }
+
   ImagePyramid pyr;
 
   bool Masked(const Eigen::Vector2d& uv) const {
@@ -182,6 +197,15 @@ struct System::Impl {
     const int x = std::clamp(static_cast<int>(std::lround(uv.x())), 0, mask.cols - 1),
               y = std::clamp(static_cast<int>(std::lround(uv.y())), 0, mask.rows - 1);
     return mask.at<uint8_t>(y, x) != 0;
+  }
+
+  // This frame at a coarse level (about 80 pixels wide), for the correlations with the
+  // previous frame (near 1 for a moving camera, low after a cut, a covered lens, a flash) and
+  // with the last tracked frame.
+  cv::Mat SmallLevel() const {
+    int l = 0;
+    while (l + 1 < pyr.num_levels() && pyr.levels[l].cols > 100) ++l;
+    return pyr.levels[l].clone();
   }
 
   void RebuildEmbedding() {
@@ -552,6 +576,26 @@ struct System::Impl {
   void TrackingFrame(int frame, FrameResult* out) {
     auto t = Clock::now();
     const Rigid3d previous = T;
+    const cv::Mat small = SmallLevel();
+    const double ncc_previous = Ncc(previous_small, small);
+    // After a loss, the local map can only be searched from the last pose if the view looks
+    // like the last tracked frame again (anything else is relocalisation's job).
+    const double ncc_last_ok = last_lost ? Ncc(last_ok_small, small) : 1.0;
+    previous_small = small;
+    if (ncc_previous < o.min_frame_ncc || ncc_last_ok < o.min_frame_ncc) {
+      // Nothing of the previous frame survives an abrupt change: every track is dropped.
+      for (Point& p : points) p.tracked = false;
+      char why[160];
+      if (ncc_previous < o.min_frame_ncc)
+        std::snprintf(why, sizeof why, "abrupt image change (correlation %.2f with the previous frame)", ncc_previous);
+      else
+        std::snprintf(why, sizeof why, "the view does not match the last tracked frame (correlation %.2f)", ncc_last_ok);
+      out->reason = why;
+      out->row.state = TrackingState::kLost;
+      ++stats.lost;
+      last_lost = true;
+      return;
+    }
     const int n1 = TrackFrameToFrame();
     auto t1 = Clock::now();
     out->ms.lk = Ms(t, t1);
@@ -605,12 +649,21 @@ struct System::Impl {
       } else {
         r = TrackPatch(p.patch, pyr, uvp, nullptr, o.local_map_tracker);
       }
-      if (r.tracked() && (r.uv - uvp).norm() <= o.local_map_max_px && !Masked(r.uv)) found.emplace_back(p.id, r.uv);
+      // When step 1 collapsed (an abrupt change of the image: a covered lens, smoke, a cut),
+      // step 2 may only bring the frame back with the frame-to-frame SSIM threshold.
+      const bool rescue_ok = ok1 || !o.frame_tracker.ssim.enabled || r.ssim >= o.frame_tracker.ssim.threshold;
+      if (r.tracked() && rescue_ok && (r.uv - uvp).norm() <= o.local_map_max_px && !Masked(r.uv))
+        found.emplace_back(p.id, r.uv);
     }
     out->local_map = in_view;
     out->found_step2 = static_cast<int>(found.size());
     auto t3 = Clock::now();
     out->ms.search = Ms(t2, t3);
+    if (!ok1 && static_cast<int>(found.size()) < o.rescue_min_points) {
+      out->reason = "step 1 tracked " + std::to_string(out->found_step1) + " map points and step 2 re-found " +
+                    std::to_string(found.size()) + " (a rescue needs " + std::to_string(o.rescue_min_points) + ")";
+      found.clear();
+    }
     for (const auto& [id, uv] : found) obs.push_back({emb_of_point[id], uv});
     Rigid3d T2 = T1;
     MatrixX3d X2 = X1;
@@ -627,7 +680,7 @@ struct System::Impl {
                              std::to_string(obs.size()) + (s.ok ? "" : " (" + s.message + ")");
     } else if (ok1) {
       inlier.assign(obs.size(), true);
-    } else {
+    } else if (out->reason.empty()) {
       out->reason = "only " + std::to_string(obs.size()) + " map points tracked (min " + std::to_string(o.min_inliers) + ")";
     }
     out->ms.opt2 = Ms(t3, Clock::now());
@@ -635,8 +688,11 @@ struct System::Impl {
     if (!ok) {
       out->row.state = TrackingState::kLost;
       ++stats.lost;
+      last_lost = true;
       return;
     }
+    last_lost = false;
+    last_ok_small = small;
     T = T2;
     X = X2;
     out->row.state = TrackingState::kOk;
