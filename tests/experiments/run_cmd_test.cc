@@ -184,6 +184,35 @@ TEST_F(RunCommandTest, GroundTruthMasksKeepPointsOffTheTools) {
   EXPECT_NE(r.output.find("--gt-masks needs --sequence"), std::string::npos) << r.output;
 }
 
+TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
+  Result r = RunSdslam("simulate --scene exploration --frames 120 --width 320 --height 240 --quiet --out " +
+                       path("expl"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string yaml = ReadAll(path("expl/sequence.yaml"));
+  const size_t at = yaml.find("lost_frames: [");
+  ASSERT_NE(at, std::string::npos);
+  int first = 0, end = 0;
+  ASSERT_EQ(std::sscanf(yaml.c_str() + at, "lost_frames: [%d, %d]", &first, &end), 2);
+  r = RunSdslam("run --sequence " + path("expl") + " --sequential --quiet --out " + path("expl_run"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  // The covered frames show a smooth dark image whose gradients low-texture patches would
+  // happily match: every one of them must be LOST, with no point reported.
+  std::istringstream frames(ReadAll(path("expl_run/frames.csv")));
+  std::string line;
+  std::getline(frames, line);
+  int lost_in_cover = 0, ok_after = 0;
+  while (std::getline(frames, line)) {
+    const int f = std::stoi(line);
+    if (f >= first && f < end) lost_in_cover += line.find(",LOST,") != std::string::npos;
+    if (f >= end) ok_after += line.find(",OK,") != std::string::npos;
+  }
+  EXPECT_EQ(lost_in_cover, end - first);
+  EXPECT_GT(ok_after, (120 - end) / 2) << "the view returns over seen tissue near the last pose";
+  const std::string points = ReadAll(path("expl_run/points.csv"));
+  for (int f = first; f < end; ++f) EXPECT_EQ(points.find("\n" + std::to_string(f) + ","), std::string::npos) << f;
+  EXPECT_NE(ReadAll(path("expl_run/timing.csv")).find("abrupt image change"), std::string::npos);
+}
+
 TEST_F(RunCommandTest, BadInputGivesClearErrors) {
   fs::create_directories(path("empty"));
   Result r = RunSdslam("run --images " + path("empty") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
