@@ -91,6 +91,7 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   auto ray = [](const Eigen::Vector2d& x) { return Eigen::Vector3d(x.x(), x.y(), 1); };
   std::function<Eigen::Vector3d(const Eigen::Vector2d&)> place;
   DepthSurface nrsfm_surface, fit_surface;
+  Sim3 align;  // captured by `place` below: it must outlive the branches that set it
   std::string why;
   const bool have_nrsfm = !(job.initial && o.initial_plane) && SurfaceFromNrsfm(job, o, &nrsfm_surface, &r, &why);
   if (!have_nrsfm) r.message = job.initial && o.initial_plane ? "plane start requested" : why;
@@ -115,7 +116,6 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
       place = [&](const Eigen::Vector2d& x) { return ray(x); };
     }
   } else {
-    Sim3 align;
     bool aligned = false;
     if (have_nrsfm) {
       std::vector<Eigen::Vector3d> surf;

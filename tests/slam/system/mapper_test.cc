@@ -52,7 +52,8 @@ TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
   };
   MappingOptions o;
   const MappingResult r = RunMappingJob(MakeJob(200, 0.3, view), o);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.ok) << "method '" << r.method << "', message '" << r.message << "', solved " << r.nrsfm_solved << " of "
+                    << r.nrsfm_points << ", covisible " << r.covisible_used;
   EXPECT_EQ(r.method, "nrsfm") << r.message;
   // The scale maps shape-from-normals' surface (median depth 1) to the map's units: 0.3 times
   // the true median depth.
