@@ -224,6 +224,13 @@ struct System::Impl {
     for (int k = 0; k < 3; ++k) p->tri_ref[k] = p->ref_pose * Eigen::Vector3d(V.row(tmpl.F(p->emb.face, k)));
   }
 
+  // The template's current nodes in the last tracked frame's camera frame.
+  MatrixX3d NodesInCamera() const {
+    MatrixX3d Xc(X.rows(), 3);
+    for (int v = 0; v < X.rows(); ++v) Xc.row(v) = (T * Eigen::Vector3d(X.row(v))).transpose();
+    return Xc;
+  }
+
   // A new patch for a tracked point from this frame (pyramid with gradients), with its face's
   // current estimate (camera frame Xc) as the geometry the homographies start from: the patch
   // and the triangle then describe the same instant.
@@ -313,15 +320,18 @@ struct System::Impl {
     // others wait, tracked, for the next template. Points that waited join too when it does.
     const bool embed = has_template && o.embed_new_points &&
                        (o.embed_new_below == 0 || tracked_in_template < o.embed_new_below);
-    MatrixX3d Xc;
+    // This frame's pyramid with gradients (for patches), built once and only when needed.
+    ImagePyramid pg;
+    auto gradients = [&]() -> const ImagePyramid& {
+      if (pg.levels.empty()) pg = BuildPyramid(gray, o.frame_tracker.lk.levels, true);
+      return pg;
+    };
+    const MatrixX3d Xc = embed ? NodesInCamera() : MatrixX3d();
     if (embed) {
-      Xc.resize(X.rows(), 3);
-      for (int v = 0; v < X.rows(); ++v) Xc.row(v) = (T * Eigen::Vector3d(X.row(v))).transpose();
-      const ImagePyramid pg = BuildPyramid(gray, o.frame_tracker.lk.levels, true);
       for (Point& p : points)
         if (p.tracked && !p.embedded && p.alive() && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(p.uv), &p.emb)) {
           p.embedded = true;
-          Reanchor(&p, pg, Xc);
+          Reanchor(&p, gradients(), Xc);
         }
     }
     if (detect) {
@@ -331,10 +341,9 @@ struct System::Impl {
         cv::Mat gray8;
         gray.convertTo(gray8, CV_8U);
         const std::vector<Eigen::Vector2d> fresh = DetectKeypoints(gray8, mask, existing, ko);
-        const ImagePyramid pg = BuildPyramid(gray, o.frame_tracker.lk.levels, true);
         for (const Eigen::Vector2d& uv : fresh) {
           Point p;
-          if (!MakeReferencePatch(pg, uv, o.frame_tracker.lk.window, o.frame_tracker.lk.levels, &p.patch)) continue;
+          if (!MakeReferencePatch(gradients(), uv, o.frame_tracker.lk.window, o.frame_tracker.lk.levels, &p.patch)) continue;
           p.id = static_cast<long>(points.size());
           p.ref_kf = kf_index;
           p.ref_pose = T;
@@ -436,8 +445,7 @@ struct System::Impl {
       p.emb = r.embedding[i];
       SetTriRef(&p, tmpl.V_rest);  // the rest shape stands for the shape when the patch was taken
     }
-    MatrixX3d Xc(X.rows(), 3);
-    for (int v = 0; v < X.rows(); ++v) Xc.row(v) = (T * Eigen::Vector3d(X.row(v))).transpose();
+    const MatrixX3d Xc = NodesInCamera();
     for (Point& p : points) {
       if (done[p.id] || !p.tracked || !p.alive()) continue;
       if (EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(p.uv), &p.emb)) {
