@@ -98,21 +98,15 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
         g, g, {(t->uv.x() - lo.x()) / (hi.x() - lo.x()), (t->uv.y() - lo.y()) / (hi.y() - lo.y())},
         &e.point.face, &e.point.bary);
     // Exact on the template: the ray of the track's pixel meets the face's plane.
-    Eigen::Vector3d a =
+    const Eigen::Vector3d a =
         cam0_from_world * Eigen::Vector3d(grid_mesh.V.row(grid_mesh.F(e.point.face, 0)));
-    Eigen::Vector3d b =
+    const Eigen::Vector3d b =
         cam0_from_world * Eigen::Vector3d(grid_mesh.V.row(grid_mesh.F(e.point.face, 1)));
-    Eigen::Vector3d c =
+    const Eigen::Vector3d c =
         cam0_from_world * Eigen::Vector3d(grid_mesh.V.row(grid_mesh.F(e.point.face, 2)));
-    const Eigen::Vector3d ray = cam.Unproject(t->uv, 1.0), nrm = (b - a).cross(c - a);
-    if (std::abs(nrm.dot(ray)) > 1e-12) {
-      const Eigen::Vector3d x = ray * (nrm.dot(a) / nrm.dot(ray));
-      const double area = nrm.norm();
-      const Eigen::Vector3d nu = nrm / area;
-      const double wa = (b - x).cross(c - x).dot(nu) / area,
-                   wb = (c - x).cross(a - x).dot(nu) / area;
-      e.point.bary = Eigen::Vector3d(wa, wb, 1 - wa - wb);
-    }
+    Eigen::Vector3d bary;
+    double s;
+    if (RayPlaneHit(a, b, c, cam.Unproject(t->uv, 1.0), &bary, &s)) e.point.bary = bary;
     point_of_track[t->track_id] = static_cast<int>(embedded.size());
     embedded.push_back(e);
   }

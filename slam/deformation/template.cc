@@ -100,6 +100,19 @@ std::vector<int> GrowZone(const Template& t, const std::vector<int>& faces, int 
   return {nodes.begin(), nodes.end()};
 }
 
+bool RayPlaneHit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                 const Eigen::Vector3d& ray, Eigen::Vector3d* bary, double* s) {
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double den = n.dot(ray);
+  if (std::abs(den) < 1e-15) return false;
+  *s = n.dot(a) / den;
+  const Eigen::Vector3d q = *s * ray;
+  const double area2 = n.squaredNorm();
+  const double wa = (b - q).cross(c - q).dot(n) / area2, wb = (c - q).cross(a - q).dot(n) / area2;
+  *bary = Eigen::Vector3d(wa, wb, 1 - wa - wb);
+  return true;
+}
+
 bool EmbedByRay(const MatrixX3i& F, const MatrixX3d& X, const Eigen::Vector2d& x, EmbeddedPoint* p,
                 double* depth) {
   const Eigen::Vector3d ray(x.x(), x.y(), 1.0);
@@ -107,20 +120,13 @@ bool EmbedByRay(const MatrixX3i& F, const MatrixX3d& X, const Eigen::Vector2d& x
   for (int f = 0; f < F.rows(); ++f) {
     const Eigen::Vector3d a = X.row(F(f, 0)), b = X.row(F(f, 1)), c = X.row(F(f, 2));
     if (!(a.z() > 0 && b.z() > 0 && c.z() > 0)) continue;
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    const double den = n.dot(ray);
-    if (std::abs(den) < 1e-15) continue;
-    const double z = n.dot(a) / den;  // the hit is z * ray
-    if (!(z > 0) || z >= best) continue;
-    const Eigen::Vector3d q = z * ray;
-    const double area2 = n.squaredNorm();
-    const double wa = (b - q).cross(c - q).dot(n) / area2, wb = (c - q).cross(a - q).dot(n) / area2;
-    const double wc = 1 - wa - wb;
-    const double eps = -1e-9;
-    if (wa < eps || wb < eps || wc < eps) continue;
+    Eigen::Vector3d w;
+    double z;  // the hit is z * ray
+    if (!RayPlaneHit(a, b, c, ray, &w, &z) || !(z > 0) || z >= best) continue;
+    if (w.minCoeff() < -1e-9) continue;
     best = z;
     p->face = f;
-    p->bary = Eigen::Vector3d(wa, wb, wc);
+    p->bary = w;
   }
   if (!std::isfinite(best)) return false;
   if (depth) *depth = best;

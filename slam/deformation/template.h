@@ -52,6 +52,12 @@ inline Eigen::Vector3d PointOnMesh(const MatrixX3i& F, const MatrixX3d& X, const
          p.bary[2] * X.row(F(p.face, 2)).transpose();
 }
 
+// Where the ray s * `ray` (s > 0 not required) meets the plane of the triangle (a, b, c):
+// the barycentric coordinates of the hit (of a, b, c; inside the triangle when all >= 0) and
+// s. False when the ray is parallel to the plane.
+bool RayPlaneHit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                 const Eigen::Vector3d& ray, Eigen::Vector3d* bary, double* s);
+
 // The first face of the mesh (vertices X in a camera frame) hit by the ray through the
 // normalised image point x, with the exact barycentric coordinates of the hit and its z-depth.
 // False when the ray misses every face in front of the camera.
