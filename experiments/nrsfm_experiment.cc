@@ -66,36 +66,21 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
     ids.push_back(id);
     x0.push_back(x[0]);
   }
-  // Warps from the first keyframe, in normalised coordinates (thresholds converted from pixels).
-  WarpOptions wo = o.warp;
-  wo.huber_px = o.warp.huber_px / cam.fx;
-  std::vector<SplineWarp> warps(o.keyframes.size() - 1);
-  for (size_t j = 1; j < o.keyframes.size(); ++j) {
-    std::vector<Eigen::Vector2d> xj;
-    for (const auto& [id, x] : obs) xj.push_back(x[j]);
-    const WarpFitSummary ws = warps[j - 1].Fit(x0, xj, wo);
-    if (!ws.ok) {
-      r->message = "warp to keyframe " + std::to_string(o.keyframes[j]) + " failed: " + ws.message;
-      return Status::Ok();
-    }
-    r->warp_rms_px.push_back(ws.rms_px * cam.fx);
-  }
-  // Keyframes that barely moved relative to the first give warps close to the identity: no
-  // information about the shape.
-  double motion = 0;
-  for (const auto& w : warps)
-    motion = std::max(motion, (w.Jacobian(x0[x0.size() / 2]) - Eigen::Matrix2d::Identity()).norm());
-  if (motion < 1e-4) {
-    r->message = "the keyframes are (almost) identical: the warps carry no shape information";
+  // Warps from the first keyframe to the others, then NRSfM.
+  std::vector<std::vector<Eigen::Vector2d>> views(o.keyframes.size() - 1);
+  for (const auto& [id, x] : obs)
+    for (size_t j = 1; j < o.keyframes.size(); ++j) views[j - 1].push_back(x[j]);
+  ViewsNrsfm vn;
+  const bool solved = NormalsFromViews(x0, views, cam.fx, o.warp, o.nrsfm, &vn);
+  r->warp_rms_px = vn.warp_rms_px;
+  r->solved = vn.summary.solved;
+  if (!solved) {
+    r->message = vn.failed_view >= 0 ? "warp to keyframe " + std::to_string(o.keyframes[vn.failed_view + 1]) +
+                                           " failed: " + vn.message
+                                     : vn.message;
     return Status::Ok();
   }
-  std::vector<NrsfmPoint> normals;
-  const NrsfmSummary ns = SolveNormals(x0, warps, o.nrsfm, &normals);
-  r->solved = ns.solved;
-  if (!ns.ok) {
-    r->message = ns.message;
-    return Status::Ok();
-  }
+  const std::vector<NrsfmPoint>& normals = vn.normals;
   // Against the truth: normals and (after the best scale) depths in the first keyframe.
   std::vector<double> err;
   std::vector<Eigen::Vector2d> pts, ks;

@@ -259,4 +259,37 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
   return s;
 }
 
+bool NormalsFromViews(const std::vector<Eigen::Vector2d>& x0,
+                      const std::vector<std::vector<Eigen::Vector2d>>& views, double fx,
+                      const WarpOptions& warp, const NrsfmOptions& nrsfm, ViewsNrsfm* out) {
+  *out = ViewsNrsfm();
+  WarpOptions wo = warp;
+  wo.huber_px = warp.huber_px / fx;  // normalised coordinates
+  std::vector<SplineWarp> warps(views.size());
+  for (size_t j = 0; j < views.size(); ++j) {
+    const WarpFitSummary ws = warps[j].Fit(x0, views[j], wo);
+    if (!ws.ok) {
+      out->failed_view = static_cast<int>(j);
+      out->message = ws.message;
+      return false;
+    }
+    out->warp_rms_px.push_back(ws.rms_px * fx);
+  }
+  // Views that barely moved relative to the reference give warps close to the identity (or a
+  // translation): no information about the shape.
+  double motion = 0;
+  for (const auto& w : warps)
+    motion = std::max(motion, (w.Jacobian(x0[x0.size() / 2]) - Eigen::Matrix2d::Identity()).norm());
+  if (motion < 1e-4) {
+    out->message = "the keyframes are (almost) identical: the warps carry no shape information";
+    return false;
+  }
+  out->summary = SolveNormals(x0, warps, nrsfm, &out->normals);
+  if (!out->summary.ok) {
+    out->message = out->summary.message;
+    return false;
+  }
+  return true;
+}
+
 }  // namespace sdslam

@@ -51,6 +51,20 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
                           const std::vector<SplineWarp>& warps, const NrsfmOptions& options,
                           std::vector<NrsfmPoint>* out);
 
+// The whole step from correspondences: a robust warp from the reference view to each other
+// view (the same points in every view, normalised coordinates; the warp's pixel thresholds
+// converted with the focal length fx), a check that the views differ, then SolveNormals.
+struct ViewsNrsfm {
+  std::vector<NrsfmPoint> normals;  // per point of the reference view
+  std::vector<double> warp_rms_px;  // per warp fitted
+  NrsfmSummary summary;             // of SolveNormals, when it ran
+  int failed_view = -1;             // the view whose warp could not be fitted
+  std::string message;              // why it failed
+};
+bool NormalsFromViews(const std::vector<Eigen::Vector2d>& x0,
+                      const std::vector<std::vector<Eigen::Vector2d>>& views, double fx,
+                      const WarpOptions& warp, const NrsfmOptions& nrsfm, ViewsNrsfm* out);
+
 // The two residuals of one view pair at one point for a given k (exposed for tests).
 Eigen::Vector2d IsometryResiduals(const Eigen::Vector2d& x, const Eigen::Vector2d& k,
                                   const Eigen::Vector2d& y, const Eigen::Matrix2d& J,

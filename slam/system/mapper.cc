@@ -36,30 +36,21 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
   }
   std::vector<Eigen::Vector2d> x0;
   for (int i : shared) x0.push_back(job.x[i]);
-  WarpOptions wo = o.warp;
-  wo.huber_px = o.warp.huber_px / job.camera.fx;  // normalised coordinates
-  std::vector<SplineWarp> warps(use.size());
-  double motion = 0;
-  for (size_t j = 0; j < use.size(); ++j) {
-    std::vector<Eigen::Vector2d> xj;
-    for (int i : shared) xj.push_back(job.others[use[j]][i]);
-    const WarpFitSummary ws = warps[j].Fit(x0, xj, wo);
-    if (!ws.ok) {
-      *why = "warp fit failed: " + ws.message;
-      return false;
-    }
-    motion = std::max(motion, (warps[j].Jacobian(x0[x0.size() / 2]) - Eigen::Matrix2d::Identity()).norm());
+  std::vector<std::vector<Eigen::Vector2d>> views(use.size());
+  for (size_t j = 0; j < use.size(); ++j)
+    for (int i : shared) views[j].push_back(job.others[use[j]][i]);
+  ViewsNrsfm vn;
+  const bool solved = NormalsFromViews(x0, views, job.camera.fx, o.warp, o.nrsfm, &vn);
+  const NrsfmSummary& ns = vn.summary;
+  const std::vector<NrsfmPoint>& normals = vn.normals;
+  if (ns.points > 0) {
+    r->nrsfm_points = static_cast<int>(x0.size());
+    r->nrsfm_solved = ns.solved;
   }
-  if (motion < 1e-4) {
-    *why = "the covisible keyframes barely differ: no shape information";
-    return false;
-  }
-  std::vector<NrsfmPoint> normals;
-  const NrsfmSummary ns = SolveNormals(x0, warps, o.nrsfm, &normals);
-  r->nrsfm_points = static_cast<int>(x0.size());
-  r->nrsfm_solved = ns.solved;
-  if (!ns.ok) {
-    *why = "NRSfM: " + ns.message;
+  if (!solved) {
+    *why = vn.failed_view >= 0 ? "warp fit failed: " + vn.message
+           : ns.points > 0     ? "NRSfM: " + vn.message
+                               : vn.message;
     return false;
   }
   if (ns.solved < o.min_solved_fraction * x0.size()) {
