@@ -86,6 +86,10 @@ int RunCommand(int argc, char** argv) {
   flags.Bool("defer-new-points", &defer_new, "new keypoints wait for the next template instead of joining the current one");
   flags.Int("embed-new-below", &o.embed_new_below,
             "new keypoints join the current template only while fewer than N of its points are tracked; 0 = always");
+  flags.Double("map-fit-reach-px", &o.mapping.map_fit_reach_px,
+               "a template fitted to the map (NRSfM failed) covers points within X px of the map's; 0 = all");
+  flags.Int("join-support-rings", &o.join_support_rings,
+            "new keypoints join only faces within N rings of the frame's inlier observations; -1 = anywhere");
   flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
   flags.Double("w-stretch", &o.sft.stretch_weight, "deformable optimisation: stretching weight");
   flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
@@ -197,6 +201,8 @@ int RunCommand(int argc, char** argv) {
   y.Value("max_points", o.max_points);
   y.Value("embed_new_points", o.embed_new_points);
   y.Value("embed_new_below", o.embed_new_below);
+  y.Value("join_support_rings", o.join_support_rings);
+  y.Value("map_fit_reach_px", o.mapping.map_fit_reach_px);
   y.Value("max_templates", o.max_templates);
   y.Value("max_alignment_rms", o.mapping.max_alignment_rms);
   y.Value("min_inliers", o.min_inliers);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "slam/mapping/shape_from_normals.h"
 
@@ -140,15 +141,29 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
       place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(fit_surface.Point(x)); };
     }
   }
+  // The points the template covers: all, except beyond the map fit's reach.
+  std::vector<char> covered(job.ids.size(), 1);
+  std::vector<Eigen::Vector2d> cover_x;
+  if (r.method == "map-fit" && o.map_fit_reach_px > 0) {
+    const double reach2 = std::pow(o.map_fit_reach_px / job.camera.fx, 2);
+    for (size_t i = 0; i < job.ids.size(); ++i) {
+      if (job.has_map[i]) continue;
+      double best = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector2d& m : map_x) best = std::min(best, (m - job.x[i]).squaredNorm());
+      covered[i] = best <= reach2;
+    }
+  }
+  for (size_t i = 0; i < job.ids.size(); ++i)
+    if (covered[i]) cover_x.push_back(job.x[i]);
   TriangleMesh mesh;
-  if (!BuildSurfaceTemplate(job.x, place, o.templ, &mesh, &why)) {
+  if (!BuildSurfaceTemplate(cover_x, place, o.templ, &mesh, &why)) {
     r.message += (r.message.empty() ? "" : "; ") + std::string("template: ") + why;
     r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }
   r.embedding.resize(job.ids.size());
   for (size_t i = 0; i < job.ids.size(); ++i)
-    if (!EmbedByRay(mesh.F, mesh.V, job.x[i], &r.embedding[i])) r.embedding[i].face = -1;
+    if (!covered[i] || !EmbedByRay(mesh.F, mesh.V, job.x[i], &r.embedding[i])) r.embedding[i].face = -1;
   const Rigid3d world_from_cam = job.cam_from_world.Inverse();
   r.mesh_in_world = mesh;
   for (int v = 0; v < mesh.V.rows(); ++v)
@@ -168,6 +183,7 @@ bool MappingOptions::Check(std::string* why) const {
   if (!(min_solved_fraction >= 0) || min_solved_fraction > 1) return fail("min solved fraction out of range 0..1");
   if (!(max_alignment_rms > 0)) return fail("max alignment RMS must be > 0");
   if (!(map_fit_smoothness > 0)) return fail("map fit smoothness must be > 0");
+  if (!(map_fit_reach_px >= 0)) return fail("map fit reach must be >= 0");
   return warp.Check(why) && nrsfm.Check(why) && sfn.Check(why) && templ.Check(why) && align.Check(why);
 }
 

@@ -35,6 +35,9 @@ struct MappingOptions {
   // depth is rejected: the template is then fitted to the map's own estimate instead.
   double max_alignment_rms = 0.05;
   double map_fit_smoothness = 1e-4;  // smoothness of that fallback surface fit
+  // The fallback fit extrapolates: its template covers only the keyframe's points within this
+  // many pixels of a point the map has; the others stay tracked and wait (0: no limit).
+  double map_fit_reach_px = 40;
   // The first template: NRSfM over the initial keyframes (a plane when it fails), or directly
   // the original code's fronto-parallel plane at depth 1.
   bool initial_plane = true;
@@ -76,6 +79,10 @@ struct SystemOptions {
   // the template's points are tracked (0: always).
   bool embed_new_points = true;
   int embed_new_below = 150;
+  // ... and only onto faces the current frame supports: all three nodes within this many rings
+  // of a face holding one of the frame's inlier observations (elsewhere the estimate is stale or
+  // extrapolated, and casting onto it bakes that error in); -1: anywhere on the template.
+  int join_support_rings = 1;
   int max_templates = 0;  // stop making new templates after this many (the first included); 0: no limit
   int max_points = 300;    // tracked points the keyframes top up to
   int min_inliers = 20;    // fewer inliers after the deformable optimisation: LOST

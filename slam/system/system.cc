@@ -54,6 +54,7 @@ bool SystemOptions::Check(std::string* why) const {
   if (max_templates < 0) return fail("max templates must be >= 0");
   if (step1_homography_levels < 1) return fail("step-1 homography levels must be >= 1");
   if (embed_new_below < 0) return fail("embed-new-below must be >= 0");
+  if (join_support_rings < -1) return fail("join-support-rings must be >= -1");
   if (refine_thresholds_px.empty() || refine_iterations < 1) return fail("step 2 needs at least one round of one iteration");
   if (min_refine_found < 1) return fail("min refine found must be >= 1");
   if (rescue_min_points < min_inliers) return fail("rescue min points must be >= min inliers");
@@ -174,6 +175,8 @@ struct System::Impl {
   Rigid3d T;  // cam_from_world of the last tracked frame
   int last_kf_frame = -1000000, last_template_frame = -1000000;
   int tracked_at_last_kf = 0;
+  // Nodes the last tracked frame supports (join_support_rings); empty after a loss.
+  std::vector<char> supported;
 
   // Per frame.
   cv::Mat gray, mask;
@@ -299,6 +302,26 @@ struct System::Impl {
     }
   }
 
+  // Nodes within join_support_rings of the faces holding this frame's inlier observations.
+  void MarkSupport(const std::vector<SftObservation>& obs, const std::vector<bool>& inlier) {
+    supported.assign(X.rows(), 0);
+    std::vector<int> faces;
+    for (size_t i = 0; i < obs.size(); ++i)
+      if (inlier[i]) faces.push_back(emb[obs[i].point].face);
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    for (int v : GrowZone(tmpl, faces, std::max(0, o.join_support_rings))) supported[v] = 1;
+  }
+
+  // Whether a new point may join the template in `face` (join_support_rings).
+  bool MayJoin(int face) const {
+    if (o.join_support_rings < 0) return true;
+    if (supported.size() != static_cast<size_t>(X.rows())) return false;
+    for (int k = 0; k < 3; ++k)
+      if (!supported[tmpl.F(face, k)]) return false;
+    return true;
+  }
+
   // A keyframe: the pose, new keypoints up to max_points, patches, embedding in the template.
   int AddKeyFrame(int frame, bool detect, bool first = false) {
     KeyFrame kf;
@@ -329,7 +352,8 @@ struct System::Impl {
     const MatrixX3d Xc = embed ? NodesInCamera() : MatrixX3d();
     if (embed) {
       for (Point& p : points)
-        if (p.tracked && !p.embedded && p.alive() && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(p.uv), &p.emb)) {
+        if (p.tracked && !p.embedded && p.alive() && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(p.uv), &p.emb) &&
+            MayJoin(p.emb.face)) {
           p.embedded = true;
           Reanchor(&p, gradients(), Xc);
         }
@@ -349,7 +373,7 @@ struct System::Impl {
           p.ref_pose = T;
           p.tracked = true;
           p.uv = uv;
-          if (embed && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(uv), &p.emb)) {
+          if (embed && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(uv), &p.emb) && MayJoin(p.emb.face)) {
             p.embedded = true;
             for (int k = 0; k < 3; ++k) p.tri_ref[k] = Xc.row(tmpl.F(p.emb.face, k)).transpose();
           }
@@ -602,6 +626,7 @@ struct System::Impl {
       out->row.state = TrackingState::kLost;
       ++stats.lost;
       last_lost = true;
+      supported.clear();
       return;
     }
     const int n1 = TrackFrameToFrame();
@@ -697,6 +722,7 @@ struct System::Impl {
       out->row.state = TrackingState::kLost;
       ++stats.lost;
       last_lost = true;
+      supported.clear();
       return;
     }
     last_lost = false;
@@ -719,6 +745,7 @@ struct System::Impl {
     out->row.n_inliers = n_in;
     out->matched_fraction = in_view ? static_cast<double>(obs.size()) / in_view : 0;
     out->inlier_fraction = in_view ? static_cast<double>(n_in) / in_view : 0;
+    MarkSupport(obs, inlier);
     EmitPoints(frame, obs, inlier, out);
   }
 
