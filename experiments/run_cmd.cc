@@ -88,9 +88,14 @@ int RunCommand(int argc, char** argv) {
             "new keypoints join the current template only while fewer than N of its points are tracked; 0 = always");
   flags.Double("map-fit-reach-px", &o.mapping.map_fit_reach_px,
                "a template fitted to the map (NRSfM failed) covers points within X px of the map's; 0 = all");
+  flags.Double("plane-margin", &o.mapping.initial_plane_margin,
+               "plane start: the grid reaches this share of the keypoints' box beyond it on every side (0..0.5)");
   flags.Int("join-support-rings", &o.join_support_rings,
             "new keypoints join only faces within N rings of the frame's inlier observations; -1 = anywhere");
   flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
+  double ssim1 = -1, ssim2 = -1;
+  flags.Double("ssim", &ssim1, "step 1: SSIM threshold (DESIGN.md: 0.85); -1 = that default");
+  flags.Double("ssim-local-map", &ssim2, "step 2: SSIM threshold (DESIGN.md: 0.75); -1 = that default");
   flags.Double("w-stretch", &o.sft.stretch_weight, "deformable optimisation: stretching weight");
   flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
   flags.Double("w-rest", &o.sft.rest_weight, "deformable optimisation: pull toward rest");
@@ -116,6 +121,8 @@ int RunCommand(int argc, char** argv) {
   o.local_map_tracker.lk.levels = local_levels;
   o.local_map_tracker.lk.iterations = 6;
   o.local_map_tracker.ssim.threshold = o.local_map_tracker.ssim.local_map_threshold;
+  if (ssim1 != -1) o.frame_tracker.ssim.threshold = ssim1;
+  if (ssim2 != -1) o.local_map_tracker.ssim.threshold = ssim2;
   o.frame_tracker.ssim.enabled = o.local_map_tracker.ssim.enabled = !no_ssim;
   if (step1 != "gain-bias" && step1 != "homography")
     return ReportError("run", "step1 must be gain-bias or homography, not '" + step1 + "'", 2);
@@ -203,6 +210,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("embed_new_below", o.embed_new_below);
   y.Value("join_support_rings", o.join_support_rings);
   y.Value("map_fit_reach_px", o.mapping.map_fit_reach_px);
+  y.Value("plane_margin", o.mapping.initial_plane_margin);
   y.Value("max_templates", o.max_templates);
   y.Value("max_alignment_rms", o.mapping.max_alignment_rms);
   y.Value("min_inliers", o.min_inliers);

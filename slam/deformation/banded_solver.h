@@ -22,6 +22,7 @@ struct BandMatrix {
   const double* Row(int i, int j0) const {
     return &data(band - (i - j0), i);
   }  // (i, j0), (i, j0 + 1), ...
+  double* Row(int i, int j0) { return &data(band - (i - j0), i); }
 };
 
 // Solves [A B; B^T C] [x; y] = [a; c] for SPD A (banded), B (n x 6), C (6 x 6). Returns false

@@ -258,27 +258,67 @@ class BandedProblem {
       total += 0.5 * t.scale * rho;
       if (!linearize) continue;
       const double sw = t.scale * w;
-      // Accumulate J^T J and J^T r over the term's unknown blocks (pose: 6 tangent columns).
+      // The term's Jacobian over its unknown blocks as one dense nr x ncols matrix (pose: its
+      // 6 tangent columns), then J^T J and J^T r, scattered block by block.
+      int ncols = 0;
+      col_.clear();
+      for (size_t p = 0; p < t.blocks.size(); ++p) {
+        col_.push_back(ncols);
+        if (jptr[p]) ncols += t.blocks[p] < 0 ? 6 : 3;
+      }
+      J_.assign(static_cast<size_t>(nr) * ncols, 0.0);
       for (size_t p = 0; p < t.blocks.size(); ++p) {
         if (!jptr[p]) continue;
         const int cp = t.blocks[p] < 0 ? 6 : 3, sp = sizes[p];
+        for (int k = 0; k < nr; ++k)
+          for (int i = 0; i < cp; ++i) J_[k * ncols + col_[p] + i] = jac[p][k * sp + i];
+      }
+      H_.assign(static_cast<size_t>(ncols) * ncols, 0.0);
+      g_.assign(ncols, 0.0);
+      for (int k = 0; k < nr; ++k) {
+        const double* jk = &J_[static_cast<size_t>(k) * ncols];
+        const double rk = sw * r[k];
+        for (int i = 0; i < ncols; ++i) {
+          const double a = sw * jk[i];
+          if (a == 0) continue;
+          double* hi = &H_[static_cast<size_t>(i) * ncols];
+          for (int j = i; j < ncols; ++j) hi[j] += a * jk[j];
+          g_[i] += jk[i] * rk;
+        }
+      }
+      auto h = [&](int i, int j) { return i <= j ? H_[i * ncols + j] : H_[j * ncols + i]; };
+      for (size_t p = 0; p < t.blocks.size(); ++p) {
+        if (!jptr[p]) continue;
+        const int bp = t.blocks[p], op = col_[p];
+        if (bp < 0) {
+          for (int i = 0; i < 6; ++i) c_[i] += g_[op + i];
+        } else {
+          for (int i = 0; i < 3; ++i) a_[3 * index_[bp] + i] += g_[op + i];
+        }
         for (size_t q = p; q < t.blocks.size(); ++q) {
           if (!jptr[q]) continue;
-          const int cq = t.blocks[q] < 0 ? 6 : 3, sq_ = sizes[q];
-          for (int i = 0; i < cp; ++i)
-            for (int j = 0; j < cq; ++j) {
-              double h = 0;
-              for (int k = 0; k < nr; ++k) h += jac[p][k * sp + i] * jac[q][k * sq_ + j];
-              AddH(t.blocks[p], i, t.blocks[q], j, sw * h, p == q);
+          const int bq = t.blocks[q], oq = col_[q];
+          if (bp < 0 && bq < 0) {  // the pose with itself (the only pose block of a term)
+            for (int i = 0; i < 6; ++i)
+              for (int j = 0; j < 6; ++j) C_(i, j) += h(op + i, oq + j);
+          } else if (bp < 0 || bq < 0) {  // pose x node: B(node rows, pose columns)
+            const int node = bp < 0 ? bq : bp, on = bp < 0 ? oq : op, opose = bp < 0 ? op : oq;
+            const int r0 = 3 * index_[node];
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j < 6; ++j) B_(r0 + i, j) += h(on + i, opose + j);
+          } else if (bp == bq) {  // a node with itself: the lower triangle of its 3 x 3 block
+            const int r0 = 3 * index_[bp];
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j <= i; ++j) A_.Lower(r0 + i, r0 + j) += h(op + i, op + j);
+          } else {  // two nodes: the block lands once in the lower band
+            int r0 = 3 * index_[bp], c0 = 3 * index_[bq], orow = op, ocol = oq;
+            if (r0 < c0) {
+              std::swap(r0, c0);
+              std::swap(orow, ocol);
             }
-        }
-        for (int i = 0; i < cp; ++i) {
-          double g = 0;
-          for (int k = 0; k < nr; ++k) g += jac[p][k * sp + i] * r[k];
-          if (t.blocks[p] < 0)
-            c_[i] += sw * g;
-          else
-            a_[3 * index_[t.blocks[p]] + i] += sw * g;
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j < 3; ++j) A_.Lower(r0 + i, c0 + j) += h(orow + i, ocol + j);
+          }
         }
       }
     }
@@ -315,8 +355,12 @@ class BandedProblem {
         NodeMatrix trial = *nodes;
         for (size_t k = 0; k < zone_.size(); ++k)
           trial.row(zone_[k]) += dx.segment<3>(3 * k).transpose();
+        // The trial is linearised as it is evaluated (kept if accepted, the current system
+        // swapped back if not), except after the round's last iteration.
+        const bool last = it + 1 == o.iterations_per_round;
+        SwapLinearisation();
         double trial_cost;
-        if (Evaluate(trial_pose, trial, &trial_cost, false) && trial_cost < cost) {
+        if (Evaluate(trial_pose, trial, &trial_cost, !last) && trial_cost < cost) {
           const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
           std::copy(trial_pose, trial_pose + 7, pose);
           *nodes = trial;
@@ -329,8 +373,8 @@ class BandedProblem {
             res.message = "converged (relative decrease below the function tolerance)";
             return res;
           }
-          Evaluate(pose, *nodes, &cost, true);
         } else {
+          SwapLinearisation();
           lambda *= 10;
         }
       }
@@ -345,29 +389,14 @@ class BandedProblem {
   }
 
  private:
-  bool Free(int b) const { return b >= 0 && b < static_cast<int>(index_.size()) && index_[b] >= 0; }
-  // Adds h to H(block p, component i ; block q, component j) and its transpose.
-  void AddH(int bp, int i, int bq, int j, double h, bool same_block) {
-    const bool pp = bp < 0, pq = bq < 0;
-    if (pp && pq) {
-      C_(i, j) += h;
-      if (!same_block) C_(j, i) += h;
-    } else if (pp) {
-      B_(3 * index_[bq] + j, i) += h;
-    } else if (pq) {
-      B_(3 * index_[bp] + i, j) += h;
-    } else {
-      // Only the lower band is stored: an off-diagonal block pair lands once, at (max, min);
-      // within one block the loops visit (i, j) and (j, i) both, so keep the lower one.
-      const int r = 3 * index_[bp] + i, c = 3 * index_[bq] + j;
-      if (same_block) {
-        if (r >= c) A_.Lower(r, c) += h;
-      } else {
-        A_.Lower(std::max(r, c), std::min(r, c)) += h;
-      }
-    }
+  void SwapLinearisation() {
+    std::swap(A_, A_saved_);
+    B_.swap(B_saved_);
+    std::swap(C_, C_saved_);
+    a_.swap(a_saved_);
+    std::swap(c_, c_saved_);
   }
-
+  bool Free(int b) const { return b >= 0 && b < static_cast<int>(index_.size()) && index_[b] >= 0; }
   std::vector<Term>& terms_;
   std::vector<int> zone_, index_;
   int n_ = 0, band_ = 0;
@@ -376,6 +405,13 @@ class BandedProblem {
   Eigen::Matrix<double, 6, 6> C_;
   Eigen::VectorXd a_;
   Eigen::Matrix<double, 6, 1> c_;
+  BandMatrix A_saved_;  // the other linearisation (SwapLinearisation)
+  Eigen::MatrixXd B_saved_;
+  Eigen::Matrix<double, 6, 6> C_saved_;
+  Eigen::VectorXd a_saved_;
+  Eigen::Matrix<double, 6, 1> c_saved_;
+  std::vector<int> col_;                 // per term: first column of each block in J_
+  std::vector<double> J_, H_, g_;        // per term: Jacobian, J^T J (upper), J^T r
 };
 
 }  // namespace

@@ -9,15 +9,9 @@
 #include <cmath>
 #include <limits>
 
+#include "core/clones.h"
 #include "slam/photometric/ssim.h"
 
-// AVX2 and default clones of the hot loops, chosen at load time by an ifunc resolver. The
-// resolver runs before the sanitizers' runtimes start, so sanitized builds use one version.
-#if defined(SDSLAM_SANITIZED)
-#define SDSLAM_CLONES
-#else
-#define SDSLAM_CLONES __attribute__((target_clones("avx2", "default")))
-#endif
 
 namespace sdslam {
 

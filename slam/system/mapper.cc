@@ -155,8 +155,10 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   }
   for (size_t i = 0; i < job.ids.size(); ++i)
     if (covered[i]) cover_x.push_back(job.x[i]);
+  TemplateBuildOptions to = o.templ;
+  if (r.method == "plane") to.margin = o.initial_plane_margin;
   TriangleMesh mesh;
-  if (!BuildSurfaceTemplate(cover_x, place, o.templ, &mesh, &why)) {
+  if (!BuildSurfaceTemplate(cover_x, place, to, &mesh, &why)) {
     r.message += (r.message.empty() ? "" : "; ") + std::string("template: ") + why;
     r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return r;
@@ -184,6 +186,7 @@ bool MappingOptions::Check(std::string* why) const {
   if (!(max_alignment_rms > 0)) return fail("max alignment RMS must be > 0");
   if (!(map_fit_smoothness > 0)) return fail("map fit smoothness must be > 0");
   if (!(map_fit_reach_px >= 0)) return fail("map fit reach must be >= 0");
+  if (!(initial_plane_margin >= 0) || initial_plane_margin > 0.5) return fail("plane margin out of range 0..0.5");
   return warp.Check(why) && nrsfm.Check(why) && sfn.Check(why) && templ.Check(why) && align.Check(why);
 }
 

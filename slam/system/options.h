@@ -38,6 +38,9 @@ struct MappingOptions {
   // The fallback fit extrapolates: its template covers only the keyframe's points within this
   // many pixels of a point the map has; the others stay tracked and wait (0: no limit).
   double map_fit_reach_px = 40;
+  // The plane start's grid reaches this share of the keypoints' box beyond it on every side,
+  // so that the camera's sweep finds template where new points can join (no re-templating).
+  double initial_plane_margin = 0.02;
   // The first template: NRSfM over the initial keyframes (a plane when it fails), or directly
   // the original code's fronto-parallel plane at depth 1.
   bool initial_plane = true;
