@@ -90,6 +90,9 @@ int RunCommand(int argc, char** argv) {
                "a template fitted to the map (NRSfM failed) covers points within X px of the map's; 0 = all");
   flags.Double("plane-margin", &o.mapping.initial_plane_margin,
                "plane start: the grid reaches this share of the keypoints' box beyond it on every side (0..0.5)");
+  bool no_mesh_fit = false;
+  flags.Bool("map-fit-smooth", &no_mesh_fit,
+             "a template fitted to the map (NRSfM failed) takes a smooth fit of its points' depths everywhere, not its mesh");
   flags.Int("join-support-rings", &o.join_support_rings,
             "new keypoints join only faces within N rings of the frame's inlier observations; -1 = anywhere");
   flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
@@ -100,6 +103,8 @@ int RunCommand(int argc, char** argv) {
   flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
   flags.Double("w-rest", &o.sft.rest_weight, "deformable optimisation: pull toward rest");
   flags.String("solver", &o.sft.solver, "deformable optimisation: ceres | banded");
+  flags.String("linear-solver", &o.sft.linear_solver,
+               "deformable optimisation, ceres: sparse-cholesky | cgnr | dense-cholesky");
   flags.Bool("quiet", &quiet, "no progress output");
   flags.Require("out");
   if (const int code = ParseCommandLine(&flags, argc, argv, "run"); code >= 0) return code;
@@ -113,6 +118,7 @@ int RunCommand(int argc, char** argv) {
     return ReportError("run", "keyframes must be fixed or adaptive, not '" + policy + "'", 2);
   if (init != "nrsfm" && init != "plane") return ReportError("run", "init must be nrsfm or plane, not '" + init + "'", 2);
   o.mapping.initial_plane = init == "plane";
+  o.mapping.map_fit_on_mesh = !no_mesh_fit;
   if (!ParseTemplateKind(templ, &o.mapping.templ.kind))
     return ReportError("run", "template must be grid or delaunay, not '" + templ + "'", 2);
   if (!ParseTrackerModel(local, &o.local_map_tracker.model))
@@ -209,6 +215,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("embed_new_points", o.embed_new_points);
   y.Value("embed_new_below", o.embed_new_below);
   y.Value("join_support_rings", o.join_support_rings);
+  y.Value("map_fit_on_mesh", o.mapping.map_fit_on_mesh);
   y.Value("map_fit_reach_px", o.mapping.map_fit_reach_px);
   y.Value("plane_margin", o.mapping.initial_plane_margin);
   y.Value("max_templates", o.max_templates);
@@ -227,6 +234,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("bending_weight", o.sft.bending_weight);
   y.Value("rest_weight", o.sft.rest_weight);
   y.Value("solver", o.sft.solver);
+  y.Value("linear_solver", o.sft.linear_solver);
   y.EndMap();
   y.BeginMap("result");
   y.Value("frames", done);

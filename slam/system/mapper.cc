@@ -138,7 +138,15 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
         return r;
       }
       r.method = "map-fit";
-      place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(fit_surface.Point(x)); };
+      // The map's own mesh where the ray meets it (no smoothing of what it knows); the fit
+      // of its points' depths beyond.
+      place = [&](const Eigen::Vector2d& x) {
+        EmbeddedPoint e;
+        double z;
+        if (o.map_fit_on_mesh && job.map_faces.rows() > 0 && EmbedByRay(job.map_faces, job.map_nodes_in_cam, x, &e, &z))
+          return Eigen::Vector3d(z * ray(x));
+        return Eigen::Vector3d(fit_surface.Point(x));
+      };
     }
   }
   // The points the template covers: all, except beyond the map fit's reach.

@@ -27,6 +27,10 @@ struct MappingJob {
   std::vector<Eigen::Vector2d> x;  // their normalised coordinates there
   std::vector<bool> has_map;       // the map has an estimate of the point (embedded, tracked)
   std::vector<Eigen::Vector3d> map_in_cam;  // that estimate, keyframe camera frame
+  // The current template's estimated shape in the keyframe's camera frame (empty for the
+  // first): where NRSfM fails, the new template continues it exactly where it reaches.
+  MatrixX3d map_nodes_in_cam;
+  MatrixX3i map_faces;
   // Covisible keyframes, most recent first: per keyframe, per point, normalised coordinates
   // (NaN where the point was not observed).
   std::vector<std::vector<Eigen::Vector2d>> others;

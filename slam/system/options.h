@@ -38,6 +38,7 @@ struct MappingOptions {
   // The fallback fit extrapolates: its template covers only the keyframe's points within this
   // many pixels of a point the map has; the others stay tracked and wait (0: no limit).
   double map_fit_reach_px = 40;
+  bool map_fit_on_mesh = true;  // the fallback template takes the map's mesh where it reaches
   // The plane start's grid reaches this share of the keypoints' box beyond it on every side,
   // so that the camera's sweep finds template where new points can join (no re-templating).
   double initial_plane_margin = 0.02;

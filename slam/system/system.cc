@@ -409,6 +409,12 @@ struct System::Impl {
       job.map_in_cam.push_back(has ? Eigen::Vector3d(kf.cam_from_world * PointOnMesh(tmpl.F, X, p.emb))
                                    : Eigen::Vector3d::Zero());
     }
+    if (!initial && has_template) {
+      job.map_faces = tmpl.F;
+      job.map_nodes_in_cam.resize(X.rows(), 3);
+      for (int v = 0; v < X.rows(); ++v)
+        job.map_nodes_in_cam.row(v) = (kf.cam_from_world * Eigen::Vector3d(X.row(v))).transpose();
+    }
     // Covisible keyframes, most recent first (for the first template: the later ones).
     std::vector<int> order;
     if (initial)
