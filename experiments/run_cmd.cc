@@ -81,6 +81,8 @@ int RunCommand(int argc, char** argv) {
   flags.Double("local-map-max-px", &o.local_map_max_px, "step 2: a re-found point further than this from its projection is dropped");
   std::string step1 = "homography";
   flags.String("step1", &step1, "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | gain-bias (translation, eq. 2)");
+  flags.Int("reinit-after", &o.reinit_after_lost,
+            "after N consecutive LOST frames start a new map from the current frame (a plane at the lost map's depth); 0 = stay LOST");
   flags.Int("max-templates", &o.max_templates, "make at most N templates (the first included); 0 = no limit");
   bool defer_new = false;
   flags.Bool("defer-new-points", &defer_new, "new keypoints wait for the next template instead of joining the current one");
@@ -102,12 +104,15 @@ int RunCommand(int argc, char** argv) {
   flags.Double("w-stretch", &o.sft.stretch_weight, "deformable optimisation: stretching weight");
   flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
   flags.Double("w-rest", &o.sft.rest_weight, "deformable optimisation: pull toward rest");
+  bool banded_wide = false;
+  flags.Bool("banded-wide", &banded_wide, "banded solver: the exact Gauss-Newton matrix in a band twice as wide (default: bending's wide couplings bounded on the diagonal)");
   flags.String("solver", &o.sft.solver, "deformable optimisation: ceres | banded");
   flags.String("linear-solver", &o.sft.linear_solver,
                "deformable optimisation, ceres: sparse-cholesky | cgnr | dense-cholesky");
   flags.Bool("quiet", &quiet, "no progress output");
   flags.Require("out");
   if (const int code = ParseCommandLine(&flags, argc, argv, "run"); code >= 0) return code;
+  o.sft.banded_narrow = !banded_wide;
   const int inputs = !seq_dir.empty() + !images.empty() + !video.empty();
   if (inputs != 1) return ReportError("run", "give exactly one of --sequence, --images, --video", 2);
   if (!seq_dir.empty() && !calib.empty())
@@ -216,6 +221,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("embed_new_below", o.embed_new_below);
   y.Value("join_support_rings", o.join_support_rings);
   y.Value("map_fit_on_mesh", o.mapping.map_fit_on_mesh);
+  y.Value("reinit_after_lost", o.reinit_after_lost);
   y.Value("map_fit_reach_px", o.mapping.map_fit_reach_px);
   y.Value("plane_margin", o.mapping.initial_plane_margin);
   y.Value("max_templates", o.max_templates);
@@ -242,6 +248,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("initialization", s.init_method.empty() ? "none" : s.init_method);
   y.Value("tracked_frames", tracked);
   y.Value("lost_frames", s.lost);
+  y.Value("reinitialisations", s.reinitialisations);
   y.Value("keyframes", s.keyframes);
   y.Value("templates", s.templates);
   y.Value("templates_nrsfm", s.templates_nrsfm);
@@ -262,10 +269,10 @@ int RunCommand(int argc, char** argv) {
   if (!st.ok()) return ReportError("run", st.message(), 1);
   std::printf(
       "run: %d frames, initialised at frame %d (%s), tracked %d of %d after it (%.1f %%), %d keyframes, %d templates "
-      "(%d nrsfm, %d map-fit), %.1f ms per frame (median; p95 %.1f)\n",
+      "(%d nrsfm, %d map-fit), %d new maps after a loss, %.1f ms per frame (median; p95 %.1f)\n",
       done, s.initialized_at, s.init_method.empty() ? "not initialised" : s.init_method.c_str(), tracked, after_init,
       after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes, s.templates, s.templates_nrsfm, s.templates_map_fit,
-      Percentile(ms, 0.5), Percentile(ms, 0.95));
+      s.reinitialisations, Percentile(ms, 0.5), Percentile(ms, 0.95));
   std::printf("  wrote %s%s\n", out.c_str(),
               seq_dir.empty() ? "" : (" (score it: sdslam evaluate --run " + out + " --sequence " + seq_dir + ")").c_str());
   return 0;

@@ -51,6 +51,8 @@ int SftCommand(int argc, char** argv) {
   flags.Int("iterations", &o.sft.iterations_per_round, "LM iterations per outlier round");
   flags.Double("tolerance", &o.sft.function_tolerance,
                "stop a round below this relative cost decrease");
+  bool banded_wide = false;
+  flags.Bool("banded-wide", &banded_wide, "banded solver: the exact Gauss-Newton matrix in a band twice as wide (default: bending's wide couplings bounded on the diagonal)");
   flags.String("solver", &o.sft.solver,
                "ceres (reference) | banded (our LM with a banded Cholesky)");
   flags.String("linear-solver", &o.sft.linear_solver,
@@ -59,6 +61,7 @@ int SftCommand(int argc, char** argv) {
   flags.Require("sequence");
   flags.Require("out");
   if (const int code = ParseCommandLine(&flags, argc, argv, "sft"); code >= 0) return code;
+  o.sft.banded_narrow = !banded_wide;
   if (!thresholds.empty()) {
     o.sft.outlier_thresholds_px.clear();
     size_t start = 0;

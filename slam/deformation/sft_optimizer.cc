@@ -200,13 +200,18 @@ SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is
 // terms by their first-order weight, as Ceres does without its curvature correction).
 class BandedProblem {
  public:
-  BandedProblem(std::vector<Term>& terms, const std::vector<int>& zone)
+  static constexpr size_t kNarrowBlocks = 4;
+  // `narrow`: the band is set by the terms of at most `narrow_blocks` blocks (reprojection,
+  // stretching, pulls: nodes that share a face); a pair of a wider term's nodes outside it
+  // (two nodes of a bending ring on opposite sides) is replaced by a bound, see Evaluate.
+  BandedProblem(std::vector<Term>& terms, const std::vector<int>& zone, bool narrow)
       : terms_(terms), zone_(zone) {
     index_.assign(zone.empty() ? 0 : *std::max_element(zone.begin(), zone.end()) + 1, -1);
     for (size_t k = 0; k < zone.size(); ++k) index_[zone[k]] = static_cast<int>(k);
     n_ = 3 * static_cast<int>(zone.size());
     band_ = 2;
     for (const Term& t : terms_) {
+      if (narrow && t.blocks.size() > kNarrowBlocks) continue;
       int lo = n_, hi = -1;
       for (int b : t.blocks)
         if (Free(b)) {
@@ -316,8 +321,20 @@ class BandedProblem {
               std::swap(r0, c0);
               std::swap(orow, ocol);
             }
-            for (int i = 0; i < 3; ++i)
-              for (int j = 0; j < 3; ++j) A_.Lower(r0 + i, c0 + j) += h(orow + i, ocol + j);
+            if (r0 + 2 - c0 <= band_) {
+              for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 3; ++j) A_.Lower(r0 + i, c0 + j) += h(orow + i, ocol + j);
+            } else {
+              // Outside the band: J_p^T J_q + J_q^T J_p is bounded by J_p^T J_p + J_q^T J_q
+              // (their difference is (J_p - J_q)^T (J_p - J_q) >= 0), so the system stays
+              // positive definite and above the true curvature: the step is a safe one and
+              // the gradient, hence the minimum, is exact.
+              for (int i = 0; i < 3; ++i)
+                for (int j = 0; j <= i; ++j) {
+                  A_.Lower(r0 + i, r0 + j) += h(orow + i, orow + j);
+                  A_.Lower(c0 + i, c0 + j) += h(ocol + i, ocol + j);
+                }
+            }
           }
         }
       }
@@ -462,7 +479,7 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
         BuildTerms(tmpl, points, obs, inlier, is_free, zone, camera, previous, o);
     SolveResult r;
     if (o.solver == "banded") {
-      BandedProblem bp(terms, zone);
+      BandedProblem bp(terms, zone, o.banded_narrow);
       r = bp.Solve(o, pose, &nodes);
     } else {
       r = SolveWithCeres(terms, is_free, o, pose, &nodes);

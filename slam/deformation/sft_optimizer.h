@@ -42,6 +42,10 @@ struct SftOptions {
   // "ceres" (the reference) or "banded": our Levenberg-Marquardt over the same residuals with a
   // banded Cholesky of the node block and the pose eliminated by a Schur complement.
   std::string solver = "ceres";
+  // banded: the band holds the nodes that share a face; the bending ring's wider couplings
+  // are bounded on the diagonal (a majorant of the Gauss-Newton matrix: same minimum, the band
+  // half as wide). false: the exact Gauss-Newton matrix in a band twice as wide.
+  bool banded_narrow = true;
   int num_threads = 1;
   bool Check(std::string* why) const;
 };

@@ -78,6 +78,7 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   MappingResult r;
   r.keyframe = job.keyframe;
+  r.generation = job.generation;
   r.frame = job.frame;
   r.ids = job.ids;
   auto ray = [](const Eigen::Vector2d& x) { return Eigen::Vector3d(x.x(), x.y(), 1); };
@@ -105,7 +106,7 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
       place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(nrsfm_surface.Point(x)); };
     } else {
       r.method = "plane";  // the original code's start: a fronto-parallel plane at depth 1
-      place = [&](const Eigen::Vector2d& x) { return ray(x); };
+      place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(job.plane_depth * ray(x)); };
     }
   } else {
     bool aligned = false;

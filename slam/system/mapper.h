@@ -21,6 +21,8 @@ struct MappingJob {
   int keyframe = 0;  // index of the keyframe in the system's list
   int frame = 0;
   bool initial = false;    // the first template: no map to align to, scale = median depth 1
+  double plane_depth = 1;  // the plane start's depth (1, or the lost map's after a reset)
+  int generation = 0;      // the map it belongs to (a re-initialisation starts a new one)
   Rigid3d cam_from_world;  // of the keyframe (identity for the first)
   Camera camera;
   std::vector<long> ids;         // the points observed in the keyframe
@@ -40,7 +42,7 @@ struct MappingResult {
   bool ok = false;
   std::string method;   // nrsfm | map-fit | plane
   std::string message;  // what failed on the way (an NRSfM failure that fell back, ...)
-  int keyframe = 0, frame = 0;
+  int keyframe = 0, frame = 0, generation = 0;
   TriangleMesh mesh_in_world;
   std::vector<long> ids;
   std::vector<EmbeddedPoint> embedding;  // per id; face -1 when outside the mesh

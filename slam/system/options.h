@@ -87,6 +87,9 @@ struct SystemOptions {
   // of a face holding one of the frame's inlier observations (elsewhere the estimate is stale or
   // extrapolated, and casting onto it bakes that error in); -1: anywhere on the template.
   int join_support_rings = 1;
+  // After this many consecutive LOST frames the map is closed and tracking starts a new one
+  // from the current frame (a plane at the lost map's depth, in its frame); 0: stay LOST.
+  int reinit_after_lost = 10;
   int max_templates = 0;  // stop making new templates after this many (the first included); 0: no limit
   int max_points = 300;    // tracked points the keyframes top up to
   int min_inliers = 20;    // fewer inliers after the deformable optimisation: LOST

@@ -54,6 +54,7 @@ bool SystemOptions::Check(std::string* why) const {
   if (max_templates < 0) return fail("max templates must be >= 0");
   if (step1_homography_levels < 1) return fail("step-1 homography levels must be >= 1");
   if (embed_new_below < 0) return fail("embed-new-below must be >= 0");
+  if (reinit_after_lost < 0) return fail("reinit-after-lost must be >= 0");
   if (join_support_rings < -1) return fail("join-support-rings must be >= -1");
   if (refine_thresholds_px.empty() || refine_iterations < 1) return fail("step 2 needs at least one round of one iteration");
   if (min_refine_found < 1) return fail("min refine found must be >= 1");
@@ -177,6 +178,12 @@ struct System::Impl {
   int tracked_at_last_kf = 0;
   // Nodes the last tracked frame supports (join_support_rings); empty after a loss.
   std::vector<char> supported;
+  // Re-initialisation after a loss: consecutive LOST frames, the map's number, the first point
+  // id of the current map, and where its plane starts (the last tracked pose and depth).
+  int lost_run = 0, generation = 0;
+  long id_offset = 0;
+  Rigid3d init_pose, last_ok_pose;
+  double init_depth = 1, last_ok_depth = 1;
 
   // Per frame.
   cv::Mat gray, mask;
@@ -398,6 +405,8 @@ struct System::Impl {
     job.keyframe = kf_index;
     job.frame = kf.frame;
     job.initial = initial;
+    job.plane_depth = init_depth;
+    job.generation = generation;
     job.cam_from_world = kf.cam_from_world;
     job.camera = cam;
     job.ids = kf.ids;
@@ -451,16 +460,40 @@ struct System::Impl {
 
   // Swaps in a new template: points of the keyframe by the mapping's embedding, points
   // tracked since by casting their last ray onto it.
+  // Keeps the current template (rest and last estimate) for the run folder's map/.
+  void ArchiveTemplate() {
+    if (!has_template) return;
+    char name[64];
+    std::snprintf(name, sizeof name, "template_%03d_rest", static_cast<int>(finished.size() / 2));
+    finished.emplace_back(name, tmpl_mesh);
+    TriangleMesh last = tmpl_mesh;
+    last.V = X;
+    std::snprintf(name, sizeof name, "template_%03d_last", static_cast<int>(finished.size() / 2));
+    finished.emplace_back(name, last);
+  }
+
+  // Closes the lost map; the next frame starts a new one where the old one was last tracked.
+  void Reset() {
+    ArchiveTemplate();
+    has_template = false;
+    initialized = false;
+    id_offset += static_cast<long>(points.size());
+    points.clear();
+    keyframes.clear();
+    emb.clear();
+    emb_id.clear();
+    emb_of_point.clear();
+    supported.clear();
+    ++generation;
+    ++stats.reinitialisations;
+    init_pose = last_ok_pose;
+    init_depth = last_ok_depth;
+    last_lost = false;
+    lost_run = 0;
+  }
+
   void ApplyTemplate(const MappingResult& r, bool reanchor) {
-    if (has_template) {
-      char name[64];
-      std::snprintf(name, sizeof name, "template_%03d_rest", static_cast<int>(finished.size() / 2));
-      finished.emplace_back(name, tmpl_mesh);
-      TriangleMesh last = tmpl_mesh;
-      last.V = X;
-      std::snprintf(name, sizeof name, "template_%03d_last", static_cast<int>(finished.size() / 2));
-      finished.emplace_back(name, last);
-    }
+    ArchiveTemplate();
     tmpl_mesh = r.mesh_in_world;
     tmpl = BuildTemplate(tmpl_mesh.V, tmpl_mesh.F, LaplacianWeights::kMeanValue);
     X = tmpl.V_rest;
@@ -501,7 +534,7 @@ struct System::Impl {
                   FrameResult* out) const {
     for (size_t i = 0; i < obs.size(); ++i)
       if (inlier[i])
-        out->points.push_back({frame, emb_id[obs[i].point], obs[i].uv, T * PointOnMesh(tmpl.F, X, emb[obs[i].point])});
+        out->points.push_back({frame, id_offset + emb_id[obs[i].point], obs[i].uv, T * PointOnMesh(tmpl.F, X, emb[obs[i].point])});
   }
 
   std::vector<SftObservation> ObservationsOfTracked() const {
@@ -516,7 +549,7 @@ struct System::Impl {
     keyframes.clear();
     init_obs.clear();
     init_frames.clear();
-    T = Rigid3d();
+    T = init_pose;
     const int kf = AddKeyFrame(frame, true, true);
     const int n = static_cast<int>(keyframes[kf].ids.size());
     out->row.keyframe = true;
@@ -541,7 +574,7 @@ struct System::Impl {
     ApplyTemplate(r, false);
     stats.init_method = r.method;
     // Replay the buffered frames to reach the current pose.
-    T = Rigid3d();
+    T = init_pose;
     std::vector<SftObservation> obs;
     std::vector<bool> inlier;
     bool ok = true;
@@ -566,7 +599,7 @@ struct System::Impl {
         if (kf.frame == init_frames[f]) kf.cam_from_world = T;
     }
     initialized = true;
-    stats.initialized_at = frame;
+    if (stats.initialized_at < 0) stats.initialized_at = frame;
     last_template_frame = keyframes[0].frame;
     out->has_pose = ok;
     out->row.state = ok ? TrackingState::kOk : TrackingState::kLost;
@@ -580,6 +613,7 @@ struct System::Impl {
       }
       out->row.n_inliers = n;
       EmitPoints(frame, obs, inlier, out);
+      NoteTracked(*out);
     }
   }
 
@@ -753,6 +787,17 @@ struct System::Impl {
     out->inlier_fraction = in_view ? static_cast<double>(n_in) / in_view : 0;
     MarkSupport(obs, inlier);
     EmitPoints(frame, obs, inlier, out);
+    NoteTracked(*out);
+  }
+
+  // The last tracked pose and the median depth of its points: where a new map would start.
+  void NoteTracked(const FrameResult& out) {
+    std::vector<double> z;
+    for (const RunPointRow& p : out.points) z.push_back(p.p_in_cam.z());
+    if (z.empty()) return;
+    std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+    if (z[z.size() / 2] > 0) last_ok_depth = z[z.size() / 2];
+    last_ok_pose = T;
   }
 
   void MaybeKeyFrame(int frame, FrameResult* out) {
@@ -792,6 +837,7 @@ struct System::Impl {
   void TakeMapping(FrameResult* out) {
     std::optional<MappingResult> r = mapper.Take();
     if (!r) return;
+    if (r->generation != generation) return;  // made for a map closed since
     Log(*r);
     if (!r->ok) {
       ++stats.mapping_failed;
@@ -841,6 +887,8 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
   *out = FrameResult();
   out->row.frame = index;
   out->row.timestamp = timestamp;
+  const bool reset = m.initialized && m.o.reinit_after_lost > 0 && m.lost_run >= m.o.reinit_after_lost;
+  if (reset) m.Reset();
   if (m.initialized) m.TakeMapping(out);
   m.gray = ToGrayFloat(image);
   m.pyr = BuildPyramid(m.gray, m.o.frame_tracker.lk.levels, false);
@@ -856,11 +904,13 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
     m.InitFrame(index, out);
   } else {
     m.TrackingFrame(index, out);
+    m.lost_run = out->row.state == TrackingState::kLost ? m.lost_run + 1 : 0;
     const auto tk = Clock::now();
     if (out->row.state == TrackingState::kOk) m.MaybeKeyFrame(index, out);
     m.Prune();
     out->ms.keyframe = Ms(tk, Clock::now());
   }
+  if (reset) out->reason = "new map after " + std::to_string(m.o.reinit_after_lost) + " lost frames; " + out->reason;
   if (out->has_pose) out->world_from_cam = m.T.Inverse();
   out->row.n_map_points = static_cast<int>(m.emb.size());
   ++m.stats.frames;

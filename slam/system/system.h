@@ -60,6 +60,7 @@ struct SystemStats {
   int templates = 0, templates_nrsfm = 0, templates_map_fit = 0, templates_plane = 0;
   int mapping_failed = 0, mapping_skipped_busy = 0;
   int initialized_at = -1;
+  int reinitialisations = 0;  // maps started after a loss (reinit_after_lost)
   std::string init_method;
   double mapping_ms_total = 0, mapping_ms_max = 0;
   std::vector<std::string> mapping_log;  // one line per mapping job

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -196,20 +197,42 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
   r = RunSdslam("run --sequence " + path("expl") + " --sequential --quiet --out " + path("expl_run"));
   ASSERT_EQ(r.code, 0) << r.output;
   // The covered frames show a smooth dark image whose gradients low-texture patches would
-  // happily match: every one of them must be LOST, with no point reported.
+  // happily match: none of them may be tracked or report a point. The first 10 are LOST; then
+  // the lost map is closed (--reinit-after 10) and the rest wait, NOT_INITIALIZED, for an
+  // image a new map can start from; the return is tracked (by a new map: relocalisation into
+  // the old one is a later issue).
   std::istringstream frames(ReadAll(path("expl_run/frames.csv")));
   std::string line;
   std::getline(frames, line);
-  int lost_in_cover = 0, ok_after = 0;
+  int lost_in_cover = 0, waiting_in_cover = 0, ok_after = 0;
   while (std::getline(frames, line)) {
     const int f = std::stoi(line);
-    if (f >= first && f < end) lost_in_cover += line.find(",LOST,") != std::string::npos;
+    if (f >= first && f < end) {
+      lost_in_cover += line.find(",LOST,") != std::string::npos;
+      waiting_in_cover += line.find(",NOT_INITIALIZED,") != std::string::npos;
+    }
     if (f >= end) ok_after += line.find(",OK,") != std::string::npos;
   }
-  EXPECT_EQ(lost_in_cover, end - first);
+  EXPECT_EQ(lost_in_cover, std::min(10, end - first));
+  EXPECT_EQ(lost_in_cover + waiting_in_cover, end - first);
   EXPECT_GT(ok_after, (120 - end) / 2) << "the view returns over seen tissue near the last pose";
   const std::string points = ReadAll(path("expl_run/points.csv"));
   for (int f = first; f < end; ++f) EXPECT_EQ(points.find("\n" + std::to_string(f) + ","), std::string::npos) << f;
+  if (end - first > 10) {
+    EXPECT_NE(ReadAll(path("expl_run/run.yaml")).find("reinitialisations: 1"), std::string::npos);
+    // The new map's points have ids of their own: none repeats one of the closed map.
+    std::istringstream rows(points);
+    std::getline(rows, line);
+    long max_before = -1, min_after = std::numeric_limits<long>::max();
+    while (std::getline(rows, line)) {
+      int f;
+      long id;
+      ASSERT_EQ(std::sscanf(line.c_str(), "%d,%ld", &f, &id), 2) << line;
+      if (f < first) max_before = std::max(max_before, id);
+      if (f >= end) min_after = std::min(min_after, id);
+    }
+    EXPECT_GT(min_after, max_before);
+  }
   EXPECT_NE(ReadAll(path("expl_run/timing.csv")).find("abrupt image change"), std::string::npos);
 }
 
