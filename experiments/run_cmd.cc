@@ -95,6 +95,8 @@ int RunCommand(int argc, char** argv) {
   bool no_mesh_fit = false;
   flags.Bool("map-fit-smooth", &no_mesh_fit,
              "a template fitted to the map (NRSfM failed) takes a smooth fit of its points' depths everywhere, not its mesh");
+  flags.Int("join-widen-below", &o.join_widen_below,
+            "new keypoints may join one ring further while fewer than N template points are tracked");
   flags.Int("join-support-rings", &o.join_support_rings,
             "new keypoints join only faces within N rings of the frame's inlier observations; -1 = anywhere");
   flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
@@ -220,6 +222,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("embed_new_points", o.embed_new_points);
   y.Value("embed_new_below", o.embed_new_below);
   y.Value("join_support_rings", o.join_support_rings);
+  y.Value("join_widen_below", o.join_widen_below);
   y.Value("map_fit_on_mesh", o.mapping.map_fit_on_mesh);
   y.Value("reinit_after_lost", o.reinit_after_lost);
   y.Value("map_fit_reach_px", o.mapping.map_fit_reach_px);

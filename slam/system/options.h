@@ -26,7 +26,8 @@ struct MappingOptions {
   WarpOptions warp;
   NrsfmOptions nrsfm;
   ShapeFromNormalsOptions sfn;
-  TemplateBuildOptions templ;
+  // 14 x 14: mandala level 4's crests (radius ~7 cm) need the finer grid (10 x 10: 167 mm).
+  TemplateBuildOptions templ{TemplateKind::kGrid, 14};
   AlignmentOptions align;
   int covisible_keyframes = 4;  // earlier keyframes used for the warps of a keyframe
   int min_shared_points = 20;   // points a keyframe must share with all of them
@@ -82,16 +83,17 @@ struct SystemOptions {
   // wait, tracked, for the next template; they join only while fewer than embed_new_below of
   // the template's points are tracked (0: always).
   bool embed_new_points = true;
-  int embed_new_below = 150;
+  int embed_new_below = 200;
   // ... and only onto faces the current frame supports: all three nodes within this many rings
   // of a face holding one of the frame's inlier observations (elsewhere the estimate is stale or
   // extrapolated, and casting onto it bakes that error in); -1: anywhere on the template.
-  int join_support_rings = 1;
+  int join_support_rings = 0;
+  int join_widen_below = 100;  // ... one ring more while fewer template points are tracked
   // After this many consecutive LOST frames the map is closed and tracking starts a new one
   // from the current frame (a plane at the lost map's depth, in its frame); 0: stay LOST.
   int reinit_after_lost = 10;
   int max_templates = 0;  // stop making new templates after this many (the first included); 0: no limit
-  int max_points = 300;    // tracked points the keyframes top up to
+  int max_points = 400;    // tracked points the keyframes top up to
   int min_inliers = 20;    // fewer inliers after the deformable optimisation: LOST
   int min_local_map_search = 1;  // step 2 runs when at least this many map points are untracked
   double local_map_max_px = 8;   // a re-found point further than this from its projection is dropped

@@ -309,7 +309,8 @@ struct System::Impl {
     }
   }
 
-  // Nodes within join_support_rings of the faces holding this frame's inlier observations.
+  // Per node: 2 within join_support_rings of the faces holding this frame's inlier
+  // observations, 1 within one ring more, 0 beyond.
   void MarkSupport(const std::vector<SftObservation>& obs, const std::vector<bool>& inlier) {
     supported.assign(X.rows(), 0);
     std::vector<int> faces;
@@ -317,15 +318,18 @@ struct System::Impl {
       if (inlier[i]) faces.push_back(emb[obs[i].point].face);
     std::sort(faces.begin(), faces.end());
     faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-    for (int v : GrowZone(tmpl, faces, std::max(0, o.join_support_rings))) supported[v] = 1;
+    const int rings = std::max(0, o.join_support_rings);
+    for (int v : GrowZone(tmpl, faces, rings + 1)) supported[v] = 1;
+    for (int v : GrowZone(tmpl, faces, rings)) supported[v] = 2;
   }
 
-  // Whether a new point may join the template in `face` (join_support_rings).
-  bool MayJoin(int face) const {
+  // Whether a new point may join the template in `face` (join_support_rings; one ring wider
+  // when the template runs short of tracked points, `wide`).
+  bool MayJoin(int face, bool wide) const {
     if (o.join_support_rings < 0) return true;
     if (supported.size() != static_cast<size_t>(X.rows())) return false;
     for (int k = 0; k < 3; ++k)
-      if (!supported[tmpl.F(face, k)]) return false;
+      if (supported[tmpl.F(face, k)] < (wide ? 1 : 2)) return false;
     return true;
   }
 
@@ -350,6 +354,7 @@ struct System::Impl {
     // others wait, tracked, for the next template. Points that waited join too when it does.
     const bool embed = has_template && o.embed_new_points &&
                        (o.embed_new_below == 0 || tracked_in_template < o.embed_new_below);
+    const bool wide = tracked_in_template < o.join_widen_below;
     // This frame's pyramid with gradients (for patches), built once and only when needed.
     ImagePyramid pg;
     auto gradients = [&]() -> const ImagePyramid& {
@@ -360,7 +365,7 @@ struct System::Impl {
     if (embed) {
       for (Point& p : points)
         if (p.tracked && !p.embedded && p.alive() && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(p.uv), &p.emb) &&
-            MayJoin(p.emb.face)) {
+            MayJoin(p.emb.face, wide)) {
           p.embedded = true;
           Reanchor(&p, gradients(), Xc);
         }
@@ -380,7 +385,7 @@ struct System::Impl {
           p.ref_pose = T;
           p.tracked = true;
           p.uv = uv;
-          if (embed && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(uv), &p.emb) && MayJoin(p.emb.face)) {
+          if (embed && EmbedByRay(tmpl.F, Xc, cam.PixelToNormalized(uv), &p.emb) && MayJoin(p.emb.face, wide)) {
             p.embedded = true;
             for (int k = 0; k < 3; ++k) p.tri_ref[k] = Xc.row(tmpl.F(p.emb.face, k)).transpose();
           }

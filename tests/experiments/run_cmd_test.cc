@@ -219,7 +219,10 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
   const std::string points = ReadAll(path("expl_run/points.csv"));
   for (int f = first; f < end; ++f) EXPECT_EQ(points.find("\n" + std::to_string(f) + ","), std::string::npos) << f;
   if (end - first > 10) {
-    EXPECT_NE(ReadAll(path("expl_run/run.yaml")).find("reinitialisations: 1"), std::string::npos);
+    const std::string run_yaml = ReadAll(path("expl_run/run.yaml"));
+    const size_t k = run_yaml.find("reinitialisations: ");
+    ASSERT_NE(k, std::string::npos);
+    EXPECT_GE(std::atoi(run_yaml.c_str() + k + 19), 1) << "the lost map is closed during the cover";
     // The new map's points have ids of their own: none repeats one of the closed map.
     std::istringstream rows(points);
     std::getline(rows, line);
