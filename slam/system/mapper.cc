@@ -86,8 +86,9 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   DepthSurface nrsfm_surface, fit_surface;
   Sim3 align;  // captured by `place` below: it must outlive the branches that set it
   std::string why;
-  const bool have_nrsfm = !(job.initial && o.initial_plane) && SurfaceFromNrsfm(job, o, &nrsfm_surface, &r, &why);
-  if (!have_nrsfm) r.message = job.initial && o.initial_plane ? "plane start requested" : why;
+  const bool plane = job.initial && (o.initial_plane || job.plane_start);
+  const bool have_nrsfm = !plane && SurfaceFromNrsfm(job, o, &nrsfm_surface, &r, &why);
+  if (!have_nrsfm) r.message = plane ? "plane start requested" : why;
   // The map's estimate of the keyframe's points.
   std::vector<Eigen::Vector2d> map_x;
   std::vector<Eigen::Vector3d> map_p;

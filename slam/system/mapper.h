@@ -22,6 +22,7 @@ struct MappingJob {
   int frame = 0;
   bool initial = false;    // the first template: no map to align to, scale = median depth 1
   double plane_depth = 1;  // the plane start's depth (1, or the lost map's after a reset)
+  bool plane_start = false;  // a plane even when the first map started from NRSfM (a reset)
   int generation = 0;      // the map it belongs to (a re-initialisation starts a new one)
   Rigid3d cam_from_world;  // of the keyframe (identity for the first)
   Camera camera;

@@ -411,6 +411,7 @@ struct System::Impl {
     job.frame = kf.frame;
     job.initial = initial;
     job.plane_depth = init_depth;
+    job.plane_start = generation > 0;
     job.generation = generation;
     job.cam_from_world = kf.cam_from_world;
     job.camera = cam;
@@ -627,7 +628,9 @@ struct System::Impl {
     if (keyframes.empty()) {
       RestartInitialisation(frame, out);
       // The original code's start: a plane at depth 1 from the first keyframe on, no waiting.
-      if (!keyframes.empty() && o.mapping.initial_plane) Initialise(frame, out);
+      // A new map after a loss starts the same way: the camera is moving on, and waiting
+      // for NRSfM's keyframes on tracks alone would lose it again.
+      if (!keyframes.empty() && (o.mapping.initial_plane || generation > 0)) Initialise(frame, out);
       return;
     }
     const int n = TrackFrameToFrame();
