@@ -55,6 +55,7 @@ bool SystemOptions::Check(std::string* why) const {
   if (step1_homography_levels < 1) return fail("step-1 homography levels must be >= 1");
   if (embed_new_below < 0) return fail("embed-new-below must be >= 0");
   if (reinit_after_lost < 0) return fail("reinit-after-lost must be >= 0");
+  if (join_widen_below < 0) return fail("join-widen-below must be >= 0");
   if (join_support_rings < -1) return fail("join-support-rings must be >= -1");
   if (refine_thresholds_px.empty() || refine_iterations < 1) return fail("step 2 needs at least one round of one iteration");
   if (min_refine_found < 1) return fail("min refine found must be >= 1");
