@@ -127,6 +127,15 @@ TEST(SftOptimizer, BandedFastPathReachesTheCeresCost) {
   EXPECT_NEAR(banded.final_cost, ceres.final_cost, 1e-3 * ceres.final_cost);
   EXPECT_LT((T1.translation - T2.translation).norm(), 1e-4);
   EXPECT_LT((X1 - X2).cwiseAbs().maxCoeff(), 1e-4);
+  // The exact Gauss-Newton matrix in the double band reaches the same minimum as the narrow
+  // band with bending's wide couplings bounded on the diagonal (the default).
+  o.banded_narrow = false;
+  Rigid3d T3 = prev;
+  MatrixX3d X3 = t.V_rest;
+  const SftSummary wide = OptimizeFrame(t, pts, obs, cam, prev, o, &T3, &X3);
+  ASSERT_TRUE(wide.ok) << wide.message;
+  EXPECT_NEAR(wide.final_cost, ceres.final_cost, 1e-3 * ceres.final_cost);
+  EXPECT_LT((X3 - X2).cwiseAbs().maxCoeff(), 1e-4);
 }
 
 }  // namespace
