@@ -468,15 +468,20 @@ struct System::Impl {
   // Swaps in a new template: points of the keyframe by the mapping's embedding, points
   // tracked since by casting their last ray onto it.
   // Keeps the current template (rest and last estimate) for the run folder's map/.
-  void ArchiveTemplate() {
+  void ArchiveTemplate() { AppendTemplate(&finished); }
+
+  // Appends the current template (rest shape, then the last estimate) to `meshes`, numbered
+  // after the pairs already there.
+  void AppendTemplate(std::vector<std::pair<std::string, TriangleMesh>>* meshes) const {
     if (!has_template) return;
+    const int k = static_cast<int>(meshes->size() / 2);
     char name[64];
-    std::snprintf(name, sizeof name, "template_%03d_rest", static_cast<int>(finished.size() / 2));
-    finished.emplace_back(name, tmpl_mesh);
+    std::snprintf(name, sizeof name, "template_%03d_rest", k);
+    meshes->emplace_back(name, tmpl_mesh);
     TriangleMesh last = tmpl_mesh;
     last.V = X;
-    std::snprintf(name, sizeof name, "template_%03d_last", static_cast<int>(finished.size() / 2));
-    finished.emplace_back(name, last);
+    std::snprintf(name, sizeof name, "template_%03d_last", k);
+    meshes->emplace_back(name, last);
   }
 
   // Closes the lost map; the next frame starts a new one where the old one was last tracked.
@@ -868,16 +873,7 @@ void System::Finish() { impl_->mapper.Stop(); }
 
 std::vector<std::pair<std::string, TriangleMesh>> System::MapMeshes() const {
   auto out = impl_->finished;
-  if (impl_->has_template) {
-    char name[64];
-    const int k = static_cast<int>(out.size() / 2);
-    std::snprintf(name, sizeof name, "template_%03d_rest", k);
-    out.emplace_back(name, impl_->tmpl_mesh);
-    TriangleMesh last = impl_->tmpl_mesh;
-    last.V = impl_->X;
-    std::snprintf(name, sizeof name, "template_%03d_last", k);
-    out.emplace_back(name, last);
-  }
+  impl_->AppendTemplate(&out);
   return out;
 }
 
