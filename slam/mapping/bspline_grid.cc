@@ -1,5 +1,8 @@
 #include "slam/mapping/bspline_grid.h"
 
+#include <map>
+#include <mutex>
+
 #include <algorithm>
 
 namespace sdslam {
@@ -69,21 +72,37 @@ void CubicBSplineGrid::Basis(const Eigen::Vector2d& x, int order, double w[6][16
 }
 
 Eigen::MatrixXd CubicBSplineGrid::BendingEnergy(int q) const {
-  const int m = num_controls();
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(m, m);
-  double w[6][16];
-  int idx[16];
-  const double area = (h_ / q) * (h_ / q);
-  for (int cy = 0; cy < g_ * q; ++cy)
-    for (int cx = 0; cx < g_ * q; ++cx) {
-      Basis(origin_ + h_ / q * Eigen::Vector2d(cx + 0.5, cy + 0.5), 2, w, idx);
-      for (int d : {3, 4, 5}) {
-        const double f = (d == 4 ? 2.0 : 1.0) * area;
-        for (int a = 0; a < 16; ++a)
-          for (int b = 0; b < 16; ++b) R(idx[a], idx[b]) += f * w[d][a] * w[d][b];
-      }
+  // The form depends on the cell size only through a factor 1 / h^2 (second derivatives h^-2
+  // each, squared, times the area element h^2): computed once per (cells, samples) on unit
+  // cells and scaled. The mapping thread and the tracking thread may both ask for it.
+  static std::mutex mutex;
+  static std::map<std::pair<int, int>, Eigen::MatrixXd> cache;
+  const Eigen::MatrixXd* unit = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = cache.find({g_, q});
+    if (it == cache.end()) {
+      const CubicBSplineGrid u(Eigen::Vector2d::Zero(), g_, g_);
+      const int m = num_controls();
+      Eigen::MatrixXd R = Eigen::MatrixXd::Zero(m, m);
+      double w[6][16];
+      int idx[16];
+      const double hu = u.cell_size(), area = (hu / q) * (hu / q);
+      for (int cy = 0; cy < g_ * q; ++cy)
+        for (int cx = 0; cx < g_ * q; ++cx) {
+          u.Basis(hu / q * Eigen::Vector2d(cx + 0.5, cy + 0.5), 2, w, idx);
+          for (int d : {3, 4, 5}) {
+            const double f = (d == 4 ? 2.0 : 1.0) * area;
+            for (int a = 0; a < 16; ++a)
+              for (int b = 0; b < 16; ++b) R(idx[a], idx[b]) += f * w[d][a] * w[d][b];
+          }
+        }
+      it = cache.emplace(std::make_pair(g_, q), std::move(R)).first;
     }
-  return R;
+    unit = &it->second;  // std::map nodes stay where they are
+  }
+  const double hu = CubicBSplineGrid(Eigen::Vector2d::Zero(), g_, g_).cell_size();  // unit cells
+  return *unit * (hu * hu) / (h_ * h_);
 }
 
 }  // namespace sdslam

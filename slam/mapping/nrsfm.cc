@@ -133,6 +133,13 @@ Eigen::Vector2d IsometryResiduals(const Eigen::Vector2d& x, const Eigen::Vector2
   return ResidualsWithOtherK(x, k, y, J, OtherKMap(J, hxx, hxy, hyy)(k));
 }
 
+Eigen::Vector3d NormalFromK(const Eigen::Vector2d& x, const Eigen::Vector2d& k) {
+  Eigen::Vector3d n(k.x(), k.y(), 1 - k.x() * x.x() - k.y() * x.y());
+  n.normalize();
+  if (n.dot(Eigen::Vector3d(x.x(), x.y(), 1)) > 0) n = -n;  // facing the camera
+  return n;
+}
+
 NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
                           const std::vector<SplineWarp>& warps, const NrsfmOptions& o,
                           std::vector<NrsfmPoint>* out) {
@@ -246,10 +253,7 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(best_H);
     best.uncertainty = es.eigenvalues()(0) > 1e-30 ? std::sqrt(1.0 / es.eigenvalues()(0))
                                                    : std::numeric_limits<double>::infinity();
-    Eigen::Vector3d nrm(best.k.x(), best.k.y(), 1 - best.k.x() * x.x() - best.k.y() * x.y());
-    nrm.normalize();
-    if (nrm.dot(Eigen::Vector3d(x.x(), x.y(), 1)) > 0) nrm = -nrm;  // facing the camera
-    best.normal = nrm;
+    best.normal = NormalFromK(x, best.k);
     best.ok = std::isfinite(best.residual) && best.residual <= o.max_residual;
     if (best.ok) ++s.solved;
     (*out)[p] = best;
@@ -285,6 +289,7 @@ bool NormalsFromViews(const std::vector<Eigen::Vector2d>& x0,
     return false;
   }
   out->summary = SolveNormals(x0, warps, nrsfm, &out->normals);
+  out->warps = std::move(warps);
   if (!out->summary.ok) {
     out->message = out->summary.message;
     return false;

@@ -57,6 +57,7 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
 struct ViewsNrsfm {
   std::vector<NrsfmPoint> normals;  // per point of the reference view
   std::vector<double> warp_rms_px;  // per warp fitted
+  std::vector<SplineWarp> warps;    // reference -> each view, normalised coordinates
   NrsfmSummary summary;             // of SolveNormals, when it ran
   int failed_view = -1;             // the view whose warp could not be fitted
   std::string message;              // why it failed
@@ -64,6 +65,9 @@ struct ViewsNrsfm {
 bool NormalsFromViews(const std::vector<Eigen::Vector2d>& x0,
                       const std::vector<std::vector<Eigen::Vector2d>>& views, double fx,
                       const WarpOptions& warp, const NrsfmOptions& nrsfm, ViewsNrsfm* out);
+
+// The unit normal (k1, k2, 1 - k1 u - k2 v) at normalised x, facing the camera.
+Eigen::Vector3d NormalFromK(const Eigen::Vector2d& x, const Eigen::Vector2d& k);
 
 // The two residuals of one view pair at one point for a given k (exposed for tests).
 Eigen::Vector2d IsometryResiduals(const Eigen::Vector2d& x, const Eigen::Vector2d& k,

@@ -169,6 +169,15 @@ double DepthSurface::LogDepth(const Eigen::Vector2d& x) const {
   return L;
 }
 
+Eigen::Vector2d DepthSurface::K(const Eigen::Vector2d& x) const {
+  double w[6][16];
+  int idx[16];
+  grid_.Basis(x, 1, w, idx);
+  Eigen::Vector2d g = Eigen::Vector2d::Zero();
+  for (int a = 0; a < 16; ++a) g += Eigen::Vector2d(w[1][a], w[2][a]) * control_[idx[a]];
+  return -g;
+}
+
 double DepthSurface::Depth(const Eigen::Vector2d& x) const { return std::exp(LogDepth(x)); }
 
 }  // namespace sdslam

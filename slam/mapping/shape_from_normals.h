@@ -44,6 +44,8 @@ class DepthSurface {
   Eigen::Vector3d Point(const Eigen::Vector2d& x) const {
     return Depth(x) * Eigen::Vector3d(x.x(), x.y(), 1);
   }
+  // k = -grad(log depth) of the surface at x, as NRSfM defines it.
+  Eigen::Vector2d K(const Eigen::Vector2d& x) const;
 
  private:
   double LogDepth(const Eigen::Vector2d& x) const;

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "core/random.h"
+#include "slam/mapping/isometric_refine.h"
 #include "slam/mapping/shape_from_normals.h"
 
 namespace sdslam {
@@ -46,6 +47,8 @@ std::vector<View> Views(double radius_scale) {
 struct SheetCase {
   std::vector<Eigen::Vector2d> x0;  // reference view, normalised
   std::vector<double> depth0;       // true z-depth in the reference view
+  std::vector<std::vector<Eigen::Vector2d>> x;  // every view (0 = reference), normalised
+  std::vector<std::vector<double>> depth;       // true z-depth in every view
   std::vector<Eigen::Vector3d> true_normal;
   std::vector<bool> interior;
   std::vector<NrsfmPoint> nrsfm;
@@ -68,7 +71,9 @@ std::pair<double, double> NormalErrors(double radius_scale) {
 SheetCase Solve(double radius_scale) {
   SheetCase c;
   const std::vector<View> views = Views(radius_scale);
-  std::vector<std::vector<Eigen::Vector2d>> x(views.size());
+  std::vector<std::vector<Eigen::Vector2d>>& x = c.x;
+  x.resize(views.size());
+  c.depth.resize(views.size());
   std::vector<Eigen::Vector3d>& true_normal = c.true_normal;
   std::vector<bool>& interior = c.interior;
   for (int i = 0; i < 25; ++i)
@@ -77,6 +82,7 @@ SheetCase Solve(double radius_scale) {
       for (size_t v = 0; v < views.size(); ++v) {
         const Eigen::Vector3d p = views[v].R * Sheet(s, t, views[v].radius) + views[v].t;
         x[v].push_back(p.head<2>() / p.z());
+        c.depth[v].push_back(p.z());
       }
       Eigen::Vector3d n = views[0].R * SheetNormal(s, views[0].radius);
       const Eigen::Vector3d p0 = views[0].R * Sheet(s, t, views[0].radius) + views[0].t;
@@ -188,6 +194,146 @@ TEST(Nrsfm, AnalyticJacobianMatchesCentralDifferences) {
       EXPECT_LT((D.col(c) - num).norm(), 1e-6 * (1 + num.norm())) << "trial " << trial << " column " << c;
     }
   }
+}
+
+}  // namespace
+}  // namespace sdslam
+
+namespace sdslam {
+namespace {
+
+// The isometric refinement on the same sheets: every view's depths, up to one common scale.
+struct Refined {
+  IsometricRefineSummary summary;
+  double depth_error_percent = 0;  // worst view, interior points, after one common scale
+  double median_normal_deg = 0;    // reference, from a surface through the refined depths
+};
+
+Refined Refine(const SheetCase& c, const IsometricRefineOptions& o,
+               const std::vector<std::vector<double>>& init = {}) {
+  Refined r;
+  std::vector<std::vector<double>> d;
+  std::vector<bool> ok;
+  r.summary = RefineIsometric(c.x, init, o, &d, &ok);
+  if (!r.summary.ok) return r;
+  // One scale for all views: the refinement must get their relative scales right too.
+  double num = 0, den = 0;
+  for (size_t v = 0; v < c.x.size(); ++v)
+    for (size_t p = 0; p < c.x0.size(); ++p)
+      if (c.interior[p]) {
+        num += d[v][p] * c.depth[v][p];
+        den += d[v][p] * d[v][p];
+      }
+  const double s = num / den;
+  for (size_t v = 0; v < c.x.size(); ++v) {
+    double sse = 0, mean = 0;
+    int n = 0;
+    for (size_t p = 0; p < c.x0.size(); ++p)
+      if (c.interior[p]) {
+        EXPECT_TRUE(ok[p]) << "view " << v << " point " << p;
+        sse += std::pow(s * d[v][p] - c.depth[v][p], 2);
+        mean += c.depth[v][p];
+        ++n;
+      }
+    r.depth_error_percent = std::max(r.depth_error_percent, 100 * std::sqrt(sse / n) / (mean / n));
+  }
+  DepthSurface surf;
+  std::vector<Eigen::Vector2d> px;
+  std::vector<double> pd;
+  for (size_t p = 0; p < c.x0.size(); ++p)
+    if (ok[p]) {
+      px.push_back(c.x0[p]);
+      pd.push_back(d[0][p]);
+    }
+  EXPECT_TRUE(surf.FitToDepths(px, pd, ShapeFromNormalsOptions()).ok);
+  std::vector<double> err;
+  for (size_t p = 0; p < c.x0.size(); ++p)
+    if (c.interior[p])
+      err.push_back(std::acos(std::clamp(NormalFromK(c.x0[p], surf.K(c.x0[p])).dot(c.true_normal[p]), -1.0, 1.0)) *
+                    180 / M_PI);
+  std::sort(err.begin(), err.end());
+  r.median_normal_deg = err[err.size() / 2];
+  return r;
+}
+
+// Radii 0.25-1.5 m seen from 0.5 m: infinitesimal planarity is 6.6 degrees off here (see
+// above); the chord between neighbours 2.5 cm apart keeps its length to (l / R)^2 / 24 = 4e-4.
+// Solved on an even subset of 100 of the 625 points (the default), the rest interpolated.
+TEST(IsometricRefine, StronglyBentSheetFromPlanesInEveryView) {
+  const SheetCase c = Solve(1.0);
+  const Refined r = Refine(c, IsometricRefineOptions());
+  ASSERT_TRUE(r.summary.ok) << r.summary.message;
+  EXPECT_EQ(r.summary.points, 625);
+  EXPECT_LT(r.depth_error_percent, 0.5);
+  EXPECT_LT(r.median_normal_deg, 1.5);
+  EXPECT_LT(r.summary.final_rms, 1e-3);
+  EXPECT_GT(r.summary.initial_rms, 10 * r.summary.final_rms);
+}
+
+TEST(IsometricRefine, ExactForARigidPlane) {
+  const SheetCase c = Solve(1e6);
+  const Refined r = Refine(c, IsometricRefineOptions());
+  ASSERT_TRUE(r.summary.ok) << r.summary.message;
+  EXPECT_LT(r.depth_error_percent, 0.05);
+  EXPECT_LT(r.median_normal_deg, 0.1);
+}
+
+// Started from the true shape in the reference (the others planes), it does not wander off.
+TEST(IsometricRefine, StartedAtTheTruthStaysThere) {
+  const SheetCase c = Solve(1.0);
+  const Refined r = Refine(c, IsometricRefineOptions(), {c.depth[0]});
+  ASSERT_TRUE(r.summary.ok) << r.summary.message;
+  EXPECT_LT(r.depth_error_percent, 0.5);
+}
+
+TEST(IsometricRefine, BadInputFailsWithAReason) {
+  const SheetCase c = Solve(1.0);
+  std::vector<std::vector<double>> d;
+  std::vector<bool> ok;
+  IsometricRefineSummary s = RefineIsometric({c.x[0]}, {}, IsometricRefineOptions(), &d, &ok);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("two keyframes"), std::string::npos) << s.message;
+  std::vector<std::vector<Eigen::Vector2d>> bad = c.x;
+  bad[2].pop_back();
+  s = RefineIsometric(bad, {}, IsometricRefineOptions(), &d, &ok);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("same points"), std::string::npos) << s.message;
+  std::vector<std::vector<Eigen::Vector2d>> few(c.x.size());
+  for (size_t v = 0; v < c.x.size(); ++v) few[v].assign(c.x[v].begin(), c.x[v].begin() + 5);
+  s = RefineIsometric(few, {}, IsometricRefineOptions(), &d, &ok);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("too few points"), std::string::npos) << s.message;
+  std::vector<double> negative = c.depth[0];
+  negative[3] = -1;
+  s = RefineIsometric(c.x, {negative}, IsometricRefineOptions(), &d, &ok);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("positive"), std::string::npos) << s.message;
+  IsometricRefineOptions o;
+  o.neighbours = 1;
+  s = RefineIsometric(c.x, {}, o, &d, &ok);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("neighbours"), std::string::npos) << s.message;
+}
+
+TEST(IsometricRefine, NearestNeighbourEdgesAreUniqueAndCoverEveryPoint) {
+  std::vector<Eigen::Vector2d> pts;
+  Rng rng(3);
+  for (int i = 0; i < 200; ++i) pts.emplace_back(rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+  const auto edges = NearestNeighbourEdges(pts, 6);
+  std::vector<int> degree(pts.size(), 0);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    EXPECT_LT(edges[e].first, edges[e].second);
+    if (e > 0) EXPECT_NE(edges[e], edges[e - 1]);
+    ++degree[edges[e].first];
+    ++degree[edges[e].second];
+  }
+  for (int d : degree) EXPECT_GE(d, 6);
+  // Brute force: point 0's 6 nearest are all joined to it.
+  std::vector<std::pair<double, int>> d;
+  for (size_t j = 1; j < pts.size(); ++j) d.emplace_back((pts[j] - pts[0]).squaredNorm(), static_cast<int>(j));
+  std::sort(d.begin(), d.end());
+  for (int a = 0; a < 6; ++a)
+    EXPECT_TRUE(std::binary_search(edges.begin(), edges.end(), std::make_pair(0, d[a].second)));
 }
 
 }  // namespace
