@@ -1,6 +1,7 @@
 // Time per keyframe of each mapping step at 200 points and 5 covisible keyframes, one core:
-// warps (5 fits), NRSfM, shape-from-normals, the grid template and the scale alignment, and
-// the whole job as the system runs it (RunMappingJob). The data: a 0.3 m sheet bent into
+// warps (5 fits), NRSfM, shape-from-normals, the isometric refinement (and its surface fit),
+// the grid template and the scale alignment, and the whole job as the system runs it
+// (RunMappingJob, with the refinement). The data: a 0.3 m sheet bent into
 // cylinders of different radii in each keyframe (isometric), seen from about 0.5 m, with
 // 0.1 px of noise on the correspondences.
 //   build/bin/bench_mapping --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -10,6 +11,7 @@
 #include <cmath>
 
 #include "core/random.h"
+#include "slam/mapping/isometric_refine.h"
 #include "slam/mapping/nrsfm.h"
 #include "slam/mapping/shape_from_normals.h"
 #include "slam/mapping/spline_warp.h"
@@ -95,6 +97,49 @@ void BM_ShapeFromNormals(benchmark::State& state) {
   }
 }
 
+// The refinement as the mapping job runs it: the other views' points through the warps, the
+// reference started from the shape-from-normals surface, then the surface through the
+// refined reference depths.
+void BM_IsometricRefine(benchmark::State& state) {
+  const MappingOptions o = Options();
+  const auto warps = FitWarps(o);
+  std::vector<NrsfmPoint> n;
+  SolveNormals(D().x[0], warps, o.nrsfm, &n);
+  std::vector<Eigen::Vector2d> pts, ks;
+  for (size_t i = 0; i < n.size(); ++i)
+    if (n[i].ok) {
+      pts.push_back(D().x[0][i]);
+      ks.push_back(n[i].k);
+    }
+  DepthSurface sfn;
+  sfn.Fit(pts, ks, {}, o.sfn);
+  std::vector<std::vector<Eigen::Vector2d>> xs = {D().x[0]};
+  for (const auto& w : warps) {
+    xs.emplace_back();
+    for (const auto& x : D().x[0]) xs.back().push_back(w.Apply(x));
+  }
+  std::vector<std::vector<double>> init(1);
+  for (const auto& x : D().x[0]) init[0].push_back(sfn.Depth(x));
+  IsometricRefineSummary s;
+  for (auto _ : state) {
+    std::vector<std::vector<double>> d;
+    std::vector<bool> ok;
+    s = RefineIsometric(xs, init, o.iso, &d, &ok);
+    std::vector<Eigen::Vector2d> fx;
+    std::vector<double> fd;
+    for (size_t i = 0; i < ok.size(); ++i)
+      if (ok[i]) {
+        fx.push_back(D().x[0][i]);
+        fd.push_back(d[0][i]);
+      }
+    DepthSurface surf;
+    benchmark::DoNotOptimize(surf.FitToDepths(fx, fd, o.sfn));
+  }
+  state.counters["iterations"] = s.iterations;
+  state.counters["final_rms"] = s.final_rms;
+  state.counters["good_points"] = s.good_points;
+}
+
 void BM_TemplateAndAlignment(benchmark::State& state) {
   const MappingOptions o = Options();
   std::vector<Eigen::Vector3d> map;
@@ -107,6 +152,8 @@ void BM_TemplateAndAlignment(benchmark::State& state) {
   }
 }
 
+// The whole job; state.range(0) = 1 with the isometric refinement (MappingOptions'
+// isometric_refine, `sdslam run --nrsfm-refine isometric`).
 void BM_WholeKeyframe(benchmark::State& state) {
   MappingJob job;
   job.camera = D().cam;
@@ -117,7 +164,8 @@ void BM_WholeKeyframe(benchmark::State& state) {
     job.map_in_cam.push_back(0.8 * D().p0[i]);
   }
   for (int j = 1; j <= 5; ++j) job.others.push_back(D().x[j]);
-  const MappingOptions o = Options();
+  MappingOptions o = Options();
+  o.isometric_refine = state.range(0) == 1;
   std::string method;
   for (auto _ : state) method = RunMappingJob(job, o).method;
   state.SetLabel(method);
@@ -126,8 +174,9 @@ void BM_WholeKeyframe(benchmark::State& state) {
 BENCHMARK(BM_Warps)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Nrsfm)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ShapeFromNormals)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IsometricRefine)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TemplateAndAlignment)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_WholeKeyframe)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WholeKeyframe)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sdslam

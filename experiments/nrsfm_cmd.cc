@@ -28,10 +28,22 @@ int NrsfmCommand(int argc, char** argv) {
   flags.String("out", &out, "output folder");
   flags.Double("noise-px", &o.noise_px, "Gaussian noise on the correspondences, pixels");
   flags.Uint64("seed", &o.seed, "seed of the noise");
-  flags.Int("warp-grid", &o.warp.grid, "B-spline cells per side of the warps");
-  flags.Double("warp-smoothness", &o.warp.smoothness, "bending weight of the warps");
+  flags.Int("warp-grid", &o.steps.warp.grid, "B-spline cells per side of the warps");
+  flags.Double("warp-smoothness", &o.steps.warp.smoothness, "bending weight of the warps");
   flags.Int("template-grid", &o.template_grid, "nodes per side of the template");
-  flags.Double("max-residual", &o.nrsfm.max_residual, "NRSfM: points above this residual fail");
+  flags.Double("max-residual", &o.steps.nrsfm.max_residual, "NRSfM: points above this residual fail");
+  std::string refine = "isometric", refine_init = "nrsfm";
+  flags.String("refine", &refine,
+               "after NRSfM: isometric (edge-length refinement of every keyframe's depths) | none");
+  flags.String("refine-init", &refine_init,
+               "start of the refinement: nrsfm (its surface in the reference) | plane");
+  flags.Int("iso-neighbours", &o.steps.iso.neighbours, "refinement: k of the nearest-neighbour edges");
+  flags.Int("iso-iterations", &o.steps.iso.iterations, "refinement: Levenberg-Marquardt iterations at most");
+  flags.Int("iso-max-points", &o.steps.iso.max_points,
+            "refinement: solved on an even subset of at most this many points");
+  flags.Double("iso-huber", &o.steps.iso.huber, "refinement: Huber threshold, relative edge change");
+  flags.Double("iso-max-point-rms", &o.steps.iso.max_point_rms,
+               "refinement: points whose edges change more (RMS, relative) fail");
   flags.Require("sequence");
   flags.Require("out");
   if (const int code = ParseCommandLine(&flags, argc, argv, "nrsfm"); code >= 0) return code;
@@ -43,6 +55,12 @@ int NrsfmCommand(int argc, char** argv) {
                          2);
     o.keyframes.push_back(static_cast<int>(k));
   }
+  if (refine != "isometric" && refine != "none")
+    return ReportError("nrsfm", "--refine must be isometric or none, not '" + refine + "'", 2);
+  if (refine_init != "nrsfm" && refine_init != "plane")
+    return ReportError("nrsfm", "--refine-init must be nrsfm or plane, not '" + refine_init + "'", 2);
+  o.steps.refine = refine == "isometric";
+  o.steps.refine_from_nrsfm = refine_init == "nrsfm";
   std::string why;
   if (!o.Check(&why)) return ReportError("nrsfm", why, 2);
   SequenceReader seq;
@@ -64,6 +82,18 @@ int NrsfmCommand(int argc, char** argv) {
   j.Value("p90_normal_error_deg",
           r.ok ? std::optional<double>(r.p90_normal_error_deg) : std::nullopt);
   j.Value("depth_rmse_percent", r.ok ? std::optional<double>(r.depth_rmse_percent) : std::nullopt);
+  j.Value("refine", refine);
+  j.Value("nrsfm_solved", r.nrsfm_solved);
+  j.Value("nrsfm_median_normal_error_deg", r.nrsfm_median_normal_error_deg >= 0
+                                               ? std::optional<double>(r.nrsfm_median_normal_error_deg)
+                                               : std::nullopt);
+  if (o.steps.refine) {
+    j.Value("refine_edges", r.iso.edges);
+    j.Value("refine_iterations", r.iso.iterations);
+    j.Value("refine_initial_rms", r.iso.initial_rms);
+    j.Value("refine_final_rms", r.iso.final_rms);
+    j.Value("refine_ms", r.iso.ms);
+  }
   st = MakeDirectories(out);
   if (st.ok()) st = WriteFileAtomic(out + "/metrics.json", j.str());
   if (st.ok() && r.ok) st = WritePly(out + "/template.ply", r.template_mesh);
@@ -77,6 +107,13 @@ int NrsfmCommand(int argc, char** argv) {
               keyframes.c_str(), r.points, r.solved);
   std::printf("  median_normal_error_deg %.2f (p90 %.2f)  depth_rmse_percent %.2f\n",
               r.median_normal_error_deg, r.p90_normal_error_deg, r.depth_rmse_percent);
+  if (r.nrsfm_median_normal_error_deg >= 0)
+    std::printf("  infinitesimal planarity alone: %d solved, median normal error %.2f deg\n",
+                r.nrsfm_solved, r.nrsfm_median_normal_error_deg);
+  if (o.steps.refine)
+    std::printf("  isometric refinement: %d edges, %d iterations, edge change rms %.4f -> %.4f, "
+                "%.1f ms\n",
+                r.iso.edges, r.iso.iterations, r.iso.initial_rms, r.iso.final_rms, r.iso.ms);
   return 0;
 }
 

@@ -17,7 +17,8 @@ bool NrsfmExperimentOptions::Check(std::string* why) const {
   if (keyframes.size() < 3) return fail("NRSfM needs at least 3 keyframes");
   if (!(noise_px >= 0)) return fail("noise must be >= 0");
   if (template_grid < 2 || template_grid > 100) return fail("template grid out of range 2..100");
-  return warp.Check(why) && nrsfm.Check(why) && sfn.Check(why);
+  return steps.warp.Check(why) && steps.nrsfm.Check(why) && steps.sfn.Check(why) &&
+         steps.iso.Check(why);
 }
 
 Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOptions& o,
@@ -56,7 +57,7 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
   }
   *r = NrsfmExperimentResult();
   r->points = static_cast<int>(obs.size());
-  if (r->points < std::max(o.warp.min_points, o.sfn.min_points)) {
+  if (r->points < std::max(o.steps.warp.min_points, o.steps.sfn.min_points)) {
     r->message = "too few tracks visible in all keyframes (" + std::to_string(r->points) + ")";
     return Status::Ok();
   }
@@ -70,54 +71,74 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
   std::vector<std::vector<Eigen::Vector2d>> views(o.keyframes.size() - 1);
   for (const auto& [id, x] : obs)
     for (size_t j = 1; j < o.keyframes.size(); ++j) views[j - 1].push_back(x[j]);
-  ViewsNrsfm vn;
-  const bool solved = NormalsFromViews(x0, views, cam.fx, o.warp, o.nrsfm, &vn);
+  ViewsSurface vs;
+  const bool ok = SurfaceFromViews(x0, views, cam.fx, o.steps, &vs);
+  const ViewsNrsfm& vn = vs.nrsfm;
   r->warp_rms_px = vn.warp_rms_px;
-  r->solved = vn.summary.solved;
-  if (!solved) {
+  r->nrsfm_solved = vn.summary.solved;
+  r->solved = vs.used_points;
+  r->iso = vs.iso;
+  // The truth in the first keyframe: normals and depths.
+  const size_t n = ids.size();
+  std::vector<Eigen::Vector3d> true_normal(n);
+  std::vector<bool> has_truth(n);
+  std::vector<double> true_depth(n);
+  const Rigid3d cam0_from_world = surface.poses[o.keyframes[0]].world_from_cam.Inverse();
+  for (size_t p = 0; p < n; ++p) {
+    has_truth[p] = surface.NormalInCamera(ids[p], o.keyframes[0], &true_normal[p]);
+    true_depth[p] = (cam0_from_world * at[{o.keyframes[0], ids[p]}]->p_in_world).z();
+  }
+  auto angle_deg = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI;
+  };
+  // The infinitesimal-planarity normals alone, reported beside the final ones.
+  std::vector<double> ip_err;
+  for (size_t p = 0; p < vn.normals.size(); ++p)
+    if (vn.normals[p].ok && has_truth[p]) ip_err.push_back(angle_deg(vn.normals[p].normal, true_normal[p]));
+  if (!ip_err.empty()) {
+    std::nth_element(ip_err.begin(), ip_err.begin() + ip_err.size() / 2, ip_err.end());
+    r->nrsfm_median_normal_error_deg = ip_err[ip_err.size() / 2];
+  }
+  if (!ok) {
     r->message = vn.failed_view >= 0 ? "warp to keyframe " + std::to_string(o.keyframes[vn.failed_view + 1]) +
-                                           " failed: " + vn.message
-                                     : vn.message;
+                                           " failed: " + vs.message
+                                     : vs.message;
     return Status::Ok();
   }
-  const std::vector<NrsfmPoint>& normals = vn.normals;
-  // Against the truth: normals and (after the best scale) depths in the first keyframe.
+  // The final normals: NRSfM's own, or the refined surface's.
+  const DepthSurface& depth = vs.surface;
+  std::vector<Eigen::Vector2d> pts;
+  std::vector<Eigen::Vector3d> estimated_normal;
+  std::vector<size_t> which;
+  for (size_t p = 0; p < n; ++p)
+    if (vs.point_ok[p]) {
+      which.push_back(p);
+      estimated_normal.push_back(vs.refined ? NormalFromK(x0[p], depth.K(x0[p])) : vn.normals[p].normal);
+    }
   std::vector<double> err;
-  std::vector<Eigen::Vector2d> pts, ks;
-  std::vector<double> true_depth;
-  const Rigid3d cam0_from_world = surface.poses[o.keyframes[0]].world_from_cam.Inverse();
-  for (size_t p = 0; p < ids.size(); ++p) {
-    if (!normals[p].ok) continue;
-    Eigen::Vector3d n;
-    if (!surface.NormalInCamera(ids[p], o.keyframes[0], &n)) continue;
-    err.push_back(std::acos(std::clamp(normals[p].normal.dot(n), -1.0, 1.0)) * 180 / M_PI);
+  for (size_t q = 0; q < which.size(); ++q) {
+    const size_t p = which[q];
     pts.push_back(x0[p]);
-    ks.push_back(normals[p].k);
-    true_depth.push_back((cam0_from_world * at[{o.keyframes[0], ids[p]}]->p_in_world).z());
+    if (has_truth[p]) err.push_back(angle_deg(estimated_normal[q], true_normal[p]));
   }
-  if (err.size() < static_cast<size_t>(o.sfn.min_points)) {
-    r->message = "too few points solved by NRSfM (" + std::to_string(err.size()) + ")";
+  if (err.size() < static_cast<size_t>(o.steps.sfn.min_points)) {
+    r->message = "too few points with a surface (" + std::to_string(err.size()) + ")";
     return Status::Ok();
   }
   std::sort(err.begin(), err.end());
   r->median_normal_error_deg = err[err.size() / 2];
   r->p90_normal_error_deg = err[err.size() * 9 / 10];
-  DepthSurface depth;
-  const ShapeFromNormalsSummary ss = depth.Fit(pts, ks, {}, o.sfn);
-  if (!ss.ok) {
-    r->message = ss.message;
-    return Status::Ok();
-  }
   double num = 0, den = 0, mean = 0;
-  for (size_t p = 0; p < pts.size(); ++p) {
-    num += depth.Depth(pts[p]) * true_depth[p];
-    den += depth.Depth(pts[p]) * depth.Depth(pts[p]);
-    mean += true_depth[p];
+  for (size_t q = 0; q < which.size(); ++q) {
+    const double d = depth.Depth(pts[q]), t = true_depth[which[q]];
+    num += d * t;
+    den += d * d;
+    mean += t;
   }
   const double scale = num / den;
   double sse = 0;
-  for (size_t p = 0; p < pts.size(); ++p)
-    sse += std::pow(scale * depth.Depth(pts[p]) - true_depth[p], 2);
+  for (size_t q = 0; q < which.size(); ++q)
+    sse += std::pow(scale * depth.Depth(pts[q]) - true_depth[which[q]], 2);
   r->depth_rmse_percent = 100 * std::sqrt(sse / pts.size()) / (mean / pts.size());
   // The template: a regular grid over the points' region, lifted by the depth surface.
   Eigen::Vector2d lo = pts[0], hi = pts[0];

@@ -10,8 +10,7 @@
 #include "core/io/sequence.h"
 #include "core/mesh.h"
 #include "core/status.h"
-#include "slam/mapping/nrsfm.h"
-#include "slam/mapping/shape_from_normals.h"
+#include "slam/mapping/views_surface.h"
 
 namespace sdslam {
 
@@ -19,9 +18,16 @@ struct NrsfmExperimentOptions {
   std::vector<int> keyframes = {0, 5, 10, 15, 20};
   double noise_px = 0;  // Gaussian noise on the correspondences
   uint64_t seed = 1;
-  WarpOptions warp;
-  NrsfmOptions nrsfm;
-  ShapeFromNormalsOptions sfn;
+  // The steps: warps, NRSfM, the isometric refinement (on by default; the NRSfM normals and
+  // their shape-from-normals alone with refine = false), the surface.
+  // The warps 10x less smooth than the mapping job's default: the refinement reads positions
+  // through them, and at mandala level 3 the stiffer warps flatten the waves (keyframes
+  // 0,10,..,40: 21.7 deg instead of 2.6).
+  ViewsSurfaceOptions steps = [] {
+    ViewsSurfaceOptions s;
+    s.warp.smoothness = 1e-5;
+    return s;
+  }();
   int template_grid = 10;  // nodes per side of the template written as PLY
   bool Check(std::string* why) const;
 };
@@ -30,6 +36,9 @@ struct NrsfmExperimentResult {
   bool ok = false;
   std::string message;  // why it failed (degenerate input), for the summary
   int points = 0, solved = 0;
+  int nrsfm_solved = 0;  // points the infinitesimal-planarity equations accepted
+  double nrsfm_median_normal_error_deg = -1;  // of those, against the truth (-1: none)
+  IsometricRefineSummary iso;  // when refined
   double median_normal_error_deg = 0, p90_normal_error_deg = 0;
   double depth_rmse_percent = 0;
   std::vector<double> warp_rms_px;

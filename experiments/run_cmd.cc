@@ -74,6 +74,10 @@ int RunCommand(int argc, char** argv) {
   flags.Int("max-points", &o.max_points, "tracked points the keyframes top up to");
   flags.Double("max-alignment-rms", &o.mapping.max_alignment_rms,
                "reject a new NRSfM surface whose scale alignment to the map leaves more RMS than this share of depth");
+  std::string nrsfm_refine = "none";
+  flags.String("nrsfm-refine", &nrsfm_refine,
+               "mapping, after NRSfM: isometric (every keyframe's depths refined by edge-length preservation) | none (NRSfM's normals alone)");
+  flags.Double("warp-smoothness", &o.mapping.warp.smoothness, "mapping: bending weight of the keyframe warps");
   flags.Int("min-inliers", &o.min_inliers, "fewer inliers: LOST");
   flags.String("local-map", &local, "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
   int local_levels = 1;
@@ -125,6 +129,9 @@ int RunCommand(int argc, char** argv) {
     return ReportError("run", "keyframes must be fixed or adaptive, not '" + policy + "'", 2);
   if (init != "nrsfm" && init != "plane") return ReportError("run", "init must be nrsfm or plane, not '" + init + "'", 2);
   o.mapping.initial_plane = init == "plane";
+  if (nrsfm_refine != "isometric" && nrsfm_refine != "none")
+    return ReportError("run", "nrsfm-refine must be isometric or none, not '" + nrsfm_refine + "'", 2);
+  o.mapping.isometric_refine = nrsfm_refine == "isometric";
   o.mapping.map_fit_on_mesh = !no_mesh_fit;
   if (!ParseTemplateKind(templ, &o.mapping.templ.kind))
     return ReportError("run", "template must be grid or delaunay, not '" + templ + "'", 2);
@@ -229,6 +236,8 @@ int RunCommand(int argc, char** argv) {
   y.Value("plane_margin", o.mapping.initial_plane_margin);
   y.Value("max_templates", o.max_templates);
   y.Value("max_alignment_rms", o.mapping.max_alignment_rms);
+  y.Value("nrsfm_refine", nrsfm_refine);
+  y.Value("warp_smoothness", o.mapping.warp.smoothness);
   y.Value("min_inliers", o.min_inliers);
   y.Value("frame_tracker", o.step1_homography ? "homography (from the last estimate)" : TrackerModelName(o.frame_tracker.model));
   y.Value("local_map_tracker", TrackerModelName(o.local_map_tracker.model));

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "slam/mapping/shape_from_normals.h"
+#include "slam/mapping/views_surface.h"
 
 namespace sdslam {
 
@@ -40,35 +40,31 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
   std::vector<std::vector<Eigen::Vector2d>> views(use.size());
   for (size_t j = 0; j < use.size(); ++j)
     for (int i : shared) views[j].push_back(job.others[use[j]][i]);
-  ViewsNrsfm vn;
-  const bool solved = NormalsFromViews(x0, views, job.camera.fx, o.warp, o.nrsfm, &vn);
+  ViewsSurfaceOptions so;
+  so.warp = o.warp;
+  so.nrsfm = o.nrsfm;
+  so.sfn = o.sfn;
+  so.refine = o.isometric_refine;
+  so.iso = o.iso;
+  ViewsSurface vs;
+  const bool solved = SurfaceFromViews(x0, views, job.camera.fx, so, &vs);
+  const ViewsNrsfm& vn = vs.nrsfm;
   const NrsfmSummary& ns = vn.summary;
-  const std::vector<NrsfmPoint>& normals = vn.normals;
   if (ns.points > 0) {
     r->nrsfm_points = static_cast<int>(x0.size());
-    r->nrsfm_solved = ns.solved;
+    r->nrsfm_solved = vs.refined ? vs.used_points : ns.solved;
   }
   if (!solved) {
-    *why = vn.failed_view >= 0 ? "warp fit failed: " + vn.message
-           : ns.points > 0     ? "NRSfM: " + vn.message
-                               : vn.message;
+    *why = vn.failed_view >= 0 ? "warp fit failed: " + vs.message
+           : ns.points > 0     ? "NRSfM: " + vs.message
+                               : vs.message;
     return false;
   }
-  if (ns.solved < o.min_solved_fraction * x0.size()) {
-    *why = "NRSfM solved only " + std::to_string(ns.solved) + " of " + std::to_string(x0.size()) + " points";
+  if (vs.used_points < o.min_solved_fraction * x0.size()) {
+    *why = "NRSfM solved only " + std::to_string(vs.used_points) + " of " + std::to_string(x0.size()) + " points";
     return false;
   }
-  std::vector<Eigen::Vector2d> pts, ks;
-  for (size_t i = 0; i < x0.size(); ++i)
-    if (normals[i].ok) {
-      pts.push_back(x0[i]);
-      ks.push_back(normals[i].k);
-    }
-  const ShapeFromNormalsSummary ss = surface->Fit(pts, ks, {}, o.sfn);
-  if (!ss.ok) {
-    *why = "shape-from-normals: " + ss.message;
-    return false;
-  }
+  *surface = vs.surface;
   return true;
 }
 
@@ -197,7 +193,8 @@ bool MappingOptions::Check(std::string* why) const {
   if (!(map_fit_smoothness > 0)) return fail("map fit smoothness must be > 0");
   if (!(map_fit_reach_px >= 0)) return fail("map fit reach must be >= 0");
   if (!(initial_plane_margin >= 0) || initial_plane_margin > 0.5) return fail("plane margin out of range 0..0.5");
-  return warp.Check(why) && nrsfm.Check(why) && sfn.Check(why) && templ.Check(why) && align.Check(why);
+  return warp.Check(why) && nrsfm.Check(why) && sfn.Check(why) && iso.Check(why) && templ.Check(why) &&
+         align.Check(why);
 }
 
 }  // namespace sdslam

@@ -6,6 +6,7 @@
 
 #include "slam/deformation/sft_optimizer.h"
 #include "slam/features/keypoints.h"
+#include "slam/mapping/isometric_refine.h"
 #include "slam/mapping/nrsfm.h"
 #include "slam/mapping/shape_from_normals.h"
 #include "slam/mapping/spline_warp.h"
@@ -26,6 +27,13 @@ struct MappingOptions {
   WarpOptions warp;
   NrsfmOptions nrsfm;
   ShapeFromNormalsOptions sfn;
+  // After NRSfM, every keyframe's depths refined by edge-length preservation and the surface
+  // taken through them (slam/mapping/isometric_refine.h). Off by default: the paper's NRSfM
+  // normals alone. With `--init nrsfm` on 300-frame mandala (README) the refined start is
+  // better at levels 0-1 and worse at 2-3, where the tracked correspondences' errors make it
+  // accept a wrong surface that NRSfM alone rejects (a plane start follows).
+  bool isometric_refine = false;
+  IsometricRefineOptions iso;
   // 14 x 14: mandala level 4's crests (radius ~7 cm) need the finer grid (10 x 10: 167 mm).
   TemplateBuildOptions templ{TemplateKind::kGrid, 14};
   AlignmentOptions align;

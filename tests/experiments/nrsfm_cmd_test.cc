@@ -29,6 +29,33 @@ TEST(NrsfmCommand, RigidClothNormalsAndShape) {
   EXPECT_TRUE(std::filesystem::is_regular_file(dir / "out/template.ply"));
 }
 
+// Issue 6's bars on the strongest level they name: mandala level 3, 5 keyframes, exact and
+// 0.5 px correspondences (measured: 1.53 deg / 0.87 % and 1.43 deg / 0.79 %). Infinitesimal
+// planarity alone solves almost no point here (7 of 310, the waves' curvature radius is
+// comparable to the depth); the isometric refinement is what meets them.
+TEST(NrsfmCommand, WavingClothLevelThreeMeetsTheBars) {
+  TempDir dir;
+  const std::string seq = dir / "seq";
+  Result r = RunSdslam("simulate --scene mandala --level 3 --frames 61 --quiet --out " + seq);
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,15,30,45,60 --out " + (dir / "exact"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::string json = ReadAll(dir / "exact/metrics.json");
+  EXPECT_LT(JsonNumber(json, "median_normal_error_deg"), 5.0) << json;
+  EXPECT_LT(JsonNumber(json, "depth_rmse_percent"), 2.0) << json;
+  EXPECT_GT(JsonNumber(json, "solved"), 250) << json;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,15,30,45,60 --noise-px 0.5 --out " +
+                (dir / "noisy"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  json = ReadAll(dir / "noisy/metrics.json");
+  EXPECT_LT(JsonNumber(json, "median_normal_error_deg"), 8.0) << json;
+  EXPECT_LT(JsonNumber(json, "depth_rmse_percent"), 4.0) << json;
+  // Without the refinement the same input is not solved: the test would catch it switched off.
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,15,30,45,60 --refine none --out " +
+                (dir / "ip"));
+  EXPECT_EQ(r.code, 1) << r.output;
+}
+
 TEST(NrsfmCommand, DegenerateInputFailsInTheSummary) {
   TempDir dir;
   const std::string seq = dir / "seq";

@@ -1,0 +1,72 @@
+#include "slam/mapping/views_surface.h"
+
+namespace sdslam {
+
+bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
+                      const std::vector<std::vector<Eigen::Vector2d>>& views, double fx,
+                      const ViewsSurfaceOptions& o, ViewsSurface* out) {
+  *out = ViewsSurface();
+  const bool solved = NormalsFromViews(x0, views, fx, o.warp, o.nrsfm, &out->nrsfm);
+  const ViewsNrsfm& vn = out->nrsfm;
+  // SolveNormals ran: the warps were fitted and the views differ.
+  const bool views_ok = vn.summary.points > 0;
+  if (!solved && !(o.refine && views_ok)) {
+    out->message = vn.message;
+    return false;
+  }
+  const size_t n = x0.size();
+  std::vector<Eigen::Vector2d> ip_x, ip_k;
+  std::vector<bool> ip_ok(n, false);
+  for (size_t p = 0; p < vn.normals.size(); ++p)
+    if (vn.normals[p].ok) {
+      ip_ok[p] = true;
+      ip_x.push_back(x0[p]);
+      ip_k.push_back(vn.normals[p].k);
+    }
+  DepthSurface from_normals;
+  const bool ip_surface = static_cast<int>(ip_x.size()) >= o.sfn.min_points &&
+                          from_normals.Fit(ip_x, ip_k, {}, o.sfn).ok;
+  if (!o.refine) {
+    if (!ip_surface) {
+      out->message = "shape-from-normals: too few points solved by NRSfM (" + std::to_string(ip_x.size()) + ")";
+      return false;
+    }
+    out->surface = from_normals;
+    out->point_ok = ip_ok;
+    out->used_points = static_cast<int>(ip_x.size());
+    return true;
+  }
+  std::vector<std::vector<Eigen::Vector2d>> xs = {x0};
+  for (const SplineWarp& w : vn.warps) {
+    xs.emplace_back();
+    for (const auto& x : x0) xs.back().push_back(w.Apply(x));
+  }
+  std::vector<std::vector<double>> init;
+  if (o.refine_from_nrsfm && ip_surface) {
+    init.emplace_back();
+    for (const auto& x : x0) init.back().push_back(from_normals.Depth(x));
+  }
+  std::vector<std::vector<double>> depths;
+  out->iso = RefineIsometric(xs, init, o.iso, &depths, &out->point_ok);
+  if (!out->iso.ok) {
+    out->message = out->iso.message;
+    return false;
+  }
+  std::vector<Eigen::Vector2d> fit_x;
+  std::vector<double> fit_d;
+  for (size_t p = 0; p < n; ++p)
+    if (out->point_ok[p]) {
+      fit_x.push_back(x0[p]);
+      fit_d.push_back(depths[0][p]);
+    }
+  const ShapeFromNormalsSummary fs = out->surface.FitToDepths(fit_x, fit_d, o.sfn);
+  if (!fs.ok) {
+    out->message = "surface through the refined depths: " + fs.message;
+    return false;
+  }
+  out->refined = true;
+  out->used_points = static_cast<int>(fit_x.size());
+  return true;
+}
+
+}  // namespace sdslam
