@@ -72,11 +72,18 @@ int EvaluateCommand(int argc, char** argv) {
               "nr_slam_rmse_mm", r.nr_slam_rmse_mm);
   std::printf("  %-22s %.3f   (max/min scale %.3f)\n", "scale_drift", r.scale_drift,
               r.scale_max_over_min);
-  if (r.ate_rmse_mm)
+  if (r.ate_rmse_mm && r.true_path_length_mm && *r.true_path_length_mm > 0)
+    std::printf("  %-22s %.2f   (Sim(3)-aligned, %d poses; %.2f %% of the %.0f mm path)\n",
+                "ate_rmse_mm", *r.ate_rmse_mm, r.ate_frames,
+                100 * *r.ate_rmse_mm / *r.true_path_length_mm, *r.true_path_length_mm);
+  else if (r.ate_rmse_mm)
     std::printf("  %-22s %.2f   (Sim(3)-aligned, %d poses)\n", "ate_rmse_mm", *r.ate_rmse_mm,
                 r.ate_frames);
   else
     std::printf("  %-22s n/a    (fewer than 3 poses matched in trajectory.txt)\n", "ate_rmse_mm");
+  if (r.camera_surface_rmse_mm)
+    std::printf("  %-22s %.2f   (camera vs the surface it sees, per-frame similarity; %.2f deg)\n",
+                "camera_surface_rmse_mm", *r.camera_surface_rmse_mm, *r.camera_surface_rot_deg);
   std::printf("  wrote %s/metrics.json and %s/frames_eval.csv\n", run_dir.c_str(), run_dir.c_str());
   return 0;
 }

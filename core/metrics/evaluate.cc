@@ -58,6 +58,12 @@ FrameEvaluation EvaluateFrame(const PointList& P, const PointList& Q, const Eval
   e.sd_defslam = FitScaleSdDefSlam(P, Q, o.sd_defslam);
   e.nr_slam = FitScaleNrSlam(P, Q, o.nr_slam);
   e.evaluated = e.rmse.ok && e.sd_defslam.ok && e.nr_slam.ok;
+  Sim3 a;
+  if (e.evaluated && AlignUmeyama(P, Q, true, &a)) {
+    e.camera_ok = true;
+    e.camera_offset_m = a.t.norm();
+    e.camera_rot_deg = Eigen::AngleAxisd(a.R).angle() * 180 / M_PI;
+  }
   return e;
 }
 
@@ -118,13 +124,19 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
   // Sequence figures.
   r->frames_with_points = static_cast<int>(r->frames.size());
   std::vector<double> scales;
-  double sum_rmse = 0, sum_mean = 0, sum_nr = 0;
+  double sum_rmse = 0, sum_mean = 0, sum_nr = 0, sse_offset = 0, sse_rot = 0;
+  int n_camera = 0;
   for (const FrameEvaluation& e : r->frames) {
     if (!e.evaluated) {
       ++r->frames_skipped_few_points;
       continue;
     }
     ++r->frames_evaluated;
+    if (e.camera_ok) {
+      sse_offset += e.camera_offset_m * e.camera_offset_m;
+      sse_rot += e.camera_rot_deg * e.camera_rot_deg;
+      ++n_camera;
+    }
     sum_rmse += e.rmse.error_m;
     sum_mean += e.sd_defslam.error_m;
     sum_nr += e.nr_slam.error_m;
@@ -139,6 +151,10 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
     const double last = MedianOf({scales.end() - k, scales.end()});
     r->scale_drift = last / first;
     r->scale_max_over_min = *std::max_element(scales.begin(), scales.end()) / *std::min_element(scales.begin(), scales.end());
+  }
+  if (n_camera > 0) {
+    r->camera_surface_rmse_mm = 1000 * std::sqrt(sse_offset / n_camera);
+    r->camera_surface_rot_deg = std::sqrt(sse_rot / n_camera);
   }
 
   // Tracking: OK or RELOCALIZED over all sequence frames from the first initialised one.
@@ -185,6 +201,9 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
       r->ate_rmse_mm = 1000 * std::sqrt(sse / est.size());
       r->ate_frames = static_cast<int>(est.size());
       r->ate_scale = s.scale;
+      double path = 0;  // the poses are in time order (trajectory.txt is)
+      for (size_t i = 1; i < truth.size(); ++i) path += (truth[i] - truth[i - 1]).norm();
+      r->true_path_length_mm = 1000 * path;
     }
   }
   return Status::Ok();
@@ -193,7 +212,7 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
 std::string FormatFramesEvalCsv(const EvaluationResult& r) {
   std::string s =
       "frame,n_points,n_usable,evaluated,scale_rmse,error_rmse_m,scale_sd_defslam,error_sd_defslam_m,"
-      "inliers_sd_defslam,scale_nr_slam,error_nr_slam_m,kept_nr_slam\n";
+      "inliers_sd_defslam,scale_nr_slam,error_nr_slam_m,kept_nr_slam,camera_offset_m,camera_rot_deg\n";
   for (const FrameEvaluation& e : r.frames) {
     s += std::to_string(e.frame);
     s += ',';
@@ -211,6 +230,10 @@ std::string FormatFramesEvalCsv(const EvaluationResult& r) {
         s += std::to_string(f->n_inliers);
       }
     }
+    s += ',';
+    if (e.camera_ok) s += FormatDouble(e.camera_offset_m, 9);
+    s += ',';
+    if (e.camera_ok) s += FormatDouble(e.camera_rot_deg, 9);
     s += '\n';
   }
   return s;
@@ -237,6 +260,13 @@ std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& 
   j.Value("ate_rmse_mm", r.ate_rmse_mm);
   j.Value("ate_frames", r.ate_frames);
   j.Value("ate_scale", r.ate_frames ? std::optional<double>(r.ate_scale) : std::nullopt);
+  j.Value("true_path_length_mm", r.true_path_length_mm);
+  j.Value("ate_percent_of_path",
+          r.ate_rmse_mm && r.true_path_length_mm && *r.true_path_length_mm > 0
+              ? std::optional<double>(100 * *r.ate_rmse_mm / *r.true_path_length_mm)
+              : std::nullopt);
+  j.Value("camera_surface_rmse_mm", r.camera_surface_rmse_mm);
+  j.Value("camera_surface_rot_deg", r.camera_surface_rot_deg);
   j.Value("min_points", o.min_points);
   j.BeginObject("parameters");
   j.Value("min_points", o.min_points);
@@ -244,6 +274,9 @@ std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& 
   j.Value("scale_drift_window_frames", 10);
   j.Value("ate_alignment", "sim3 (Umeyama), camera centres, poses matched by timestamp");
   j.Value("ate_max_time_diff_s", o.ate_max_time_diff);
+  j.Value("camera_surface",
+          "per evaluated frame: Umeyama similarity of the estimated points onto the true ones (camera "
+          "frames); the camera's offset is its translation, RMS over frames");
   j.BeginObject("rmse");
   j.Value("scale", "least squares over all points, 3D");
   j.Value("error", "RMS of |Q - sP| per frame, mean over frames");

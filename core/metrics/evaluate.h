@@ -34,6 +34,12 @@ struct FrameEvaluation {
   int n_usable = 0;   // with valid ground-truth depth, off tools
   bool evaluated = false;
   ScaleFit rmse, sd_defslam, nr_slam;
+  // The camera against the surface it sees (gauge-free): the similarity that best maps the
+  // frame's estimated points onto the true ones (Umeyama, camera frames) moves the estimated
+  // camera (the origin) to its translation; `camera_offset_m` is that translation's length (in
+  // the truth's metres), `camera_rot_deg` the similarity's rotation angle.
+  bool camera_ok = false;
+  double camera_offset_m = 0, camera_rot_deg = 0;
 };
 
 struct EvaluationResult {
@@ -49,6 +55,13 @@ struct EvaluationResult {
   std::optional<double> ate_rmse_mm;  // absent with fewer than 3 matched poses
   int ate_frames = 0;
   double ate_scale = 0;
+  std::optional<double> true_path_length_mm;  // of the true camera over the matched poses
+  // RMS over evaluated frames of FrameEvaluation::camera_offset_m / camera_rot_deg: where the
+  // estimate puts the camera relative to the surface it reconstructed. Unlike the ATE it does
+  // not depend on where the estimate places the whole deforming scene in its world frame, which
+  // monocular images do not determine (a rigid motion of camera and surface together changes
+  // no pixel).
+  std::optional<double> camera_surface_rmse_mm, camera_surface_rot_deg;
 };
 
 // The true camera-frame point seen at pixel uv: the ground-truth depth there (bilinear when the

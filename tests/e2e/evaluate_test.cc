@@ -119,7 +119,46 @@ TEST_F(EvaluateTest, ExactScaledPointsHaveNoErrorAndTheInverseScale) {
   EXPECT_LT(*r.ate_rmse_mm, 1e-3);
   EXPECT_EQ(r.ate_frames, kFrames);
   EXPECT_NEAR(r.ate_scale, 4.0, 1e-9);
+  double path = 0;
+  for (int t = 1; t < kFrames; ++t)
+    path += (poses_[t].world_from_cam.translation - poses_[t - 1].world_from_cam.translation).norm();
+  ASSERT_TRUE(r.true_path_length_mm.has_value());
+  EXPECT_NEAR(*r.true_path_length_mm, 1000 * path, 1e-9);
+  ASSERT_TRUE(r.camera_surface_rmse_mm.has_value());
+  EXPECT_LT(*r.camera_surface_rmse_mm, 1e-3);
+  EXPECT_LT(*r.camera_surface_rot_deg, 1e-4);
   EXPECT_DOUBLE_EQ(r.tracked_fraction, 1.0);
+}
+
+// Each frame's points moved rigidly in the camera frame (a camera placed wrongly against the
+// surface it sees): the camera-to-surface error is that motion's translation, in the truth's
+// scale, whatever the per-frame scale of the run; the rotation its angle.
+TEST_F(EvaluateTest, CameraSurfaceErrorIsTheRigidOffsetOfEachFrame) {
+  RunData run = MakeRun(0, 0);
+  auto motion = [](int t) {
+    const Eigen::Matrix3d R(Eigen::AngleAxisd(0.01 * (t % 5), Eigen::Vector3d(1, 2, -0.5).normalized()));
+    const Eigen::Vector3d shift(0.004 * std::cos(t), -0.003, 0.002 * (t % 3));  // metres, truth scale
+    return std::make_pair(R, shift);
+  };
+  for (RunPointRow& p : run.points) {
+    const auto [R, shift] = motion(p.frame);
+    const double s = TrueScale(p.frame);
+    // P = s (R Q + shift): Q = R^T (P / s - shift), the camera at -R^T shift.
+    p.p_in_cam = s * (R * (p.p_in_cam / s) + shift);
+  }
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(seq_, run, EvaluateOptions(), &r).ok());
+  ASSERT_EQ(r.frames_evaluated, kFrames);
+  double sse = 0;
+  for (const FrameEvaluation& e : r.frames) {
+    const auto [R, shift] = motion(e.frame);
+    ASSERT_TRUE(e.camera_ok);
+    EXPECT_NEAR(e.camera_offset_m, shift.norm(), 1e-6) << "frame " << e.frame;
+    EXPECT_NEAR(e.camera_rot_deg, 0.01 * (e.frame % 5) * 180 / M_PI, 1e-4) << "frame " << e.frame;
+    sse += shift.squaredNorm();
+  }
+  ASSERT_TRUE(r.camera_surface_rmse_mm.has_value());
+  EXPECT_NEAR(*r.camera_surface_rmse_mm, 1000 * std::sqrt(sse / kFrames), 1e-3);
 }
 
 TEST_F(EvaluateTest, ExactPointsOnADeformingSurfaceAreLimitedOnlyByTheDepthMap) {
