@@ -6,6 +6,7 @@ add_library(sdslam_cli STATIC
   output_dir.cc
   progress.cc
   frame_source.cc
+  lk_seeds.cc
   run_cmd.cc
   run_folder.cc
   sft_cmd.cc

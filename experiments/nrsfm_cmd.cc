@@ -26,7 +26,9 @@ int NrsfmCommand(int argc, char** argv) {
   flags.String("keyframes", &keyframes,
                "comma-separated frame indices; the first is the reference");
   flags.String("out", &out, "output folder");
-  flags.Double("noise-px", &o.noise_px, "Gaussian noise on the correspondences, pixels");
+  flags.String("correspondences", &o.correspondences,
+               "gt (the ground-truth tracks) | lk (tracked from the first keyframe by the gain-bias LK)");
+  flags.Double("noise-px", &o.noise_px, "gt: Gaussian noise on the correspondences, pixels");
   flags.Uint64("seed", &o.seed, "seed of the noise");
   flags.Int("warp-grid", &o.steps.warp.grid, "B-spline cells per side of the warps");
   flags.Double("warp-smoothness", &o.steps.warp.smoothness, "bending weight of the warps");
@@ -72,6 +74,7 @@ int NrsfmCommand(int argc, char** argv) {
   JsonWriter j;
   j.Value("sequence", seq_dir);
   j.Value("keyframes", keyframes);
+  j.Value("correspondences", o.correspondences);
   j.Value("noise_px", o.noise_px);
   j.Value("ok", r.ok);
   j.Value("message", r.message);

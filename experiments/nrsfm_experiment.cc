@@ -5,6 +5,7 @@
 #include <map>
 
 #include "core/random.h"
+#include "experiments/lk_seeds.h"
 #include "experiments/track_surface.h"
 
 namespace sdslam {
@@ -15,6 +16,12 @@ bool NrsfmExperimentOptions::Check(std::string* why) const {
     return false;
   };
   if (keyframes.size() < 3) return fail("NRSfM needs at least 3 keyframes");
+  if (correspondences != "gt" && correspondences != "lk")
+    return fail("correspondences must be gt or lk, not '" + correspondences + "'");
+  if (correspondences == "lk")
+    for (size_t i = 1; i < keyframes.size(); ++i)
+      if (keyframes[i] <= keyframes[i - 1])
+        return fail("with tracked correspondences the keyframes must increase (the first is tracked forward)");
   if (!(noise_px >= 0)) return fail("noise must be >= 0");
   if (template_grid < 2 || template_grid > 100) return fail("template grid out of range 2..100");
   return steps.warp.Check(why) && steps.nrsfm.Check(why) && steps.sfn.Check(why) &&
@@ -54,6 +61,30 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
       x.push_back(cam.PixelToNormalized(uv));
     }
     if (x.size() == o.keyframes.size()) obs[id] = x;
+  }
+  if (o.correspondences == "lk") {
+    // The tracks visible in the reference keyframe, seeded there with their true pixels and
+    // tracked frame by frame to the last keyframe; kept when alive at every keyframe.
+    std::vector<int> seed_ids;
+    std::vector<Eigen::Vector2d> seeds;
+    for (const TrackRow& t : rows)
+      if (t.frame == o.keyframes[0] && t.visible) {
+        seed_ids.push_back(t.track_id);
+        seeds.push_back(t.uv);
+      }
+    LkSeeds lk;
+    SDSLAM_RETURN_IF_ERROR(lk.Start(seq, o.keyframes[0], seeds, o.tracker));
+    std::vector<std::vector<Eigen::Vector2d>> x(seeds.size());
+    for (size_t i = 0; i < seeds.size(); ++i) x[i].push_back(cam.PixelToNormalized(seeds[i]));
+    for (int f = o.keyframes[0] + 1; f <= o.keyframes.back(); ++f) {
+      SDSLAM_RETURN_IF_ERROR(lk.Track(seq, f));
+      if (std::find(o.keyframes.begin(), o.keyframes.end(), f) == o.keyframes.end()) continue;
+      for (size_t i = 0; i < seeds.size(); ++i)
+        if (lk.alive()[i]) x[i].push_back(cam.PixelToNormalized(lk.uv()[i]));
+    }
+    obs.clear();
+    for (size_t i = 0; i < seeds.size(); ++i)
+      if (lk.alive()[i] && x[i].size() == o.keyframes.size()) obs[seed_ids[i]] = x[i];
   }
   *r = NrsfmExperimentResult();
   r->points = static_cast<int>(obs.size());

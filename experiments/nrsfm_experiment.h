@@ -9,6 +9,7 @@
 
 #include "core/io/sequence.h"
 #include "core/mesh.h"
+#include "slam/photometric/options.h"
 #include "core/status.h"
 #include "slam/mapping/views_surface.h"
 
@@ -16,6 +17,10 @@ namespace sdslam {
 
 struct NrsfmExperimentOptions {
   std::vector<int> keyframes = {0, 5, 10, 15, 20};
+  // gt: the ground-truth tracks (with noise_px); lk: the tracks visible in the reference
+  // keyframe, tracked from there by the gain-bias LK tracker (`tracker`).
+  std::string correspondences = "gt";
+  TrackerOptions tracker;
   double noise_px = 0;  // Gaussian noise on the correspondences
   uint64_t seed = 1;
   // The steps: warps, NRSfM, the isometric refinement (on by default; the NRSfM normals and

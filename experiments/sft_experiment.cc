@@ -9,6 +9,7 @@
 #include "core/io/ply_io.h"
 #include "core/metrics/evaluate.h"
 #include "core/random.h"
+#include "experiments/lk_seeds.h"
 #include "slam/photometric/lk_tracker.h"
 
 namespace sdslam {
@@ -116,18 +117,11 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
   r->rest = grid_mesh;
 
   // The LK tracker's patches, taken once from frame 0.
-  std::vector<ReferencePatch> patches(embedded.size());
-  std::vector<bool> lk_alive(embedded.size(), false);
-  std::vector<Eigen::Vector2d> lk_uv(embedded.size());
-  TrackerOptions lk = o.tracker;
+  LkSeeds lk;
   if (o.correspondences == "lk") {
-    cv::Mat img0;
-    SDSLAM_RETURN_IF_ERROR(seq.LoadImage(0, &img0));
-    const ImagePyramid pyr = BuildPyramid(img0, lk.lk.levels, true);
-    for (size_t i = 0; i < embedded.size(); ++i) {
-      lk_uv[i] = seeds[i]->uv;
-      lk_alive[i] = MakeReferencePatch(pyr, lk_uv[i], lk.lk.window, lk.lk.levels, &patches[i]);
-    }
+    std::vector<Eigen::Vector2d> uv;
+    for (const TrackRow* t : seeds) uv.push_back(t->uv);
+    SDSLAM_RETURN_IF_ERROR(lk.Start(seq, 0, uv, o.tracker));
   }
 
   Rng rng(o.seed * 7919 + 13);
@@ -158,19 +152,9 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
         obs.push_back({it->second, uv});
       }
     } else {
-      cv::Mat img;
-      SDSLAM_RETURN_IF_ERROR(seq.LoadImage(f, &img));
-      const ImagePyramid pyr = BuildPyramid(img, lk.lk.levels, false);
-      for (size_t i = 0; i < embedded.size(); ++i) {
-        if (!lk_alive[i]) continue;
-        const TrackResult tr = TrackPatch(patches[i], pyr, lk_uv[i], nullptr, lk);
-        if (!tr.tracked()) {
-          lk_alive[i] = false;
-          continue;
-        }
-        lk_uv[i] = tr.uv;
-        obs.push_back({static_cast<int>(i), tr.uv});
-      }
+      SDSLAM_RETURN_IF_ERROR(lk.Track(seq, f));
+      for (size_t i = 0; i < embedded.size(); ++i)
+        if (lk.alive()[i]) obs.push_back({static_cast<int>(i), lk.uv()[i]});
     }
     RunFrameRow row;
     row.frame = f;
