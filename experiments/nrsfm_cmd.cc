@@ -85,6 +85,12 @@ int NrsfmCommand(int argc, char** argv) {
   j.Value("p90_normal_error_deg",
           r.ok ? std::optional<double>(r.p90_normal_error_deg) : std::nullopt);
   j.Value("depth_rmse_percent", r.ok ? std::optional<double>(r.depth_rmse_percent) : std::nullopt);
+  if (o.correspondences == "lk") j.Value("correspondence_rms_px", r.correspondence_rms_px);
+  {
+    std::string w;
+    for (double v : r.warp_rms_px) w += (w.empty() ? "" : ",") + FormatDouble(v, 4);
+    j.Value("warp_rms_px", w);
+  }
   j.Value("refine", refine);
   j.Value("nrsfm_solved", r.nrsfm_solved);
   j.Value("nrsfm_median_normal_error_deg", r.nrsfm_median_normal_error_deg >= 0

@@ -62,6 +62,7 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
     }
     if (x.size() == o.keyframes.size()) obs[id] = x;
   }
+  double lk_rms_px = 0;
   if (o.correspondences == "lk") {
     // The tracks visible in the reference keyframe, seeded there with their true pixels and
     // tracked frame by frame to the last keyframe; kept when alive at every keyframe.
@@ -83,11 +84,23 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
         if (lk.alive()[i]) x[i].push_back(cam.PixelToNormalized(lk.uv()[i]));
     }
     obs.clear();
+    double sse = 0;
+    int n = 0;
     for (size_t i = 0; i < seeds.size(); ++i)
-      if (lk.alive()[i] && x[i].size() == o.keyframes.size()) obs[seed_ids[i]] = x[i];
+      if (lk.alive()[i] && x[i].size() == o.keyframes.size()) {
+        obs[seed_ids[i]] = x[i];
+        for (size_t k = 1; k < o.keyframes.size(); ++k) {
+          auto it = at.find({o.keyframes[k], seed_ids[i]});
+          if (it == at.end() || !it->second->visible) continue;
+          sse += (cam.Project(Eigen::Vector3d(x[i][k].x(), x[i][k].y(), 1)) - it->second->uv).squaredNorm();
+          ++n;
+        }
+      }
+    lk_rms_px = n > 0 ? std::sqrt(sse / n) : 0.0;
   }
   *r = NrsfmExperimentResult();
   r->points = static_cast<int>(obs.size());
+  r->correspondence_rms_px = lk_rms_px;
   if (r->points < std::max(o.steps.warp.min_points, o.steps.sfn.min_points)) {
     r->message = "too few tracks visible in all keyframes (" + std::to_string(r->points) + ")";
     return Status::Ok();

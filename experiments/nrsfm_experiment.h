@@ -41,6 +41,7 @@ struct NrsfmExperimentResult {
   bool ok = false;
   std::string message;  // why it failed (degenerate input), for the summary
   int points = 0, solved = 0;
+  double correspondence_rms_px = 0;  // lk: tracked against true pixels in the other keyframes
   int nrsfm_solved = 0;  // points the infinitesimal-planarity equations accepted
   double nrsfm_median_normal_error_deg = -1;  // of those, against the truth (-1: none)
   IsometricRefineSummary iso;  // when refined

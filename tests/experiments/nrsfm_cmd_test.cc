@@ -27,6 +27,19 @@ TEST(NrsfmCommand, RigidClothNormalsAndShape) {
   EXPECT_LT(JsonNumber(json, "median_normal_error_deg"), 2.0) << json;
   EXPECT_LT(JsonNumber(json, "depth_rmse_percent"), 1.0) << json;
   EXPECT_TRUE(std::filesystem::is_regular_file(dir / "out/template.ply"));
+  // Tracked by the gain-bias LK from frame 0 instead (measured: 0.9 px from the truth by frame
+  // 20, 1.3 deg; by frame 60 the tracks have drifted 7 px and no shape survives that).
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10,15,20 --correspondences lk --out " +
+                (dir / "lk"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string lk = ReadAll(dir / "lk/metrics.json");
+  EXPECT_LT(JsonNumber(lk, "median_normal_error_deg"), 3.0) << lk;
+  EXPECT_LT(JsonNumber(lk, "correspondence_rms_px"), 2.0) << lk;
+  EXPECT_GT(JsonNumber(lk, "correspondence_rms_px"), 0.05) << lk;  // really tracked
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,20,10 --correspondences lk --out " +
+                (dir / "order"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("must increase"), std::string::npos) << r.output;
 }
 
 // Issue 6's bars on the strongest level they name: mandala level 3, 5 keyframes, exact and
