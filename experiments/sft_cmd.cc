@@ -127,6 +127,7 @@ int SftCommand(int argc, char** argv) {
   y.Value("mean_ms_per_frame", r.mean_ms_per_frame);
   y.Value("mean_inlier_fraction", r.mean_inlier_fraction);
   y.Value("true_path_length_m", r.path_length_m);
+  y.Value("representation_rmse_mm", r.representation_rmse_mm);
   y.EndMap();
   StagedOutputDir staged;
   st = staged.Begin(out, "run.yaml", "# sdslam run");
@@ -140,6 +141,8 @@ int SftCommand(int argc, char** argv) {
       "%.2f)\n",
       seq_dir.c_str(), static_cast<int>(r.run.frames.size()), r.embedded_points, r.lost_frames,
       100 * r.mean_inlier_fraction, r.mean_ms_per_frame, r.max_ms_per_frame);
+  std::printf("  template floor (best nodes for the true points, per frame): %.2f mm RMS\n",
+              r.representation_rmse_mm);
   std::printf(
       "  true camera path %.3f m; wrote %s (score it: sdslam evaluate --run %s --sequence %s)\n",
       r.path_length_m, out.c_str(), out.c_str(), seq_dir.c_str());

@@ -9,6 +9,8 @@
 #include "core/io/ply_io.h"
 #include "core/metrics/evaluate.h"
 #include "core/random.h"
+#include <Eigen/Sparse>
+
 #include "experiments/lk_seeds.h"
 #include "slam/photometric/lk_tracker.h"
 
@@ -198,6 +200,54 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
   }
   r->final_mesh = grid_mesh;
   r->final_mesh.V = X;
+  // The template's own floor: per frame the node positions that best fit the true positions of
+  // the embedded points (their barycentric coordinates fixed, as in the optimiser), a tiny
+  // membrane term so that nodes no point observes stay determined. No estimate of a frame
+  // can do better on this template than this residual.
+  {
+    std::vector<std::pair<int, int>> edges;
+    for (int f = 0; f < tmpl.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = tmpl.F(f, k), b = tmpl.F(f, (k + 1) % 3);
+        edges.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    const int nv = static_cast<int>(tmpl.V_rest.rows());
+    double sum = 0;
+    int frames = 0;
+    for (int f = 0; f < n; ++f) {
+      std::vector<Eigen::Triplet<double>> trip;
+      std::vector<Eigen::Vector3d> q;
+      for (const TrackRow* t : by_frame[f]) {
+        auto it = point_of_track.find(t->track_id);
+        if (!t->visible || it == point_of_track.end()) continue;
+        const EmbeddedPoint& e = points[it->second];
+        for (int k = 0; k < 3; ++k)
+          trip.emplace_back(static_cast<int>(q.size()), tmpl.F(e.face, k), e.bary[k]);
+        q.push_back(t->p_in_world);
+      }
+      if (q.size() < 3) continue;
+      const int m = static_cast<int>(q.size());
+      const double w = 1e-3;  // membrane weight per edge, against m point residuals of ~1
+      for (size_t k = 0; k < edges.size(); ++k) {
+        trip.emplace_back(m + static_cast<int>(k), edges[k].first, w);
+        trip.emplace_back(m + static_cast<int>(k), edges[k].second, -w);
+      }
+      Eigen::SparseMatrix<double> A(m + static_cast<int>(edges.size()), nv);
+      A.setFromTriplets(trip.begin(), trip.end());
+      Eigen::MatrixXd b = Eigen::MatrixXd::Zero(A.rows(), 3);
+      for (int i = 0; i < m; ++i) b.row(i) = q[i].transpose();
+      const Eigen::SparseMatrix<double> AtA = A.transpose() * A;
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(AtA);
+      if (ldlt.info() != Eigen::Success) continue;
+      const Eigen::MatrixXd Xf = ldlt.solve(A.transpose() * b);
+      const Eigen::MatrixXd res = (A * Xf).topRows(m) - b.topRows(m);
+      sum += std::sqrt(res.squaredNorm() / m);
+      ++frames;
+    }
+    r->representation_rmse_mm = frames ? 1000 * sum / frames : 0;
+  }
   r->mean_ms_per_frame = optimised ? ms_sum / optimised : 0;
   r->mean_inlier_fraction = optimised ? inlier_sum / optimised : 0;
   return Status::Ok();

@@ -37,6 +37,9 @@ struct SftExperimentResult {
   double mean_ms_per_frame = 0, max_ms_per_frame = 0;
   double mean_inlier_fraction = 0;
   double path_length_m = 0;  // of the true camera
+  // The template's floor: per frame, the RMS residual of the best node positions for the true
+  // positions of the embedded points (mean over frames, like rmse_mm).
+  double representation_rmse_mm = 0;
   int lost_frames = 0;
   int embedded_points = 0;
 };

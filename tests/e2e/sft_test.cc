@@ -36,6 +36,7 @@ class SftBench : public ::testing::Test {
 
   struct Score {
     double rmse_mm, ate_mm, path_m;
+    double camera_surface_mm = 0, floor_mm = 0;
   };
   static Score Run(int level, SftExperimentOptions o = Defaults(), bool expect_no_loss = true) {
     const SequenceReader& seq = Mandala(level);
@@ -50,7 +51,8 @@ class SftBench : public ::testing::Test {
     if (expect_no_loss) {
       EXPECT_EQ(e.frames_evaluated, 45) << "level " << level;
     }
-    return {e.rmse_mm, e.ate_rmse_mm.value_or(1e9), r.path_length_m};
+    return {e.rmse_mm, e.ate_rmse_mm.value_or(1e9), r.path_length_m,
+            e.camera_surface_rmse_mm.value_or(1e9), r.representation_rmse_mm};
   }
   static SftExperimentOptions Defaults() {
     SftExperimentOptions o;
@@ -72,6 +74,18 @@ TEST_F(SftBench, ErrorGrowsWithTheLevelWithinTheBounds) {
   EXPECT_LT(l2.rmse_mm, l4.rmse_mm);
   // On the rigid cloth the trajectory is within 1 % of the camera's path length.
   EXPECT_LE(l0.ate_mm, 0.01 * 1000 * l0.path_m) << "path " << l0.path_m << " m";
+  // The camera against the surface it sees (gauge-free) at level 2, where the world-frame ATE
+  // also carries the deforming scene's unobservable placement (README; measured over these
+  // 45 frames: see the failure message).
+  EXPECT_LE(l2.camera_surface_mm, 0.01 * 1000 * l2.path_m)
+      << "camera_surface " << l2.camera_surface_mm << " mm, ATE " << l2.ate_mm << " mm, path "
+      << l2.path_m << " m";
+  // The template's floor: exact on the rigid cloth (the template is its true surface), then
+  // growing with the waves, and never above what the optimiser reaches.
+  EXPECT_LT(l0.floor_mm, 0.01);
+  EXPECT_GT(l4.floor_mm, l2.floor_mm);
+  EXPECT_GT(l2.floor_mm, 0.3);
+  EXPECT_LT(l4.floor_mm, l4.rmse_mm);
 }
 
 TEST_F(SftBench, GrossOutliersCostLittle) {
