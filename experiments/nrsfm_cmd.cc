@@ -43,6 +43,8 @@ int NrsfmCommand(int argc, char** argv) {
   flags.Int("iso-iterations", &o.steps.iso.iterations, "refinement: Levenberg-Marquardt iterations at most");
   flags.Int("iso-max-points", &o.steps.iso.max_points,
             "refinement: solved on an even subset of at most this many points");
+  flags.Double("iso-start-pull", &o.steps.iso.start_pull,
+               "refinement: weight of a pull of each log-depth toward its start");
   flags.Double("iso-huber", &o.steps.iso.huber, "refinement: Huber threshold, relative edge change");
   flags.Double("iso-max-point-rms", &o.steps.iso.max_point_rms,
                "refinement: points whose edges change more (RMS, relative) fail");

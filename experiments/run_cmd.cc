@@ -78,6 +78,8 @@ int RunCommand(int argc, char** argv) {
   flags.String("nrsfm-refine", &nrsfm_refine,
                "mapping, after NRSfM: isometric (every keyframe's depths refined by edge-length preservation) | none (NRSfM's normals alone)");
   flags.Double("warp-smoothness", &o.mapping.warp.smoothness, "mapping: bending weight of the keyframe warps");
+  flags.Double("iso-start-pull", &o.mapping.iso.start_pull,
+               "mapping, isometric refinement: weight of a pull of each log-depth toward its start");
   flags.Int("min-inliers", &o.min_inliers, "fewer inliers: LOST");
   flags.String("local-map", &local, "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
   int local_levels = 1;

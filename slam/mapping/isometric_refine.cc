@@ -22,6 +22,7 @@ bool IsometricRefineOptions::Check(std::string* why) const {
   if (!(huber >= 0)) return fail("isometric refinement: huber threshold must be >= 0");
   if (!(max_point_rms > 0)) return fail("isometric refinement: max point rms must be > 0");
   if (max_points < 10) return fail("isometric refinement: max points must be >= 10");
+  if (!(start_pull >= 0)) return fail("isometric refinement: start pull must be >= 0");
   return true;
 }
 
@@ -73,6 +74,20 @@ class EdgeLengthCost : public ceres::SizedCostFunction<1, 1, 1, 1, 1> {
 
  private:
   Eigen::Vector3d yi_, yj_, ri_, rj_;
+};
+
+// w (s - s0): one log-depth against its start.
+class StartPullCost : public ceres::SizedCostFunction<1, 1> {
+ public:
+  StartPullCost(double s0, double w) : s0_(s0), w_(w) {}
+  bool Evaluate(double const* const* p, double* residual, double** jac) const override {
+    residual[0] = w_ * (p[0][0] - s0_);
+    if (jac && jac[0]) jac[0][0] = w_;
+    return true;
+  }
+
+ private:
+  double s0_, w_;
 };
 
 Eigen::Vector3d Ray(const Eigen::Vector2d& x) { return Eigen::Vector3d(x.x(), x.y(), 1); }
@@ -156,6 +171,17 @@ IsometricRefineSummary RefineAll(const std::vector<std::vector<Eigen::Vector2d>>
   for (int i = 1; i < N; ++i)
     if ((x[0][i] - centroid).squaredNorm() < (x[0][anchor] - centroid).squaredNorm()) anchor = i;
   if (problem.HasParameterBlock(&logd[0][anchor])) problem.SetParameterBlockConstant(&logd[0][anchor]);
+  // A weak pull of every log-depth toward its start (the shift that the held point leaves
+  // free is the same for all, so this pull does not fight the scale gauge).
+  std::vector<double> start_logd;
+  if (o.start_pull > 0) {
+    for (int v = 0; v < V; ++v) start_logd.insert(start_logd.end(), logd[v].begin(), logd[v].end());
+    for (int v = 0; v < V; ++v)
+      for (int i = 0; i < N; ++i) {
+        if (v == 0 && i == anchor) continue;
+        problem.AddResidualBlock(new StartPullCost(start_logd[v * N + i], o.start_pull), nullptr, &logd[v][i]);
+      }
+  }
   // Relative change of each edge per view, for the summary and the per-point gate.
   auto edge_changes = [&](std::vector<double>* point_sse, std::vector<int>* point_n) {
     double sse = 0;

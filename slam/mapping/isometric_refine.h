@@ -33,7 +33,8 @@ struct IsometricRefineOptions {
   // depth toward zero (a tiny, perfectly isometric copy) becomes a cheap wrong minimum.
   double huber = 0;
   double max_point_rms = 0.03;  // points whose edges' RMS relative change exceeds this fail
-  int max_points = 100;  // solved on an even subset of this many; the others interpolated
+  int max_points = 100;
+  double start_pull = 0;  // weight of a pull of each log-depth toward its start  // solved on an even subset of this many; the others interpolated
   bool Check(std::string* why) const;
 };
 
