@@ -241,9 +241,13 @@ IsometricRefineSummary RefineAll(const std::vector<std::vector<Eigen::Vector2d>>
   s.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!cs.IsSolutionUsable()) {
     s.message = "isometric refinement: the solver failed (" + cs.message + ")";
+    depths->clear();
+    point_ok->clear();
     return s;
   }
   if (s.good_points < 4) {
+    depths->clear();
+    point_ok->clear();
     s.message = "isometric refinement: no consistent isometric shape (" + std::to_string(s.good_points) +
                 " points within " + std::to_string(o.max_point_rms) + ")";
     return s;
@@ -286,6 +290,8 @@ IsometricRefineSummary RefineIsometric(const std::vector<std::vector<Eigen::Vect
                                        const IsometricRefineOptions& o,
                                        std::vector<std::vector<double>>* depths,
                                        std::vector<bool>* point_ok) {
+  depths->clear();
+  point_ok->clear();
   const int N = x.empty() ? 0 : static_cast<int>(x[0].size());
   bool same = true;
   for (const auto& xv : x) same = same && static_cast<int>(xv.size()) == N;
@@ -323,6 +329,8 @@ IsometricRefineSummary RefineIsometric(const std::vector<std::vector<Eigen::Vect
     if (!fs.ok) {
       s.ok = false;
       s.message = "isometric refinement: interpolating the subset's depths: " + fs.message;
+      depths->clear();
+      point_ok->clear();
       return s;
     }
     for (int i = 0; i < N; ++i) (*depths)[v][i] = surf.Depth(x[v][i]);

@@ -50,7 +50,8 @@ struct IsometricRefineSummary {
 // `x[v][i]`: normalised coordinates of point i in keyframe v (v = 0 the reference; every view
 // holds the same points). `initial_depths[v][i]` (> 0) starts the solver: one vector per
 // keyframe, or the reference's only (the others then start as fronto-parallel planes whose
-// mean edge length matches the reference's), or none (the reference a plane at depth 1 too). Fills `depths[v][i]` (reference mean 1) and `point_ok[i]`.
+// mean edge length matches the reference's), or none (the reference a plane at depth 1 too).
+// Fills `depths[v][i]` (reference mean 1) and `point_ok[i]`; on failure both are left empty.
 IsometricRefineSummary RefineIsometric(const std::vector<std::vector<Eigen::Vector2d>>& x,
                                        const std::vector<std::vector<double>>& initial_depths,
                                        const IsometricRefineOptions& options,

@@ -286,6 +286,27 @@ TEST(IsometricRefine, StartedAtTheTruthStaysThere) {
   EXPECT_LT(r.depth_error_percent, 0.5);
 }
 
+// A very strong pull toward the start keeps the start (here a fronto-parallel plane), and the
+// consistency gate reports that no isometric shape was found: a plane is not one for these
+// views. Without the pull the same start bends into the sheet.
+TEST(IsometricRefine, AStrongStartPullKeepsTheStart) {
+  const SheetCase c = Solve(1.0);
+  IsometricRefineOptions o;
+  o.start_pull = 1e3;
+  std::vector<std::vector<double>> d;
+  std::vector<bool> ok;
+  std::vector<double> start(c.depth[0].size(), 1.0);  // a fronto-parallel plane
+  const IsometricRefineSummary s = RefineIsometric(c.x, {start}, o, &d, &ok);
+  EXPECT_FALSE(s.ok);
+  EXPECT_NE(s.message.find("no consistent isometric shape"), std::string::npos) << s.message;
+  EXPECT_TRUE(d.empty());  // a failed refinement leaves no depths behind
+  o.start_pull = 0;
+  ASSERT_TRUE(RefineIsometric(c.x, {start}, o, &d, &ok).ok);
+  double spread = 0;
+  for (size_t p = 0; p < start.size(); ++p) spread = std::max(spread, std::abs(d[0][p] - 1.0));
+  EXPECT_GT(spread, 0.02);  // without the pull the plane bends into the sheet
+}
+
 TEST(IsometricRefine, BadInputFailsWithAReason) {
   const SheetCase c = Solve(1.0);
   std::vector<std::vector<double>> d;
