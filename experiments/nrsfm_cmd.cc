@@ -34,11 +34,13 @@ int NrsfmCommand(int argc, char** argv) {
   flags.Double("warp-smoothness", &o.steps.warp.smoothness, "bending weight of the warps");
   flags.Int("template-grid", &o.template_grid, "nodes per side of the template");
   flags.Double("max-residual", &o.steps.nrsfm.max_residual, "NRSfM: points above this residual fail");
+  flags.Double("max-uncertainty", &o.steps.nrsfm.max_uncertainty,
+               "NRSfM: points whose k is less certain than this (normalised units) fail");
   std::string refine = "isometric", refine_init = "nrsfm";
   flags.String("refine", &refine,
                "after NRSfM: isometric (edge-length refinement of every keyframe's depths) | none");
   flags.String("refine-init", &refine_init,
-               "start of the refinement: nrsfm (its surface in the reference) | plane");
+               "starts of the refinement: nrsfm (planes and the NRSfM surface, the better kept) | plane (planes only)");
   flags.Int("iso-neighbours", &o.steps.iso.neighbours, "refinement: k of the nearest-neighbour edges");
   flags.Int("iso-iterations", &o.steps.iso.iterations, "refinement: Levenberg-Marquardt iterations at most");
   flags.Int("iso-max-points", &o.steps.iso.max_points,
@@ -103,7 +105,8 @@ int NrsfmCommand(int argc, char** argv) {
     j.Value("refine_iterations", r.iso.iterations);
     j.Value("refine_initial_rms", r.iso.initial_rms);
     j.Value("refine_final_rms", r.iso.final_rms);
-    j.Value("refine_ms", r.iso.ms);
+    j.Value("refine_ms", r.refine_ms);
+    j.Value("refine_start", r.refined_from_nrsfm ? "nrsfm" : "plane");
   }
   st = MakeDirectories(out);
   if (st.ok()) st = WriteFileAtomic(out + "/metrics.json", j.str());
@@ -122,9 +125,10 @@ int NrsfmCommand(int argc, char** argv) {
     std::printf("  infinitesimal planarity alone: %d solved, median normal error %.2f deg\n",
                 r.nrsfm_solved, r.nrsfm_median_normal_error_deg);
   if (o.steps.refine)
-    std::printf("  isometric refinement: %d edges, %d iterations, edge change rms %.4f -> %.4f, "
-                "%.1f ms\n",
-                r.iso.edges, r.iso.iterations, r.iso.initial_rms, r.iso.final_rms, r.iso.ms);
+    std::printf("  isometric refinement (start kept: %s): %d edges, %d iterations, edge change rms "
+                "%.4f -> %.4f, %.1f ms\n",
+                r.refined_from_nrsfm ? "nrsfm" : "planes",
+                r.iso.edges, r.iso.iterations, r.iso.initial_rms, r.iso.final_rms, r.refine_ms);
   return 0;
 }
 

@@ -122,6 +122,8 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
   r->nrsfm_solved = vn.summary.solved;
   r->solved = vs.used_points;
   r->iso = vs.iso;
+  r->refined_from_nrsfm = vs.refined_from_nrsfm;
+  r->refine_ms = vs.refine_ms;
   // The truth in the first keyframe: normals and depths.
   const size_t n = ids.size();
   std::vector<Eigen::Vector3d> true_normal(n);

@@ -44,7 +44,9 @@ struct NrsfmExperimentResult {
   double correspondence_rms_px = 0;  // lk: tracked against true pixels in the other keyframes
   int nrsfm_solved = 0;  // points the infinitesimal-planarity equations accepted
   double nrsfm_median_normal_error_deg = -1;  // of those, against the truth (-1: none)
-  IsometricRefineSummary iso;  // when refined
+  IsometricRefineSummary iso;  // when refined: the start kept
+  bool refined_from_nrsfm = false;
+  double refine_ms = 0;  // both starts
   double median_normal_error_deg = 0, p90_normal_error_deg = 0;
   double depth_rmse_percent = 0;
   std::vector<double> warp_rms_px;

@@ -78,6 +78,8 @@ int RunCommand(int argc, char** argv) {
   flags.String("nrsfm-refine", &nrsfm_refine,
                "mapping, after NRSfM: isometric (every keyframe's depths refined by edge-length preservation) | none (NRSfM's normals alone)");
   flags.Double("warp-smoothness", &o.mapping.warp.smoothness, "mapping: bending weight of the keyframe warps");
+  flags.Double("nrsfm-max-uncertainty", &o.mapping.nrsfm.max_uncertainty,
+               "mapping: NRSfM points whose k is less certain than this (normalised units) fail");
   flags.Double("iso-start-pull", &o.mapping.iso.start_pull,
                "mapping, isometric refinement: weight of a pull of each log-depth toward its start");
   flags.Int("min-inliers", &o.min_inliers, "fewer inliers: LOST");
@@ -239,6 +241,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("max_templates", o.max_templates);
   y.Value("max_alignment_rms", o.mapping.max_alignment_rms);
   y.Value("nrsfm_refine", nrsfm_refine);
+  y.Value("nrsfm_max_uncertainty", o.mapping.nrsfm.max_uncertainty);
   y.Value("warp_smoothness", o.mapping.warp.smoothness);
   y.Value("min_inliers", o.min_inliers);
   y.Value("frame_tracker", o.step1_homography ? "homography (from the last estimate)" : TrackerModelName(o.frame_tracker.model));

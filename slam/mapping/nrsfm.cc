@@ -17,6 +17,7 @@ bool NrsfmOptions::Check(std::string* why) const {
   if (iterations < 1) return fail("iterations must be >= 1");
   if (refine_starts < 1) return fail("refine starts must be >= 1");
   if (!(max_residual > 0)) return fail("max residual must be > 0");
+  if (!(max_uncertainty > 0)) return fail("max uncertainty must be > 0");
   return true;
 }
 
@@ -250,11 +251,16 @@ NrsfmSummary SolveNormals(const std::vector<Eigen::Vector2d>& points,
       }
     }
     best.residual = std::sqrt(best_cost / (2 * pairs.size()));
+    // The standard deviation of k along its worst direction: the residuals' variance (their
+    // sum of squares over the 2 P - 2 degrees of freedom) over the smallest eigenvalue of the
+    // Gauss-Newton Hessian.
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(best_H);
-    best.uncertainty = es.eigenvalues()(0) > 1e-30 ? std::sqrt(1.0 / es.eigenvalues()(0))
+    const double variance = best_cost / std::max<double>(1.0, 2.0 * pairs.size() - 2);
+    best.uncertainty = es.eigenvalues()(0) > 1e-30 ? std::sqrt(variance / es.eigenvalues()(0))
                                                    : std::numeric_limits<double>::infinity();
     best.normal = NormalFromK(x, best.k);
-    best.ok = std::isfinite(best.residual) && best.residual <= o.max_residual;
+    best.ok = std::isfinite(best.residual) && best.residual <= o.max_residual &&
+              best.uncertainty <= o.max_uncertainty;
     if (best.ok) ++s.solved;
     (*out)[p] = best;
   }

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,12 @@ struct NrsfmOptions {
   double max_residual =
       0.02;  // points whose final residual (RMS of the normalised equations) exceeds
              // this fail; it grows with curvature (infinitesimal planarity)
+  // Points whose uncertainty (the standard deviation of k along its worst direction, from the
+  // residuals' variance and the Gauss-Newton Hessian) exceeds this fail too: k is then poorly
+  // determined (weak warps, nearly degenerate motion). Measured with NRSfM alone on mandala
+  // (0,15,..,60): level 1 12.0 -> 7.3 deg exact, level 2 7.1 -> 6.6 deg at 0.5 px; 0.03 leaves
+  // too few points at level 2.
+  double max_uncertainty = 0.1;
   bool Check(std::string* why) const;
 };
 
@@ -36,7 +43,7 @@ struct NrsfmPoint {
   Eigen::Vector3d normal =
       Eigen::Vector3d::UnitZ();  // unit, camera frame of the reference, facing it
   double residual = 0;           // RMS of the equations at the solution
-  double uncertainty = 0;  // sqrt of the largest eigenvalue of the inverse Gauss-Newton Hessian
+  double uncertainty = 0;  // standard deviation of k along its worst direction
 };
 
 struct NrsfmSummary {

@@ -41,13 +41,22 @@ bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
     xs.emplace_back();
     for (const auto& x : x0) xs.back().push_back(w.Apply(x));
   }
-  std::vector<std::vector<double>> init;
-  if (o.refine_from_nrsfm && ip_surface) {
-    init.emplace_back();
-    for (const auto& x : x0) init.back().push_back(from_normals.Depth(x));
-  }
   std::vector<std::vector<double>> depths;
-  out->iso = RefineIsometric(xs, init, o.iso, &depths, &out->point_ok);
+  out->iso = RefineIsometric(xs, {}, o.iso, &depths, &out->point_ok);  // from planes
+  out->refine_ms = out->iso.ms;
+  if (o.refine_from_nrsfm && ip_surface) {
+    std::vector<std::vector<double>> init(1), d2;
+    for (const auto& x : x0) init[0].push_back(from_normals.Depth(x));
+    std::vector<bool> ok2;
+    const IsometricRefineSummary s2 = RefineIsometric(xs, init, o.iso, &d2, &ok2);
+    out->refine_ms += s2.ms;
+    if (s2.ok && (!out->iso.ok || s2.final_rms < out->iso.final_rms)) {
+      out->iso = s2;
+      depths.swap(d2);
+      out->point_ok.swap(ok2);
+      out->refined_from_nrsfm = true;
+    }
+  }
   if (!out->iso.ok) {
     out->message = out->iso.message;
     return false;

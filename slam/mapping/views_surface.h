@@ -20,13 +20,20 @@ struct ViewsSurfaceOptions {
   NrsfmOptions nrsfm;
   ShapeFromNormalsOptions sfn;
   bool refine = true;            // the isometric refinement after NRSfM
-  bool refine_from_nrsfm = true;  // start it from the NRSfM surface (else planes)
+  // The refinement has local minima: it runs from fronto-parallel planes and, when NRSfM gave
+  // a surface, from that surface too, and keeps the start whose edges agree best (the lower
+  // final RMS). On mandala level 3 either start alone fails somewhere: keyframes 0,10,..,40
+  // 51.6 deg from the NRSfM surface (RMS 0.0086) against 2.1 from planes (0.0074); 0,5,..,20
+  // with 0.5 px 21.4 deg from planes (0.0080) against 2.6 from the surface (0.0052).
+  bool refine_from_nrsfm = true;
   IsometricRefineOptions iso;
 };
 
 struct ViewsSurface {
   ViewsNrsfm nrsfm;               // the infinitesimal-planarity step (warps, normals)
   bool refined = false;           // the surface comes from the refined depths
+  bool refined_from_nrsfm = false;  // ... of the start from the NRSfM surface (else planes)
+  double refine_ms = 0;             // both starts
   IsometricRefineSummary iso;     // when the refinement ran
   std::vector<bool> point_ok;     // per reference point: the surface is built from it
   int used_points = 0;            // how many
