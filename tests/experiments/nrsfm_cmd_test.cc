@@ -84,6 +84,17 @@ TEST(NrsfmCommand, DegenerateInputFailsInTheSummary) {
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5 --out " + (dir / "two"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("at least 3 keyframes"), std::string::npos) << r.output;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --refine bogus --out " + (dir / "b"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--refine must be isometric or none"), std::string::npos) << r.output;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --correspondences sift --out " +
+                (dir / "c"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("correspondences must be gt or lk"), std::string::npos) << r.output;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --iso-neighbours 1 --out " +
+                (dir / "k"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("neighbours out of range"), std::string::npos) << r.output;
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,99 --out " + (dir / "far"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("keyframe 99 does not exist"), std::string::npos) << r.output;

@@ -50,7 +50,10 @@ TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
     return Eigen::Vector3d(R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) +
                            Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5));
   };
+  for (const bool refine : {false, true}) {
+  SCOPED_TRACE(refine ? "with the isometric refinement" : "NRSfM alone");
   MappingOptions o;
+  o.isometric_refine = refine;
   const MappingResult r = RunMappingJob(MakeJob(200, 0.3, view), o);
   ASSERT_TRUE(r.ok) << "method '" << r.method << "', message '" << r.message << "', solved " << r.nrsfm_solved << " of "
                     << r.nrsfm_points << ", covisible " << r.covisible_used;
@@ -72,8 +75,11 @@ TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
     ++n;
   }
   ASSERT_GT(n, 190);
-  // Measured 1.06 % of the depth (the planarity approximation on radii down to 0.45 m).
-  EXPECT_LT(std::sqrt(sse / n), 0.015 * 0.3 * 0.5) << "RMS within 1.5 % of the depth";
+  // Measured 1.06 % of the depth alone (the planarity approximation on radii down to 0.45 m),
+  // with the refinement 0.066 %.
+  EXPECT_LT(std::sqrt(sse / n), (refine ? 0.003 : 0.015) * 0.3 * 0.5)
+      << "RMS " << std::sqrt(sse / n) / (0.3 * 0.5) * 100 << " % of the depth";
+  }
 }
 
 TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
@@ -81,6 +87,12 @@ TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
   std::vector<Eigen::Vector2d> xy;
   for (int i = 0; i < 150; ++i) xy.emplace_back(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.15, 0.15));
   auto view = [&](int k, int i) { return Eigen::Vector3d(xy[i].x() - 0.01 * k, xy[i].y() + 0.005 * k, 0.6); };
+  MappingOptions refined;
+  refined.isometric_refine = true;
+  const MappingResult ri = RunMappingJob(MakeJob(150, 0.5, view), refined);
+  ASSERT_TRUE(ri.ok) << ri.message;
+  EXPECT_EQ(ri.method, "map-fit");
+  EXPECT_NE(ri.message.find("no shape information"), std::string::npos) << ri.message;
   const MappingResult r = RunMappingJob(MakeJob(150, 0.5, view), MappingOptions());
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_EQ(r.method, "map-fit");
