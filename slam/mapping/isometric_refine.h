@@ -15,8 +15,9 @@
 //   log(|d_i^v y_i^v - d_j^v y_j^v| / |d_i^0 y_i^0 - d_j^0 y_j^0|)
 // with y = (u, v, 1) in normalised coordinates: a relative change of edge length.
 // The residuals are scale-free (no trivial solution with every depth at zero): one reference
-// point's depth is held, and the result rescaled so that the reference depths have mean 1. Solved with Ceres (sparse normal Cholesky,
-// Levenberg-Marquardt, analytic Jacobians).
+// point's depth is held, and the result rescaled so that the reference depths have mean 1.
+// Solved with Ceres (Levenberg-Marquardt, sparse normal Cholesky, analytic Jacobians) on an
+// even subset of the points; the dense problem is worse conditioned (README).
 #pragma once
 
 #include <Eigen/Core>
@@ -27,14 +28,14 @@ namespace sdslam {
 
 struct IsometricRefineOptions {
   int neighbours = 8;        // k of the k-nearest-neighbour graph in the reference image
-  int iterations = 15;       // Levenberg-Marquardt iterations at most (most of the gain is in the first 10)
+  int iterations = 15;  // Levenberg-Marquardt iterations at most (most of the gain: the first 10)
   // Huber threshold on the log edge-length ratio, 0 for plain least squares (the default): a
   // robust loss caps the cost of the few edges to a held point, so that shrinking every other
   // depth toward zero (a tiny, perfectly isometric copy) becomes a cheap wrong minimum.
   double huber = 0;
   double max_point_rms = 0.03;  // points whose edges' RMS relative change exceeds this fail
-  int max_points = 100;
-  double start_pull = 0;  // weight of a pull of each log-depth toward its start  // solved on an even subset of this many; the others interpolated
+  int max_points = 100;   // solved on an even subset of this many; the others interpolated
+  double start_pull = 0;  // weight of a pull of each log-depth toward its start (0: none)
   bool Check(std::string* why) const;
 };
 
