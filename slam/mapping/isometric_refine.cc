@@ -46,6 +46,20 @@ std::vector<std::pair<int, int>> NearestNeighbourEdges(const std::vector<Eigen::
   return edges;
 }
 
+double EdgeLogRatio(const Eigen::Vector3d& yi, const Eigen::Vector3d& yj, const Eigen::Vector3d& ri,
+                    const Eigen::Vector3d& rj, const double s[4], double* jacobian) {
+  const double di = std::exp(s[0]), dj = std::exp(s[1]), ei = std::exp(s[2]), ej = std::exp(s[3]);
+  const Eigen::Vector3d a = di * yi - dj * yj, b = ei * ri - ej * rj;
+  const double la2 = std::max(a.squaredNorm(), 1e-300), lb2 = std::max(b.squaredNorm(), 1e-300);
+  if (jacobian) {
+    jacobian[0] = a.dot(di * yi) / la2;
+    jacobian[1] = -a.dot(dj * yj) / la2;
+    jacobian[2] = -b.dot(ei * ri) / lb2;
+    jacobian[3] = b.dot(ej * rj) / lb2;
+  }
+  return 0.5 * (std::log(la2) - std::log(lb2));
+}
+
 namespace {
 
 // One edge in one view against the same edge in the reference: log(l_v / l_0), scale-free (a
@@ -58,17 +72,12 @@ class EdgeLengthCost : public ceres::SizedCostFunction<1, 1, 1, 1, 1> {
       : yi_(yi), yj_(yj), ri_(ri), rj_(rj) {}
 
   bool Evaluate(double const* const* p, double* residual, double** jac) const override {
-    const double di = std::exp(p[0][0]), dj = std::exp(p[1][0]);
-    const double ei = std::exp(p[2][0]), ej = std::exp(p[3][0]);
-    const Eigen::Vector3d a = di * yi_ - dj * yj_, b = ei * ri_ - ej * rj_;
-    const double la2 = std::max(a.squaredNorm(), 1e-300), lb2 = std::max(b.squaredNorm(), 1e-300);
-    residual[0] = 0.5 * (std::log(la2) - std::log(lb2));
-    if (jac) {
-      if (jac[0]) jac[0][0] = a.dot(di * yi_) / la2;
-      if (jac[1]) jac[1][0] = -a.dot(dj * yj_) / la2;
-      if (jac[2]) jac[2][0] = -b.dot(ei * ri_) / lb2;
-      if (jac[3]) jac[3][0] = b.dot(ej * rj_) / lb2;
-    }
+    const double s[4] = {p[0][0], p[1][0], p[2][0], p[3][0]};
+    double J[4];
+    residual[0] = EdgeLogRatio(yi_, yj_, ri_, rj_, s, jac ? J : nullptr);
+    if (jac)
+      for (int k = 0; k < 4; ++k)
+        if (jac[k]) jac[k][0] = J[k];
     return true;
   }
 

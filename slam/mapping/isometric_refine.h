@@ -59,6 +59,12 @@ IsometricRefineSummary RefineIsometric(const std::vector<std::vector<Eigen::Vect
                                        std::vector<std::vector<double>>* depths,
                                        std::vector<bool>* point_ok);
 
+// One residual of the refinement and its derivatives (exposed for the Jacobian test): edge
+// (i, j) with rays yi, yj in a view and ri, rj in the reference, at log-depths
+// s = (s_i^v, s_j^v, s_i^0, s_j^0); `jacobian` (4 values) may be null.
+double EdgeLogRatio(const Eigen::Vector3d& yi, const Eigen::Vector3d& yj, const Eigen::Vector3d& ri,
+                    const Eigen::Vector3d& rj, const double s[4], double* jacobian);
+
 // The edges of the k-nearest-neighbour graph of `points` (i < j, each once).
 std::vector<std::pair<int, int>> NearestNeighbourEdges(const std::vector<Eigen::Vector2d>& points,
                                                        int k);

@@ -336,6 +336,32 @@ TEST(IsometricRefine, BadInputFailsWithAReason) {
   EXPECT_NE(s.message.find("neighbours"), std::string::npos) << s.message;
 }
 
+TEST(IsometricRefine, AnalyticJacobianMatchesCentralDifferences) {
+  Rng rng(11);
+  for (int trial = 0; trial < 300; ++trial) {
+    auto ray = [&] { return Eigen::Vector3d(rng.Uniform(-0.6, 0.6), rng.Uniform(-0.5, 0.5), 1); };
+    const Eigen::Vector3d yi = ray(), yj = ray(), ri = ray(), rj = ray();
+    double s[4];
+    for (double& v : s) v = rng.Uniform(-1, 1);
+    double J[4];
+    EdgeLogRatio(yi, yj, ri, rj, s, J);
+    for (int k = 0; k < 4; ++k) {
+      const double h = 1e-6;
+      double sp[4], sm[4];
+      std::copy(s, s + 4, sp);
+      std::copy(s, s + 4, sm);
+      sp[k] += h;
+      sm[k] -= h;
+      const double numeric = (EdgeLogRatio(yi, yj, ri, rj, sp, nullptr) - EdgeLogRatio(yi, yj, ri, rj, sm, nullptr)) / (2 * h);
+      EXPECT_NEAR(J[k], numeric, 1e-6 * std::max(1.0, std::abs(numeric))) << "trial " << trial << " k " << k;
+    }
+    // A uniform scale of all four depths changes nothing (the residual is scale-free).
+    double shifted[4];
+    for (int k = 0; k < 4; ++k) shifted[k] = s[k] + 0.7;
+    EXPECT_NEAR(EdgeLogRatio(yi, yj, ri, rj, shifted, nullptr), EdgeLogRatio(yi, yj, ri, rj, s, nullptr), 1e-12);
+  }
+}
+
 TEST(IsometricRefine, NearestNeighbourEdgesAreUniqueAndCoverEveryPoint) {
   std::vector<Eigen::Vector2d> pts;
   Rng rng(3);
