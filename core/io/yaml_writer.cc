@@ -1,6 +1,7 @@
 #include "core/io/yaml_writer.h"
 
 #include <cctype>
+#include <cmath>
 
 #include "core/io/text_io.h"
 
@@ -40,8 +41,17 @@ void YamlWriter::Line(const std::string& key, const std::string& value) {
 
 void YamlWriter::Comment(const std::string& text) { out_ += std::string(indent_, ' ') + "# " + text + "\n"; }
 void YamlWriter::Value(const std::string& key, const std::string& v) { Line(key, Quote(v)); }
-void YamlWriter::Value(const std::string& key, double v) { Line(key, FormatDouble(v, 10)); }
-void YamlWriter::Value(const std::string& key, float v) { Line(key, FormatDouble(v, 7)); }
+namespace {
+// YAML's own spellings of the non-finite numbers (printf's "inf" would read as a string).
+std::string YamlNumber(double v, int digits) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  return FormatDouble(v, digits);
+}
+}  // namespace
+
+void YamlWriter::Value(const std::string& key, double v) { Line(key, YamlNumber(v, 10)); }
+void YamlWriter::Value(const std::string& key, float v) { Line(key, YamlNumber(v, 7)); }
 void YamlWriter::Ints(const std::string& key, const std::vector<int>& v) {
   std::string s = "[";
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
@@ -52,7 +62,7 @@ void YamlWriter::Value(const std::string& key, long v) { Line(key, std::to_strin
 void YamlWriter::Value(const std::string& key, bool v) { Line(key, v ? "true" : "false"); }
 void YamlWriter::Numbers(const std::string& key, const std::vector<double>& v) {
   std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + FormatDouble(v[i], 10);
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + YamlNumber(v[i], 10);
   Line(key, s + "]");
 }
 void YamlWriter::BeginMap(const std::string& key) {

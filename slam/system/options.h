@@ -1,6 +1,7 @@
 // Options of the SD-DefSLAM system (paper section III, Fig. 2; DESIGN.md).
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,7 +26,14 @@ bool ParseKeyframePolicy(const std::string& s, KeyframePolicy* p);
 
 struct MappingOptions {
   WarpOptions warp;
-  NrsfmOptions nrsfm;
+  // NRSfM's uncertainty gate is off in the mapping job (`--nrsfm-max-uncertainty` turns it
+  // on): with it at the bench's 0.1 the re-made templates of mandala level 4 shift and its
+  // scale drift leaves [0.8, 1.25] (0.786; 0.845 without).
+  NrsfmOptions nrsfm = [] {
+    NrsfmOptions n;
+    n.max_uncertainty = std::numeric_limits<double>::infinity();
+    return n;
+  }();
   ShapeFromNormalsOptions sfn;
   // After NRSfM, every keyframe's depths refined by edge-length preservation and the surface
   // taken through them (slam/mapping/isometric_refine.h). Off by default: the paper's NRSfM

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/io/atomic_file.h"
 #include "core/io/ply_io.h"
 #include "core/io/text_io.h"
@@ -143,6 +145,12 @@ TEST(YamlWriter, QuotesWhatWouldBeAmbiguous) {
   y.EndItem();
   y.EndList();
   EXPECT_EQ(y.str(), "a: 1\nm:\n  b: 2.5\nl:\n  - c: x\n    d: true\n");
+  YamlWriter nf;  // non-finite numbers in YAML's spelling, not printf's
+  nf.Value("p", std::numeric_limits<double>::infinity());
+  nf.Value("n", -std::numeric_limits<double>::infinity());
+  nf.Value("q", std::numeric_limits<double>::quiet_NaN());
+  nf.Numbers("v", {1.0, std::numeric_limits<double>::infinity()});
+  EXPECT_EQ(nf.str(), "p: .inf\nn: -.inf\nq: .nan\nv: [1.0, .inf]\n");
 }
 
 TEST(AtomicFile, LeavesNothingBehindWithoutCommit) {
