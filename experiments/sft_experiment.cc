@@ -205,14 +205,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
   // membrane term so that nodes no point observes stay determined. No estimate of a frame
   // can do better on this template than this residual.
   {
-    std::vector<std::pair<int, int>> edges;
-    for (int f = 0; f < tmpl.F.rows(); ++f)
-      for (int k = 0; k < 3; ++k) {
-        const int a = tmpl.F(f, k), b = tmpl.F(f, (k + 1) % 3);
-        edges.emplace_back(std::min(a, b), std::max(a, b));
-      }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    const auto& edges = tmpl.edges;  // unique
     const int nv = static_cast<int>(tmpl.V_rest.rows());
     double sum = 0;
     int frames = 0;
@@ -231,8 +224,8 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
       const int m = static_cast<int>(q.size());
       const double w = 1e-3;  // membrane weight per edge, against m point residuals of ~1
       for (size_t k = 0; k < edges.size(); ++k) {
-        trip.emplace_back(m + static_cast<int>(k), edges[k].first, w);
-        trip.emplace_back(m + static_cast<int>(k), edges[k].second, -w);
+        trip.emplace_back(m + static_cast<int>(k), edges[k][0], w);
+        trip.emplace_back(m + static_cast<int>(k), edges[k][1], -w);
       }
       Eigen::SparseMatrix<double> A(m + static_cast<int>(edges.size()), nv);
       A.setFromTriplets(trip.begin(), trip.end());

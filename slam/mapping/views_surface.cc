@@ -23,8 +23,10 @@ bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
       ip_x.push_back(x0[p]);
       ip_k.push_back(vn.normals[p].k);
     }
+  // The shape-from-normals surface: the result without the refinement, a start with it.
   DepthSurface from_normals;
-  const bool ip_surface = static_cast<int>(ip_x.size()) >= o.sfn.min_points &&
+  const bool want_surface = !o.refine || o.refine_from_nrsfm;
+  const bool ip_surface = want_surface && static_cast<int>(ip_x.size()) >= o.sfn.min_points &&
                           from_normals.Fit(ip_x, ip_k, {}, o.sfn).ok;
   if (!o.refine) {
     if (!ip_surface) {
