@@ -35,6 +35,9 @@ int SftCommand(int argc, char** argv) {
   flags.Int("frames", &o.max_frames, "use only the first N frames; 0 = all");
   flags.Int("points", &o.max_points,
             "embed at most N of the visible tracks (an even subset); 0 = all");
+  flags.Bool("oracle-start", &o.oracle_start,
+             "diagnostic: start every frame at the true pose and the template's best nodes for the "
+             "true points (not tracking; shows where the energy's minimum lies)");
   flags.Double("w-stretch", &o.sft.stretch_weight, "stretching weight");
   flags.Double("w-bend", &o.sft.bending_weight, "bending weight");
   flags.String("bending", &bending, "bending form: length (DefSLAM) | vector | none");
@@ -105,6 +108,7 @@ int SftCommand(int argc, char** argv) {
   y.Value("noise_px", o.noise_px);
   y.Value("outliers", o.outliers);
   y.Value("seed", static_cast<long>(o.seed));
+  y.Value("oracle_start", o.oracle_start);
   y.BeginMap("optimiser");
   y.Value("reprojection_weight", o.sft.reprojection_weight);
   y.Value("huber_px", o.sft.huber_px);
@@ -128,6 +132,8 @@ int SftCommand(int argc, char** argv) {
   y.Value("mean_inlier_fraction", r.mean_inlier_fraction);
   y.Value("true_path_length_m", r.path_length_m);
   y.Value("representation_rmse_mm", r.representation_rmse_mm);
+  y.Value("representation_camera_rmse_mm", r.representation_camera_rmse_mm);
+  y.Value("gauge_ate_mm", r.gauge_ate_mm);
   y.EndMap();
   StagedOutputDir staged;
   st = staged.Begin(out, "run.yaml", "# sdslam run");
@@ -141,8 +147,14 @@ int SftCommand(int argc, char** argv) {
       "%.2f)\n",
       seq_dir.c_str(), static_cast<int>(r.run.frames.size()), r.embedded_points, r.lost_frames,
       100 * r.mean_inlier_fraction, r.mean_ms_per_frame, r.max_ms_per_frame);
-  std::printf("  template floor (best nodes for the true points, per frame): %.2f mm RMS\n",
-              r.representation_rmse_mm);
+  std::printf(
+      "  template floor (best nodes for the true points, per frame): %.2f mm RMS; the camera on "
+      "those nodes: %.2f mm RMS\n",
+      r.representation_rmse_mm, r.representation_camera_rmse_mm);
+  std::printf(
+      "  the ATE of a perfect estimator held near rest (the gauge the images cannot fix): %.2f mm "
+      "(%.2f %% of the path)\n",
+      r.gauge_ate_mm, r.path_length_m > 0 ? 0.1 * r.gauge_ate_mm / r.path_length_m : 0.0);
   std::printf(
       "  true camera path %.3f m; wrote %s (score it: sdslam evaluate --run %s --sequence %s)\n",
       r.path_length_m, out.c_str(), out.c_str(), seq_dir.c_str());

@@ -8,10 +8,12 @@
 #include "core/io/atomic_file.h"
 #include "core/io/ply_io.h"
 #include "core/metrics/evaluate.h"
+#include "core/metrics/sim3.h"
 #include "core/random.h"
 #include <Eigen/Sparse>
 
 #include "experiments/lk_seeds.h"
+#include "slam/deformation/energies.h"
 #include "slam/photometric/lk_tracker.h"
 
 namespace sdslam {
@@ -37,6 +39,89 @@ struct Embedding {
   int track_id;
   EmbeddedPoint point;
 };
+
+// One frame's floor of the template: the node positions that best fit the true positions of
+// the embedded points seen in the frame (their barycentric coordinates fixed, as in the
+// optimiser), with a tiny membrane term so that nodes no point observes stay determined.
+struct FloorFit {
+  bool ok = false;
+  Eigen::MatrixXd X;                  // #V x 3, world frame
+  std::vector<const TrackRow*> seen;  // the frame's visible embedded tracks
+  std::vector<int> point;             // their embedded points
+  double rms_m = 0;                   // RMS distance of the fitted points to the true ones
+};
+
+FloorFit FitFloor(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
+                  const std::map<int, int>& point_of_track,
+                  const std::vector<const TrackRow*>& rows) {
+  FloorFit fit;
+  const int nv = tmpl.num_nodes();
+  std::vector<Eigen::Triplet<double>> trip;
+  std::vector<Eigen::Vector3d> q;
+  for (const TrackRow* t : rows) {
+    auto it = point_of_track.find(t->track_id);
+    if (!t->visible || it == point_of_track.end()) continue;
+    const EmbeddedPoint& e = points[it->second];
+    for (int k = 0; k < 3; ++k)
+      trip.emplace_back(static_cast<int>(q.size()), tmpl.F(e.face, k), e.bary[k]);
+    q.push_back(t->p_in_world);
+    fit.seen.push_back(t);
+    fit.point.push_back(it->second);
+  }
+  if (q.size() < 3) return fit;
+  const int m = static_cast<int>(q.size());
+  const double w = 1e-3;  // membrane weight per edge, against m point residuals of ~1
+  for (size_t k = 0; k < tmpl.edges.size(); ++k) {
+    trip.emplace_back(m + static_cast<int>(k), tmpl.edges[k][0], w);
+    trip.emplace_back(m + static_cast<int>(k), tmpl.edges[k][1], -w);
+  }
+  Eigen::SparseMatrix<double> A(m + static_cast<int>(tmpl.edges.size()), nv);
+  A.setFromTriplets(trip.begin(), trip.end());
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(A.rows(), 3);
+  for (int i = 0; i < m; ++i) b.row(i) = q[i].transpose();
+  const Eigen::SparseMatrix<double> AtA = A.transpose() * A;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(AtA);
+  if (ldlt.info() != Eigen::Success) return fit;
+  fit.X = ldlt.solve(A.transpose() * b);
+  fit.rms_m = std::sqrt(((A * fit.X).topRows(m) - b.topRows(m)).squaredNorm() / m);
+  fit.ok = true;
+  return fit;
+}
+
+// The camera's pose alone, by Gauss-Newton on the reprojections of the given observations of
+// points on fixed nodes X (world), from `start`. False when Ceres finds no usable solution.
+bool SolvePoseOnNodes(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
+                      const std::vector<SftObservation>& obs, const Eigen::MatrixXd& X,
+                      const Camera& cam, Rigid3d* cam_from_world) {
+  const int nv = tmpl.num_nodes();
+  std::vector<double> nodes(3 * static_cast<size_t>(nv));
+  for (int v = 0; v < nv; ++v)
+    for (int k = 0; k < 3; ++k) nodes[3 * v + k] = X(v, k);
+  double pose[7];
+  PoseToBlock(*cam_from_world, pose);
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  PoseManifold manifold;
+  problem.AddParameterBlock(pose, 7, &manifold);
+  for (int v = 0; v < nv; ++v) problem.AddParameterBlock(&nodes[3 * v], 3);
+  for (const SftObservation& ob : obs) {
+    const EmbeddedPoint& e = points[ob.point];
+    problem.AddResidualBlock(new ReprojectionCost(cam, e.bary, ob.uv), nullptr, pose,
+                             &nodes[3 * tmpl.F(e.face, 0)], &nodes[3 * tmpl.F(e.face, 1)],
+                             &nodes[3 * tmpl.F(e.face, 2)]);
+  }
+  for (int v = 0; v < nv; ++v) problem.SetParameterBlockConstant(&nodes[3 * v]);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 20;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable()) return false;
+  *cam_from_world = PoseFromBlock(pose);
+  return true;
+}
 
 }  // namespace
 
@@ -126,6 +211,10 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
     SDSLAM_RETURN_IF_ERROR(lk.Start(seq, 0, uv, o.tracker));
   }
 
+  // The template's floor in every frame (diagnostics below; the oracle start).
+  std::vector<FloorFit> floor(n);
+  for (int f = 0; f < n; ++f) floor[f] = FitFloor(tmpl, points, point_of_track, by_frame[f]);
+
   Rng rng(o.seed * 7919 + 13);
   Rigid3d T = world_from_cam0.Inverse();
   MatrixX3d X = tmpl.V_rest;
@@ -171,7 +260,16 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
     } else {
       Rigid3d estimate = T;
       MatrixX3d Xe = X;
-      const SftSummary s = OptimizeFrame(tmpl, points, obs, cam, T, o.sft, &estimate, &Xe, &inlier);
+      Rigid3d previous = T;
+      if (o.oracle_start && floor[f].ok) {
+        // Not tracking: every frame starts at the truth (the best nodes, the true pose, the
+        // motion prior's previous pose the true one), so the result is the energy's own minimum.
+        previous = poses[f - 1].world_from_cam.Inverse();
+        estimate = poses[f].world_from_cam.Inverse();
+        Xe = floor[f].X;
+      }
+      const SftSummary s =
+          OptimizeFrame(tmpl, points, obs, cam, previous, o.sft, &estimate, &Xe, &inlier);
       row.ms_total = s.time_ms;
       ms_sum += s.time_ms;
       r->max_ms_per_frame = std::max(r->max_ms_per_frame, s.time_ms);
@@ -200,46 +298,53 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
   }
   r->final_mesh = grid_mesh;
   r->final_mesh.V = X;
-  // The template's own floor: per frame the node positions that best fit the true positions of
-  // the embedded points (their barycentric coordinates fixed, as in the optimiser), a tiny
-  // membrane term so that nodes no point observes stay determined. No estimate of a frame
-  // can do better on this template than this residual.
+  // The template's floor: no estimate of a frame can fit the true points better on this
+  // template. The camera it allows: the frame's pose alone from observations with the run's pixel
+  // noise, on the best nodes (in the truth's world frame, so no gauge or scale is left to align),
+  // started at the true pose. And the gauge: the rigid motion that brings the frame's seen
+  // points closest to where they are on the template at rest (where the optimiser's pull toward
+  // rest holds it); cameras and surface moved together by it give the same images, so a perfect
+  // estimator held that way reports the true camera moved by it.
   {
-    const auto& edges = tmpl.edges;  // unique
-    const int nv = static_cast<int>(tmpl.V_rest.rows());
-    double sum = 0;
-    int frames = 0;
+    double sum = 0, cam_sq = 0;
+    int frames = 0, cam_frames = 0;
+    std::vector<Eigen::Vector3d> gauge_cams, true_cams;
+    Rng oracle_rng(o.seed * 104729 + 7);  // its own noise: the run's observations are unchanged
     for (int f = 0; f < n; ++f) {
-      std::vector<Eigen::Triplet<double>> trip;
-      std::vector<Eigen::Vector3d> q;
-      for (const TrackRow* t : by_frame[f]) {
-        auto it = point_of_track.find(t->track_id);
-        if (!t->visible || it == point_of_track.end()) continue;
-        const EmbeddedPoint& e = points[it->second];
-        for (int k = 0; k < 3; ++k)
-          trip.emplace_back(static_cast<int>(q.size()), tmpl.F(e.face, k), e.bary[k]);
-        q.push_back(t->p_in_world);
-      }
-      if (q.size() < 3) continue;
-      const int m = static_cast<int>(q.size());
-      const double w = 1e-3;  // membrane weight per edge, against m point residuals of ~1
-      for (size_t k = 0; k < edges.size(); ++k) {
-        trip.emplace_back(m + static_cast<int>(k), edges[k][0], w);
-        trip.emplace_back(m + static_cast<int>(k), edges[k][1], -w);
-      }
-      Eigen::SparseMatrix<double> A(m + static_cast<int>(edges.size()), nv);
-      A.setFromTriplets(trip.begin(), trip.end());
-      Eigen::MatrixXd b = Eigen::MatrixXd::Zero(A.rows(), 3);
-      for (int i = 0; i < m; ++i) b.row(i) = q[i].transpose();
-      const Eigen::SparseMatrix<double> AtA = A.transpose() * A;
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(AtA);
-      if (ldlt.info() != Eigen::Success) continue;
-      const Eigen::MatrixXd Xf = ldlt.solve(A.transpose() * b);
-      const Eigen::MatrixXd res = (A * Xf).topRows(m) - b.topRows(m);
-      sum += std::sqrt(res.squaredNorm() / m);
+      const FloorFit& fit = floor[f];
+      if (!fit.ok) continue;
+      sum += fit.rms_m;
       ++frames;
+      std::vector<Eigen::Vector3d> src, dst;
+      for (size_t i = 0; i < fit.seen.size(); ++i) {
+        src.push_back(fit.seen[i]->p_in_world);
+        dst.push_back(PointOnMesh(tmpl.F, tmpl.V_rest, points[fit.point[i]]));
+      }
+      Sim3 G;
+      if (AlignUmeyama(src, dst, false, &G)) {
+        gauge_cams.push_back(G * poses[f].world_from_cam.translation);
+        true_cams.push_back(poses[f].world_from_cam.translation);
+      }
+      if (f == 0 || fit.seen.size() < 6) continue;
+      std::vector<SftObservation> obs;
+      for (size_t i = 0; i < fit.seen.size(); ++i)
+        obs.push_back({fit.point[i], fit.seen[i]->uv + o.noise_px * Eigen::Vector2d(
+                                                                    oracle_rng.Gaussian(),
+                                                                    oracle_rng.Gaussian())});
+      Rigid3d pose = poses[f].world_from_cam.Inverse();
+      if (!SolvePoseOnNodes(tmpl, points, obs, fit.X, cam, &pose)) continue;
+      cam_sq += (pose.Inverse().translation - poses[f].world_from_cam.translation).squaredNorm();
+      ++cam_frames;
     }
     r->representation_rmse_mm = frames ? 1000 * sum / frames : 0;
+    r->representation_camera_rmse_mm = cam_frames ? 1000 * std::sqrt(cam_sq / cam_frames) : 0;
+    Sim3 A;
+    if (gauge_cams.size() >= 3 && AlignUmeyama(gauge_cams, true_cams, true, &A)) {
+      double sq = 0;
+      for (size_t i = 0; i < gauge_cams.size(); ++i)
+        sq += (A * gauge_cams[i] - true_cams[i]).squaredNorm();
+      r->gauge_ate_mm = 1000 * std::sqrt(sq / gauge_cams.size());
+    }
   }
   r->mean_ms_per_frame = optimised ? ms_sum / optimised : 0;
   r->mean_inlier_fraction = optimised ? inlier_sum / optimised : 0;

@@ -26,6 +26,10 @@ struct SftExperimentOptions {
   uint64_t seed = 1;    // for noise and outliers
   int max_frames = 0;   // 0 = all
   int max_points = 0;   // embed at most this many tracks (an even subset); 0 = all
+  // Diagnostic, not tracking: every frame starts at the true pose and the template's floor (the
+  // best nodes for the true points), with the true previous pose for the motion prior; what
+  // the run then reports is how far the energy's own minimum lies from the truth.
+  bool oracle_start = false;
   SftOptions sft;
   TrackerOptions tracker;  // lk: the tracker (gain-bias by default)
   bool Check(std::string* why) const;
@@ -40,6 +44,16 @@ struct SftExperimentResult {
   // The template's floor: per frame, the RMS residual of the best node positions for the true
   // positions of the embedded points (mean over frames, like rmse_mm).
   double representation_rmse_mm = 0;
+  // The camera error that floor allows: per frame the pose alone, from the frame's observations
+  // (same pixel noise), on those best nodes in the truth's world frame; RMS of the camera
+  // centre's error over frames 1.. (no alignment: the nodes carry the truth's gauge and scale).
+  double representation_camera_rmse_mm = 0;
+  // The world-frame ATE (Sim(3)-aligned, as `sdslam evaluate` computes it) of a perfect estimator
+  // whose template is held where the pull toward rest holds it: per frame, the true camera moved
+  // by the rigid motion that brings the best nodes closest to rest. What the images cannot tell
+  // apart (camera and surface moving rigidly together), and the generator's world frame fixes
+  // differently.
+  double gauge_ate_mm = 0;
   int lost_frames = 0;
   int embedded_points = 0;
 };

@@ -37,6 +37,7 @@ class SftBench : public ::testing::Test {
   struct Score {
     double rmse_mm, ate_mm, path_m;
     double camera_surface_mm = 0, floor_mm = 0;
+    double floor_camera_mm = 0, gauge_ate_mm = 0;
   };
   static Score Run(int level, SftExperimentOptions o = Defaults(), bool expect_no_loss = true) {
     const SequenceReader& seq = Mandala(level);
@@ -51,8 +52,13 @@ class SftBench : public ::testing::Test {
     if (expect_no_loss) {
       EXPECT_EQ(e.frames_evaluated, 45) << "level " << level;
     }
-    return {e.rmse_mm, e.ate_rmse_mm.value_or(1e9), r.path_length_m,
-            e.camera_surface_rmse_mm.value_or(1e9), r.representation_rmse_mm};
+    return {e.rmse_mm,
+            e.ate_rmse_mm.value_or(1e9),
+            r.path_length_m,
+            e.camera_surface_rmse_mm.value_or(1e9),
+            r.representation_rmse_mm,
+            r.representation_camera_rmse_mm,
+            r.gauge_ate_mm};
   }
   static SftExperimentOptions Defaults() {
     SftExperimentOptions o;
@@ -86,6 +92,33 @@ TEST_F(SftBench, ErrorGrowsWithTheLevelWithinTheBounds) {
   EXPECT_GT(l4.floor_mm, l2.floor_mm);
   EXPECT_GT(l2.floor_mm, 0.3);
   EXPECT_LT(l4.floor_mm, l4.rmse_mm);
+}
+
+// What the images allow. On the rigid cloth without noise everything is exact: the best nodes
+// are the template, the camera on them is the true one, the gauge does not move, and the
+// energy's minimum (oracle start) is the truth. On the waving cloth the camera on the best
+// nodes stays sub-millimetre while a perfect estimator held near rest is off by the gauge, and
+// the optimiser started at the truth stays near it.
+TEST_F(SftBench, FloorsOfTheCameraAndTheGauge) {
+  SftExperimentOptions exact;
+  const Score rigid = Run(0, exact);
+  exact.oracle_start = true;
+  exact.sft.camera_prior.setZero();  // it pulls toward no motion: 0.37 mm here
+  const Score rigid_oracle = Run(0, exact);
+  EXPECT_LT(rigid.floor_camera_mm, 0.01);
+  EXPECT_LT(rigid.gauge_ate_mm, 1e-4);
+  EXPECT_LT(rigid_oracle.rmse_mm, 0.05);
+  EXPECT_LT(rigid_oracle.ate_mm, 0.05);
+
+  SftExperimentOptions oracle = Defaults();
+  oracle.oracle_start = true;
+  const Score l2 = Run(2), l2_oracle = Run(2, oracle);
+  EXPECT_LT(l2.floor_camera_mm, 1.0);
+  EXPECT_GT(l2.gauge_ate_mm, 5 * l2.floor_camera_mm)
+      << "gauge " << l2.gauge_ate_mm << " mm, camera on the floor " << l2.floor_camera_mm;
+  EXPECT_LT(l2_oracle.rmse_mm, 1.2 * l2.rmse_mm)
+      << "oracle start " << l2_oracle.rmse_mm << " mm, tracking " << l2.rmse_mm;
+  EXPECT_GT(l2_oracle.rmse_mm, l2.floor_mm);
 }
 
 TEST_F(SftBench, GrossOutliersCostLittle) {
