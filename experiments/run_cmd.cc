@@ -114,6 +114,9 @@ int RunCommand(int argc, char** argv) {
   flags.Double("w-stretch", &o.sft.stretch_weight, "deformable optimisation: stretching weight");
   flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
   flags.Double("w-rest", &o.sft.rest_weight, "deformable optimisation: pull toward rest");
+  flags.Double("sft-restart-blend", &o.sft.restart_blend,
+               "deformable optimisation: also solve from the start moved this fraction back to "
+               "rest, keep the better by consensus (0 = one start; `sdslam sft` uses 0.5)");
   bool banded_wide = false;
   flags.Bool("banded-wide", &banded_wide, "banded solver: the exact Gauss-Newton matrix in a band twice as wide (default: bending's wide couplings bounded on the diagonal)");
   flags.String("solver", &o.sft.solver, "deformable optimisation: ceres | banded");
@@ -256,6 +259,7 @@ int RunCommand(int argc, char** argv) {
   y.Value("stretch_weight", o.sft.stretch_weight);
   y.Value("bending_weight", o.sft.bending_weight);
   y.Value("rest_weight", o.sft.rest_weight);
+  y.Value("sft_restart_blend", o.sft.restart_blend);
   y.Value("solver", o.sft.solver);
   y.Value("linear_solver", o.sft.linear_solver);
   y.EndMap();

@@ -38,6 +38,11 @@ int SftCommand(int argc, char** argv) {
   flags.Bool("oracle-start", &o.oracle_start,
              "diagnostic: start every frame at the true pose and the template's best nodes for the "
              "true points (not tracking; shows where the energy's minimum lies)");
+  flags.Double("restart-blend", &o.sft.restart_blend,
+               "also solve each frame from the previous nodes moved this fraction back to rest; "
+               "keep the better by consensus (0 = one start)");
+  flags.Int("restart-iterations", &o.sft.restart_iterations,
+            "LM iterations per outlier round of that second start");
   flags.Double("w-stretch", &o.sft.stretch_weight, "stretching weight");
   flags.Double("w-bend", &o.sft.bending_weight, "bending weight");
   flags.String("bending", &bending, "bending form: length (DefSLAM) | vector | none");
@@ -120,6 +125,9 @@ int SftCommand(int argc, char** argv) {
   y.Value("camera_prior_translation", w_trans);
   y.Value("rings", o.sft.rings);
   y.Value("iterations_per_round", o.sft.iterations_per_round);
+  y.Value("restart_blend", o.sft.restart_blend);
+  y.Value("restart_iterations", o.sft.restart_iterations);
+  y.Value("restart_score_cap_px", o.sft.restart_score_cap_px);
   y.Value("solver", o.sft.solver);
   y.Value("linear_solver", o.sft.linear_solver);
   std::vector<double> thr(o.sft.outlier_thresholds_px.begin(), o.sft.outlier_thresholds_px.end());
@@ -128,6 +136,7 @@ int SftCommand(int argc, char** argv) {
   y.BeginMap("result");
   y.Value("embedded_points", r.embedded_points);
   y.Value("lost_frames", r.lost_frames);
+  y.Value("restarted_frames", r.restarted_frames);
   y.Value("mean_ms_per_frame", r.mean_ms_per_frame);
   y.Value("mean_inlier_fraction", r.mean_inlier_fraction);
   y.Value("true_path_length_m", r.path_length_m);
@@ -143,9 +152,10 @@ int SftCommand(int argc, char** argv) {
   if (st.ok()) st = staged.Commit();
   if (!st.ok()) return ReportError("sft", st.message(), 1);
   std::printf(
-      "sft on %s: %d frames, %d embedded points, %d lost, inliers %.1f %%, %.2f ms per frame (max "
-      "%.2f)\n",
+      "sft on %s: %d frames, %d embedded points, %d lost, %d kept the second start, inliers "
+      "%.1f %%, %.2f ms per frame (max %.2f)\n",
       seq_dir.c_str(), static_cast<int>(r.run.frames.size()), r.embedded_points, r.lost_frames,
+      r.restarted_frames,
       100 * r.mean_inlier_fraction, r.mean_ms_per_frame, r.max_ms_per_frame);
   std::printf(
       "  template floor (best nodes for the true points, per frame): %.2f mm RMS; the camera on "

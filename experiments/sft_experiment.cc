@@ -275,6 +275,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
       r->max_ms_per_frame = std::max(r->max_ms_per_frame, s.time_ms);
       ++optimised;
       if (s.ok) {
+        r->restarted_frames += s.restarted;
         T = estimate;
         X = Xe;
         row.state = TrackingState::kOk;

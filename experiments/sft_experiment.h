@@ -19,6 +19,9 @@
 namespace sdslam {
 
 struct SftExperimentOptions {
+  // The bench solves every frame from two starts (the previous estimate, and halfway back to
+  // rest: SftOptions::restart_blend); the system's default is one start (latency).
+  SftExperimentOptions() { sft.restart_blend = 0.5; }
   std::string correspondences = "gt";  // gt | lk
   int grid = 10;                       // template nodes per side
   double noise_px = 0;                 // gt: Gaussian pixel noise (std. dev.) on the observations
@@ -55,6 +58,7 @@ struct SftExperimentResult {
   // differently.
   double gauge_ate_mm = 0;
   int lost_frames = 0;
+  int restarted_frames = 0;  // frames whose kept solution came from the second start
   int embedded_points = 0;
 };
 

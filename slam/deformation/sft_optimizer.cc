@@ -29,6 +29,9 @@ bool SftOptions::Check(std::string* why) const {
   for (double t : outlier_thresholds_px)
     if (!(t > 0)) return fail("outlier thresholds must be > 0");
   if (iterations_per_round < 1) return fail("iterations per round must be >= 1");
+  if (!(restart_blend >= 0) || restart_blend > 1) return fail("restart blend must be in [0, 1]");
+  if (restart_iterations < 1) return fail("restart iterations must be >= 1");
+  if (!(restart_score_cap_px > 0)) return fail("restart score cap must be > 0");
   if (!(function_tolerance > 0) || function_tolerance >= 1)
     return fail("function tolerance must be in (0, 1)");
   if (solver != "ceres" && solver != "banded")
@@ -433,17 +436,15 @@ class BandedProblem {
 
 }  // namespace
 
-SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
-                         const std::vector<SftObservation>& obs, const Camera& camera,
-                         const Rigid3d& previous, const SftOptions& o, Rigid3d* cam_from_world,
-                         MatrixX3d* X, std::vector<bool>* inlier_out) {
+namespace {
+
+// One solve from the given start: the outlier rounds.
+SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
+                     const std::vector<SftObservation>& obs, const Camera& camera,
+                     const Rigid3d& previous, const SftOptions& o, Rigid3d* cam_from_world,
+                     MatrixX3d* X, std::vector<bool>* inlier_out) {
   const auto t0 = std::chrono::steady_clock::now();
   SftSummary s;
-  std::string why;
-  if (!o.Check(&why)) {
-    s.message = why;
-    return s;
-  }
   s.observations = static_cast<int>(obs.size());
   std::vector<bool> inlier(obs.size(), true);
   auto valid = [&](size_t i) {
@@ -532,6 +533,59 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
   if (inlier_out) *inlier_out = inlier;
   s.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+// The consensus score of a solution: sum over every observation of min(e^2, cap^2).
+double ConsensusScore(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
+                      const std::vector<SftObservation>& obs, const Camera& camera,
+                      const Rigid3d& T, const MatrixX3d& X, double cap_px) {
+  double score = 0;
+  for (const SftObservation& ob : obs) {
+    if (ob.point < 0 || ob.point >= static_cast<int>(points.size()) ||
+        points[ob.point].face < 0)
+      continue;
+    const double e = ReprojectionErrorPx(tmpl, points[ob.point], camera, T, X, ob.uv);
+    score += std::isfinite(e) ? std::min(e * e, cap_px * cap_px) : cap_px * cap_px;
+  }
+  return score;
+}
+
+}  // namespace
+
+SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
+                         const std::vector<SftObservation>& obs, const Camera& camera,
+                         const Rigid3d& previous, const SftOptions& o, Rigid3d* cam_from_world,
+                         MatrixX3d* X, std::vector<bool>* inlier_out) {
+  std::string why;
+  if (!o.Check(&why)) {
+    SftSummary s;
+    s.message = why;
+    return s;
+  }
+  const Rigid3d start_pose = *cam_from_world;
+  const MatrixX3d start_nodes = *X;
+  SftSummary s = SolveFrom(tmpl, points, obs, camera, previous, o, cam_from_world, X, inlier_out);
+  if (!(o.restart_blend > 0)) return s;
+  SftOptions o2 = o;
+  o2.iterations_per_round = o.restart_iterations;
+  Rigid3d T2 = start_pose;
+  MatrixX3d X2 = start_nodes + o.restart_blend * (tmpl.V_rest - start_nodes);
+  std::vector<bool> inlier2;
+  SftSummary s2 = SolveFrom(tmpl, points, obs, camera, previous, o2, &T2, &X2, &inlier2);
+  const double time_ms = s.time_ms + s2.time_ms;
+  const int iterations = s.iterations + s2.iterations;
+  const double cap = o.restart_score_cap_px;
+  if (s2.ok && (!s.ok || ConsensusScore(tmpl, points, obs, camera, T2, X2, cap) <
+                             ConsensusScore(tmpl, points, obs, camera, *cam_from_world, *X, cap))) {
+    s = s2;
+    s.restarted = true;
+    *cam_from_world = T2;
+    *X = X2;
+    if (inlier_out) *inlier_out = inlier2;
+  }
+  s.time_ms = time_ms;
+  s.iterations = iterations;
   return s;
 }
 

@@ -47,6 +47,16 @@ struct SftOptions {
   // half as wide). false: the exact Gauss-Newton matrix in a band twice as wide.
   bool banded_narrow = true;
   int num_threads = 1;
+  // A second start (off at 0): the frame is also solved from the given nodes moved this
+  // fraction of the way back to rest (same pose start, `restart_iterations` per round), and the
+  // solution with the lower consensus score is kept: sum over ALL observations of
+  // min(e^2, cap^2), e the reprojection error in pixels. The two solutions' own costs cannot be
+  // compared: each is normalised over its own inliers. Measured on mandala level 4 (300 frames,
+  // README): sequential tracking slides into a tilted local minimum that a start halfway to
+  // rest leaves.
+  double restart_blend = 0.0;
+  int restart_iterations = 15;
+  double restart_score_cap_px = 4.0;
   bool Check(std::string* why) const;
 };
 
@@ -65,6 +75,7 @@ struct SftSummary {
   int free_nodes = 0;
   double time_ms = 0;
   double rms_reprojection_px = 0;  // over the final inliers
+  bool restarted = false;  // the second start (restart_blend) won
 };
 
 // Optimises cam_from_world and the free nodes of X (world positions, #V x 3) for one frame.

@@ -135,9 +135,12 @@ TEST_F(SftBench, StretchingAndBendingEachDoTheirJob) {
   SftExperimentOptions no_stretch = Defaults();
   no_stretch.sft.stretch_weight = 0;
   EXPECT_GT(Run(4, no_stretch, false).rmse_mm, 2 * full.rmse_mm);
-  // Bending carries the shape into faces no point observes: 40 points on 162 faces.
+  // Bending carries the shape into faces no point observes: 40 points on 162 faces. Measured
+  // with one start: the second start's blend toward rest also holds unobserved faces, which
+  // would hide part of what bending does (with it: 7.8 against 9.3 mm).
   SftExperimentOptions sparse = Defaults(), sparse_no_bend = Defaults();
   sparse.max_points = sparse_no_bend.max_points = 40;
+  sparse.sft.restart_blend = sparse_no_bend.sft.restart_blend = 0;
   sparse_no_bend.sft.bending = BendingForm::kNone;
   const Score with = Run(4, sparse, false),
               without = Run(4, sparse_no_bend, false);  // few points: some frames < 20

@@ -47,6 +47,53 @@ TEST(SftOptimizer, RecoversAMovedCameraOnARigidTemplate) {
   EXPECT_GT(s.iterations, 0);
 }
 
+// A previous estimate far off: the flat template's nodes start on an egg-crate of +-15 cm. One
+// start ends 8 mm off within its iterations; the second start, halfway to rest, reaches the
+// truth, and the consensus score keeps it.
+TEST(SftOptimizer, ASecondStartTowardRestRecoversAFarStart) {
+  const TriangleMesh m = MakeGridMesh(
+      10, 10, [](double u, double v) { return Eigen::Vector3d(0.6 * u - 0.3, 0.6 * v - 0.3, 0); });
+  const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
+  const Camera cam = MakeDefaultCamera(640, 480, 30);
+  Rng rng(11);
+  std::vector<EmbeddedPoint> pts;
+  for (int i = 0; i < 200; ++i) {
+    EmbeddedPoint p;
+    LocateOnGrid(10, 10, {rng.Uniform(0.02, 0.98), rng.Uniform(0.02, 0.98)}, &p.face, &p.bary);
+    pts.push_back(p);
+  }
+  const Rigid3d truth = LookAt({0.02, 0.01, -0.7}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  std::vector<SftObservation> obs;
+  for (size_t i = 0; i < pts.size(); ++i)
+    obs.push_back({static_cast<int>(i), cam.Project(truth * PointOnMesh(t.F, t.V_rest, pts[i]))});
+  MatrixX3d far = t.V_rest;
+  for (int i = 0; i < far.rows(); ++i)
+    far(i, 2) = -0.15 * std::sin(far(i, 0) / 0.3 * 5) * std::sin(far(i, 1) / 0.3 * 3);
+  SftOptions one;
+  SftOptions two = one;
+  two.restart_blend = 0.5;
+  Rigid3d T1 = truth, T2 = truth;
+  MatrixX3d X1 = far, X2 = far;
+  const SftSummary s1 = OptimizeFrame(t, pts, obs, cam, truth, one, &T1, &X1);
+  const SftSummary s2 = OptimizeFrame(t, pts, obs, cam, truth, two, &T2, &X2);
+  ASSERT_TRUE(s2.ok) << s2.message;
+  EXPECT_TRUE(s2.restarted);
+  EXPECT_FALSE(s1.restarted);
+  const double err1 = (X1 - t.V_rest).rowwise().norm().maxCoeff();
+  const double err2 = (X2 - t.V_rest).rowwise().norm().maxCoeff();
+  EXPECT_GT(err1, 0.004) << "one start already converged: the test shows nothing";
+  EXPECT_LT(err2, 0.001);
+  EXPECT_LT((T2.Inverse().translation - truth.Inverse().translation).norm(), 1e-4);
+  EXPECT_GT(s2.iterations, s1.iterations);
+  // Off by default, and the bad blend is refused.
+  EXPECT_EQ(SftOptions().restart_blend, 0.0);
+  SftOptions bad;
+  bad.restart_blend = 1.5;
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("restart blend"), std::string::npos);
+}
+
 TEST(SftOptimizer, TooFewObservationsIsAnExpectedFailure) {
   const TriangleMesh m =
       MakeGridMesh(4, 4, [](double u, double v) { return Eigen::Vector3d(u, v, 0); });
