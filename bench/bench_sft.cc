@@ -48,7 +48,7 @@ struct Problem {
   }
 };
 
-void BM_OptimizeFrame(benchmark::State& state, const char* solver) {
+void BM_OptimizeFrame(benchmark::State& state, const char* solver, bool two_starts) {
   const int grid = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
   const Problem p(grid, n);
   SftOptions o;
@@ -57,6 +57,7 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver) {
   else
     o.linear_solver = solver;
   o.num_threads = 1;
+  if (two_starts) o.restart_blend = 0.5;  // as `sdslam sft` runs it
   SftSummary s;
   Rigid3d T;
   MatrixX3d X;
@@ -76,6 +77,7 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver) {
       1000 * (T.Inverse().translation - p.truth.Inverse().translation).norm();
   state.counters["max_node_err_mm"] = 1000 * err;
   state.counters["unknowns"] = 3 * s.free_nodes + 6;
+  state.counters["restarted"] = s.restarted;
 }
 void Sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"grid", "obs"});
@@ -83,11 +85,20 @@ void Sizes(benchmark::internal::Benchmark* b) {
     for (int n : {100, 300, 1000}) b->Args({g, n});
   b->Unit(benchmark::kMillisecond);
 }
-BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky, "sparse-cholesky")->Apply(Sizes);
-BENCHMARK_CAPTURE(BM_OptimizeFrame, cgnr, "cgnr")->Apply(Sizes);
-BENCHMARK_CAPTURE(BM_OptimizeFrame, banded, "banded")->Apply(Sizes);
+BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky, "sparse-cholesky", false)->Apply(Sizes);
+BENCHMARK_CAPTURE(BM_OptimizeFrame, cgnr, "cgnr", false)->Apply(Sizes);
+BENCHMARK_CAPTURE(BM_OptimizeFrame, banded, "banded", false)->Apply(Sizes);
+// The second start toward rest (SftOptions::restart_blend, the `sdslam sft` default).
+BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky_two_starts, "sparse-cholesky", true)
+    ->ArgNames({"grid", "obs"})
+    ->Args({10, 300})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OptimizeFrame, banded_two_starts, "banded", true)
+    ->ArgNames({"grid", "obs"})
+    ->Args({10, 300})
+    ->Unit(benchmark::kMillisecond);
 // Dense normal equations for reference, on the small template only (seconds on the large one).
-BENCHMARK_CAPTURE(BM_OptimizeFrame, dense_cholesky, "dense-cholesky")
+BENCHMARK_CAPTURE(BM_OptimizeFrame, dense_cholesky, "dense-cholesky", false)
     ->ArgNames({"grid", "obs"})
     ->Args({10, 300})
     ->Unit(benchmark::kMillisecond);
