@@ -19,19 +19,22 @@ class SftBench : public ::testing::Test {
   static void SetUpTestSuite() { dir_ = new TempDir(); }
   static void TearDownTestSuite() { delete dir_; }
 
-  static const SequenceReader& Mandala(int level) {
-    auto it = cache_.find(level);
+  // Sequences of 45 frames, cached by level; `frames` > 45 are keyed apart.
+  static const SequenceReader& Mandala(int level, int frames = 45) {
+    const int key = level + 100 * (frames == 45 ? 0 : frames);
+    auto it = cache_.find(key);
     if (it != cache_.end()) return it->second;
     SceneOptions o;
     o.scene = "mandala";
     o.level = level;
-    o.frames = 45;
+    o.frames = frames;
     o.seed = 1;
-    const std::string path = *dir_ / ("mandala" + std::to_string(level));
+    const std::string path =
+        *dir_ / ("mandala" + std::to_string(level) + "_" + std::to_string(frames));
     FolderSequenceWriter w(path);
     EXPECT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
-    EXPECT_TRUE(cache_[level].Open(path).ok());
-    return cache_[level];
+    EXPECT_TRUE(cache_[key].Open(path).ok());
+    return cache_[key];
   }
 
   struct Score {
@@ -39,8 +42,9 @@ class SftBench : public ::testing::Test {
     double camera_surface_mm = 0, floor_mm = 0;
     double floor_camera_mm = 0, gauge_ate_mm = 0;
   };
-  static Score Run(int level, SftExperimentOptions o = Defaults(), bool expect_no_loss = true) {
-    const SequenceReader& seq = Mandala(level);
+  static Score Run(int level, SftExperimentOptions o = Defaults(), bool expect_no_loss = true,
+                   int frames = 45) {
+    const SequenceReader& seq = Mandala(level, frames);
     SftExperimentResult r;
     EXPECT_TRUE(RunSftExperiment(seq, o, &r).ok());
     if (expect_no_loss) {
@@ -50,7 +54,7 @@ class SftBench : public ::testing::Test {
     EvaluationResult e;
     EXPECT_TRUE(EvaluateRun(seq, r.run, EvaluateOptions(), &e).ok());
     if (expect_no_loss) {
-      EXPECT_EQ(e.frames_evaluated, 45) << "level " << level;
+      EXPECT_EQ(e.frames_evaluated, frames) << "level " << level;
     }
     return {e.rmse_mm,
             e.ate_rmse_mm.value_or(1e9),
@@ -119,6 +123,17 @@ TEST_F(SftBench, FloorsOfTheCameraAndTheGauge) {
   EXPECT_LT(l2_oracle.rmse_mm, 1.2 * l2.rmse_mm)
       << "oracle start " << l2_oracle.rmse_mm << " mm, tracking " << l2.rmse_mm;
   EXPECT_GT(l2_oracle.rmse_mm, l2.floor_mm);
+}
+
+// Level 4 over the generator's default length (300 frames), where one start slides into a
+// tilted local minimum around frames 150-175 (11.6 mm; README): with the second start the
+// bound holds and the camera stays within ~1 % of the path against the surface it sees
+// (measured 8.3-8.5 mm and 0.97-0.99 % over four noise seeds).
+TEST_F(SftBench, LevelFourOverTheDefaultLengthStaysWithinTheBound) {
+  const Score l4 = Run(4, Defaults(), true, 300);
+  EXPECT_LE(l4.rmse_mm, 10.0);
+  EXPECT_LE(l4.camera_surface_mm, 0.012 * 1000 * l4.path_m)
+      << "camera_surface " << l4.camera_surface_mm << " mm, path " << l4.path_m << " m";
 }
 
 TEST_F(SftBench, GrossOutliersCostLittle) {
