@@ -563,14 +563,14 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
     s.message = why;
     return s;
   }
-  const Rigid3d start_pose = *cam_from_world;
-  const MatrixX3d start_nodes = *X;
+  if (!(o.restart_blend > 0))
+    return SolveFrom(tmpl, points, obs, camera, previous, o, cam_from_world, X, inlier_out);
+  // The second start, taken before the first solve moves the given one.
+  Rigid3d T2 = *cam_from_world;
+  MatrixX3d X2 = *X + o.restart_blend * (tmpl.V_rest - *X);
   SftSummary s = SolveFrom(tmpl, points, obs, camera, previous, o, cam_from_world, X, inlier_out);
-  if (!(o.restart_blend > 0)) return s;
   SftOptions o2 = o;
   o2.iterations_per_round = o.restart_iterations;
-  Rigid3d T2 = start_pose;
-  MatrixX3d X2 = start_nodes + o.restart_blend * (tmpl.V_rest - start_nodes);
   std::vector<bool> inlier2;
   SftSummary s2 = SolveFrom(tmpl, points, obs, camera, previous, o2, &T2, &X2, &inlier2);
   const double time_ms = s.time_ms + s2.time_ms;

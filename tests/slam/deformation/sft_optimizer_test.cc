@@ -8,26 +8,45 @@
 namespace sdslam {
 namespace {
 
+// A flat 0.6 m 10x10 template at z = 0 with n points embedded at random (away from the border
+// by `margin` of the grid), and their exact observations from a camera pose.
+struct FlatSheet {
+  Template t;
+  Camera cam = MakeDefaultCamera(640, 480, 30);
+  std::vector<EmbeddedPoint> pts;
+  FlatSheet(int n, double margin, Rng* rng) {
+    const TriangleMesh m = MakeGridMesh(10, 10, [](double u, double v) {
+      return Eigen::Vector3d(0.6 * u - 0.3, 0.6 * v - 0.3, 0);
+    });
+    t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
+    for (int i = 0; i < n; ++i) {
+      EmbeddedPoint p;
+      LocateOnGrid(10, 10, {rng->Uniform(margin, 1 - margin), rng->Uniform(margin, 1 - margin)},
+                   &p.face, &p.bary);
+      pts.push_back(p);
+    }
+  }
+  std::vector<SftObservation> Observe(const Rigid3d& cam_from_world) const {
+    std::vector<SftObservation> obs;
+    for (size_t i = 0; i < pts.size(); ++i)
+      obs.push_back({static_cast<int>(i),
+                     cam.Project(cam_from_world * PointOnMesh(t.F, t.V_rest, pts[i]))});
+    return obs;
+  }
+};
+
 // A flat 0.6 m template at z = 0, seen from z = -0.7 by a camera that moves; exact observations
 // of 150 embedded points: the pose comes back exactly and the surface stays flat.
 TEST(SftOptimizer, RecoversAMovedCameraOnARigidTemplate) {
-  const TriangleMesh m = MakeGridMesh(
-      10, 10, [](double u, double v) { return Eigen::Vector3d(0.6 * u - 0.3, 0.6 * v - 0.3, 0); });
-  const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
-  const Camera cam = MakeDefaultCamera(640, 480, 30);
   Rng rng(7);
-  std::vector<EmbeddedPoint> pts;
-  for (int i = 0; i < 150; ++i) {
-    EmbeddedPoint p;
-    LocateOnGrid(10, 10, {rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95)}, &p.face, &p.bary);
-    pts.push_back(p);
-  }
+  const FlatSheet sheet(150, 0.05, &rng);
+  const Template& t = sheet.t;
+  const Camera& cam = sheet.cam;
+  const auto& pts = sheet.pts;
   const Rigid3d prev = LookAt({0, 0, -0.7}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
   const Rigid3d truth =
       LookAt({0.03, -0.02, -0.68}, {0.01, 0, 0}, Eigen::Vector3d(0.05, 1, 0)).Inverse();
-  std::vector<SftObservation> obs;
-  for (size_t i = 0; i < pts.size(); ++i)
-    obs.push_back({static_cast<int>(i), cam.Project(truth * PointOnMesh(t.F, t.V_rest, pts[i]))});
+  std::vector<SftObservation> obs = sheet.Observe(truth);
   // 10 gross outliers.
   for (int i = 0; i < 10; ++i)
     obs[i * 7].uv += Eigen::Vector2d(rng.Uniform(20, 40), rng.Uniform(-40, -20));
@@ -51,21 +70,13 @@ TEST(SftOptimizer, RecoversAMovedCameraOnARigidTemplate) {
 // start ends 8 mm off within its iterations; the second start, halfway to rest, reaches the
 // truth, and the consensus score keeps it.
 TEST(SftOptimizer, ASecondStartTowardRestRecoversAFarStart) {
-  const TriangleMesh m = MakeGridMesh(
-      10, 10, [](double u, double v) { return Eigen::Vector3d(0.6 * u - 0.3, 0.6 * v - 0.3, 0); });
-  const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
-  const Camera cam = MakeDefaultCamera(640, 480, 30);
   Rng rng(11);
-  std::vector<EmbeddedPoint> pts;
-  for (int i = 0; i < 200; ++i) {
-    EmbeddedPoint p;
-    LocateOnGrid(10, 10, {rng.Uniform(0.02, 0.98), rng.Uniform(0.02, 0.98)}, &p.face, &p.bary);
-    pts.push_back(p);
-  }
+  const FlatSheet sheet(200, 0.02, &rng);
+  const Template& t = sheet.t;
+  const Camera& cam = sheet.cam;
+  const auto& pts = sheet.pts;
   const Rigid3d truth = LookAt({0.02, 0.01, -0.7}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
-  std::vector<SftObservation> obs;
-  for (size_t i = 0; i < pts.size(); ++i)
-    obs.push_back({static_cast<int>(i), cam.Project(truth * PointOnMesh(t.F, t.V_rest, pts[i]))});
+  const std::vector<SftObservation> obs = sheet.Observe(truth);
   MatrixX3d far = t.V_rest;
   for (int i = 0; i < far.rows(); ++i)
     far(i, 2) = -0.15 * std::sin(far(i, 0) / 0.3 * 5) * std::sin(far(i, 1) / 0.3 * 3);
