@@ -166,9 +166,14 @@ void BM_WholeKeyframe(benchmark::State& state) {
   for (int j = 1; j <= 5; ++j) job.others.push_back(D().x[j]);
   MappingOptions o = Options();
   o.isometric_refine = state.range(0) == 1;
-  std::string method;
-  for (auto _ : state) method = RunMappingJob(job, o).method;
-  state.SetLabel(method);
+  MappingResult r;
+  for (auto _ : state) r = RunMappingJob(job, o);
+  if (r.method != TemplateSource::kNrsfm) {
+    state.SkipWithError(("the keyframe's template is not NRSfM's: " +
+                         std::string(TemplateSourceName(r.method)) + " (" + r.message + ")").c_str());
+    return;
+  }
+  state.SetLabel(TemplateSourceName(r.method));
 }
 
 BENCHMARK(BM_Warps)->Unit(benchmark::kMillisecond);

@@ -46,18 +46,14 @@ void RunSystem(benchmark::State& state, bool sequential, KeyframePolicy policy) 
   for (auto _ : state) {
     SystemOptions o;
     o.sequential = sequential;
-    o.keyframe_policy = policy;
-    o.local_map_tracker.model = TrackerModel::kHomography;
-    o.local_map_tracker.lk.levels = 1;
-    o.local_map_tracker.lk.iterations = 6;
-    o.local_map_tracker.ssim.threshold = o.local_map_tracker.ssim.local_map_threshold;
+    o.keyframes.policy = policy;
     System system(seq.info.camera, o);
     bool initialised = false;
     for (size_t i = 0; i < seq.frames.size(); ++i) {
       FrameResult r;
       if (!system.Track(static_cast<int>(i), seq.frames[i].timestamp, seq.frames[i].image, cv::Mat(), &r).ok()) std::abort();
       // Not the frames before initialisation, nor the one that runs it (NRSfM and the replay).
-      if (r.row.state == TrackingState::kNotInitialized) continue;
+      if (r.state == TrackingState::kNotInitialized) continue;
       if (!initialised) {
         initialised = true;
         continue;

@@ -3,6 +3,7 @@ add_library(sdslam_core
   image.cc
   mesh.cc
   status.cc
+  tracking_state.cc
   io/atomic_file.cc
   io/calib_io.cc
   io/csv.cc

@@ -1,4 +1,4 @@
-// sdslam evaluate: scores a run folder against a sequence's ground truth (shared/spec/METRICS.md).
+// sdslam evaluate: scores a run folder against a sequence's ground truth (docs/metrics.md).
 #include <cstdio>
 #include <string>
 

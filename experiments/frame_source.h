@@ -1,4 +1,4 @@
-// Where `sdslam run` gets its frames: a sequence folder (FORMATS.md; tool masks from
+// Where `sdslam run` gets its frames: a sequence folder (docs/formats.md; tool masks from
 // groundtruth/masks on request), a folder of images with a calib.yaml, or a video file with
 // a calib.yaml, so a user can point it at their own endoscopy recording.
 #pragma once

@@ -26,8 +26,8 @@ struct NrsfmExperimentOptions {
   // The steps: warps, NRSfM, the isometric refinement (on by default; the NRSfM normals and
   // their shape-from-normals alone with refine = false), the surface.
   // The warps 10x less smooth than the mapping job's default: the refinement reads positions
-  // through them, and at mandala level 3 the stiffer warps flatten the waves (keyframes
-  // 0,10,..,40: 21.7 deg instead of 2.6).
+  // through them, and at mandala level 3 the stiffer warps flatten the waves
+  // (docs/mapping.md).
   ViewsSurfaceOptions steps = [] {
     ViewsSurfaceOptions s;
     s.warp.smoothness = 1e-5;

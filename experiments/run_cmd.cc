@@ -31,9 +31,22 @@ const char* kTimingHeader =
     "frame,pyramid_ms,lk_ms,opt1_ms,search_ms,opt2_ms,keyframe_ms,total_ms,local_map,found_step1,found_step2,"
     "matched_fraction,inlier_fraction,new_template,reason\n";
 
+RunFrameRow FrameRow(const FrameResult& r) {
+  RunFrameRow row;
+  row.frame = r.frame;
+  row.timestamp = r.timestamp;
+  row.state = r.state;
+  row.keyframe = r.keyframe;
+  row.n_tracked = r.n_tracked;
+  row.n_inliers = r.n_inliers;
+  row.n_map_points = r.n_map_points;
+  row.ms_total = r.ms.total;
+  return row;
+}
+
 void AppendTiming(std::string* out, const FrameResult& r) {
   char line[256];
-  std::snprintf(line, sizeof line, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,%.4f,%.4f,%d,", r.row.frame,
+  std::snprintf(line, sizeof line, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,%.4f,%.4f,%d,", r.frame,
                 r.ms.pyramid, r.ms.lk, r.ms.opt1, r.ms.search, r.ms.opt2, r.ms.keyframe, r.ms.total, r.local_map,
                 r.found_step1, r.found_step2, r.matched_fraction, r.inlier_fraction, r.new_template ? 1 : 0);
   *out += line;
@@ -53,8 +66,8 @@ int RunCommand(int argc, char** argv) {
       "sdslam run (--sequence SEQ | --images DIR --calib calib.yaml | --video FILE --calib calib.yaml) --out RUN [options]",
       "The SD-DefSLAM system: photometric deformable tracking at frame rate, NRSfM mapping on keyframes in\n"
       "its own thread (or, with --sequential, in the same thread, deterministically). Writes a run folder\n"
-      "(FORMATS.md) plus timing.csv and mapping.log; score it with `sdslam evaluate`.");
-  flags.String("sequence", &seq_dir, "sequence folder (FORMATS.md)");
+      "(docs/formats.md) plus timing.csv and mapping.log; score it with `sdslam evaluate`.");
+  flags.String("sequence", &seq_dir, "sequence folder (docs/formats.md)");
   flags.String("images", &images, "folder of images (sorted by name), needs --calib");
   flags.String("video", &video, "video file, needs --calib");
   flags.String("calib", &calib, "ORB-SLAM / DefSLAM-style calibration YAML (Camera.fx, ...)");
@@ -63,12 +76,12 @@ int RunCommand(int argc, char** argv) {
   flags.Bool("sequential", &sequential, "mapping in the tracking thread: deterministic, identical files every run");
   flags.Int("frames", &max_frames, "process at most N frames; 0 = all");
   flags.String("keyframes", &policy, "keyframe policy: adaptive (few tracked map points / much outside the template) | fixed (the original: every N frames, template every M)");
-  flags.Int("keyframe-every", &o.keyframe_every, "fixed: a keyframe every N frames");
-  flags.Int("template-every", &o.template_every, "fixed: a new template every M frames");
+  flags.Int("keyframe-every", &o.keyframes.every, "fixed: a keyframe every N frames");
+  flags.Int("template-every", &o.keyframes.template_every, "fixed: a new template every M frames");
   std::string init = "plane";
   flags.String("init", &init, "first template: plane (the original code's start, at the first frame) | nrsfm (over the first keyframes; a plane if it fails)");
-  flags.Int("init-keyframes", &o.init_keyframes, "keyframes of the initial NRSfM");
-  flags.Int("init-keyframe-every", &o.init_keyframe_every, "frames between the initial keyframes");
+  flags.Int("init-keyframes", &o.init.keyframes, "keyframes of the initial NRSfM");
+  flags.Int("init-keyframe-every", &o.init.keyframe_every, "frames between the initial keyframes");
   flags.String("template", &templ, "template mesh: grid | delaunay");
   flags.Int("template-grid", &o.mapping.templ.grid, "grid template: nodes per side");
   flags.Int("max-points", &o.max_points, "tracked points the keyframes top up to");
@@ -82,19 +95,18 @@ int RunCommand(int argc, char** argv) {
                "mapping: NRSfM points whose k is less certain than this (normalised units) fail");
   flags.Double("iso-start-pull", &o.mapping.iso.start_pull,
                "mapping, isometric refinement: weight of a pull of each log-depth toward its start");
-  flags.Int("min-inliers", &o.min_inliers, "fewer inliers: LOST");
+  flags.Int("min-inliers", &o.loss.min_inliers, "fewer inliers: LOST");
   flags.String("local-map", &local, "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
-  int local_levels = 1;
-  flags.Int("local-map-levels", &local_levels, "step-2 tracker: pyramid levels (DESIGN.md: 1)");
-  flags.Double("local-map-max-px", &o.local_map_max_px, "step 2: a re-found point further than this from its projection is dropped");
+  flags.Int("local-map-levels", &o.step2.tracker.lk.levels, "step-2 tracker: pyramid levels (paper: 1)");
+  flags.Double("local-map-max-px", &o.step2.max_px, "step 2: a re-found point further than this from its projection is dropped");
   std::string step1 = "homography";
   flags.String("step1", &step1, "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | gain-bias (translation, eq. 2)");
-  flags.Int("reinit-after", &o.reinit_after_lost,
+  flags.Int("reinit-after", &o.loss.reinit_after,
             "after N consecutive LOST frames start a new map from the current frame (a plane at the lost map's depth); 0 = stay LOST");
-  flags.Int("max-templates", &o.max_templates, "make at most N templates (the first included); 0 = no limit");
+  flags.Int("max-templates", &o.keyframes.max_templates, "make at most N templates (the first included); 0 = no limit");
   bool defer_new = false;
   flags.Bool("defer-new-points", &defer_new, "new keypoints wait for the next template instead of joining the current one");
-  flags.Int("embed-new-below", &o.embed_new_below,
+  flags.Int("embed-new-below", &o.join.embed_new_below,
             "new keypoints join the current template only while fewer than N of its points are tracked; 0 = always");
   flags.Double("map-fit-reach-px", &o.mapping.map_fit_reach_px,
                "a template fitted to the map (NRSfM failed) covers points within X px of the map's; 0 = all");
@@ -103,14 +115,14 @@ int RunCommand(int argc, char** argv) {
   bool no_mesh_fit = false;
   flags.Bool("map-fit-smooth", &no_mesh_fit,
              "a template fitted to the map (NRSfM failed) takes a smooth fit of its points' depths everywhere, not its mesh");
-  flags.Int("join-widen-below", &o.join_widen_below,
+  flags.Int("join-widen-below", &o.join.widen_below,
             "new keypoints may join one ring further while fewer than N template points are tracked");
-  flags.Int("join-support-rings", &o.join_support_rings,
+  flags.Int("join-support-rings", &o.join.support_rings,
             "new keypoints join only faces within N rings of the frame's inlier observations; -1 = anywhere");
   flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
   double ssim1 = -1, ssim2 = -1;
-  flags.Double("ssim", &ssim1, "step 1: SSIM threshold (DESIGN.md: 0.85); -1 = that default");
-  flags.Double("ssim-local-map", &ssim2, "step 2: SSIM threshold (DESIGN.md: 0.75); -1 = that default");
+  flags.Double("ssim", &ssim1, "step 1: SSIM threshold (paper: 0.85); -1 = that default");
+  flags.Double("ssim-local-map", &ssim2, "step 2: SSIM threshold (paper: 0.75); -1 = that default");
   flags.Double("w-stretch", &o.sft.stretch_weight, "deformable optimisation: stretching weight");
   flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
   flags.Double("w-rest", &o.sft.rest_weight, "deformable optimisation: pull toward rest");
@@ -132,7 +144,7 @@ int RunCommand(int argc, char** argv) {
     return ReportError("run", "--calib is for --images and --video (a sequence has its calib.yaml)", 2);
   if (seq_dir.empty() && calib.empty()) return ReportError("run", "--images and --video need --calib", 2);
   if (gt_masks && seq_dir.empty()) return ReportError("run", "--gt-masks needs --sequence", 2);
-  if (!ParseKeyframePolicy(policy, &o.keyframe_policy))
+  if (!ParseKeyframePolicy(policy, &o.keyframes.policy))
     return ReportError("run", "keyframes must be fixed or adaptive, not '" + policy + "'", 2);
   if (init != "nrsfm" && init != "plane") return ReportError("run", "init must be nrsfm or plane, not '" + init + "'", 2);
   o.mapping.initial_plane = init == "plane";
@@ -142,19 +154,15 @@ int RunCommand(int argc, char** argv) {
   o.mapping.map_fit_on_mesh = !no_mesh_fit;
   if (!ParseTemplateKind(templ, &o.mapping.templ.kind))
     return ReportError("run", "template must be grid or delaunay, not '" + templ + "'", 2);
-  if (!ParseTrackerModel(local, &o.local_map_tracker.model))
+  if (!ParseTrackerModel(local, &o.step2.tracker.model))
     return ReportError("run", "unknown local-map tracker '" + local + "'", 2);
-  // Step 2 (DESIGN.md): one pyramid level, a few iterations, seeded at the projection.
-  o.local_map_tracker.lk.levels = local_levels;
-  o.local_map_tracker.lk.iterations = 6;
-  o.local_map_tracker.ssim.threshold = o.local_map_tracker.ssim.local_map_threshold;
-  if (ssim1 != -1) o.frame_tracker.ssim.threshold = ssim1;
-  if (ssim2 != -1) o.local_map_tracker.ssim.threshold = ssim2;
-  o.frame_tracker.ssim.enabled = o.local_map_tracker.ssim.enabled = !no_ssim;
+  if (ssim1 != -1) o.step1.tracker.ssim.threshold = ssim1;
+  if (ssim2 != -1) o.step2.tracker.ssim.threshold = ssim2;
+  o.step1.tracker.ssim.enabled = o.step2.tracker.ssim.enabled = !no_ssim;
   if (step1 != "gain-bias" && step1 != "homography")
     return ReportError("run", "step1 must be gain-bias or homography, not '" + step1 + "'", 2);
-  o.step1_homography = step1 == "homography";
-  o.embed_new_points = !defer_new;
+  o.step1.homography = step1 == "homography";
+  o.join.embed_new_points = !defer_new;
   o.sequential = sequential;
   if (max_frames < 0) return ReportError("run", "frames must be >= 0", 2);
   std::string why;
@@ -186,12 +194,12 @@ int RunCommand(int argc, char** argv) {
     FrameResult r;
     st = system.Track(f.index, f.timestamp, f.image, f.mask, &r);
     if (!st.ok()) return ReportError("run", f.name + ": " + st.message(), 1);
-    run.frames.push_back(r.row);
+    run.frames.push_back(FrameRow(r));
     if (r.has_pose) run.trajectory.push_back({f.timestamp, r.world_from_cam});
-    run.points.insert(run.points.end(), r.points.begin(), r.points.end());
+    for (const PointEstimate& p : r.points) run.points.push_back({r.frame, p.point_id, p.uv, p.p_in_cam});
     AppendTiming(&timing, r);
-    if (r.row.state != TrackingState::kNotInitialized) ms.push_back(r.ms.total);
-    if (r.row.state == TrackingState::kLost) {
+    if (r.state != TrackingState::kNotInitialized) ms.push_back(r.ms.total);
+    if (r.state == TrackingState::kLost) {
       if (lost_streak_start < 0) {
         lost_streak_start = f.index;
         if (!quiet) progress.Note("frame " + std::to_string(f.index) + ": LOST (" + r.reason + ")");
@@ -223,39 +231,39 @@ int RunCommand(int argc, char** argv) {
   y.Value("mode", sequential ? "sequential" : "parallel");
   y.Value("gt_masks", gt_masks);
   y.BeginMap("options");
-  y.Value("keyframe_policy", KeyframePolicyName(o.keyframe_policy));
-  y.Value("keyframe_every", o.keyframe_every);
-  y.Value("template_every", o.template_every);
+  y.Value("keyframe_policy", KeyframePolicyName(o.keyframes.policy));
+  y.Value("keyframe_every", o.keyframes.every);
+  y.Value("template_every", o.keyframes.template_every);
   y.Value("init", init);
-  y.Value("init_keyframes", o.init_keyframes);
-  y.Value("init_keyframe_every", o.init_keyframe_every);
+  y.Value("init_keyframes", o.init.keyframes);
+  y.Value("init_keyframe_every", o.init.keyframe_every);
   y.Value("covisible_min_gap", o.covisible_min_gap);
   y.Value("template", TemplateKindName(o.mapping.templ.kind));
   y.Value("template_grid", o.mapping.templ.grid);
   y.Value("max_points", o.max_points);
-  y.Value("embed_new_points", o.embed_new_points);
-  y.Value("embed_new_below", o.embed_new_below);
-  y.Value("join_support_rings", o.join_support_rings);
-  y.Value("join_widen_below", o.join_widen_below);
+  y.Value("embed_new_points", o.join.embed_new_points);
+  y.Value("embed_new_below", o.join.embed_new_below);
+  y.Value("join_support_rings", o.join.support_rings);
+  y.Value("join_widen_below", o.join.widen_below);
   y.Value("map_fit_on_mesh", o.mapping.map_fit_on_mesh);
-  y.Value("reinit_after_lost", o.reinit_after_lost);
+  y.Value("reinit_after_lost", o.loss.reinit_after);
   y.Value("map_fit_reach_px", o.mapping.map_fit_reach_px);
   y.Value("plane_margin", o.mapping.initial_plane_margin);
-  y.Value("max_templates", o.max_templates);
+  y.Value("max_templates", o.keyframes.max_templates);
   y.Value("max_alignment_rms", o.mapping.max_alignment_rms);
   y.Value("nrsfm_refine", nrsfm_refine);
   y.Value("nrsfm_max_uncertainty", o.mapping.nrsfm.max_uncertainty);
   y.Value("warp_smoothness", o.mapping.warp.smoothness);
-  y.Value("min_inliers", o.min_inliers);
-  y.Value("frame_tracker", o.step1_homography ? "homography (from the last estimate)" : TrackerModelName(o.frame_tracker.model));
-  y.Value("local_map_tracker", TrackerModelName(o.local_map_tracker.model));
-  y.Value("local_map_levels", o.local_map_tracker.lk.levels);
-  y.Value("local_map_max_px", o.local_map_max_px);
+  y.Value("min_inliers", o.loss.min_inliers);
+  y.Value("frame_tracker", o.step1.homography ? "homography (from the last estimate)" : TrackerModelName(o.step1.tracker.model));
+  y.Value("local_map_tracker", TrackerModelName(o.step2.tracker.model));
+  y.Value("local_map_levels", o.step2.tracker.lk.levels);
+  y.Value("local_map_max_px", o.step2.max_px);
   y.Value("ssim", !no_ssim);
-  y.Value("ssim_threshold", o.frame_tracker.ssim.threshold);
-  y.Value("ssim_local_map_threshold", o.local_map_tracker.ssim.threshold);
-  y.Value("lk_window", o.frame_tracker.lk.window);
-  y.Value("lk_levels", o.frame_tracker.lk.levels);
+  y.Value("ssim_threshold", o.step1.tracker.ssim.threshold);
+  y.Value("ssim_local_map_threshold", o.step2.tracker.ssim.threshold);
+  y.Value("lk_window", o.step1.tracker.lk.window);
+  y.Value("lk_levels", o.step1.tracker.lk.levels);
   y.Value("stretch_weight", o.sft.stretch_weight);
   y.Value("bending_weight", o.sft.bending_weight);
   y.Value("rest_weight", o.sft.rest_weight);

@@ -1,4 +1,4 @@
-// A run folder (shared/spec/FORMATS.md) written from memory.
+// A run folder (docs/formats.md) written from memory.
 #pragma once
 
 #include <string>

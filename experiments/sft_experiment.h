@@ -3,7 +3,7 @@
 // embedded in it, and every later frame's camera pose and deformation are estimated from the
 // previous one by the deformable optimiser, from ground-truth correspondences (with optional
 // pixel noise and outliers) or from the gain-bias LK tracker. The result is a run folder
-// (FORMATS.md) that `sdslam evaluate` scores.
+// (docs/formats.md) that `sdslam evaluate` scores.
 #pragma once
 
 #include <functional>

@@ -1,4 +1,4 @@
-// sdslam simulate: writes a synthetic sequence (shared/spec/FORMATS.md) with exact ground truth.
+// sdslam simulate: writes a synthetic sequence (docs/formats.md) with exact ground truth.
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>

@@ -21,7 +21,7 @@ int TrackCommand(int argc, char** argv) {
       "frames with\n"
       "--reseed-every), tracks them through the sequence with patches from their seed frame, and "
       "scores\n"
-      "them against groundtruth/tracks.csv (shared/spec/METRICS.md). The homography tracker takes "
+      "them against groundtruth/tracks.csv (docs/metrics.md). The homography tracker takes "
       "its\n"
       "geometry (surface normal, distance, local motion) from the ground truth. Writes "
       "DIR/tracks.csv\n"

@@ -38,7 +38,14 @@ target_link_libraries(slam_tests PRIVATE sdslam_photometric sdslam_features sdsl
 gtest_discover_tests(slam_tests DISCOVERY_TIMEOUT 60)
 
 # The system in-process (threads): also the ThreadSanitizer target's test.
-add_executable(system_tests slam/system/system_test.cc slam/system/mapper_test.cc)
+add_executable(system_tests
+  slam/system/system_test.cc
+  slam/system/mapper_test.cc
+  slam/system/deformable_map_test.cc
+  slam/system/keyframe_policy_test.cc
+  slam/system/mapping_worker_test.cc
+  slam/system/tracking_steps_test.cc
+)
 target_link_libraries(system_tests PRIVATE sdslam_system sdslam_sim sdslam_test_util sdslam_flags)
 gtest_discover_tests(system_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST)
 

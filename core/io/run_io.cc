@@ -7,25 +7,6 @@
 
 namespace sdslam {
 
-const char* TrackingStateName(TrackingState s) {
-  switch (s) {
-    case TrackingState::kOk: return "OK";
-    case TrackingState::kLost: return "LOST";
-    case TrackingState::kRelocalized: return "RELOCALIZED";
-    case TrackingState::kNotInitialized: return "NOT_INITIALIZED";
-  }
-  return "?";
-}
-
-bool ParseTrackingState(const std::string& s, TrackingState* state) {
-  for (TrackingState t : {TrackingState::kOk, TrackingState::kLost, TrackingState::kRelocalized, TrackingState::kNotInitialized})
-    if (s == TrackingStateName(t)) {
-      *state = t;
-      return true;
-    }
-  return false;
-}
-
 void AppendFrameRow(std::string* out, const RunFrameRow& r) {
   *out += std::to_string(r.frame) + ",";
   AppendFixed(out, r.timestamp, 6);

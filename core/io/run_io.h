@@ -1,4 +1,4 @@
-// A run folder (shared/spec/FORMATS.md): frames.csv, points.csv, trajectory.txt.
+// A run folder (docs/formats.md): frames.csv, points.csv, trajectory.txt.
 #pragma once
 
 #include <string>
@@ -8,12 +8,10 @@
 
 #include "core/io/tum_io.h"
 #include "core/status.h"
+#include "core/tracking_state.h"
 
 namespace sdslam {
 
-enum class TrackingState { kOk, kLost, kRelocalized, kNotInitialized };
-const char* TrackingStateName(TrackingState s);
-bool ParseTrackingState(const std::string& s, TrackingState* state);
 
 struct RunFrameRow {
   int frame = 0;

@@ -1,4 +1,4 @@
-// A sequence folder (shared/spec/FORMATS.md): the in-memory frame sample, the sink the
+// A sequence folder (docs/formats.md): the in-memory frame sample, the sink the
 // generator writes into, the folder writer and the folder reader.
 #pragma once
 
@@ -73,7 +73,7 @@ class MemorySequence : public SequenceSink {
 // Six-digit zero-padded frame name: 42 -> "000042".
 std::string FrameName(int index);
 
-// Writes the folder layout of FORMATS.md. Images are encoded on a background thread;
+// Writes the folder layout of docs/formats.md. Images are encoded on a background thread;
 // every file appears complete (written to .tmp, then renamed) or not at all.
 class FolderSequenceWriter : public SequenceSink {
  public:

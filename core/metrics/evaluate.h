@@ -1,4 +1,4 @@
-// Scoring a run against a sequence's ground truth, as shared/spec/METRICS.md defines it:
+// Scoring a run against a sequence's ground truth, as docs/metrics.md defines it:
 // per-frame scale fits and 3D errors under three protocols, scale drift, tracked fraction,
 // and the trajectory error after a Sim(3) alignment.
 #pragma once

@@ -1,4 +1,4 @@
-// Point-tracking metrics against ground-truth tracks (shared/spec/METRICS.md): position
+// Point-tracking metrics against ground-truth tracks (docs/metrics.md): position
 // accuracy within 0.5..8 px, median end-point error, survival, false-track rate.
 #pragma once
 

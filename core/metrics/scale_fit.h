@@ -1,4 +1,4 @@
-// Per-frame scale fits of shared/spec/METRICS.md: a monocular estimate P (any scale) against
+// Per-frame scale fits of docs/metrics.md: a monocular estimate P (any scale) against
 // ground truth Q, both in the camera frame, s = argmin over the protocol's criterion of Q ~ s P.
 #pragma once
 

@@ -51,9 +51,8 @@ struct SftOptions {
   // fraction of the way back to rest (same pose start, `restart_iterations` per round), and the
   // solution with the lower consensus score is kept: sum over ALL observations of
   // min(e^2, cap^2), e the reprojection error in pixels. The two solutions' own costs cannot be
-  // compared: each is normalised over its own inliers. Measured on mandala level 4 (300 frames,
-  // README): sequential tracking slides into a tilted local minimum that a start halfway to
-  // rest leaves.
+  // compared: each is normalised over its own inliers. Why (docs/deformation.md): sequential
+  // tracking can slide into a tilted local minimum that a start halfway to rest leaves.
   double restart_blend = 0.0;
   int restart_iterations = 15;
   double restart_score_cap_px = 4.0;

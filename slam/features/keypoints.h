@@ -1,4 +1,4 @@
-// Keypoints for a new keyframe (DESIGN.md "Deformable mapping"): FAST corners, masked (no
+// Keypoints for a new keyframe (docs/mapping.md): FAST corners, masked (no
 // tool pixels under the patch), kept away from the image border and from the points already
 // tracked, spread over the image by a grid of buckets.
 #pragma once

@@ -17,7 +17,7 @@
 // The residuals are scale-free (no trivial solution with every depth at zero): one reference
 // point's depth is held, and the result rescaled so that the reference depths have mean 1.
 // Solved with Ceres (Levenberg-Marquardt, sparse normal Cholesky, analytic Jacobians) on an
-// even subset of the points; the dense problem is worse conditioned (README).
+// even subset of the points; the dense problem is worse conditioned (docs/mapping.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -30,9 +30,7 @@ struct NrsfmOptions {
              // this fail; it grows with curvature (infinitesimal planarity)
   // Points whose uncertainty (the standard deviation of k along its worst direction, from the
   // residuals' variance and the Gauss-Newton Hessian) exceeds this fail too: k is then poorly
-  // determined (weak warps, nearly degenerate motion). Measured with NRSfM alone on mandala
-  // (0,15,..,60): level 1 12.0 -> 7.3 deg exact, level 2 7.1 -> 6.6 deg at 0.5 px; 0.03 leaves
-  // too few points at level 2.
+  // determined (weak warps, nearly degenerate motion). Its effect: docs/mapping.md.
   double max_uncertainty = 0.1;
   bool Check(std::string* why) const;
 };

@@ -1,5 +1,5 @@
 // From a keyframe's estimated surface to a template, and from its arbitrary scale to the map's
-// (paper section III, DESIGN.md "Deformable mapping"): a triangle mesh over the keyframe's
+// (paper section III, docs/mapping.md): a triangle mesh over the keyframe's
 // points, as a regular grid over their region (DefSLAM's way) or as a Delaunay mesh of the
 // points themselves (CGAL); then a robust scale and Sim(3) alignment to the map's current
 // estimate of the points the keyframe shares with it.

@@ -22,9 +22,8 @@ struct ViewsSurfaceOptions {
   bool refine = true;            // the isometric refinement after NRSfM
   // The refinement has local minima: it runs from fronto-parallel planes and, when NRSfM gave
   // a surface, from that surface too, and keeps the start whose edges agree best (the lower
-  // final RMS). On mandala level 3 either start alone fails somewhere: keyframes 0,10,..,40
-  // 51.6 deg from the NRSfM surface (RMS 0.0086) against 2.1 from planes (0.0074); 0,5,..,20
-  // with 0.5 px 21.4 deg from planes (0.0080) against 2.6 from the surface (0.0052).
+  // final RMS); either start alone fails on some mandala level-3 keyframe sets
+  // (docs/mapping.md).
   bool refine_from_nrsfm = true;
   IsometricRefineOptions iso;
 };

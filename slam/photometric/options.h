@@ -1,4 +1,4 @@
-// Options of the photometric trackers (paper section III-A, DESIGN.md "Data association").
+// Options of the photometric trackers (paper section III-A, docs/photometric.md).
 #pragma once
 
 #include <string>

@@ -1,6 +1,11 @@
 add_library(sdslam_system
+  deformable_map.cc
+  initializer.cc
+  keyframe_policy.cc
   mapper.cc
+  mapping_worker.cc
   system.cc
+  tracking_steps.cc
 )
 target_include_directories(sdslam_system PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_system PUBLIC sdslam_core sdslam_photometric sdslam_features sdslam_deformation

@@ -70,6 +70,16 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
 
 }  // namespace
 
+const char* TemplateSourceName(TemplateSource s) {
+  switch (s) {
+    case TemplateSource::kNrsfm: return "nrsfm";
+    case TemplateSource::kMapFit: return "map-fit";
+    case TemplateSource::kPlane: return "plane";
+    case TemplateSource::kNone: break;
+  }
+  return "none";
+}
+
 MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   MappingResult r;
@@ -99,10 +109,10 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   for (double z : map_z) mean_depth += z / map_z.size();
   if (job.initial) {
     if (have_nrsfm) {
-      r.method = "nrsfm";
+      r.method = TemplateSource::kNrsfm;
       place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(nrsfm_surface.Point(x)); };
     } else {
-      r.method = "plane";  // the original code's start: a fronto-parallel plane at depth 1
+      r.method = TemplateSource::kPlane;  // the original code's start: a fronto-parallel plane at depth 1
       place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(job.plane_depth * ray(x)); };
     }
   } else {
@@ -124,7 +134,7 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
       }
     }
     if (aligned) {
-      r.method = "nrsfm";
+      r.method = TemplateSource::kNrsfm;
       place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(align * nrsfm_surface.Point(x)); };
     } else {
       ShapeFromNormalsOptions fo = o.sfn;
@@ -135,7 +145,7 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
         r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         return r;
       }
-      r.method = "map-fit";
+      r.method = TemplateSource::kMapFit;
       // The map's own mesh where the ray meets it (no smoothing of what it knows); the fit
       // of its points' depths beyond.
       place = [&](const Eigen::Vector2d& x) {
@@ -150,7 +160,7 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   // The points the template covers: all, except beyond the map fit's reach.
   std::vector<char> covered(job.ids.size(), 1);
   std::vector<Eigen::Vector2d> cover_x;
-  if (r.method == "map-fit" && o.map_fit_reach_px > 0) {
+  if (r.method == TemplateSource::kMapFit && o.map_fit_reach_px > 0) {
     const double reach2 = std::pow(o.map_fit_reach_px / job.camera.fx, 2);
     for (size_t i = 0; i < job.ids.size(); ++i) {
       if (job.has_map[i]) continue;
@@ -162,7 +172,7 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   for (size_t i = 0; i < job.ids.size(); ++i)
     if (covered[i]) cover_x.push_back(job.x[i]);
   TemplateBuildOptions to = o.templ;
-  if (r.method == "plane") to.margin = o.initial_plane_margin;
+  if (r.method == TemplateSource::kPlane) to.margin = o.initial_plane_margin;
   TriangleMesh mesh;
   if (!BuildSurfaceTemplate(cover_x, place, to, &mesh, &why)) {
     r.message += (r.message.empty() ? "" : "; ") + std::string("template: ") + why;

@@ -1,5 +1,5 @@
-// What the mapping thread does with a keyframe (paper section III, DESIGN.md "Deformable
-// mapping"): warps to its covisible keyframes, isometric NRSfM, shape-from-normals, scale and
+// What the mapping thread does with a keyframe (paper section III,
+// docs/mapping.md): warps to its covisible keyframes, isometric NRSfM, shape-from-normals, scale and
 // Sim(3) alignment to the map, and a new template over the keyframe's points. A plain function
 // of a self-contained job, so that the threaded and the sequential system run the same code.
 #pragma once
@@ -39,9 +39,18 @@ struct MappingJob {
   std::vector<std::vector<Eigen::Vector2d>> others;
 };
 
+// Where a new template's surface came from.
+enum class TemplateSource {
+  kNone,    // no template (the job failed)
+  kNrsfm,   // NRSfM + shape-from-normals, aligned to the map
+  kMapFit,  // NRSfM failed or disagreed: the map's own estimate (its mesh, a smooth fit beyond)
+  kPlane,   // the original code's start: a fronto-parallel plane
+};
+const char* TemplateSourceName(TemplateSource s);  // none | nrsfm | map-fit | plane
+
 struct MappingResult {
   bool ok = false;
-  std::string method;   // nrsfm | map-fit | plane
+  TemplateSource method = TemplateSource::kNone;
   std::string message;  // what failed on the way (an NRSfM failure that fell back, ...)
   int keyframe = 0, frame = 0, generation = 0;
   TriangleMesh mesh_in_world;

@@ -1,4 +1,4 @@
-// Options of the SD-DefSLAM system (paper section III, Fig. 2; DESIGN.md).
+// Options of the SD-DefSLAM system (paper section III, Fig. 2; docs/system.md).
 #pragma once
 
 #include <limits>
@@ -13,22 +13,15 @@
 #include "slam/mapping/spline_warp.h"
 #include "slam/mapping/template_builder.h"
 #include "slam/photometric/options.h"
+#include "slam/system/keyframe_policy.h"
 
 namespace sdslam {
-
-// fixed: the original code's rule (a keyframe every `keyframe_every` frames, a new template
-// every `template_every`); adaptive: a keyframe when the tracked map points fall below a share
-// of those at the last keyframe (or after `max_keyframe_gap` frames), a new template when a
-// large share of the tracked points lies outside the template or most of it is unseen.
-enum class KeyframePolicy { kFixed, kAdaptive };
-const char* KeyframePolicyName(KeyframePolicy p);
-bool ParseKeyframePolicy(const std::string& s, KeyframePolicy* p);
 
 struct MappingOptions {
   WarpOptions warp;
   // NRSfM's uncertainty gate is off in the mapping job (`--nrsfm-max-uncertainty` turns it
-  // on): with it at the bench's 0.1 the re-made templates of mandala level 4 shift and its
-  // scale drift leaves [0.8, 1.25] (0.786; 0.845 without).
+  // on): at the bench's 0.1 it moved mandala level 4's scale drift out of [0.8, 1.25]
+  // (docs/system.md).
   NrsfmOptions nrsfm = [] {
     NrsfmOptions n;
     n.max_uncertainty = std::numeric_limits<double>::infinity();
@@ -37,12 +30,11 @@ struct MappingOptions {
   ShapeFromNormalsOptions sfn;
   // After NRSfM, every keyframe's depths refined by edge-length preservation and the surface
   // taken through them (slam/mapping/isometric_refine.h). Off by default: the paper's NRSfM
-  // normals alone. With `--init nrsfm` on 300-frame mandala (README) the refined start is
-  // better at levels 0-1 and worse at 2-3, where the tracked correspondences' errors make it
-  // accept a wrong surface that NRSfM alone rejects (a plane start follows).
+  // normals alone: on tracked correspondences it can accept a wrong surface that NRSfM alone
+  // rejects (docs/results.md).
   bool isometric_refine = false;
   IsometricRefineOptions iso;
-  // 14 x 14: mandala level 4's crests (radius ~7 cm) need the finer grid (10 x 10: 167 mm).
+  // 14 x 14: mandala level 4's crests (radius ~7 cm) need the finer grid (docs/system.md).
   TemplateBuildOptions templ{TemplateKind::kGrid, 14};
   AlignmentOptions align;
   int covisible_keyframes = 4;  // earlier keyframes used for the warps of a keyframe
@@ -65,55 +57,85 @@ struct MappingOptions {
   bool Check(std::string* why) const;
 };
 
-struct SystemOptions {
-  TrackerOptions frame_tracker;      // step 1, frame to frame: gain-bias, SSIM 0.85
-  // Step 1 with the patch warped by the homography of the last estimate (eq. 3 from the
-  // previous frame's geometry) instead of the translation-only gain-bias model.
-  bool step1_homography = true;
-  int step1_homography_levels = 3;  // pyramid levels of that warped step (the warp predicts the shape)
-  TrackerOptions local_map_tracker;  // step 2, local map from the reference keyframes: homography
-  SftOptions sft;         // step 1's optimisation (from the previous frame)
+// Step 1 of every frame (paper III-A): the map points' patches tracked from the previous frame.
+struct FrameToFrameOptions {
+  TrackerOptions tracker;  // gain-bias (eq. 2), SSIM 0.85
+  // The patch warped by the homography of the last estimate (eq. 3 from the previous frame's
+  // geometry) instead of the translation-only gain-bias model.
+  bool homography = true;
+  int homography_levels = 3;  // pyramid levels of that warped step, >= 1 (the warp predicts the shape)
+  bool Check(std::string* why) const;
+};
+
+// Step 2 (paper III-A, docs/system.md): the template's points not tracked in step 1, projected with
+// step 1's estimate and re-found from their reference keyframes, then the optimisation again.
+struct LocalMapOptions {
+  // Homography LK (eq. 3) on one pyramid level, a few iterations, seeded at the projection,
+  // with the local-map SSIM threshold (0.75).
+  TrackerOptions tracker = [] {
+    TrackerOptions t;
+    t.model = TrackerModel::kHomography;
+    t.lk.levels = 1;
+    t.lk.iterations = 6;
+    t.ssim.threshold = t.ssim.local_map_threshold;
+    return t;
+  }();
+  double max_px = 8;  // a re-found point further than this from its projection is dropped, > 0
   // Step 2's optimisation starts from step 1's solution: fewer, tighter rounds.
   std::vector<double> refine_thresholds_px = {4.0, 2.5};
-  int refine_iterations = 3;
-  int min_refine_found = 10;  // step 2's optimisation runs when it re-found at least this many points
+  int refine_iterations = 3;  // per round, >= 1
+  int min_refine_found = 10;  // the optimisation runs when at least this many points were re-found
   // When step 1 fails (fewer than min_inliers), step 2 alone brings the frame back only with
   // this many re-found points, each above the frame-to-frame SSIM threshold.
   int rescue_min_points = 20;
-  // A frame whose coarse image correlates less than this with the previous one is an abrupt
-  // change (a covered lens, a cut): LOST, every track dropped.
-  double min_frame_ncc = 0.5;
-  KeypointOptions keypoints;
-  MappingOptions mapping;
-  KeyframePolicy keyframe_policy = KeyframePolicy::kAdaptive;
-  int keyframe_every = 5;   // fixed policy
-  int template_every = 25;  // fixed policy
-  double adaptive_min_tracked = 0.75;  // adaptive: keyframe below this share of the last keyframe's
-  int max_keyframe_gap = 10;           // adaptive: keyframe after this many frames at the latest
-  double adaptive_outside = 0.3;  // adaptive: new template when this share of tracked points is
-                                  // outside the template, or less than this share of its nodes is in view
-  int init_keyframes = 5;        // keyframes for the initial NRSfM ...
-  int init_keyframe_every = 10;  // ... this many frames apart (NRSfM needs the baseline)
-  int covisible_min_gap = 10;    // covisible keyframes of a new template: at least this many frames apart
-  // New keypoints join the current template (their ray cast onto the estimated surface) or
-  // wait, tracked, for the next template; they join only while fewer than embed_new_below of
-  // the template's points are tracked (0: always).
-  bool embed_new_points = true;
-  int embed_new_below = 200;
+  bool Check(std::string* why) const;
+};
+
+// The first template (docs/system.md): see MappingOptions::initial_plane.
+struct InitOptions {
+  int keyframes = 5;        // keyframes for the initial NRSfM, >= 3 ...
+  int keyframe_every = 10;  // ... this many frames apart (NRSfM needs the baseline), >= 1
+  bool Check(std::string* why) const;
+};
+
+// How new keypoints join the current template (their ray cast onto the estimated surface) or
+// wait, tracked, for the next template.
+struct JoinOptions {
+  bool embed_new_points = true;  // false: every new point waits for the next template
+  int embed_new_below = 200;  // join only while fewer than this many template points are tracked (0: always)
   // ... and only onto faces the current frame supports: all three nodes within this many rings
   // of a face holding one of the frame's inlier observations (elsewhere the estimate is stale or
   // extrapolated, and casting onto it bakes that error in); -1: anywhere on the template.
-  int join_support_rings = 0;
-  int join_widen_below = 100;  // ... one ring more while fewer template points are tracked
+  int support_rings = 0;
+  int widen_below = 100;  // ... one ring more while fewer template points are tracked, >= 0
+  bool Check(std::string* why) const;
+};
+
+// Losing track, and what follows.
+struct LossOptions {
+  int min_inliers = 20;  // fewer inliers after the deformable optimisation: LOST, >= 6
+  // A frame whose coarse image correlates less than this with the previous one is an abrupt
+  // change (a covered lens, a cut): LOST, every track dropped. [-1, 1]
+  double min_frame_ncc = 0.5;
   // After this many consecutive LOST frames the map is closed and tracking starts a new one
   // from the current frame (a plane at the lost map's depth, in its frame); 0: stay LOST.
-  int reinit_after_lost = 10;
-  int max_templates = 0;  // stop making new templates after this many (the first included); 0: no limit
-  int max_points = 400;    // tracked points the keyframes top up to
-  int min_inliers = 20;    // fewer inliers after the deformable optimisation: LOST
-  int min_local_map_search = 1;  // step 2 runs when at least this many map points are untracked
-  double local_map_max_px = 8;   // a re-found point further than this from its projection is dropped
-  int mask_margin = 6;           // pixels of dilation of the tool mask for tracking
+  int reinit_after = 10;
+  bool Check(std::string* why) const;
+};
+
+struct SystemOptions {
+  FrameToFrameOptions step1;
+  LocalMapOptions step2;
+  SftOptions sft;  // step 1's optimisation (from the previous frame); step 2 tightens its rounds
+  KeypointOptions keypoints;
+  MappingOptions mapping;
+  KeyframeOptions keyframes;
+  InitOptions init;
+  JoinOptions join;
+  LossOptions loss;
+  int covisible_min_gap = 10;  // covisible keyframes of a new template: at least this many frames apart
+  int max_points = 400;  // tracked points the keyframes top up to, >= 20
+  int mask_margin = 6;   // pixels of dilation of the tool mask for tracking, >= 0
   bool sequential = true;  // mapping in the tracking thread (deterministic) or in its own thread
   bool Check(std::string* why) const;
 };

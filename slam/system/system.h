@@ -24,10 +24,10 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.h"
-#include "core/io/run_io.h"
 #include "core/mesh.h"
 #include "core/rigid3.h"
 #include "core/status.h"
+#include "core/tracking_state.h"
 #include "slam/system/options.h"
 
 namespace sdslam {
@@ -43,15 +43,28 @@ struct StageTimes {
   double total = 0;
 };
 
+// A map point used by a tracked frame (an inlier of its deformable optimisation).
+struct PointEstimate {
+  long point_id = 0;  // unique over the run (maps started after a loss continue the count)
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();        // observation, pixels
+  Eigen::Vector3d p_in_cam = Eigen::Vector3d::Zero();  // estimate, this frame's camera frame
+};
+
 struct FrameResult {
-  RunFrameRow row;                  // frames.csv
-  std::vector<RunPointRow> points;  // points.csv: the inliers of this frame
+  int frame = 0;
+  double timestamp = 0;
+  TrackingState state = TrackingState::kNotInitialized;
+  bool keyframe = false;
+  int n_tracked = 0;     // points tracked in this frame (both steps)
+  int n_inliers = 0;     // ... that the deformable optimisation kept
+  int n_map_points = 0;  // points in the active template
+  std::vector<PointEstimate> points;  // the inliers
   bool has_pose = false;
   Rigid3d world_from_cam;
   std::string reason;  // why LOST / NOT_INITIALIZED
   bool new_template = false;  // a template was swapped in at the start of this frame
   int local_map = 0, found_step1 = 0, found_step2 = 0;
-  double matched_fraction = 0, inlier_fraction = 0;  // METRICS.md, over the local map
+  double matched_fraction = 0, inlier_fraction = 0;  // docs/metrics.md, over the local map
   StageTimes ms;
 };
 

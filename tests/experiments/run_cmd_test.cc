@@ -283,10 +283,10 @@ TEST_F(RunCommandTest, BadInputGivesClearErrors) {
   EXPECT_NE(r.output.find("need --calib"), std::string::npos) << r.output;
   r = RunSdslam("run --sequence " + seq() + " --reinit-after -1 --out " + path("x"));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("reinit-after-lost must be >= 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("loss.reinit_after must be >= 0"), std::string::npos) << r.output;
   r = RunSdslam("run --sequence " + seq() + " --join-support-rings -2 --out " + path("x"));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("join-support-rings must be >= -1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("join.support_rings must be >= -1"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(path("x")));
 }
 

@@ -55,9 +55,9 @@ TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
   MappingOptions o;
   o.isometric_refine = refine;
   const MappingResult r = RunMappingJob(MakeJob(200, 0.3, view), o);
-  ASSERT_TRUE(r.ok) << "method '" << r.method << "', message '" << r.message << "', solved " << r.nrsfm_solved << " of "
+  ASSERT_TRUE(r.ok) << "method '" << TemplateSourceName(r.method) << "', message '" << r.message << "', solved " << r.nrsfm_solved << " of "
                     << r.nrsfm_points << ", covisible " << r.covisible_used;
-  EXPECT_EQ(r.method, "nrsfm") << r.message;
+  EXPECT_EQ(r.method, TemplateSource::kNrsfm) << r.message;
   // The scale maps shape-from-normals' surface (median depth 1) to the map's units: 0.3 times
   // the true median depth.
   std::vector<double> z;
@@ -91,11 +91,11 @@ TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
   refined.isometric_refine = true;
   const MappingResult ri = RunMappingJob(MakeJob(150, 0.5, view), refined);
   ASSERT_TRUE(ri.ok) << ri.message;
-  EXPECT_EQ(ri.method, "map-fit");
+  EXPECT_EQ(ri.method, TemplateSource::kMapFit);
   EXPECT_NE(ri.message.find("no shape information"), std::string::npos) << ri.message;
   const MappingResult r = RunMappingJob(MakeJob(150, 0.5, view), MappingOptions());
   ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_EQ(r.method, "map-fit");
+  EXPECT_EQ(r.method, TemplateSource::kMapFit);
   EXPECT_NE(r.message.find("no shape information"), std::string::npos) << r.message;
   // The fallback surface is the map's own plane.
   for (int v = 0; v < r.mesh_in_world.V.rows(); ++v) EXPECT_NEAR(r.mesh_in_world.V(v, 2), 0.3, 1e-3);
@@ -106,7 +106,7 @@ TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
   nrsfm_start.initial_plane = false;
   const MappingResult f = RunMappingJob(first, nrsfm_start);
   ASSERT_TRUE(f.ok);
-  EXPECT_EQ(f.method, "plane");
+  EXPECT_EQ(f.method, TemplateSource::kPlane);
   for (int v = 0; v < f.mesh_in_world.V.rows(); ++v) EXPECT_NEAR(f.mesh_in_world.V(v, 2), 1.0, 1e-12);
 }
 

@@ -36,10 +36,8 @@ Outcome RunAll(bool sequential, int black_from = -1, int black_to = -1) {
   const MemorySequence& seq = Small();
   SystemOptions o;
   o.sequential = sequential;
-  o.init_keyframe_every = 5;
+  o.init.keyframe_every = 5;
   o.mapping.initial_plane = false;  // the NRSfM start (the command line's default is the plane)
-  o.local_map_tracker.model = TrackerModel::kHomography;
-  o.local_map_tracker.lk.levels = 1;
   System system(seq.info.camera, o);
   Outcome out;
   for (const FrameSample& f : seq.frames) {
@@ -61,10 +59,10 @@ double MeanErrorMm(const Outcome& o) {
   int n = 0;
   for (const FrameResult& r : o.frames) {
     if (r.points.size() < 20) continue;
-    const FrameSample& f = seq.frames[r.row.frame];
+    const FrameSample& f = seq.frames[r.frame];
     cv::Mat mask = cv::Mat::zeros(f.image.size(), CV_8UC1);
     std::vector<Eigen::Vector3d> P, Q;
-    for (const RunPointRow& p : r.points) {
+    for (const PointEstimate& p : r.points) {
       Eigen::Vector3d q;
       if (!GroundTruthPointAt(seq.info.camera, f.depth, mask, p.uv, 0.02, &q)) continue;
       P.push_back(p.p_in_cam);
@@ -90,7 +88,7 @@ TEST(System, SequentialIsDeterministicAndThreadedIsClose) {
     ASSERT_EQ(a.frames[i].points.size(), b.frames[i].points.size()) << i;
     for (size_t k = 0; k < a.frames[i].points.size(); ++k)
       EXPECT_EQ(a.frames[i].points[k].p_in_cam, b.frames[i].points[k].p_in_cam);
-    ok += a.frames[i].row.state == TrackingState::kOk;
+    ok += a.frames[i].state == TrackingState::kOk;
   }
   EXPECT_EQ(a.stats.initialized_at, 20);
   EXPECT_EQ(ok, 25);  // every frame from the initialisation on
@@ -99,8 +97,9 @@ TEST(System, SequentialIsDeterministicAndThreadedIsClose) {
   for (const std::string& line : a.stats.mapping_log) std::printf("  mapping: %s\n", line.c_str());
   const double ea = MeanErrorMm(a), ep = MeanErrorMm(p);
   std::printf("  mean error: sequential %.2f mm, threaded %.2f mm\n", ea, ep);
-  // Measured 29.7 mm (Release) and 36.1 mm (the ThreadSanitizer build, whose different
-  // floating-point code takes a different mapping path).
+  // Measured 32.1 mm (Release, the paper's step-2 tracker settings; 29.7 mm with the frame
+  // tracker's before they became SystemOptions' defaults) and 36.1 mm (the ThreadSanitizer
+  // build, whose different floating-point code takes a different mapping path).
   EXPECT_LT(ea, 45) << "sequential";
   EXPECT_LT(ep, 1.5 * ea + 5) << "threaded";
 }
@@ -108,8 +107,8 @@ TEST(System, SequentialIsDeterministicAndThreadedIsClose) {
 TEST(System, BlackFramesAreLostAndBadFramesAreErrors) {
   const Outcome o = RunAll(true, 28, 34);
   for (const FrameResult& r : o.frames)
-    if (r.row.frame >= 28 && r.row.frame < 34) {
-      EXPECT_EQ(r.row.state, TrackingState::kLost) << r.row.frame;
+    if (r.frame >= 28 && r.frame < 34) {
+      EXPECT_EQ(r.state, TrackingState::kLost) << r.frame;
       EXPECT_FALSE(r.reason.empty());
       EXPECT_TRUE(r.points.empty());
     }
@@ -122,7 +121,7 @@ TEST(System, BlackFramesAreLostAndBadFramesAreErrors) {
   EXPECT_FALSE(system.Track(0, 0, cv::Mat::zeros(240, 320, CV_8UC3), cv::Mat::zeros(10, 10, CV_8UC1), &r).ok());
   // A black first frame: no keypoints, not initialised, no crash.
   EXPECT_TRUE(system.Track(0, 0, cv::Mat::zeros(240, 320, CV_8UC3), cv::Mat(), &r).ok());
-  EXPECT_EQ(r.row.state, TrackingState::kNotInitialized);
+  EXPECT_EQ(r.state, TrackingState::kNotInitialized);
 }
 
 }  // namespace

@@ -1,0 +1,31 @@
+// Shared helpers of the options structs' `bool Check(std::string* why) const`: each returns
+// whether the condition holds and, when it does not, puts the message in *why. Messages name
+// the option's field (`sft.stretch_weight must be >= 0`), never a command-line flag: the
+// command line maps its flags onto these fields and says which flag set one.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+namespace sdslam {
+
+inline bool CheckOption(bool ok, const char* message, std::string* why) {
+  if (!ok && why) *why = message;
+  return ok;
+}
+
+inline bool CheckOption(bool ok, const std::string& message, std::string* why) {
+  if (!ok && why) *why = message;
+  return ok;
+}
+
+// A finite value in [lo, hi]; `field` names it in the message.
+inline bool CheckInRange(double value, double lo, double hi, const char* field, std::string* why) {
+  if (std::isfinite(value) && value >= lo && value <= hi) return true;
+  if (why)
+    *why = std::string(field) + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+           "], not " + std::to_string(value);
+  return false;
+}
+
+}  // namespace sdslam

@@ -1,0 +1,129 @@
+// The map of one SD-DefSLAM session (paper section III): the points with their reference
+// patches and tracks, the keyframes, the active template (rest shape and current deformed
+// nodes, world frame), the embedding that ties points to the template's faces, and the
+// templates made before. Points are named by typed ids (`PointId`), dense from 0 in this map.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/mesh.h"
+#include "core/rigid3.h"
+#include "slam/deformation/template.h"
+#include "slam/photometric/lk_tracker.h"
+
+namespace sdslam {
+
+enum class PointId : long {};
+inline long Index(PointId id) { return static_cast<long>(id); }
+
+struct MapPoint {
+  PointId id{};
+  int ref_keyframe = 0;  // the keyframe that detected it
+  ReferencePatch patch;  // empty once the point can no longer be used
+  bool tracked = false;  // tracked in the last frame, at `uv`
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+  bool embedded = false;  // in the active template, at `emb`
+  EmbeddedPoint emb;
+  // Its face in the camera frame of the frame its patch was taken in, and that frame's pose:
+  // the geometry the step-2 homographies (eq. 3) start from.
+  Eigen::Vector3d tri_ref[3];
+  Rigid3d ref_cam_from_world;
+  bool alive() const { return !patch.levels.empty(); }
+};
+
+struct KeyFrame {
+  int frame = 0;
+  Rigid3d cam_from_world;
+  std::vector<PointId> ids;         // the points tracked or detected there ...
+  std::vector<Eigen::Vector2d> uv;  // ... and where, pixels
+};
+
+// The embedded points as the deformable optimiser sees them: slot s is point `id(s)`.
+class Embedding {
+ public:
+  void Rebuild(const std::vector<MapPoint>& points);
+  void Clear();
+  int size() const { return static_cast<int>(emb_.size()); }
+  const std::vector<EmbeddedPoint>& points() const { return emb_; }
+  const EmbeddedPoint& operator[](int slot) const { return emb_[slot]; }
+  PointId id(int slot) const { return ids_[slot]; }
+  // -1 when the point is not in the template.
+  int slot(PointId id) const {
+    const long i = Index(id);
+    return i >= 0 && i < static_cast<long>(slot_of_.size()) ? slot_of_[i] : -1;
+  }
+
+ private:
+  std::vector<EmbeddedPoint> emb_;
+  std::vector<PointId> ids_;
+  std::vector<int> slot_of_;
+};
+
+class DeformableMap {
+ public:
+  std::vector<MapPoint>& points() { return points_; }
+  const std::vector<MapPoint>& points() const { return points_; }
+  MapPoint& point(PointId id) { return points_[Index(id)]; }
+  const MapPoint& point(PointId id) const { return points_[Index(id)]; }
+  // Appends `p` under the next id and returns it.
+  MapPoint& AddPoint(MapPoint p);
+  PointId next_id() const { return PointId{static_cast<long>(points_.size())}; }
+
+  std::vector<KeyFrame>& keyframes() { return keyframes_; }
+  const std::vector<KeyFrame>& keyframes() const { return keyframes_; }
+
+  bool has_template() const { return has_template_; }
+  const Template& tmpl() const { return tmpl_; }
+  const MatrixX3i& faces() const { return tmpl_.F; }
+  // The current deformed nodes, world frame (#V x 3).
+  const MatrixX3d& nodes() const { return nodes_; }
+  void set_nodes(MatrixX3d nodes) { nodes_ = std::move(nodes); }
+  // Makes `mesh_in_world` the active template (nodes at rest); the previous one is archived.
+  // Every point leaves the template; the caller embeds them anew.
+  void SetTemplate(const TriangleMesh& mesh_in_world);
+  MatrixX3d NodesInCamera(const Rigid3d& cam_from_world) const;
+  // An embedded point's current position, world frame.
+  Eigen::Vector3d PointInWorld(int slot) const {
+    return PointOnMesh(tmpl_.F, nodes_, embedding_[slot]);
+  }
+  Eigen::Vector3d PointInWorld(const EmbeddedPoint& e) const {
+    return PointOnMesh(tmpl_.F, nodes_, e);
+  }
+
+  const Embedding& embedding() const { return embedding_; }
+  void RebuildEmbedding() { embedding_.Rebuild(points_); }
+
+  // Drops the points and keyframes (a restarted initialisation; the template stays).
+  void ClearPoints();
+  // Closes this map: archives the template and drops everything.
+  void Close();
+  // Every template archived so far (rest shape, then its last estimate: template_NNN_rest,
+  // template_NNN_last) and the active one, for the run folder's map/.
+  std::vector<std::pair<std::string, TriangleMesh>> Meshes() const;
+
+ private:
+  void AppendActive(std::vector<std::pair<std::string, TriangleMesh>>* meshes) const;
+  std::vector<MapPoint> points_;
+  std::vector<KeyFrame> keyframes_;
+  bool has_template_ = false;
+  Template tmpl_;
+  TriangleMesh mesh_;
+  MatrixX3d nodes_;
+  Embedding embedding_;
+  std::vector<std::pair<std::string, TriangleMesh>> archived_;
+};
+
+// Which template nodes the last tracked frame supports (paper: new points join where the
+// estimate is observed): 2 within `rings` of the faces that hold an inlier observation, 1
+// within one ring more, 0 beyond.
+std::vector<char> SupportedNodes(const Template& tmpl, const std::vector<int>& observed_faces,
+                                 int rings);
+// Whether a point may join `face`: all three nodes at support level 2 (1 when `wide`).
+// A `support` not made for this many nodes (empty after a loss) supports nothing.
+bool FaceSupported(const Template& tmpl, const std::vector<char>& support, int face, bool wide);
+
+}  // namespace sdslam

@@ -1,0 +1,49 @@
+#include "slam/system/keyframe_policy.h"
+
+#include "core/check.h"
+
+namespace sdslam {
+
+const char* KeyframePolicyName(KeyframePolicy p) {
+  return p == KeyframePolicy::kFixed ? "fixed" : "adaptive";
+}
+
+bool ParseKeyframePolicy(const std::string& s, KeyframePolicy* p) {
+  if (s == "fixed")
+    *p = KeyframePolicy::kFixed;
+  else if (s == "adaptive")
+    *p = KeyframePolicy::kAdaptive;
+  else
+    return false;
+  return true;
+}
+
+bool KeyframeOptions::Check(std::string* why) const {
+  return CheckOption(every >= 1, "keyframes.every must be >= 1", why) &&
+         CheckOption(template_every >= every, "keyframes.template_every must be >= keyframes.every",
+                     why) &&
+         CheckOption(min_tracked > 0 && min_tracked < 1, "keyframes.min_tracked must be in (0, 1)",
+                     why) &&
+         CheckOption(max_gap >= 2, "keyframes.max_gap must be >= 2", why) &&
+         CheckOption(outside > 0 && outside < 1, "keyframes.outside must be in (0, 1)", why) &&
+         CheckOption(max_templates >= 0, "keyframes.max_templates must be >= 0", why);
+}
+
+KeyframeDecision DecideKeyframe(const KeyframeOptions& o, const KeyframeCounts& c) {
+  KeyframeDecision d;
+  const int gap = c.frame - c.last_keyframe_frame;
+  if (o.policy == KeyframePolicy::kFixed) {
+    d.keyframe = gap >= o.every;
+    d.new_template = d.keyframe && c.frame - c.last_template_frame >= o.template_every;
+  } else {
+    const int outside = c.tracked - c.tracked_embedded;
+    d.keyframe = gap >= 2 && (gap >= o.max_gap ||
+                              c.tracked_embedded < o.min_tracked * c.tracked_at_last_keyframe);
+    d.new_template = d.keyframe && c.frame - c.last_template_frame >= 2 * o.every &&
+                     (outside > o.outside * c.tracked || c.nodes_in_view < o.outside * c.nodes);
+  }
+  if (o.max_templates > 0 && c.templates_made >= o.max_templates) d.new_template = false;
+  return d;
+}
+
+}  // namespace sdslam

@@ -1,0 +1,123 @@
+#include "slam/system/tracking_steps.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+#include "slam/photometric/lk_tracker.h"
+
+namespace sdslam {
+
+namespace {
+
+// The patch's shape in the previous frame from the last estimate (eq. 3: the rigid motion of
+// its triangle from the reference keyframe), moved so that it lands on the previous tracked
+// position: the warp step 1 starts from.
+bool PreviousHomography(const Camera& cam, const MapPoint& p, const MatrixX3i& F,
+                        const MatrixX3d& X, const Rigid3d& cam_from_world, Eigen::Matrix3d* H) {
+  Eigen::Vector3d tri[3];
+  for (int k = 0; k < 3; ++k) tri[k] = cam_from_world * Eigen::Vector3d(X.row(F(p.emb.face, k)));
+  if (!TriangleHomography(cam.K(), p.tri_ref, tri, H)) return false;
+  const Eigen::Vector3d h = *H * Eigen::Vector3d(p.patch.uv_ref.x(), p.patch.uv_ref.y(), 1.0);
+  if (!(h.z() > 0)) return false;
+  const Eigen::Vector2d shift = p.uv - h.head<2>() / h.z();
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+  S(0, 2) = shift.x();
+  S(1, 2) = shift.y();
+  *H = S * *H;
+  return true;
+}
+
+}  // namespace
+
+bool TrackingImage::Masked(const Eigen::Vector2d& uv) const {
+  if (mask.empty()) return false;
+  const int x = std::clamp(static_cast<int>(std::lround(uv.x())), 0, mask.cols - 1),
+            y = std::clamp(static_cast<int>(std::lround(uv.y())), 0, mask.rows - 1);
+  return mask.at<uint8_t>(y, x) != 0;
+}
+
+int TrackFrameToFrame(const FrameToFrameOptions& o, const TrackingImage& image,
+                      const Rigid3d& cam_from_world, DeformableMap* map) {
+  int n = 0;
+  TrackerOptions warped = o.tracker;
+  warped.model = TrackerModel::kHomography;
+  warped.lk.levels = std::min(warped.lk.levels, o.homography_levels);
+  for (MapPoint& p : map->points()) {
+    if (!p.tracked) continue;
+    TrackResult r;
+    Eigen::Matrix3d H;
+    if (o.homography && map->has_template() && p.embedded && p.patch.levels.size() > 1 &&
+        PreviousHomography(image.camera, p, map->faces(), map->nodes(), cam_from_world, &H)) {
+      r = TrackPatch(p.patch, image.pyramid, p.uv, &H, warped);
+    } else {
+      r = TrackPatch(p.patch, image.pyramid, p.uv, nullptr, o.tracker);
+    }
+    if (r.tracked() && !image.Masked(r.uv)) {
+      p.uv = r.uv;
+      ++n;
+    } else {
+      p.tracked = false;
+    }
+  }
+  return n;
+}
+
+LocalMapSearch SearchLocalMap(const LocalMapOptions& o, const TrackingImage& image,
+                              const DeformableMap& map, const Rigid3d& cam_from_world,
+                              const MatrixX3d& nodes, bool step1_ok,
+                              std::optional<double> rescue_ssim) {
+  LocalMapSearch s;
+  const Camera& cam = image.camera;
+  const MatrixX3i& F = map.faces();
+  const Embedding& emb = map.embedding();
+  const int half = o.tracker.lk.window / 2 + 2;
+  for (int e = 0; e < emb.size(); ++e) {
+    const MapPoint& p = map.point(emb.id(e));
+    Eigen::Vector3d tri[3];
+    for (int k = 0; k < 3; ++k) tri[k] = cam_from_world * Eigen::Vector3d(nodes.row(F(p.emb.face, k)));
+    const Eigen::Vector3d pc = p.emb.bary[0] * tri[0] + p.emb.bary[1] * tri[1] + p.emb.bary[2] * tri[2];
+    if (!(pc.z() > 0)) continue;
+    const Eigen::Vector2d uvp = cam.Project(pc);
+    if (!cam.InImage(uvp, half)) continue;
+    // Facing the camera as it did in the reference keyframe.
+    const double s_ref =
+        (p.tri_ref[1] - p.tri_ref[0]).cross(p.tri_ref[2] - p.tri_ref[0]).dot(p.tri_ref[0]);
+    const double s_cur = (tri[1] - tri[0]).cross(tri[2] - tri[0]).dot(tri[0]);
+    if (s_ref * s_cur <= 0) continue;
+    ++s.in_view;
+    if (p.tracked || image.Masked(uvp)) continue;
+    Eigen::Matrix3d H;
+    TrackResult r;
+    if (o.tracker.model == TrackerModel::kHomography) {
+      if (!TriangleHomography(cam.K(), p.tri_ref, tri, &H)) continue;
+      r = TrackPatch(p.patch, image.pyramid, uvp, &H, o.tracker);
+    } else {
+      r = TrackPatch(p.patch, image.pyramid, uvp, nullptr, o.tracker);
+    }
+    // When step 1 collapsed (an abrupt change of the image: a covered lens, smoke, a cut),
+    // step 2 may only bring the frame back with the frame-to-frame SSIM threshold.
+    const bool rescue_ok = step1_ok || !rescue_ssim || r.ssim >= *rescue_ssim;
+    if (r.tracked() && rescue_ok && (r.uv - uvp).norm() <= o.max_px && !image.Masked(r.uv))
+      s.found.emplace_back(p.id, r.uv);
+  }
+  return s;
+}
+
+double FrameCorrelation(const cv::Mat& a, const cv::Mat& b) {
+  if (a.empty() || a.size() != b.size()) return 1;
+  cv::Scalar ma, sa, mb, sb;
+  cv::meanStdDev(a, ma, sa);
+  cv::meanStdDev(b, mb, sb);
+  if (sa[0] < 1e-6 || sb[0] < 1e-6) return (sa[0] < 1e-6 && sb[0] < 1e-6) ? 1 : 0;
+  return cv::mean((a - ma[0]).mul(b - mb[0]))[0] / (sa[0] * sb[0]);
+}
+
+cv::Mat CoarseLevel(const ImagePyramid& pyr) {
+  int l = 0;
+  while (l + 1 < pyr.num_levels() && pyr.levels[l].cols > 100) ++l;
+  return pyr.levels[l].clone();
+}
+
+}  // namespace sdslam

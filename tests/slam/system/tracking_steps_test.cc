@@ -1,0 +1,149 @@
+// The data-association steps on images whose motion is known exactly: a textured frontal plane
+// at depth 1 m seen by a camera that moves sideways, so that every pixel shifts by fx t / d.
+#include "slam/system/tracking_steps.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/random.h"
+
+namespace sdslam {
+namespace {
+
+constexpr int kW = 320, kH = 240;
+
+cv::Mat Texture() {
+  cv::Mat noise(kH + 40, kW + 40, CV_32F);
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.0);
+  cv::normalize(noise, noise, 20, 235, cv::NORM_MINMAX);
+  return noise;
+}
+
+// The texture seen with every pixel shifted by `dx` (the scene moved left by dx pixels).
+cv::Mat Shifted(const cv::Mat& tex, double dx) {
+  cv::Mat out;
+  const cv::Mat A = (cv::Mat_<double>(2, 3) << 1, 0, 20 + dx, 0, 1, 20);
+  cv::warpAffine(tex, out, A, cv::Size(kW, kH), cv::INTER_CUBIC | cv::WARP_INVERSE_MAP);
+  cv::Mat out8;
+  out.convertTo(out8, CV_8U);
+  cv::Mat f;
+  out8.convertTo(f, CV_32F);
+  return f;
+}
+
+// A 2 x 2-cell frontal plane of 0.6 x 0.4 m at depth 1, centred on the axis.
+TriangleMesh Plane() {
+  TriangleMesh m;
+  m.V.resize(9, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 3; ++x) m.V.row(3 * y + x) << -0.3 + 0.3 * x, -0.2 + 0.2 * y, 1.0;
+  m.F.resize(8, 3);
+  int f = 0;
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 2; ++x) {
+      const int a = 3 * y + x;
+      m.F.row(f++) << a, a + 1, a + 4;
+      m.F.row(f++) << a, a + 4, a + 3;
+    }
+  return m;
+}
+
+struct Scene {
+  Camera cam = MakeDefaultCamera(kW, kH, 30);
+  cv::Mat tex = Texture();
+  DeformableMap map;
+  std::vector<Eigen::Vector2d> uv0;
+  // Points on a grid of pixels, patches from the unshifted image, embedded in the plane.
+  Scene() {
+    map.SetTemplate(Plane());
+    const ImagePyramid ref = BuildPyramid(Shifted(tex, 0), 3, true);
+    for (int y = 60; y <= 180; y += 30)
+      for (int x = 60; x <= 260; x += 25) {
+        MapPoint p;
+        p.uv = Eigen::Vector2d(x, y);
+        if (!MakeReferencePatch(ref, p.uv, 11, 3, &p.patch)) continue;
+        p.tracked = true;
+        const MatrixX3d Xc = map.NodesInCamera(Rigid3d());
+        p.embedded = EmbedByRay(map.faces(), Xc, cam.PixelToNormalized(p.uv), &p.emb);
+        if (p.embedded)
+          for (int k = 0; k < 3; ++k) p.tri_ref[k] = Xc.row(map.faces()(p.emb.face, k)).transpose();
+        uv0.push_back(p.uv);
+        map.AddPoint(std::move(p));
+      }
+    map.RebuildEmbedding();
+  }
+};
+
+TEST(TrackingSteps, FrameToFrameFollowsAKnownShiftAndDropsMaskedPoints) {
+  Scene s;
+  const double dx = 3.4;  // pixels
+  const ImagePyramid cur = BuildPyramid(Shifted(s.tex, dx), 3, false);
+  cv::Mat mask = cv::Mat::zeros(kH, kW, CV_8UC1);
+  mask(cv::Rect(0, 0, 100, kH)).setTo(255);  // the left strip is a tool
+  FrameToFrameOptions o;
+  o.homography = false;  // the pure gain-bias step
+  const int n = TrackFrameToFrame(o, {s.cam, cur, mask}, Rigid3d(), &s.map);
+  int masked = 0, checked = 0;
+  for (size_t i = 0; i < s.uv0.size(); ++i) {
+    const MapPoint& p = s.map.points()[i];
+    if (s.uv0[i].x() - dx < 100.5) {
+      EXPECT_FALSE(p.tracked) << "ends on the mask: " << i;
+      ++masked;
+      continue;
+    }
+    ASSERT_TRUE(p.tracked) << i;
+    EXPECT_NEAR(p.uv.x(), s.uv0[i].x() - dx, 0.1) << i;  // 8-bit images: ~0.05 px
+    EXPECT_NEAR(p.uv.y(), s.uv0[i].y(), 0.1) << i;
+    ++checked;
+  }
+  EXPECT_EQ(n, checked);
+  EXPECT_GT(masked, 5);
+  EXPECT_GT(checked, 20);
+}
+
+TEST(TrackingSteps, LocalMapSearchRefindsUntrackedPointsAtTheirProjections) {
+  Scene s;
+  const double t = 0.01;  // the camera moved 1 cm right: at depth 1 the scene moves fx t left
+  const double dx = s.cam.fx * t;
+  const ImagePyramid cur = BuildPyramid(Shifted(s.tex, dx), 1, false);
+  Rigid3d cam_from_world;
+  cam_from_world.translation = Eigen::Vector3d(-t, 0, 0);
+  for (MapPoint& p : s.map.points()) p.tracked = false;
+  const PointId tracked = s.map.embedding().id(0);
+  s.map.point(tracked).tracked = true;  // tracked in step 1: counted in view, not searched
+  const cv::Mat no_mask;
+  const LocalMapSearch r = SearchLocalMap(LocalMapOptions(), {s.cam, cur, no_mask}, s.map,
+                                          cam_from_world, s.map.nodes(), true, std::nullopt);
+  EXPECT_EQ(r.in_view, s.map.embedding().size());
+  ASSERT_EQ(static_cast<int>(r.found.size()), s.map.embedding().size() - 1);
+  for (const auto& [id, uv] : r.found) {
+    EXPECT_NE(Index(id), Index(tracked));
+    EXPECT_NEAR(uv.x(), s.uv0[Index(id)].x() - dx, 0.1) << Index(id);
+    EXPECT_NEAR(uv.y(), s.uv0[Index(id)].y(), 0.1) << Index(id);
+  }
+  // Seen from behind (the plane turned away), nothing is in view.
+  Rigid3d behind(Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY())),
+                 Eigen::Vector3d(0, 0, 2));
+  EXPECT_EQ(SearchLocalMap(LocalMapOptions(), {s.cam, cur, no_mask}, s.map, behind, s.map.nodes(),
+                           true, std::nullopt)
+                .in_view,
+            0);
+}
+
+TEST(TrackingSteps, FrameCorrelationAndTheCoarseLevel) {
+  const cv::Mat a = Shifted(Texture(), 0);
+  EXPECT_NEAR(FrameCorrelation(a, a), 1, 1e-6);  // float images
+  EXPECT_NEAR(FrameCorrelation(a, 255 - a), -1, 1e-6);
+  EXPECT_EQ(FrameCorrelation(a, cv::Mat(kH, kW, CV_32F, cv::Scalar(9))), 0) << "flat and textured";
+  EXPECT_EQ(FrameCorrelation(cv::Mat(kH, kW, CV_32F, cv::Scalar(3)), cv::Mat(kH, kW, CV_32F, cv::Scalar(9))), 1);
+  EXPECT_EQ(FrameCorrelation(cv::Mat(), a), 1) << "no previous frame: no evidence of a change";
+  const cv::Mat small = CoarseLevel(BuildPyramid(a, 5, false));
+  EXPECT_LE(small.cols, 100);
+  EXPECT_GT(small.cols, 40);
+}
+
+}  // namespace
+}  // namespace sdslam
