@@ -11,7 +11,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "core/image.h"
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "core/random.h"
 #include "sim/synthesize.h"
 #include "slam/photometric/lk_tracker.h"

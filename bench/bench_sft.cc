@@ -53,9 +53,9 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver, bool two_star
   const Problem p(grid, n);
   SftOptions o;
   if (std::string(solver) == "banded")
-    o.solver = "banded";
-  else
-    o.linear_solver = solver;
+    o.solver = SftSolver::kBanded;
+  else if (!ParseSftLinearSolver(solver, &o.linear_solver))
+    std::abort();  // a benchmark registered with a name the optimiser does not know
   o.num_threads = 1;
   if (two_starts) o.restart_blend = 0.5;  // as `sdslam sft` runs it
   SftSummary s;

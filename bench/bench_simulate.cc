@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "sim/scene.h"
 #include "sim/synthesize.h"
 

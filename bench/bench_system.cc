@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "sim/synthesize.h"
 #include "slam/system/system.h"
 

@@ -1,6 +1,8 @@
 add_library(sdslam_cli STATIC
+  command_line.cc
   evaluate_cmd.cc
-  flags.cc
+  option_fields.cc
+  option_table.cc
   nrsfm_cmd.cc
   nrsfm_experiment.cc
   output_dir.cc
@@ -17,7 +19,7 @@ add_library(sdslam_cli STATIC
   track_surface.cc
 )
 target_include_directories(sdslam_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_sim sdslam_photometric sdslam_deformation sdslam_mapping sdslam_system opencv_imgcodecs opencv_videoio PRIVATE sdslam_flags)
+target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_io sdslam_eval sdslam_sim sdslam_photometric sdslam_deformation sdslam_mapping sdslam_system opencv_imgcodecs opencv_videoio yaml-cpp PRIVATE CLI11::CLI11 sdslam_flags)
 
 add_executable(sdslam main.cc)
 target_link_libraries(sdslam PRIVATE sdslam_cli sdslam_flags)

@@ -2,12 +2,12 @@
 #include <cstdio>
 #include <string>
 
-#include "core/io/atomic_file.h"
-#include "core/io/run_io.h"
-#include "core/io/sequence.h"
-#include "core/metrics/evaluate.h"
+#include "io/atomic_file.h"
+#include "io/run_io.h"
+#include "io/sequence.h"
+#include "eval/evaluate.h"
 #include "experiments/commands.h"
-#include "experiments/flags.h"
+#include "experiments/command_line.h"
 #include "experiments/progress.h"
 
 namespace sdslam {
@@ -16,29 +16,28 @@ int EvaluateCommand(int argc, char** argv) {
   EvaluateOptions o;
   std::string run_dir, seq_dir;
   bool quiet = false;
-  FlagSet flags("sdslam evaluate --run RUN --sequence SEQ [options]",
+  CommandLine cl("evaluate", "sdslam evaluate --run RUN --sequence SEQ [options]",
                 "Scores a run (trajectory.txt, frames.csv, points.csv) against a sequence's ground "
                 "truth: per-frame\n"
                 "scale fits and 3D errors under three protocols, scale drift, tracked fraction and "
                 "the trajectory\n"
                 "error after a Sim(3) alignment. Writes RUN/metrics.json and RUN/frames_eval.csv.");
-  flags.String("run", &run_dir, "run folder");
-  flags.String("sequence", &seq_dir, "sequence folder with groundtruth/");
-  flags.String(
-      "protocol", &o.protocol,
+  cl.Plain("run", &run_dir, "run folder");
+  cl.Plain("sequence", &seq_dir, "sequence folder with groundtruth/");
+  cl.String("protocol", "protocol", &o.protocol,
       "scale fit for scale_drift: rmse | sd-defslam | nr-slam (all errors are always reported)");
-  flags.Int("min-points", &o.min_points,
+  cl.Int("min-points", "min_points", &o.min_points,
             "frames with fewer usable points are not evaluated (the SD-DefSLAM code used 50)");
-  flags.Double("depth-agreement", &o.depth_agreement,
+  cl.Double("depth-agreement", "depth_agreement", &o.depth_agreement,
                "bilinear ground-truth depth only if the 4 neighbours agree within this fraction");
-  flags.Double("inlier-sigmas", &o.sd_defslam.inlier_sigmas,
+  cl.Double("inlier-sigmas", "sd_defslam.inlier_sigmas", &o.sd_defslam.inlier_sigmas,
                "sd-defslam: inlier threshold in robust standard deviations");
-  flags.Double("keep-fraction", &o.nr_slam.keep_fraction,
+  cl.Double("keep-fraction", "nr_slam.keep_fraction", &o.nr_slam.keep_fraction,
                "nr-slam: fraction of the best points kept");
-  flags.Bool("quiet", &quiet, "no progress output");
-  flags.Require("run");
-  flags.Require("sequence");
-  if (const int code = ParseCommandLine(&flags, argc, argv, "evaluate"); code >= 0) return code;
+  cl.PlainSwitch("quiet", &quiet, "no progress output");
+  cl.Require("run");
+  cl.Require("sequence");
+  if (const int code = cl.Parse(argc, argv); code >= 0) return code;
   std::string why;
   if (!o.Check(&why)) return ReportError("evaluate", why, 2);
   auto fail = [](const Status& st) { return ReportError("evaluate", st.message(), 1); };

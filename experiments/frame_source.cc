@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "core/io/calib_io.h"
-#include "core/io/sequence.h"
+#include "io/calib_io.h"
+#include "io/sequence.h"
 
 namespace sdslam {
 

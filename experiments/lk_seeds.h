@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "core/status.h"
 #include "slam/photometric/lk_tracker.h"
 

@@ -3,12 +3,12 @@
 #include <cstdio>
 #include <string>
 
-#include "core/io/atomic_file.h"
-#include "core/io/json_writer.h"
-#include "core/io/ply_io.h"
-#include "core/io/text_io.h"
+#include "io/atomic_file.h"
+#include "io/json_writer.h"
+#include "io/ply_io.h"
+#include "io/text_io.h"
 #include "experiments/commands.h"
-#include "experiments/flags.h"
+#include "experiments/command_line.h"
 #include "experiments/nrsfm_experiment.h"
 
 namespace sdslam {
@@ -16,43 +16,43 @@ namespace sdslam {
 int NrsfmCommand(int argc, char** argv) {
   NrsfmExperimentOptions o;
   std::string seq_dir, out, keyframes = "0,5,10,15,20";
-  FlagSet flags("sdslam nrsfm --sequence SEQ --keyframes 0,5,10,15,20 --out DIR [--noise-px S]",
+  CommandLine cl("nrsfm", "sdslam nrsfm --sequence SEQ --keyframes 0,5,10,15,20 --out DIR [--noise-px S]",
                 "Isometric NRSfM for the first keyframe from the ground-truth tracks visible in "
                 "all the keyframes:\n"
                 "warps to the others, normals, shape-from-normals; writes DIR/metrics.json "
                 "(median_normal_error_deg,\n"
                 "depth_rmse_percent) and DIR/template.ply.");
-  flags.String("sequence", &seq_dir, "sequence folder with groundtruth/");
-  flags.String("keyframes", &keyframes,
+  cl.String("sequence", "sequence", &seq_dir, "sequence folder with groundtruth/");
+  cl.String("keyframes", "keyframes", &keyframes,
                "comma-separated frame indices; the first is the reference");
-  flags.String("out", &out, "output folder");
-  flags.String("correspondences", &o.correspondences,
+  cl.Plain("out", &out, "output folder");
+  cl.String("correspondences", "correspondences", &o.correspondences,
                "gt (the ground-truth tracks) | lk (tracked from the first keyframe by the gain-bias LK)");
-  flags.Double("noise-px", &o.noise_px, "gt: Gaussian noise on the correspondences, pixels");
-  flags.Uint64("seed", &o.seed, "seed of the noise");
-  flags.Int("warp-grid", &o.steps.warp.grid, "B-spline cells per side of the warps");
-  flags.Double("warp-smoothness", &o.steps.warp.smoothness, "bending weight of the warps");
-  flags.Int("template-grid", &o.template_grid, "nodes per side of the template");
-  flags.Double("max-residual", &o.steps.nrsfm.max_residual, "NRSfM: points above this residual fail");
-  flags.Double("max-uncertainty", &o.steps.nrsfm.max_uncertainty,
+  cl.Double("noise-px", "noise_px", &o.noise_px, "gt: Gaussian noise on the correspondences, pixels");
+  cl.Uint64("seed", "seed", &o.seed, "seed of the noise");
+  cl.Int("warp-grid", "warp.grid", &o.steps.warp.grid, "B-spline cells per side of the warps");
+  cl.Double("warp-smoothness", "warp.smoothness", &o.steps.warp.smoothness, "bending weight of the warps");
+  cl.Int("template-grid", "template_grid", &o.template_grid, "nodes per side of the template");
+  cl.Double("max-residual", "nrsfm.max_residual", &o.steps.nrsfm.max_residual, "NRSfM: points above this residual fail");
+  cl.Double("max-uncertainty", "nrsfm.max_uncertainty", &o.steps.nrsfm.max_uncertainty,
                "NRSfM: points whose k is less certain than this (normalised units) fail");
   std::string refine = "isometric", refine_init = "nrsfm";
-  flags.String("refine", &refine,
+  cl.String("refine", "refine", &refine,
                "after NRSfM: isometric (edge-length refinement of every keyframe's depths) | none");
-  flags.String("refine-init", &refine_init,
+  cl.String("refine-init", "refine_init", &refine_init,
                "starts of the refinement: nrsfm (planes and the NRSfM surface, the better kept) | plane (planes only)");
-  flags.Int("iso-neighbours", &o.steps.iso.neighbours, "refinement: k of the nearest-neighbour edges");
-  flags.Int("iso-iterations", &o.steps.iso.iterations, "refinement: Levenberg-Marquardt iterations at most");
-  flags.Int("iso-max-points", &o.steps.iso.max_points,
+  cl.Int("iso-neighbours", "iso.neighbours", &o.steps.iso.neighbours, "refinement: k of the nearest-neighbour edges");
+  cl.Int("iso-iterations", "iso.iterations", &o.steps.iso.iterations, "refinement: Levenberg-Marquardt iterations at most");
+  cl.Int("iso-max-points", "iso.max_points", &o.steps.iso.max_points,
             "refinement: solved on an even subset of at most this many points");
-  flags.Double("iso-start-pull", &o.steps.iso.start_pull,
+  cl.Double("iso-start-pull", "iso.start_pull", &o.steps.iso.start_pull,
                "refinement: weight of a pull of each log-depth toward its start");
-  flags.Double("iso-huber", &o.steps.iso.huber, "refinement: Huber threshold, relative edge change");
-  flags.Double("iso-max-point-rms", &o.steps.iso.max_point_rms,
+  cl.Double("iso-huber", "iso.huber", &o.steps.iso.huber, "refinement: Huber threshold, relative edge change");
+  cl.Double("iso-max-point-rms", "iso.max_point_rms", &o.steps.iso.max_point_rms,
                "refinement: points whose edges change more (RMS, relative) fail");
-  flags.Require("sequence");
-  flags.Require("out");
-  if (const int code = ParseCommandLine(&flags, argc, argv, "nrsfm"); code >= 0) return code;
+  cl.Require("sequence");
+  cl.Require("out");
+  if (const int code = cl.Parse(argc, argv); code >= 0) return code;
   o.keyframes.clear();
   for (auto f : SplitFields(keyframes, ',')) {
     long k;

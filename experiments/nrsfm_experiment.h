@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "core/mesh.h"
 #include "slam/photometric/options.h"
 #include "core/status.h"

@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "core/io/atomic_file.h"
+#include "io/atomic_file.h"
 
 namespace sdslam {
 

@@ -5,11 +5,14 @@
 #include <string>
 #include <vector>
 
-#include "core/io/sequence.h"
-#include "core/io/text_io.h"
-#include "core/io/yaml_writer.h"
+#include "io/sequence.h"
+#include "io/text_io.h"
+#include <yaml-cpp/yaml.h>
+
+#include "io/yaml_writer.h"
 #include "experiments/commands.h"
-#include "experiments/flags.h"
+#include "experiments/command_line.h"
+#include "experiments/option_fields.h"
 #include "experiments/frame_source.h"
 #include "experiments/output_dir.h"
 #include "experiments/progress.h"
@@ -55,123 +58,178 @@ void AppendTiming(std::string* out, const FrameResult& r) {
   *out += reason + "\n";
 }
 
+// What `sdslam run` reads besides the system's options.
+struct RunInput {
+  std::string sequence, images, video, calib;
+  bool gt_masks = false;
+  int frames = 0;  // at most this many; 0: all
+};
+
+// The run's command line: every flag onto a field of one table (input.*, system.*), which
+// --config reads and run.yaml's `config:` writes.
+void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
+  OptionTable& t = cl->table();
+  t.String("input.sequence", &in->sequence, "sequence folder (docs/formats.md)");
+  t.String("input.images", &in->images, "folder of images (sorted by name), needs --calib");
+  t.String("input.video", &in->video, "video file, needs --calib");
+  t.String("input.calib", &in->calib, "ORB-SLAM / DefSLAM-style calibration YAML (Camera.fx, ...)");
+  t.Bool("input.gt_masks", &in->gt_masks, "sequence: remove tool pixels with groundtruth/masks");
+  t.Int("input.frames", &in->frames, "process at most N frames; 0 = all");
+  AddFields(&t, "system", o);
+  cl->Flag("sequence", "input.sequence");
+  cl->Flag("images", "input.images");
+  cl->Flag("video", "input.video");
+  cl->Flag("calib", "input.calib");
+  cl->Switch("gt-masks", {{"input.gt_masks", "true"}}, "sequence: remove tool pixels with groundtruth/masks");
+  cl->Switch("sequential", {{"system.sequential", "true"}},
+             "mapping in the tracking thread: deterministic, identical files every run");
+  cl->Flag("frames", "input.frames");
+  cl->Flag("keyframes", "system.keyframes.policy");
+  cl->Flag("keyframe-every", "system.keyframes.every");
+  cl->Flag("template-every", "system.keyframes.template_every");
+  cl->Choice("init", "system.mapping.initial_plane", {{"plane", "true"}, {"nrsfm", "false"}},
+             "first template: plane (the original code's start, at the first frame) | nrsfm (over "
+             "the first keyframes; a plane if it fails)");
+  cl->Flag("init-keyframes", "system.init.keyframes");
+  cl->Flag("init-keyframe-every", "system.init.keyframe_every");
+  cl->Flag("template", "system.mapping.templ.kind");
+  cl->Flag("template-grid", "system.mapping.templ.grid");
+  cl->Flag("max-points", "system.max_points");
+  cl->Flag("max-alignment-rms", "system.mapping.max_alignment_rms");
+  cl->Choice("nrsfm-refine", "system.mapping.isometric_refine", {{"isometric", "true"}, {"none", "false"}},
+             "mapping, after NRSfM: isometric (every keyframe's depths refined by edge-length "
+             "preservation) | none (NRSfM's normals alone)");
+  cl->Flag("warp-smoothness", "system.mapping.warp.smoothness");
+  cl->Flag("nrsfm-max-uncertainty", "system.mapping.nrsfm.max_uncertainty");
+  cl->Flag("iso-start-pull", "system.mapping.iso.start_pull");
+  cl->Flag("min-inliers", "system.loss.min_inliers");
+  cl->Flag("local-map", "system.step2.tracker.model", "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
+  cl->Flag("local-map-levels", "system.step2.tracker.lk.levels", "step-2 tracker: pyramid levels (paper: 1)");
+  cl->Flag("local-map-max-px", "system.step2.max_px");
+  cl->Choice("step1", "system.step1.homography", {{"homography", "true"}, {"gain-bias", "false"}},
+             "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | "
+             "gain-bias (translation, eq. 2)");
+  cl->Flag("reinit-after", "system.loss.reinit_after");
+  cl->Flag("max-templates", "system.keyframes.max_templates");
+  cl->Switch("defer-new-points", {{"system.join.embed_new_points", "false"}},
+             "new keypoints wait for the next template instead of joining the current one");
+  cl->Flag("embed-new-below", "system.join.embed_new_below");
+  cl->Flag("map-fit-reach-px", "system.mapping.map_fit_reach_px");
+  cl->Flag("plane-margin", "system.mapping.initial_plane_margin");
+  cl->Switch("map-fit-smooth", {{"system.mapping.map_fit_on_mesh", "false"}},
+             "a template fitted to the map (NRSfM failed) takes a smooth fit of its points' depths "
+             "everywhere, not its mesh");
+  cl->Flag("join-widen-below", "system.join.widen_below");
+  cl->Flag("join-support-rings", "system.join.support_rings");
+  cl->Switch("no-ssim", {{"system.step1.tracker.ssim.enabled", "false"}, {"system.step2.tracker.ssim.enabled", "false"}},
+             "disable the SSIM rejection of both steps");
+  cl->Flag("ssim", "system.step1.tracker.ssim.threshold", "step 1: SSIM threshold (paper: 0.85)");
+  cl->Flag("ssim-local-map", "system.step2.tracker.ssim.threshold", "step 2: SSIM threshold (paper: 0.75)");
+  cl->Flag("w-stretch", "system.sft.stretch_weight");
+  cl->Flag("w-bend", "system.sft.bending_weight");
+  cl->Flag("w-rest", "system.sft.rest_weight");
+  cl->Flag("sft-restart-blend", "system.sft.restart_blend",
+           "deformable optimisation: also solve from the start moved this fraction back to rest, "
+           "keep the better by consensus (0 = one start; `sdslam sft` uses 0.5)");
+  cl->Switch("banded-wide", {{"system.sft.banded_narrow", "false"}},
+             "banded solver: the exact Gauss-Newton matrix in a band twice as wide (default: "
+             "bending's wide couplings bounded on the diagonal)");
+  cl->Flag("solver", "system.sft.solver");
+  cl->Flag("linear-solver", "system.sft.linear_solver");
+}
+
+// The legacy flat summary of run.yaml's `options:` (the main options at a glance; `config:`
+// holds them all).
+void WriteOptionsSummary(const SystemOptions& o, YamlWriter* y) {
+  y->BeginMap("options");
+  y->Value("keyframe_policy", KeyframePolicyName(o.keyframes.policy));
+  y->Value("keyframe_every", o.keyframes.every);
+  y->Value("template_every", o.keyframes.template_every);
+  y->Value("init", o.mapping.initial_plane ? "plane" : "nrsfm");
+  y->Value("init_keyframes", o.init.keyframes);
+  y->Value("init_keyframe_every", o.init.keyframe_every);
+  y->Value("covisible_min_gap", o.covisible_min_gap);
+  y->Value("template", TemplateKindName(o.mapping.templ.kind));
+  y->Value("template_grid", o.mapping.templ.grid);
+  y->Value("max_points", o.max_points);
+  y->Value("embed_new_points", o.join.embed_new_points);
+  y->Value("embed_new_below", o.join.embed_new_below);
+  y->Value("join_support_rings", o.join.support_rings);
+  y->Value("join_widen_below", o.join.widen_below);
+  y->Value("map_fit_on_mesh", o.mapping.map_fit_on_mesh);
+  y->Value("reinit_after_lost", o.loss.reinit_after);
+  y->Value("map_fit_reach_px", o.mapping.map_fit_reach_px);
+  y->Value("plane_margin", o.mapping.initial_plane_margin);
+  y->Value("max_templates", o.keyframes.max_templates);
+  y->Value("max_alignment_rms", o.mapping.max_alignment_rms);
+  y->Value("nrsfm_refine", o.mapping.isometric_refine ? "isometric" : "none");
+  y->Value("nrsfm_max_uncertainty", o.mapping.nrsfm.max_uncertainty);
+  y->Value("warp_smoothness", o.mapping.warp.smoothness);
+  y->Value("min_inliers", o.loss.min_inliers);
+  y->Value("frame_tracker", o.step1.homography ? "homography (from the last estimate)"
+                                                : TrackerModelName(o.step1.tracker.model));
+  y->Value("local_map_tracker", TrackerModelName(o.step2.tracker.model));
+  y->Value("local_map_levels", o.step2.tracker.lk.levels);
+  y->Value("local_map_max_px", o.step2.max_px);
+  y->Value("ssim", o.step1.tracker.ssim.enabled);
+  y->Value("ssim_threshold", o.step1.tracker.ssim.threshold);
+  y->Value("ssim_local_map_threshold", o.step2.tracker.ssim.threshold);
+  y->Value("lk_window", o.step1.tracker.lk.window);
+  y->Value("lk_levels", o.step1.tracker.lk.levels);
+  y->Value("stretch_weight", o.sft.stretch_weight);
+  y->Value("bending_weight", o.sft.bending_weight);
+  y->Value("rest_weight", o.sft.rest_weight);
+  y->Value("sft_restart_blend", o.sft.restart_blend);
+  y->Value("solver", SftSolverName(o.sft.solver));
+  y->Value("linear_solver", SftLinearSolverName(o.sft.linear_solver));
+  y->EndMap();
+}
+
 }  // namespace
 
 int RunCommand(int argc, char** argv) {
   SystemOptions o;
-  std::string seq_dir, images, video, calib, out, policy = "adaptive", templ = "grid", local = "homography";
-  bool gt_masks = false, sequential = false, quiet = false, no_ssim = false;
-  int max_frames = 0;
-  FlagSet flags(
-      "sdslam run (--sequence SEQ | --images DIR --calib calib.yaml | --video FILE --calib calib.yaml) --out RUN [options]",
-      "The SD-DefSLAM system: photometric deformable tracking at frame rate, NRSfM mapping on keyframes in\n"
-      "its own thread (or, with --sequential, in the same thread, deterministically). Writes a run folder\n"
-      "(docs/formats.md) plus timing.csv and mapping.log; score it with `sdslam evaluate`.");
-  flags.String("sequence", &seq_dir, "sequence folder (docs/formats.md)");
-  flags.String("images", &images, "folder of images (sorted by name), needs --calib");
-  flags.String("video", &video, "video file, needs --calib");
-  flags.String("calib", &calib, "ORB-SLAM / DefSLAM-style calibration YAML (Camera.fx, ...)");
-  flags.String("out", &out, "run folder to write");
-  flags.Bool("gt-masks", &gt_masks, "sequence: remove tool pixels with groundtruth/masks");
-  flags.Bool("sequential", &sequential, "mapping in the tracking thread: deterministic, identical files every run");
-  flags.Int("frames", &max_frames, "process at most N frames; 0 = all");
-  flags.String("keyframes", &policy, "keyframe policy: adaptive (few tracked map points / much outside the template) | fixed (the original: every N frames, template every M)");
-  flags.Int("keyframe-every", &o.keyframes.every, "fixed: a keyframe every N frames");
-  flags.Int("template-every", &o.keyframes.template_every, "fixed: a new template every M frames");
-  std::string init = "plane";
-  flags.String("init", &init, "first template: plane (the original code's start, at the first frame) | nrsfm (over the first keyframes; a plane if it fails)");
-  flags.Int("init-keyframes", &o.init.keyframes, "keyframes of the initial NRSfM");
-  flags.Int("init-keyframe-every", &o.init.keyframe_every, "frames between the initial keyframes");
-  flags.String("template", &templ, "template mesh: grid | delaunay");
-  flags.Int("template-grid", &o.mapping.templ.grid, "grid template: nodes per side");
-  flags.Int("max-points", &o.max_points, "tracked points the keyframes top up to");
-  flags.Double("max-alignment-rms", &o.mapping.max_alignment_rms,
-               "reject a new NRSfM surface whose scale alignment to the map leaves more RMS than this share of depth");
-  std::string nrsfm_refine = "none";
-  flags.String("nrsfm-refine", &nrsfm_refine,
-               "mapping, after NRSfM: isometric (every keyframe's depths refined by edge-length preservation) | none (NRSfM's normals alone)");
-  flags.Double("warp-smoothness", &o.mapping.warp.smoothness, "mapping: bending weight of the keyframe warps");
-  flags.Double("nrsfm-max-uncertainty", &o.mapping.nrsfm.max_uncertainty,
-               "mapping: NRSfM points whose k is less certain than this (normalised units) fail");
-  flags.Double("iso-start-pull", &o.mapping.iso.start_pull,
-               "mapping, isometric refinement: weight of a pull of each log-depth toward its start");
-  flags.Int("min-inliers", &o.loss.min_inliers, "fewer inliers: LOST");
-  flags.String("local-map", &local, "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
-  flags.Int("local-map-levels", &o.step2.tracker.lk.levels, "step-2 tracker: pyramid levels (paper: 1)");
-  flags.Double("local-map-max-px", &o.step2.max_px, "step 2: a re-found point further than this from its projection is dropped");
-  std::string step1 = "homography";
-  flags.String("step1", &step1, "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | gain-bias (translation, eq. 2)");
-  flags.Int("reinit-after", &o.loss.reinit_after,
-            "after N consecutive LOST frames start a new map from the current frame (a plane at the lost map's depth); 0 = stay LOST");
-  flags.Int("max-templates", &o.keyframes.max_templates, "make at most N templates (the first included); 0 = no limit");
-  bool defer_new = false;
-  flags.Bool("defer-new-points", &defer_new, "new keypoints wait for the next template instead of joining the current one");
-  flags.Int("embed-new-below", &o.join.embed_new_below,
-            "new keypoints join the current template only while fewer than N of its points are tracked; 0 = always");
-  flags.Double("map-fit-reach-px", &o.mapping.map_fit_reach_px,
-               "a template fitted to the map (NRSfM failed) covers points within X px of the map's; 0 = all");
-  flags.Double("plane-margin", &o.mapping.initial_plane_margin,
-               "plane start: the grid reaches this share of the keypoints' box beyond it on every side (0..0.5)");
-  bool no_mesh_fit = false;
-  flags.Bool("map-fit-smooth", &no_mesh_fit,
-             "a template fitted to the map (NRSfM failed) takes a smooth fit of its points' depths everywhere, not its mesh");
-  flags.Int("join-widen-below", &o.join.widen_below,
-            "new keypoints may join one ring further while fewer than N template points are tracked");
-  flags.Int("join-support-rings", &o.join.support_rings,
-            "new keypoints join only faces within N rings of the frame's inlier observations; -1 = anywhere");
-  flags.Bool("no-ssim", &no_ssim, "disable the SSIM rejection of both steps");
-  double ssim1 = -1, ssim2 = -1;
-  flags.Double("ssim", &ssim1, "step 1: SSIM threshold (paper: 0.85); -1 = that default");
-  flags.Double("ssim-local-map", &ssim2, "step 2: SSIM threshold (paper: 0.75); -1 = that default");
-  flags.Double("w-stretch", &o.sft.stretch_weight, "deformable optimisation: stretching weight");
-  flags.Double("w-bend", &o.sft.bending_weight, "deformable optimisation: bending weight");
-  flags.Double("w-rest", &o.sft.rest_weight, "deformable optimisation: pull toward rest");
-  flags.Double("sft-restart-blend", &o.sft.restart_blend,
-               "deformable optimisation: also solve from the start moved this fraction back to "
-               "rest, keep the better by consensus (0 = one start; `sdslam sft` uses 0.5)");
-  bool banded_wide = false;
-  flags.Bool("banded-wide", &banded_wide, "banded solver: the exact Gauss-Newton matrix in a band twice as wide (default: bending's wide couplings bounded on the diagonal)");
-  flags.String("solver", &o.sft.solver, "deformable optimisation: ceres | banded");
-  flags.String("linear-solver", &o.sft.linear_solver,
-               "deformable optimisation, ceres: sparse-cholesky | cgnr | dense-cholesky");
-  flags.Bool("quiet", &quiet, "no progress output");
-  flags.Require("out");
-  if (const int code = ParseCommandLine(&flags, argc, argv, "run"); code >= 0) return code;
-  o.sft.banded_narrow = !banded_wide;
-  const int inputs = !seq_dir.empty() + !images.empty() + !video.empty();
+  o.sequential = false;  // the command's default: mapping in its own thread
+  RunInput in;
+  std::string out;
+  bool quiet = false;
+  CommandLine cl("run",
+                 "sdslam run (--sequence SEQ | --images DIR --calib calib.yaml | --video FILE --calib "
+                 "calib.yaml) --out RUN [options]",
+                 "The SD-DefSLAM system: photometric deformable tracking at frame rate, NRSfM mapping "
+                 "on keyframes in\nits own thread (or, with --sequential, in the same thread, "
+                 "deterministically). Writes a run folder\n(docs/formats.md) plus timing.csv and "
+                 "mapping.log; score it with `sdslam evaluate`.\n`sdslam run --config RUN/run.yaml "
+                 "--out RUN2` runs RUN again with every option it used.");
+  DefineRunFlags(&cl, &in, &o);
+  cl.Plain("out", &out, "run folder to write");
+  cl.PlainSwitch("quiet", &quiet, "no progress output");
+  cl.Require("out");
+  if (const int code = cl.Parse(argc, argv); code >= 0) return code;
+  // An input given on the command line replaces the config's.
+  if (cl.given("sequence") || cl.given("images") || cl.given("video")) {
+    if (!cl.given("sequence")) in.sequence.clear();
+    if (!cl.given("images")) in.images.clear();
+    if (!cl.given("video")) in.video.clear();
+  }
+  const std::string& seq_dir = in.sequence;
+  const int inputs = !in.sequence.empty() + !in.images.empty() + !in.video.empty();
   if (inputs != 1) return ReportError("run", "give exactly one of --sequence, --images, --video", 2);
-  if (!seq_dir.empty() && !calib.empty())
+  if (!in.sequence.empty() && !in.calib.empty())
     return ReportError("run", "--calib is for --images and --video (a sequence has its calib.yaml)", 2);
-  if (seq_dir.empty() && calib.empty()) return ReportError("run", "--images and --video need --calib", 2);
-  if (gt_masks && seq_dir.empty()) return ReportError("run", "--gt-masks needs --sequence", 2);
-  if (!ParseKeyframePolicy(policy, &o.keyframes.policy))
-    return ReportError("run", "keyframes must be fixed or adaptive, not '" + policy + "'", 2);
-  if (init != "nrsfm" && init != "plane") return ReportError("run", "init must be nrsfm or plane, not '" + init + "'", 2);
-  o.mapping.initial_plane = init == "plane";
-  if (nrsfm_refine != "isometric" && nrsfm_refine != "none")
-    return ReportError("run", "nrsfm-refine must be isometric or none, not '" + nrsfm_refine + "'", 2);
-  o.mapping.isometric_refine = nrsfm_refine == "isometric";
-  o.mapping.map_fit_on_mesh = !no_mesh_fit;
-  if (!ParseTemplateKind(templ, &o.mapping.templ.kind))
-    return ReportError("run", "template must be grid or delaunay, not '" + templ + "'", 2);
-  if (!ParseTrackerModel(local, &o.step2.tracker.model))
-    return ReportError("run", "unknown local-map tracker '" + local + "'", 2);
-  if (ssim1 != -1) o.step1.tracker.ssim.threshold = ssim1;
-  if (ssim2 != -1) o.step2.tracker.ssim.threshold = ssim2;
-  o.step1.tracker.ssim.enabled = o.step2.tracker.ssim.enabled = !no_ssim;
-  if (step1 != "gain-bias" && step1 != "homography")
-    return ReportError("run", "step1 must be gain-bias or homography, not '" + step1 + "'", 2);
-  o.step1.homography = step1 == "homography";
-  o.join.embed_new_points = !defer_new;
-  o.sequential = sequential;
-  if (max_frames < 0) return ReportError("run", "frames must be >= 0", 2);
+  if (in.sequence.empty() && in.calib.empty()) return ReportError("run", "--images and --video need --calib", 2);
+  if (in.gt_masks && in.sequence.empty()) return ReportError("run", "--gt-masks needs --sequence", 2);
+  if (in.frames < 0) return ReportError("run", "frames must be >= 0 (--frames)", 2);
   std::string why;
-  if (!o.Check(&why)) return ReportError("run", why, 2);
+  if (!o.Check(&why)) return ReportError("run", cl.Explain(why, "system."), 2);
+  const int max_frames = in.frames;
+  const bool gt_masks = in.gt_masks;
+  const bool sequential = o.sequential;
 
   std::unique_ptr<FrameSource> source;
-  Status st = !seq_dir.empty() ? OpenSequenceSource(seq_dir, gt_masks, &source)
-              : !images.empty() ? OpenImageFolderSource(images, calib, &source)
-                                : OpenVideoSource(video, calib, &source);
+  Status st = !seq_dir.empty()    ? OpenSequenceSource(seq_dir, gt_masks, &source)
+              : !in.images.empty() ? OpenImageFolderSource(in.images, in.calib, &source)
+                                   : OpenVideoSource(in.video, in.calib, &source);
   if (!st.ok()) return ReportError("run", st.message(), 1);
   const int total = max_frames > 0 && source->num_frames() > 0 ? std::min(max_frames, source->num_frames())
                                                                 : (max_frames > 0 ? max_frames : source->num_frames());
@@ -230,47 +288,7 @@ int RunCommand(int argc, char** argv) {
   if (!seq_dir.empty()) y.Value("sequence", seq_dir);
   y.Value("mode", sequential ? "sequential" : "parallel");
   y.Value("gt_masks", gt_masks);
-  y.BeginMap("options");
-  y.Value("keyframe_policy", KeyframePolicyName(o.keyframes.policy));
-  y.Value("keyframe_every", o.keyframes.every);
-  y.Value("template_every", o.keyframes.template_every);
-  y.Value("init", init);
-  y.Value("init_keyframes", o.init.keyframes);
-  y.Value("init_keyframe_every", o.init.keyframe_every);
-  y.Value("covisible_min_gap", o.covisible_min_gap);
-  y.Value("template", TemplateKindName(o.mapping.templ.kind));
-  y.Value("template_grid", o.mapping.templ.grid);
-  y.Value("max_points", o.max_points);
-  y.Value("embed_new_points", o.join.embed_new_points);
-  y.Value("embed_new_below", o.join.embed_new_below);
-  y.Value("join_support_rings", o.join.support_rings);
-  y.Value("join_widen_below", o.join.widen_below);
-  y.Value("map_fit_on_mesh", o.mapping.map_fit_on_mesh);
-  y.Value("reinit_after_lost", o.loss.reinit_after);
-  y.Value("map_fit_reach_px", o.mapping.map_fit_reach_px);
-  y.Value("plane_margin", o.mapping.initial_plane_margin);
-  y.Value("max_templates", o.keyframes.max_templates);
-  y.Value("max_alignment_rms", o.mapping.max_alignment_rms);
-  y.Value("nrsfm_refine", nrsfm_refine);
-  y.Value("nrsfm_max_uncertainty", o.mapping.nrsfm.max_uncertainty);
-  y.Value("warp_smoothness", o.mapping.warp.smoothness);
-  y.Value("min_inliers", o.loss.min_inliers);
-  y.Value("frame_tracker", o.step1.homography ? "homography (from the last estimate)" : TrackerModelName(o.step1.tracker.model));
-  y.Value("local_map_tracker", TrackerModelName(o.step2.tracker.model));
-  y.Value("local_map_levels", o.step2.tracker.lk.levels);
-  y.Value("local_map_max_px", o.step2.max_px);
-  y.Value("ssim", !no_ssim);
-  y.Value("ssim_threshold", o.step1.tracker.ssim.threshold);
-  y.Value("ssim_local_map_threshold", o.step2.tracker.ssim.threshold);
-  y.Value("lk_window", o.step1.tracker.lk.window);
-  y.Value("lk_levels", o.step1.tracker.lk.levels);
-  y.Value("stretch_weight", o.sft.stretch_weight);
-  y.Value("bending_weight", o.sft.bending_weight);
-  y.Value("rest_weight", o.sft.rest_weight);
-  y.Value("sft_restart_blend", o.sft.restart_blend);
-  y.Value("solver", o.sft.solver);
-  y.Value("linear_solver", o.sft.linear_solver);
-  y.EndMap();
+  WriteOptionsSummary(o, &y);
   y.BeginMap("result");
   y.Value("frames", done);
   y.Value("initialized_at_frame", s.initialized_at);
@@ -290,6 +308,8 @@ int RunCommand(int argc, char** argv) {
   y.Value("ms_per_frame_median", Percentile(ms, 0.5));
   y.Value("ms_per_frame_p95", Percentile(ms, 0.95));
   y.EndMap();
+  // Every option, as --config reads it: `sdslam run --config RUN/run.yaml` runs this again.
+  y.Node("config", cl.table().ToYaml());
   std::string log;
   for (const std::string& line : s.mapping_log) log += line + "\n";
   st = WriteRunFolder(staged.staging_dir(), run, y.str(), system.MapMeshes(),

@@ -1,8 +1,8 @@
 #include "experiments/run_folder.h"
 
-#include "core/io/atomic_file.h"
-#include "core/io/ply_io.h"
-#include "core/io/tum_io.h"
+#include "io/atomic_file.h"
+#include "io/ply_io.h"
+#include "io/tum_io.h"
 
 namespace sdslam {
 

@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/io/run_io.h"
+#include "io/run_io.h"
 #include "core/mesh.h"
 #include "core/status.h"
 

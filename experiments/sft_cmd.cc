@@ -2,10 +2,13 @@
 #include <cstdio>
 #include <string>
 
-#include "core/io/text_io.h"
-#include "core/io/yaml_writer.h"
+#include "io/text_io.h"
+#include <yaml-cpp/yaml.h>
+
+#include "io/yaml_writer.h"
 #include "experiments/commands.h"
-#include "experiments/flags.h"
+#include "experiments/command_line.h"
+#include "experiments/option_fields.h"
 #include "experiments/output_dir.h"
 #include "experiments/progress.h"
 #include "experiments/sft_experiment.h"
@@ -14,85 +17,79 @@ namespace sdslam {
 
 int SftCommand(int argc, char** argv) {
   SftExperimentOptions o;
-  std::string seq_dir, out, bending = "length";
+  std::string seq_dir, out;
   bool quiet = false;
-  double w_rot = o.sft.camera_prior[0], w_trans = o.sft.camera_prior[3];
-  FlagSet flags(
-      "sdslam sft --sequence SEQ --out RUN [options]",
+  CommandLine cl(
+      "sft", "sdslam sft --sequence SEQ --out RUN [options]",
       "Shape-from-template on a synthetic sequence: a grid template from the ground-truth surface "
       "at frame\n"
       "0, the visible tracks embedded in it, then every frame's camera pose and deformation "
       "estimated from\n"
       "the previous one (paper eq. 4-5). Writes a run folder; score it with `sdslam evaluate`.");
-  flags.String("sequence", &seq_dir, "sequence folder with groundtruth/");
-  flags.String("out", &out, "run folder to write");
-  flags.String("correspondences", &o.correspondences,
-               "gt (ground-truth tracks) | lk (gain-bias LK from frame 0)");
-  flags.Int("grid", &o.grid, "template nodes per side");
-  flags.Double("noise-px", &o.noise_px, "gt: Gaussian noise on the observations, pixels");
-  flags.Double("outliers", &o.outliers, "gt: fraction of gross outliers (20-60 px off)");
-  flags.Uint64("seed", &o.seed, "seed of the noise and outliers");
-  flags.Int("frames", &o.max_frames, "use only the first N frames; 0 = all");
-  flags.Int("points", &o.max_points,
-            "embed at most N of the visible tracks (an even subset); 0 = all");
-  flags.Bool("oracle-start", &o.oracle_start,
-             "diagnostic: start every frame at the true pose and the template's best nodes for the "
-             "true points (not tracking; shows where the energy's minimum lies)");
-  flags.Double("restart-blend", &o.sft.restart_blend,
-               "also solve each frame from the previous nodes moved this fraction back to rest; "
-               "keep the better by consensus (0 = one start)");
-  flags.Int("restart-iterations", &o.sft.restart_iterations,
-            "LM iterations per outlier round of that second start");
-  flags.Double("w-stretch", &o.sft.stretch_weight, "stretching weight");
-  flags.Double("w-bend", &o.sft.bending_weight, "bending weight");
-  flags.String("bending", &bending, "bending form: length (DefSLAM) | vector | none");
-  flags.Double("w-rest", &o.sft.rest_weight, "pull toward rest weight");
-  flags.Double("w-drift", &o.sft.drift_weight,
-               "pull of the free nodes' rigid placement toward rest");
-  flags.Double("w-camera-rot", &w_rot, "camera motion prior, rotation (rad^-2)");
-  flags.Double("w-camera-trans", &w_trans, "camera motion prior, translation (m^-2)");
-  flags.Double("huber", &o.sft.huber_px, "Huber threshold, pixels");
-  std::string thresholds;
-  flags.String("thresholds", &thresholds,
-               "outlier thresholds of the rounds, pixels, comma-separated (default 6,4,2.5)");
-  flags.Int("rings", &o.sft.rings, "rings of free nodes around the observed faces");
-  flags.Int("iterations", &o.sft.iterations_per_round, "LM iterations per outlier round");
-  flags.Double("tolerance", &o.sft.function_tolerance,
-               "stop a round below this relative cost decrease");
-  bool banded_wide = false;
-  flags.Bool("banded-wide", &banded_wide, "banded solver: the exact Gauss-Newton matrix in a band twice as wide (default: bending's wide couplings bounded on the diagonal)");
-  flags.String("solver", &o.sft.solver,
-               "ceres (reference) | banded (our LM with a banded Cholesky)");
-  flags.String("linear-solver", &o.sft.linear_solver,
-               "ceres: sparse-cholesky | cgnr | dense-cholesky");
-  flags.Bool("quiet", &quiet, "no progress output");
-  flags.Require("sequence");
-  flags.Require("out");
-  if (const int code = ParseCommandLine(&flags, argc, argv, "sft"); code >= 0) return code;
-  o.sft.banded_narrow = !banded_wide;
-  if (!thresholds.empty()) {
-    o.sft.outlier_thresholds_px.clear();
-    size_t start = 0;
-    while (start <= thresholds.size()) {
-      const size_t end = std::min(thresholds.find(',', start), thresholds.size());
-      double v;
-      if (!ParseDouble(std::string_view(thresholds).substr(start, end - start), &v))
-        return ReportError("sft", "--thresholds: not a list of numbers: '" + thresholds + "'", 2);
-      o.sft.outlier_thresholds_px.push_back(v);
-      start = end + 1;
-    }
-  }
-  if (bending == "length")
-    o.sft.bending = BendingForm::kLength;
-  else if (bending == "vector")
-    o.sft.bending = BendingForm::kVector;
-  else if (bending == "none")
-    o.sft.bending = BendingForm::kNone;
-  else
-    return ReportError("sft", "bending must be length, vector or none, not '" + bending + "'", 2);
-  o.sft.camera_prior << w_rot, w_rot, w_rot, w_trans, w_trans, w_trans;
+  OptionTable& t = cl.table();
+  t.String("sequence", &seq_dir, "sequence folder with groundtruth/");
+  t.String("correspondences", &o.correspondences, "gt (ground-truth tracks) | lk (gain-bias LK from frame 0)");
+  t.Int("grid", &o.grid, "template nodes per side");
+  t.Double("noise_px", &o.noise_px, "gt: Gaussian noise on the observations, pixels");
+  t.Double("outliers", &o.outliers, "gt: fraction of gross outliers (20-60 px off)");
+  t.Uint64("seed", &o.seed, "seed of the noise and outliers");
+  t.Int("frames", &o.max_frames, "use only the first N frames; 0 = all");
+  t.Int("points", &o.max_points, "embed at most N of the visible tracks (an even subset); 0 = all");
+  t.Bool("oracle_start", &o.oracle_start,
+         "diagnostic: start every frame at the true pose and the template's best nodes for the "
+         "true points (not tracking; shows where the energy's minimum lies)");
+  AddFields(&t, "sft", &o.sft);
+  AddFields(&t, "tracker", &o.tracker);
+  cl.Flag("sequence", "sequence");
+  cl.Plain("out", &out, "run folder to write");
+  cl.Flag("correspondences", "correspondences");
+  cl.Flag("grid", "grid");
+  cl.Flag("noise-px", "noise_px");
+  cl.Flag("outliers", "outliers");
+  cl.Flag("seed", "seed");
+  cl.Flag("frames", "frames");
+  cl.Flag("points", "points");
+  cl.Switch("oracle-start", {{"oracle_start", "true"}}, t.Find("oracle_start")->help);
+  cl.Flag("restart-blend", "sft.restart_blend",
+          "also solve each frame from the previous nodes moved this fraction back to rest; keep "
+          "the better by consensus (0 = one start)");
+  cl.Flag("restart-iterations", "sft.restart_iterations");
+  cl.Flag("w-stretch", "sft.stretch_weight");
+  cl.Flag("w-bend", "sft.bending_weight");
+  cl.Flag("bending", "sft.bending");
+  cl.Flag("w-rest", "sft.rest_weight");
+  cl.Flag("w-drift", "sft.drift_weight");
+  // The motion prior's rotation and translation weights, three each.
+  auto prior = [&](int first) {
+    return [&o, first](const std::string& text) {
+      double w;
+      if (!ParseNumber(text, &w)) return Status::Error("expected a number, not '" + text + "'");
+      o.sft.camera_prior.segment<3>(first).setConstant(w);
+      return Status::Ok();
+    };
+  };
+  cl.Custom("w-camera-rot", {"sft.camera_prior"}, prior(0), "camera motion prior, rotation (rad^-2)",
+            FormatNumber(o.sft.camera_prior[0]));
+  cl.Custom("w-camera-trans", {"sft.camera_prior"}, prior(3),
+            "camera motion prior, translation (m^-2)", FormatNumber(o.sft.camera_prior[3]));
+  cl.Flag("huber", "sft.huber_px");
+  cl.Flag("thresholds", "sft.outlier_thresholds_px",
+          "outlier thresholds of the rounds, pixels, comma-separated");
+  cl.Flag("rings", "sft.rings");
+  cl.Flag("iterations", "sft.iterations_per_round");
+  cl.Flag("tolerance", "sft.function_tolerance");
+  cl.Switch("banded-wide", {{"sft.banded_narrow", "false"}},
+            "banded solver: the exact Gauss-Newton matrix in a band twice as wide (default: "
+            "bending's wide couplings bounded on the diagonal)");
+  cl.Flag("solver", "sft.solver");
+  cl.Flag("linear-solver", "sft.linear_solver");
+  cl.PlainSwitch("quiet", &quiet, "no progress output");
+  cl.Require("sequence");
+  cl.Require("out");
+  if (const int code = cl.Parse(argc, argv); code >= 0) return code;
   std::string why;
-  if (!o.Check(&why)) return ReportError("sft", why, 2);
+  if (!o.Check(&why)) return ReportError("sft", cl.Explain(why), 2);
+  const double w_rot = o.sft.camera_prior[0], w_trans = o.sft.camera_prior[3];
   SequenceReader seq;
   Status st = seq.Open(seq_dir);
   if (!st.ok()) return ReportError("sft", st.message(), 1);
@@ -119,7 +116,7 @@ int SftCommand(int argc, char** argv) {
   y.Value("huber_px", o.sft.huber_px);
   y.Value("stretch_weight", o.sft.stretch_weight);
   y.Value("bending_weight", o.sft.bending_weight);
-  y.Value("bending_form", bending);
+  y.Value("bending_form", BendingFormName(o.sft.bending));
   y.Value("rest_weight", o.sft.rest_weight);
   y.Value("camera_prior_rotation", w_rot);
   y.Value("camera_prior_translation", w_trans);
@@ -128,8 +125,8 @@ int SftCommand(int argc, char** argv) {
   y.Value("restart_blend", o.sft.restart_blend);
   y.Value("restart_iterations", o.sft.restart_iterations);
   y.Value("restart_score_cap_px", o.sft.restart_score_cap_px);
-  y.Value("solver", o.sft.solver);
-  y.Value("linear_solver", o.sft.linear_solver);
+  y.Value("solver", SftSolverName(o.sft.solver));
+  y.Value("linear_solver", SftLinearSolverName(o.sft.linear_solver));
   std::vector<double> thr(o.sft.outlier_thresholds_px.begin(), o.sft.outlier_thresholds_px.end());
   y.Numbers("outlier_thresholds_px", thr);
   y.EndMap();
@@ -144,6 +141,7 @@ int SftCommand(int argc, char** argv) {
   y.Value("representation_camera_rmse_mm", r.representation_camera_rmse_mm);
   y.Value("gauge_ate_mm", r.gauge_ate_mm);
   y.EndMap();
+  y.Node("config", cl.table().ToYaml());
   StagedOutputDir staged;
   st = staged.Begin(out, "run.yaml", "# sdslam run");
   if (st.ok())

@@ -5,15 +5,14 @@
 #include <map>
 
 #include "core/image.h"
-#include "core/io/atomic_file.h"
-#include "core/io/ply_io.h"
-#include "core/metrics/evaluate.h"
+#include "io/atomic_file.h"
+#include "io/ply_io.h"
+#include "eval/evaluate.h"
 #include "core/metrics/sim3.h"
 #include "core/random.h"
-#include <Eigen/Sparse>
 
 #include "experiments/lk_seeds.h"
-#include "slam/deformation/energies.h"
+#include "slam/deformation/sft_references.h"
 #include "slam/photometric/lk_tracker.h"
 
 namespace sdslam {
@@ -40,87 +39,27 @@ struct Embedding {
   EmbeddedPoint point;
 };
 
-// One frame's floor of the template: the node positions that best fit the true positions of
-// the embedded points seen in the frame (their barycentric coordinates fixed, as in the
-// optimiser), with a tiny membrane term so that nodes no point observes stay determined.
-struct FloorFit {
-  bool ok = false;
-  Eigen::MatrixXd X;                  // #V x 3, world frame
+// One frame's floor of the template (slam/deformation/sft_references.h) over the frame's
+// visible embedded tracks.
+struct FloorFit : TemplateFloor {
   std::vector<const TrackRow*> seen;  // the frame's visible embedded tracks
   std::vector<int> point;             // their embedded points
-  double rms_m = 0;                   // RMS distance of the fitted points to the true ones
+  std::vector<Eigen::Vector3d> truth;  // their true world positions
 };
 
 FloorFit FitFloor(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
                   const std::map<int, int>& point_of_track,
                   const std::vector<const TrackRow*>& rows) {
   FloorFit fit;
-  const int nv = tmpl.num_nodes();
-  std::vector<Eigen::Triplet<double>> trip;
-  std::vector<Eigen::Vector3d> q;
   for (const TrackRow* t : rows) {
     auto it = point_of_track.find(t->track_id);
     if (!t->visible || it == point_of_track.end()) continue;
-    const EmbeddedPoint& e = points[it->second];
-    for (int k = 0; k < 3; ++k)
-      trip.emplace_back(static_cast<int>(q.size()), tmpl.F(e.face, k), e.bary[k]);
-    q.push_back(t->p_in_world);
     fit.seen.push_back(t);
     fit.point.push_back(it->second);
+    fit.truth.push_back(t->p_in_world);
   }
-  if (q.size() < 3) return fit;
-  const int m = static_cast<int>(q.size());
-  const double w = 1e-3;  // membrane weight per edge, against m point residuals of ~1
-  for (size_t k = 0; k < tmpl.edges.size(); ++k) {
-    trip.emplace_back(m + static_cast<int>(k), tmpl.edges[k][0], w);
-    trip.emplace_back(m + static_cast<int>(k), tmpl.edges[k][1], -w);
-  }
-  Eigen::SparseMatrix<double> A(m + static_cast<int>(tmpl.edges.size()), nv);
-  A.setFromTriplets(trip.begin(), trip.end());
-  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(A.rows(), 3);
-  for (int i = 0; i < m; ++i) b.row(i) = q[i].transpose();
-  const Eigen::SparseMatrix<double> AtA = A.transpose() * A;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(AtA);
-  if (ldlt.info() != Eigen::Success) return fit;
-  fit.X = ldlt.solve(A.transpose() * b);
-  fit.rms_m = std::sqrt(((A * fit.X).topRows(m) - b.topRows(m)).squaredNorm() / m);
-  fit.ok = true;
+  static_cast<TemplateFloor&>(fit) = FitTemplateToPoints(tmpl, points, fit.point, fit.truth);
   return fit;
-}
-
-// The camera's pose alone, by Gauss-Newton on the reprojections of the given observations of
-// points on fixed nodes X (world), from `start`. False when Ceres finds no usable solution.
-bool SolvePoseOnNodes(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
-                      const std::vector<SftObservation>& obs, const Eigen::MatrixXd& X,
-                      const Camera& cam, Rigid3d* cam_from_world) {
-  const int nv = tmpl.num_nodes();
-  std::vector<double> nodes(3 * static_cast<size_t>(nv));
-  for (int v = 0; v < nv; ++v)
-    for (int k = 0; k < 3; ++k) nodes[3 * v + k] = X(v, k);
-  double pose[7];
-  PoseToBlock(*cam_from_world, pose);
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  PoseManifold manifold;
-  problem.AddParameterBlock(pose, 7, &manifold);
-  for (int v = 0; v < nv; ++v) problem.AddParameterBlock(&nodes[3 * v], 3);
-  for (const SftObservation& ob : obs) {
-    const EmbeddedPoint& e = points[ob.point];
-    problem.AddResidualBlock(new ReprojectionCost(cam, e.bary, ob.uv), nullptr, pose,
-                             &nodes[3 * tmpl.F(e.face, 0)], &nodes[3 * tmpl.F(e.face, 1)],
-                             &nodes[3 * tmpl.F(e.face, 2)]);
-  }
-  for (int v = 0; v < nv; ++v) problem.SetParameterBlockConstant(&nodes[3 * v]);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = 20;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) return false;
-  *cam_from_world = PoseFromBlock(pose);
-  return true;
 }
 
 }  // namespace
@@ -316,13 +255,8 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
       if (!fit.ok) continue;
       sum += fit.rms_m;
       ++frames;
-      std::vector<Eigen::Vector3d> src, dst;
-      for (size_t i = 0; i < fit.seen.size(); ++i) {
-        src.push_back(fit.seen[i]->p_in_world);
-        dst.push_back(PointOnMesh(tmpl.F, tmpl.V_rest, points[fit.point[i]]));
-      }
       Sim3 G;
-      if (AlignUmeyama(src, dst, false, &G)) {
+      if (GaugeMotion(tmpl, points, fit.point, fit.truth, &G)) {
         gauge_cams.push_back(G * poses[f].world_from_cam.translation);
         true_cams.push_back(poses[f].world_from_cam.translation);
       }
@@ -333,7 +267,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
                                                                     oracle_rng.Gaussian(),
                                                                     oracle_rng.Gaussian())});
       Rigid3d pose = poses[f].world_from_cam.Inverse();
-      if (!SolvePoseOnNodes(tmpl, points, obs, fit.X, cam, &pose)) continue;
+      if (!SolvePoseOnFixedNodes(tmpl, points, obs, fit.X, cam, &pose)) continue;
       cam_sq += (pose.Inverse().translation - poses[f].world_from_cam.translation).squaredNorm();
       ++cam_frames;
     }

@@ -9,8 +9,8 @@
 #include <functional>
 #include <string>
 
-#include "core/io/run_io.h"
-#include "core/io/sequence.h"
+#include "io/run_io.h"
+#include "io/sequence.h"
 #include "core/status.h"
 #include "experiments/run_folder.h"
 #include "slam/deformation/sft_optimizer.h"

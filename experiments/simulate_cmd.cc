@@ -4,10 +4,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "core/io/atomic_file.h"
-#include "core/io/sequence.h"
+#include "io/atomic_file.h"
+#include "io/sequence.h"
 #include "experiments/commands.h"
-#include "experiments/flags.h"
+#include "experiments/command_line.h"
 #include "experiments/output_dir.h"
 #include "experiments/progress.h"
 #include "sim/scene.h"
@@ -19,39 +19,38 @@ int SimulateCommand(int argc, char** argv) {
   SceneOptions o;
   std::string out, texture;
   bool list = false, quiet = false, no_noise = false;
-  FlagSet flags(
-      "sdslam simulate --scene NAME --out DIR [options]",
+  CommandLine cl("simulate", "sdslam simulate --scene NAME --out DIR [options]",
       "Renders a deforming, textured scene offscreen (OSMesa) and writes images with exact ground\n"
       "truth: poses, z-depth, tool masks, point tracks, the deformed mesh and the light.");
-  flags.String("scene", &o.scene, "scene name (see --list-scenes)");
-  flags.Int("level", &o.level,
+  cl.String("scene", "scene", &o.scene, "scene name (see --list-scenes)");
+  cl.Int("level", "level", &o.level,
             "deformation level 0 (rigid) .. 4 (aggressive); -1 = the scene's default");
-  flags.Int("frames", &o.frames, "number of frames");
-  flags.Uint64("seed", &o.seed,
+  cl.Int("frames", "frames", &o.frames, "number of frames");
+  cl.Uint64("seed", "seed", &o.seed,
                "random seed (texture details, motion phases, tracks, noise, tools)");
-  flags.String("out", &out,
+  cl.Plain("out", &out,
                "output sequence folder (replaced only if it holds an sdslam sequence)");
-  flags.Int("width", &o.width, "image width, pixels");
-  flags.Int("height", &o.height, "image height, pixels");
-  flags.Double("fps", &o.fps, "frames per second");
-  flags.String("texture", &texture,
+  cl.Int("width", "width", &o.width, "image width, pixels");
+  cl.Int("height", "height", &o.height, "image height, pixels");
+  cl.Double("fps", "fps", &o.fps, "frames per second");
+  cl.String("texture", "texture", &texture,
                "image file to print on the surface instead of the procedural texture");
-  flags.Int("tools", &o.tools,
+  cl.Int("tools", "tools", &o.tools,
             "number of surgical tools; -1 = the scene's default (heart 1, others 0)");
-  flags.Double("noise", &o.noise_sigma, "sensor noise std. dev., grey levels");
-  flags.Double("vignetting", &o.vignetting, "darkening at the image corners, fraction 0..0.9");
-  flags.Bool("no-noise", &no_noise, "turn sensor noise and vignetting off");
-  flags.Int("tracks", &o.num_tracks,
+  cl.Double("noise", "noise_sigma", &o.noise_sigma, "sensor noise std. dev., grey levels");
+  cl.Double("vignetting", "vignetting", &o.vignetting, "darkening at the image corners, fraction 0..0.9");
+  cl.Switch("no-noise", {{"noise_sigma", "0"}, {"vignetting", "0"}}, "turn sensor noise and vignetting off");
+  cl.Int("tracks", "num_tracks", &o.num_tracks,
             "ground-truth point tracks over the surface; 0 = scene default (mandala 600, organ "
             "1500, heart 800, exploration 2400)");
-  flags.Int("msaa", &o.msaa, "anti-aliasing samples per pixel for the colour image");
-  flags.Int("grid", &o.grid, "surface mesh vertices along its longer side; 0 = scene default");
-  flags.Double("stretch", &o.stretch,
+  cl.Int("msaa", "msaa", &o.msaa, "anti-aliasing samples per pixel for the colour image");
+  cl.Int("grid", "grid", &o.grid, "surface mesh vertices along its longer side; 0 = scene default");
+  cl.Double("stretch", "stretch", &o.stretch,
                "mandala: weight 0..1 of an extra non-isometric (stretching) wave");
-  flags.String("lost-mode", &o.lost_mode, "exploration: how the view is lost: cover | pullout");
-  flags.Bool("list-scenes", &list, "list the scenes, one line each, and exit");
-  flags.Bool("quiet", &quiet, "no progress output");
-  if (const int code = ParseCommandLine(&flags, argc, argv, "simulate"); code >= 0) return code;
+  cl.String("lost-mode", "lost_mode", &o.lost_mode, "exploration: how the view is lost: cover | pullout");
+  cl.PlainSwitch("list-scenes", &list, "list the scenes, one line each, and exit");
+  cl.PlainSwitch("quiet", &quiet, "no progress output");
+  if (const int code = cl.Parse(argc, argv); code >= 0) return code;
   if (list) {
     for (const auto& s : ListScenes())
       std::printf("%-12s %s (default level %d, tools %d, tracks %d)\n", s.name.c_str(),

@@ -2,10 +2,10 @@
 #include <cstdio>
 #include <string>
 
-#include "core/io/atomic_file.h"
-#include "core/io/json_writer.h"
+#include "io/atomic_file.h"
+#include "io/json_writer.h"
 #include "experiments/commands.h"
-#include "experiments/flags.h"
+#include "experiments/command_line.h"
 #include "experiments/progress.h"
 #include "experiments/track_experiment.h"
 
@@ -15,8 +15,7 @@ int TrackCommand(int argc, char** argv) {
   TrackExperimentOptions o;
   std::string seq_dir, out, model = "gain-bias";
   bool no_ssim = false, quiet = false;
-  FlagSet flags(
-      "sdslam track --sequence SEQ --out DIR --tracker basic|gain-bias|homography|opencv [options]",
+  CommandLine cl("track", "sdslam track --sequence SEQ --out DIR --tracker basic|gain-bias|homography|opencv [options]",
       "Seeds tracks at the ground-truth positions of the tracks visible in frame 0 (and every K "
       "frames with\n"
       "--reseed-every), tracks them through the sequence with patches from their seed frame, and "
@@ -26,24 +25,24 @@ int TrackCommand(int argc, char** argv) {
       "geometry (surface normal, distance, local motion) from the ground truth. Writes "
       "DIR/tracks.csv\n"
       "(frame,track_id,u,v,status) and DIR/metrics.json.");
-  flags.String("sequence", &seq_dir, "sequence folder with groundtruth/");
-  flags.String("out", &out, "output folder");
-  flags.String("tracker", &model, "basic | gain-bias | homography | opencv");
-  flags.Int("window", &o.tracker.lk.window, "patch side, pixels (odd)");
-  flags.Int("levels", &o.tracker.lk.levels, "pyramid levels including full resolution");
-  flags.Int("iterations", &o.tracker.lk.iterations, "Gauss-Newton iterations per level");
-  flags.Double("epsilon", &o.tracker.lk.epsilon, "convergence: step below this, pixels");
-  flags.Double("min-eigenvalue", &o.tracker.lk.min_eigenvalue,
+  cl.String("sequence", "sequence", &seq_dir, "sequence folder with groundtruth/");
+  cl.Plain("out", &out, "output folder");
+  cl.String("tracker", "tracker", &model, "basic | gain-bias | homography | opencv");
+  cl.Int("window", "lk.window", &o.tracker.lk.window, "patch side, pixels (odd)");
+  cl.Int("levels", "lk.levels", &o.tracker.lk.levels, "pyramid levels including full resolution");
+  cl.Int("iterations", "lk.iterations", &o.tracker.lk.iterations, "Gauss-Newton iterations per level");
+  cl.Double("epsilon", "lk.epsilon", &o.tracker.lk.epsilon, "convergence: step below this, pixels");
+  cl.Double("min-eigenvalue", "lk.min_eigenvalue", &o.tracker.lk.min_eigenvalue,
                "untrackable below this gradient eigenvalue per pixel");
-  flags.Double("ssim", &o.tracker.ssim.threshold, "reject tracks whose SSIM is below this");
-  flags.Bool("no-ssim", &no_ssim, "no SSIM rejection");
-  flags.Int("reseed-every", &o.reseed_every,
+  cl.Double("ssim", "ssim.threshold", &o.tracker.ssim.threshold, "reject tracks whose SSIM is below this");
+  cl.PlainSwitch("no-ssim", &no_ssim, "no SSIM rejection");
+  cl.Int("reseed-every", "reseed_every", &o.reseed_every,
             "reseed the visible tracks not alive every K frames; 0 = never");
-  flags.Int("frames", &o.max_frames, "use only the first N frames; 0 = all");
-  flags.Bool("quiet", &quiet, "no progress output");
-  flags.Require("sequence");
-  flags.Require("out");
-  if (const int code = ParseCommandLine(&flags, argc, argv, "track"); code >= 0) return code;
+  cl.Int("frames", "frames", &o.max_frames, "use only the first N frames; 0 = all");
+  cl.PlainSwitch("quiet", &quiet, "no progress output");
+  cl.Require("sequence");
+  cl.Require("out");
+  if (const int code = cl.Parse(argc, argv); code >= 0) return code;
   if (!ParseTrackerModel(model, &o.tracker.model))
     return ReportError("track",
                        "unknown tracker '" + model + "' (basic, gain-bias, homography, opencv)", 2);

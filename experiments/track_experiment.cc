@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/image.h"
-#include "core/io/text_io.h"
+#include "io/text_io.h"
 #include "core/metrics/sim3.h"
 #include "experiments/track_surface.h"
 #include "slam/photometric/lk_tracker.h"

@@ -8,7 +8,7 @@
 #include <map>
 #include <string>
 
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "core/metrics/point_tracking.h"
 #include "core/status.h"
 #include "slam/photometric/options.h"

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "core/status.h"
 
 namespace sdslam {

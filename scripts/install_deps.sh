@@ -7,6 +7,7 @@ PKGS=(
   libopencv-dev
   libcgal-dev libopenmesh-dev libosmesa6-dev libgl-dev libglm-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   python3-numpy python3-opencv python3-yaml
 )
 missing=()

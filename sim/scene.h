@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.h"
-#include "core/io/yaml_writer.h"
+#include "io/yaml_writer.h"
 #include "core/mesh.h"
 #include "core/rigid3.h"
 #include "sim/renderer.h"

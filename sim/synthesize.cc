@@ -6,7 +6,7 @@
 #include <map>
 #include <sstream>
 
-#include "core/io/yaml_writer.h"
+#include "io/yaml_writer.h"
 #include "core/random.h"
 #include "sim/procedural.h"
 #include "sim/renderer.h"

@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "core/status.h"
 
 namespace sdslam {

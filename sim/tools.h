@@ -9,7 +9,7 @@
 #include "core/camera.h"
 #include "core/random.h"
 #include "core/rigid3.h"
-#include "core/io/yaml_writer.h"
+#include "io/yaml_writer.h"
 
 namespace sdslam {
 

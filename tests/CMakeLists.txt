@@ -2,18 +2,20 @@ include(GoogleTest)
 
 add_library(sdslam_test_util INTERFACE)
 target_include_directories(sdslam_test_util INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(sdslam_test_util INTERFACE GTest::gtest GTest::gmock GTest::gtest_main)
+target_link_libraries(sdslam_test_util INTERFACE GTest::gtest GTest::gmock GTest::gtest_main
+  nlohmann_json::nlohmann_json yaml-cpp)
 
 # One executable per layer; each *_test.cc mirrors a source file.
 add_executable(core_tests
   core/camera_test.cc
+  core/image_test.cc
   core/mesh_test.cc
   core/rigid3_test.cc
-  core/io/calib_io_test.cc
-  core/io/io_test.cc
+  io/calib_io_test.cc
+  io/io_test.cc
   core/metrics/scale_fit_test.cc
 )
-target_link_libraries(core_tests PRIVATE sdslam_core sdslam_test_util sdslam_flags)
+target_link_libraries(core_tests PRIVATE sdslam_core sdslam_io sdslam_test_util sdslam_flags)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(sim_tests
@@ -27,6 +29,10 @@ gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 add_executable(slam_tests
   slam/deformation/energies_test.cc
   slam/deformation/sft_optimizer_test.cc
+  slam/deformation/sft_references_test.cc
+  slam/deformation/template_test.cc
+  slam/deformation/banded_solver_test.cc
+  slam/mapping/bspline_grid_test.cc
   slam/mapping/nrsfm_test.cc
   slam/mapping/spline_warp_test.cc
   slam/mapping/template_builder_test.cc
@@ -46,15 +52,15 @@ add_executable(system_tests
   slam/system/mapping_worker_test.cc
   slam/system/tracking_steps_test.cc
 )
-target_link_libraries(system_tests PRIVATE sdslam_system sdslam_sim sdslam_test_util sdslam_flags)
+target_link_libraries(system_tests PRIVATE sdslam_system sdslam_eval sdslam_sim sdslam_test_util sdslam_flags)
 gtest_discover_tests(system_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST)
 
 # End-to-end: generated sequences in a temporary folder, scored by the evaluator.
-add_executable(e2e_tests e2e/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc)
+add_executable(e2e_tests eval/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc)
 target_link_libraries(e2e_tests PRIVATE sdslam_sim sdslam_cli sdslam_test_util sdslam_flags)
 gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/flags_test.cc)
+add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/option_table_test.cc)
 target_link_libraries(cli_tests PRIVATE sdslam_cli sdslam_test_util sdslam_flags)
 target_compile_definitions(cli_tests PRIVATE SDSLAM_BIN="$<TARGET_FILE:sdslam>")
 add_dependencies(cli_tests sdslam)

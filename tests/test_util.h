@@ -4,8 +4,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 namespace sdslam::testing {
 
@@ -39,10 +42,27 @@ inline void WriteAll(const std::string& path, const std::string& data) {
   out << data;
 }
 
-// The number after `"key": ` in a JSON text (metrics.json), or -1e9 when the key is absent.
+// The number at `key` in a JSON text (metrics.json): at the top level, else in the first
+// nested object that has it. -1e9 when no object has it as a number, or the text is not JSON
+// (the test then fails on the value, saying so).
 inline double JsonNumber(const std::string& json, const std::string& key) {
-  const size_t p = json.find("\"" + key + "\": ");
-  return p == std::string::npos ? -1e9 : std::stod(json.substr(p + key.size() + 4));
+  const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
+  if (j.is_discarded()) return -1e9;
+  std::function<double(const nlohmann::json&)> find = [&](const nlohmann::json& o) {
+    if (!o.is_object()) return -1e9;
+    if (auto it = o.find(key); it != o.end() && it->is_number()) return it->get<double>();
+    for (const auto& [k, v] : o.items())
+      if (const double d = find(v); d != -1e9) return d;
+    return -1e9;
+  };
+  return find(j);
+}
+
+// The parsed JSON file (an empty object when it does not parse).
+inline nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_discarded() ? nlohmann::json::object() : j;
 }
 
 }  // namespace sdslam::testing

@@ -2,6 +2,7 @@ add_library(sdslam_deformation
   banded_solver.cc
   energies.cc
   sft_optimizer.cc
+  sft_references.cc
   template.cc
 )
 target_include_directories(sdslam_deformation PUBLIC ${PROJECT_SOURCE_DIR})

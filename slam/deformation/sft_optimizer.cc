@@ -9,38 +9,76 @@
 #include <memory>
 #include <set>
 
+#include "core/check.h"
 #include "slam/deformation/banded_solver.h"
 #include "slam/deformation/energies.h"
 
 namespace sdslam {
 
+const char* BendingFormName(BendingForm b) {
+  return b == BendingForm::kLength ? "length" : b == BendingForm::kVector ? "vector" : "none";
+}
+
+bool ParseBendingForm(const std::string& s, BendingForm* b) {
+  for (BendingForm f : {BendingForm::kLength, BendingForm::kVector, BendingForm::kNone})
+    if (s == BendingFormName(f)) {
+      *b = f;
+      return true;
+    }
+  return false;
+}
+
+const char* SftSolverName(SftSolver s) { return s == SftSolver::kBanded ? "banded" : "ceres"; }
+
+bool ParseSftSolver(const std::string& s, SftSolver* out) {
+  for (SftSolver v : {SftSolver::kCeres, SftSolver::kBanded})
+    if (s == SftSolverName(v)) {
+      *out = v;
+      return true;
+    }
+  return false;
+}
+
+const char* SftLinearSolverName(SftLinearSolver s) {
+  switch (s) {
+    case SftLinearSolver::kCgnr: return "cgnr";
+    case SftLinearSolver::kDenseCholesky: return "dense-cholesky";
+    case SftLinearSolver::kSparseCholesky: break;
+  }
+  return "sparse-cholesky";
+}
+
+bool ParseSftLinearSolver(const std::string& s, SftLinearSolver* out) {
+  for (SftLinearSolver v : {SftLinearSolver::kSparseCholesky, SftLinearSolver::kCgnr,
+                            SftLinearSolver::kDenseCholesky})
+    if (s == SftLinearSolverName(v)) {
+      *out = v;
+      return true;
+    }
+  return false;
+}
+
 bool SftOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (!(reprojection_weight > 0)) return fail("reprojection weight must be > 0");
-  if (!(huber_px > 0)) return fail("huber threshold must be > 0");
-  if (!(stretch_weight >= 0) || !(bending_weight >= 0) || !(rest_weight >= 0))
-    return fail("term weights must be >= 0");
-  if ((camera_prior.array() < 0).any()) return fail("camera prior weights must be >= 0");
-  if (rings < 0 || rings > 10) return fail("rings out of range 0..10");
-  if (outlier_thresholds_px.empty()) return fail("at least one outlier round is needed");
-  for (double t : outlier_thresholds_px)
-    if (!(t > 0)) return fail("outlier thresholds must be > 0");
-  if (iterations_per_round < 1) return fail("iterations per round must be >= 1");
-  if (!(restart_blend >= 0) || restart_blend > 1) return fail("restart blend must be in [0, 1]");
-  if (restart_iterations < 1) return fail("restart iterations must be >= 1");
-  if (!(restart_score_cap_px > 0)) return fail("restart score cap must be > 0");
-  if (!(function_tolerance > 0) || function_tolerance >= 1)
-    return fail("function tolerance must be in (0, 1)");
-  if (solver != "ceres" && solver != "banded")
-    return fail("solver must be ceres or banded, not '" + solver + "'");
-  if (linear_solver != "sparse-cholesky" && linear_solver != "cgnr" &&
-      linear_solver != "dense-cholesky")
-    return fail("linear solver must be sparse-cholesky, cgnr or dense-cholesky, not '" +
-                linear_solver + "'");
-  return true;
+  bool thresholds_ok = !outlier_thresholds_px.empty();
+  for (double t : outlier_thresholds_px) thresholds_ok = thresholds_ok && t > 0;
+  return CheckOption(reprojection_weight > 0, "sft.reprojection_weight must be > 0", why) &&
+         CheckOption(huber_px > 0, "sft.huber_px must be > 0", why) &&
+         CheckOption(stretch_weight >= 0 && bending_weight >= 0 && rest_weight >= 0 &&
+                         drift_weight >= 0,
+                     "sft term weights (stretch, bending, rest, drift) must be >= 0", why) &&
+         CheckOption(camera_prior.allFinite() && (camera_prior.array() >= 0).all(),
+                     "sft.camera_prior weights must be >= 0", why) &&
+         CheckOption(rings >= 0 && rings <= 10, "sft.rings must be in [0, 10]", why) &&
+         CheckOption(thresholds_ok, "sft.outlier_thresholds_px needs at least one round, each > 0",
+                     why) &&
+         CheckOption(iterations_per_round >= 1, "sft.iterations_per_round must be >= 1", why) &&
+         CheckOption(restart_blend >= 0 && restart_blend <= 1, "sft.restart_blend must be in [0, 1]",
+                     why) &&
+         CheckOption(restart_iterations >= 1, "sft.restart_iterations must be >= 1", why) &&
+         CheckOption(restart_score_cap_px > 0, "sft.restart_score_cap_px must be > 0", why) &&
+         CheckOption(function_tolerance > 0 && function_tolerance < 1,
+                     "sft.function_tolerance must be in (0, 1)", why) &&
+         CheckOption(num_threads >= 1, "sft.num_threads must be >= 1", why);
 }
 
 namespace {
@@ -171,9 +209,10 @@ SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = o.linear_solver == "cgnr"             ? ceres::CGNR
-                          : o.linear_solver == "dense-cholesky" ? ceres::DENSE_NORMAL_CHOLESKY
-                                                                : ceres::SPARSE_NORMAL_CHOLESKY;
+  so.linear_solver_type = o.linear_solver == SftLinearSolver::kCgnr ? ceres::CGNR
+                          : o.linear_solver == SftLinearSolver::kDenseCholesky
+                              ? ceres::DENSE_NORMAL_CHOLESKY
+                              : ceres::SPARSE_NORMAL_CHOLESKY;
   // Eigen's simplicial Cholesky: the grid is banded (plus the pose), and CHOLMOD's supernodal
   // BLAS path costs more than it saves at a few hundred unknowns.
   so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
@@ -479,7 +518,7 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
     std::vector<Term> terms =
         BuildTerms(tmpl, points, obs, inlier, is_free, zone, camera, previous, o);
     SolveResult r;
-    if (o.solver == "banded") {
+    if (o.solver == SftSolver::kBanded) {
       BandedProblem bp(terms, zone, o.banded_narrow);
       r = bp.Solve(o, pose, &nodes);
     } else {

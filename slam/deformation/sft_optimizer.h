@@ -14,6 +14,21 @@
 namespace sdslam {
 
 enum class BendingForm { kLength, kVector, kNone };
+const char* BendingFormName(BendingForm b);  // length | vector | none
+bool ParseBendingForm(const std::string& s, BendingForm* b);
+
+// The per-frame problem's solver: Ceres (the reference) or "banded", our Levenberg-Marquardt
+// over the same residuals with a banded Cholesky of the node block and the pose eliminated by
+// a Schur complement.
+enum class SftSolver { kCeres, kBanded };
+const char* SftSolverName(SftSolver s);  // ceres | banded
+bool ParseSftSolver(const std::string& s, SftSolver* out);
+
+// Ceres' linear solver: SPARSE_NORMAL_CHOLESKY (Eigen's simplicial LDLT), CGNR (conjugate
+// gradients, Jacobi preconditioner) or DENSE_NORMAL_CHOLESKY.
+enum class SftLinearSolver { kSparseCholesky, kCgnr, kDenseCholesky };
+const char* SftLinearSolverName(SftLinearSolver s);  // sparse-cholesky | cgnr | dense-cholesky
+bool ParseSftLinearSolver(const std::string& s, SftLinearSolver* out);
 
 struct SftOptions {
   // Term weights; each term is normalised by its count, so weights do not depend on how many
@@ -36,12 +51,8 @@ struct SftOptions {
   int iterations_per_round = 5;
   double function_tolerance =
       1e-6;  // stop a round when a step lowers the cost by less than this, relative
-  // Ceres linear solver: "sparse-cholesky" (SPARSE_NORMAL_CHOLESKY, Eigen's simplicial LDLT),
-  // "cgnr" (conjugate gradients, Jacobi preconditioner) or "dense-cholesky".
-  std::string linear_solver = "sparse-cholesky";
-  // "ceres" (the reference) or "banded": our Levenberg-Marquardt over the same residuals with a
-  // banded Cholesky of the node block and the pose eliminated by a Schur complement.
-  std::string solver = "ceres";
+  SftLinearSolver linear_solver = SftLinearSolver::kSparseCholesky;  // Ceres only
+  SftSolver solver = SftSolver::kCeres;
   // banded: the band holds the nodes that share a face; the bending ring's wider couplings
   // are bounded on the diagonal (a majorant of the Gauss-Newton matrix: same minimum, the band
   // half as wide). false: the exact Gauss-Newton matrix in a band twice as wide.

@@ -4,7 +4,7 @@
 
 #include <map>
 
-#include "core/metrics/evaluate.h"
+#include "eval/evaluate.h"
 #include "experiments/sft_experiment.h"
 #include "sim/synthesize.h"
 #include "tests/test_util.h"

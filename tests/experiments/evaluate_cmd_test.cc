@@ -3,9 +3,9 @@
 
 #include <filesystem>
 
-#include "core/io/atomic_file.h"
-#include "core/io/run_io.h"
-#include "core/io/sequence.h"
+#include "io/atomic_file.h"
+#include "io/run_io.h"
+#include "io/sequence.h"
 #include "tests/experiments/run_sdslam.h"
 #include "tests/test_util.h"
 

@@ -49,6 +49,36 @@ class RunCommandTest : public ::testing::Test {
   static inline TempDir* dir_ = nullptr;
 };
 
+// run.yaml holds every option: given back as --config it reproduces the run, byte for byte
+// (but for the timing columns), and an option changed on the command line changes it.
+TEST_F(RunCommandTest, RunYamlAsConfigReproducesTheRun) {
+  Result r = RunSdslam("run --sequence " + seq() + " --frames 40 --sequential --quiet --w-bend 25 "
+                       "--keyframes fixed --set system.sft.huber_px=2.5 --out " + path("cfg_a"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = RunSdslam("run --config " + path("cfg_a/run.yaml") + " --quiet --out " + path("cfg_b"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"trajectory.txt", "points.csv", "map/template_000_rest.ply", "map/template_000_last.ply"})
+    EXPECT_EQ(ReadAll(path("cfg_a/") + f), ReadAll(path("cfg_b/") + f)) << f;
+  EXPECT_EQ(FramesWithoutTiming(path("cfg_a/frames.csv")), FramesWithoutTiming(path("cfg_b/frames.csv")));
+  const std::string yaml = ReadAll(path("cfg_b/run.yaml"));
+  EXPECT_NE(yaml.find("huber_px: 2.5"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("keyframe_policy: fixed"), std::string::npos) << yaml;
+  // The config's options, one overridden: a different run.
+  r = RunSdslam("run --config " + path("cfg_a/run.yaml") + " --w-bend 20 --quiet --out " + path("cfg_c"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(ReadAll(path("cfg_a/points.csv")), ReadAll(path("cfg_c/points.csv")));
+  // A config with an unknown or malformed option names the file and the key.
+  testing::WriteAll(path("bad.yaml"), "system:\n  sft:\n    huber: 3\n");
+  r = RunSdslam("run --config " + path("bad.yaml") + " --sequence " + seq() + " --out " + path("x"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("bad.yaml: unknown option 'system.sft.huber'"), std::string::npos) << r.output;
+  testing::WriteAll(path("bad2.yaml"), "config:\n  system:\n    max_points: many\n");
+  r = RunSdslam("run --config " + path("bad2.yaml") + " --sequence " + seq() + " --out " + path("x"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("system.max_points: expected an integer, not 'many'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(path("x")));
+}
+
 TEST_F(RunCommandTest, DefaultRunIsAccurate) {
   Result r = RunSdslam("run --sequence " + seq() + " --sequential --quiet --out " + path("default"));
   ASSERT_EQ(r.code, 0) << r.output;

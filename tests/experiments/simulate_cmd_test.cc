@@ -25,7 +25,7 @@ TEST(SimulateCommand, HelpListsEveryOptionWithItsDefault) {
   for (const char* opt : {"--scene", "--level", "--frames", "--seed", "--out", "--width",
                           "--height", "--texture", "--tools", "--noise"})
     EXPECT_NE(r.output.find(opt), std::string::npos) << opt;
-  EXPECT_NE(r.output.find("(default: 640)"), std::string::npos);
+  EXPECT_NE(r.output.find("--width INT=640"), std::string::npos) << r.output;
   const Result top = RunSdslam("--help");
   EXPECT_EQ(top.code, 0);
   EXPECT_NE(top.output.find("simulate"), std::string::npos);

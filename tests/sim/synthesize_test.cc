@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "core/io/sequence.h"
+#include "io/sequence.h"
 #include "tests/test_util.h"
 
 namespace sdslam {

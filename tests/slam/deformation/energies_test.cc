@@ -2,59 +2,66 @@
 // invariants: a rigid motion costs no stretching or bending; the Laplacian of a plane is zero.
 #include "slam/deformation/energies.h"
 
+#include <ceres/manifold_test_utils.h>
 #include <gtest/gtest.h>
 
 #include <memory>
 
 #include "core/random.h"
+#include "tests/jacobian_check.h"
+#include "tests/matchers.h"
 
 namespace sdslam {
 namespace {
 
-// Central differences in each block's tangent space (the pose through PoseManifold::Plus).
+// Every block's columns against central differences (tests/jacobian_check.h): the blocks
+// flattened into one vector, the pose moved through PoseManifold::Plus in its tangent space.
 void ExpectJacobiansMatch(const ceres::CostFunction& cost, std::vector<std::vector<double>> blocks,
                           const std::vector<bool>& is_pose, double tol, const std::string& what) {
   const int nr = cost.num_residuals();
   const auto& sizes = cost.parameter_block_sizes();
-  std::vector<const double*> ptrs;
-  for (auto& b : blocks) ptrs.push_back(b.data());
-  std::vector<std::vector<double>> jac(blocks.size());
-  std::vector<double*> jptr;
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    jac[b].resize(nr * sizes[b]);
-    jptr.push_back(jac[b].data());
-  }
-  std::vector<double> r0(nr);
-  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r0.data(), jptr.data())) << what;
-  PoseManifold manifold;
-  const double h = 1e-6;
   for (size_t b = 0; b < blocks.size(); ++b) {
     const int tangent = is_pose[b] ? 6 : sizes[b];
-    for (int k = 0; k < tangent; ++k) {
-      std::vector<double> plus = blocks[b], minus = blocks[b];
-      if (is_pose[b]) {
-        double d[6] = {0, 0, 0, 0, 0, 0};
-        d[k] = h;
-        manifold.Plus(blocks[b].data(), d, plus.data());
-        d[k] = -h;
-        manifold.Plus(blocks[b].data(), d, minus.data());
+    auto residuals = [&](const std::vector<double>& x, std::vector<double>* r, std::vector<double>* J) {
+      std::vector<const double*> ptrs;
+      for (size_t c = 0; c < blocks.size(); ++c) ptrs.push_back(c == b ? x.data() : blocks[c].data());
+      std::vector<std::vector<double>> jac(blocks.size());
+      std::vector<double*> jptr(blocks.size(), nullptr);
+      if (J) {
+        for (size_t c = 0; c < blocks.size(); ++c) {
+          jac[c].resize(static_cast<size_t>(nr) * sizes[c]);
+          jptr[c] = jac[c].data();
+        }
+      }
+      if (!cost.Evaluate(ptrs.data(), r->data(), J ? jptr.data() : nullptr)) return false;
+      if (!J) return true;
+      if (is_pose[b]) {  // the ambient 7-column Jacobian times the manifold's PlusJacobian
+        PoseManifold manifold;
+        double plus_jac[7 * 6];
+        manifold.PlusJacobian(x.data(), plus_jac);
+        for (int i = 0; i < nr; ++i)
+          for (int k = 0; k < 6; ++k) {
+            double v = 0;
+            for (int a = 0; a < 7; ++a) v += jac[b][i * 7 + a] * plus_jac[a * 6 + k];
+            (*J)[i * 6 + k] = v;
+          }
       } else {
-        plus[k] += h;
-        minus[k] -= h;
+        *J = jac[b];
       }
-      std::vector<const double*> pp = ptrs, pm = ptrs;
-      pp[b] = plus.data();
-      pm[b] = minus.data();
-      std::vector<double> rp(nr), rm(nr);
-      ASSERT_TRUE(cost.Evaluate(pp.data(), rp.data(), nullptr));
-      ASSERT_TRUE(cost.Evaluate(pm.data(), rm.data(), nullptr));
-      for (int i = 0; i < nr; ++i) {
-        const double numeric = (rp[i] - rm[i]) / (2 * h);
-        const double analytic = jac[b][i * sizes[b] + k];
-        EXPECT_NEAR(analytic, numeric, tol * std::max(1.0, std::abs(numeric)))
-            << what << ": block " << b << " column " << k << " residual " << i;
+      return true;
+    };
+    auto plus = [&](const std::vector<double>& x, int k, double h, std::vector<double>* out) {
+      if (!is_pose[b]) {
+        (*out)[k] = x[k] + h;
+        return;
       }
-    }
+      PoseManifold manifold;
+      double d[6] = {0, 0, 0, 0, 0, 0};
+      d[k] = h;
+      manifold.Plus(x.data(), d, out->data());
+    };
+    testing::ExpectJacobianMatchesCentralDifferences(residuals, blocks[b], nr, tangent, tol,
+                                                     what + ", block " + std::to_string(b), plus);
   }
 }
 
@@ -110,6 +117,61 @@ TEST(Energies, StretchRestPullAndCameraPriorJacobians) {
     ExpectJacobiansMatch(CameraMotionCost(RandomPose(&rng, 2.5), w),
                          {PoseBlock(RandomPose(&rng, 2.5))}, {true}, 1e-5, "camera prior");
   }
+}
+
+TEST(Energies, RigidDriftJacobian) {
+  Rng rng(5);
+  for (int i = 0; i < 100; ++i) {
+    std::vector<Eigen::Vector3d> rest;
+    std::vector<std::vector<double>> blocks;
+    const int n = 3 + i % 6;
+    for (int k = 0; k < n; ++k) {
+      rest.push_back(RandomPoint(&rng, 0.2));
+      blocks.push_back(V3(rest.back() + RandomPoint(&rng, 0.02)));
+    }
+    const RigidDriftCost cost(rest, rng.Uniform(0.02, 0.1));
+    ExpectJacobiansMatch(cost, blocks, std::vector<bool>(n, false), 1e-6, "rigid drift");
+  }
+}
+
+// Ceres' own invariants of a manifold (ceres/manifold_test_utils.h) at random poses and steps:
+// Plus(x, 0) = x, Minus(x, x) = 0, Minus(Plus(x, d), x) = d, Plus(x, Minus(y, x)) = y,
+// MinusJacobian * PlusJacobian = I, and RightMultiplyByPlusJacobian; Plus(x, Minus(y, x)) = y
+// as a pose (the quaternion may come back as -q, the same rotation: Ceres' ambient comparison
+// would call that a difference). Not HasCorrectPlusJacobian /
+// HasCorrectMinusJacobian: by this project's convention (energies.h) the cost functions write
+// their tangent Jacobian into the first six ambient columns and PlusJacobian is [I6; 0], not
+// the derivative of Plus; ExpectJacobiansMatch above checks the composition that Ceres uses.
+TEST(Energies, PoseManifoldInvariants) {
+  Rng rng(6);
+  PoseManifold manifold;
+  for (int i = 0; i < 50; ++i) {
+    const std::vector<double> xs = PoseBlock(RandomPose(&rng, 3.0)), ys = PoseBlock(RandomPose(&rng, 3.0));
+    const ceres::Vector x = Eigen::Map<const ceres::Vector>(xs.data(), 7);
+    const ceres::Vector y = Eigen::Map<const ceres::Vector>(ys.data(), 7);
+    ceres::Vector delta(6), zero = ceres::Vector::Zero(6);
+    for (int k = 0; k < 6; ++k) delta[k] = rng.Uniform(-0.3, 0.3);
+    using namespace ceres;
+    EXPECT_THAT(manifold, XPlusZeroIsXAt(x, 1e-12));
+    EXPECT_THAT(manifold, XMinusXIsZeroAt(x, 1e-12));
+    EXPECT_THAT(manifold, MinusPlusIsIdentityAt(x, delta, 1e-9));
+    EXPECT_THAT(manifold, MinusPlusIsIdentityAt(x, zero, 1e-12));
+    EXPECT_THAT(manifold, PlusMinusIsIdentityAt(x, x, 1e-12));
+    double y_minus_x[6], back[7];
+    manifold.Minus(y.data(), x.data(), y_minus_x);
+    manifold.Plus(x.data(), y_minus_x, back);
+    EXPECT_THAT(PoseFromBlock(back), testing::PoseNear(PoseFromBlock(y.data()), 1e-9, 1e-12));
+    EXPECT_THAT(manifold, MinusPlusJacobianIsIdentityAt(x, 1e-12));
+    EXPECT_THAT(manifold, HasCorrectRightMultiplyByPlusJacobianAt(x, 1e-12));
+  }
+  // Plus moves the pose as the header says: R <- Exp(w) R, t <- t + v.
+  const Rigid3d T = RandomPose(&rng, 1.0);
+  std::vector<double> x = PoseBlock(T), out(7);
+  const double d[6] = {0, 0, 0.1, 0.01, 0.02, 0.03};
+  manifold.Plus(x.data(), d, out.data());
+  const Rigid3d expected(Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ())) * T.rotation,
+                         T.translation + Eigen::Vector3d(0.01, 0.02, 0.03));
+  EXPECT_THAT(PoseFromBlock(out.data()), testing::PoseNear(expected, 1e-12, 1e-12));
 }
 
 TEST(Energies, BendingJacobiansBothForms) {

@@ -102,7 +102,7 @@ TEST(SftOptimizer, ASecondStartTowardRestRecoversAFarStart) {
   bad.restart_blend = 1.5;
   std::string why;
   EXPECT_FALSE(bad.Check(&why));
-  EXPECT_NE(why.find("restart blend"), std::string::npos);
+  EXPECT_NE(why.find("sft.restart_blend must be in [0, 1]"), std::string::npos) << why;
 }
 
 TEST(SftOptimizer, TooFewObservationsIsAnExpectedFailure) {
@@ -179,7 +179,7 @@ TEST(SftOptimizer, BandedFastPathReachesTheCeresCost) {
   Rigid3d T1 = prev, T2 = prev;
   MatrixX3d X1 = t.V_rest, X2 = t.V_rest;
   const SftSummary ceres = OptimizeFrame(t, pts, obs, cam, prev, o, &T1, &X1);
-  o.solver = "banded";
+  o.solver = SftSolver::kBanded;
   const SftSummary banded = OptimizeFrame(t, pts, obs, cam, prev, o, &T2, &X2);
   ASSERT_TRUE(ceres.ok && banded.ok) << ceres.message << " / " << banded.message;
   EXPECT_NEAR(banded.final_cost, ceres.final_cost, 1e-3 * ceres.final_cost);

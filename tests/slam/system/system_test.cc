@@ -3,8 +3,8 @@
 // runs: cmake --build build --target tsan_check); bad frames are errors, black ones LOST.
 #include <gtest/gtest.h>
 
-#include "core/io/sequence.h"
-#include "core/metrics/evaluate.h"
+#include "io/sequence.h"
+#include "eval/evaluate.h"
 #include "sim/synthesize.h"
 #include "slam/system/system.h"
 

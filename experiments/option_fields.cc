@@ -1,0 +1,216 @@
+#include "experiments/option_fields.h"
+
+namespace sdslam {
+
+namespace {
+
+std::string P(const std::string& prefix, const char* name) {
+  return prefix.empty() ? name : prefix + "." + name;
+}
+
+}  // namespace
+
+void AddFields(OptionTable* t, const std::string& p, LkOptions* o) {
+  t->Int(P(p, "window"), &o->window, "patch side, pixels, odd, 3..31");
+  t->Int(P(p, "levels"), &o->levels, "pyramid levels including full resolution, 1..8");
+  t->Int(P(p, "iterations"), &o->iterations, "Gauss-Newton iterations per level");
+  t->Double(P(p, "epsilon"), &o->epsilon, "convergence: a step below this, pixels of the level");
+  t->Double(P(p, "min_eigenvalue"), &o->min_eigenvalue,
+            "smallest eigenvalue of the patch's gradient matrix per pixel; below: untrackable");
+  t->Double(P(p, "max_final_step"), &o->max_final_step,
+            "a last step larger than this at full resolution is not converged, pixels");
+  t->Double(P(p, "min_gain"), &o->min_gain, "plausible range of the patch gain (eq. 2): lowest");
+  t->Double(P(p, "max_gain"), &o->max_gain, "plausible range of the patch gain (eq. 2): highest");
+}
+
+void AddFields(OptionTable* t, const std::string& p, SsimOptions* o) {
+  t->Bool(P(p, "enabled"), &o->enabled, "SSIM rejection of tracks");
+  t->Double(P(p, "threshold"), &o->threshold, "reject a track below this SSIM");
+  t->Double(P(p, "local_map_threshold"), &o->local_map_threshold,
+            "the local-map search's SSIM threshold (paper: 0.75)");
+}
+
+void AddFields(OptionTable* t, const std::string& p, TrackerOptions* o) {
+  t->Enum(P(p, "model"), &o->model, TrackerModelName, ParseTrackerModel,
+          {TrackerModel::kBasic, TrackerModel::kGainBias, TrackerModel::kHomography,
+           TrackerModel::kOpenCv},
+          "LK model: basic (eq. 1), gain-bias (eq. 2), homography (eq. 3), opencv");
+  AddFields(t, P(p, "lk"), &o->lk);
+  AddFields(t, P(p, "ssim"), &o->ssim);
+}
+
+void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
+  t->Double(P(p, "reprojection_weight"), &o->reprojection_weight, "per observation, pixels^2");
+  t->Double(P(p, "huber_px"), &o->huber_px, "Huber threshold of the reprojection, pixels");
+  t->Double(P(p, "stretch_weight"), &o->stretch_weight, "stretching: (relative edge change)^2");
+  t->Double(P(p, "bending_weight"), &o->bending_weight, "bending: (Laplacian change / mean edge)^2");
+  t->Enum(P(p, "bending"), &o->bending, BendingFormName, ParseBendingForm,
+          {BendingForm::kLength, BendingForm::kVector, BendingForm::kNone},
+          "bending form: DefSLAM's |L| change, the vector form, or none");
+  t->Double(P(p, "rest_weight"), &o->rest_weight, "pull toward rest: (displacement / mean edge)^2");
+  t->Double(P(p, "drift_weight"), &o->drift_weight,
+            "rigid placement of the free nodes against rest (a dense block; 0: off)");
+  t->Vector(P(p, "camera_prior"), &o->camera_prior,
+            "camera motion prior diag(W): rotation rad^-2 (3), translation m^-2 (3)");
+  t->Int(P(p, "rings"), &o->rings, "free nodes: the observed faces grown by this many rings");
+  t->Doubles(P(p, "outlier_thresholds_px"), &o->outlier_thresholds_px,
+             "robust rounds: solve, drop observations above each threshold, pixels");
+  t->Int(P(p, "iterations_per_round"), &o->iterations_per_round, "Levenberg-Marquardt iterations");
+  t->Double(P(p, "function_tolerance"), &o->function_tolerance,
+            "stop a round when a step lowers the cost by less than this, relative");
+  t->Enum(P(p, "linear_solver"), &o->linear_solver, SftLinearSolverName, ParseSftLinearSolver,
+          {SftLinearSolver::kSparseCholesky, SftLinearSolver::kCgnr,
+           SftLinearSolver::kDenseCholesky},
+          "Ceres' linear solver");
+  t->Enum(P(p, "solver"), &o->solver, SftSolverName, ParseSftSolver,
+          {SftSolver::kCeres, SftSolver::kBanded},
+          "ceres (the reference) or banded (the fast path over the same residuals)");
+  t->Bool(P(p, "banded_narrow"), &o->banded_narrow,
+          "banded: bending's wide couplings bounded on the diagonal (false: the exact matrix)");
+  t->Int(P(p, "num_threads"), &o->num_threads, "Ceres threads");
+  t->Double(P(p, "restart_blend"), &o->restart_blend,
+            "a second start, the nodes moved this fraction back to rest (0: one start)");
+  t->Int(P(p, "restart_iterations"), &o->restart_iterations, "the second start's iterations per round");
+  t->Double(P(p, "restart_score_cap_px"), &o->restart_score_cap_px,
+            "the starts' consensus score caps each reprojection error here, pixels");
+}
+
+void AddFields(OptionTable* t, const std::string& p, KeypointOptions* o) {
+  t->Int(P(p, "max_points"), &o->max_points, "new keypoints per keyframe at most");
+  t->Int(P(p, "fast_threshold"), &o->fast_threshold, "FAST threshold (halved while too few)");
+  t->Int(P(p, "border"), &o->border, "pixels kept free at the image border");
+  t->Double(P(p, "min_distance"), &o->min_distance, "pixels from any existing point");
+  t->Int(P(p, "buckets"), &o->buckets, "buckets per side; each keeps its strongest corners");
+  t->Int(P(p, "mask_margin"), &o->mask_margin, "pixels of dilation of the occluder mask");
+}
+
+void AddFields(OptionTable* t, const std::string& p, WarpOptions* o) {
+  t->Int(P(p, "grid"), &o->grid, "B-spline cells per side over the points' box, 1..64");
+  t->Double(P(p, "smoothness"), &o->smoothness, "bending weight of the warps, relative");
+  t->Int(P(p, "robust_iterations"), &o->robust_iterations, "reweighted rounds");
+  t->Double(P(p, "huber_px"), &o->huber_px, "Huber threshold, pixels");
+  t->Int(P(p, "min_points"), &o->min_points, "fewer correspondences: the fit fails");
+}
+
+void AddFields(OptionTable* t, const std::string& p, NrsfmOptions* o) {
+  t->Double(P(p, "k_range"), &o->k_range, "multi-start grid over [-k_range, k_range]^2");
+  t->Int(P(p, "starts_per_side"), &o->starts_per_side, "starts along each axis");
+  t->Int(P(p, "refine_starts"), &o->refine_starts, "Levenberg-Marquardt from this many starts");
+  t->Int(P(p, "iterations"), &o->iterations, "Gauss-Newton iterations per start");
+  t->Double(P(p, "max_residual"), &o->max_residual, "points above this final residual fail");
+  t->Double(P(p, "max_uncertainty"), &o->max_uncertainty,
+            "points whose k is less certain than this fail (.inf: no gate)");
+}
+
+void AddFields(OptionTable* t, const std::string& p, ShapeFromNormalsOptions* o) {
+  t->Int(P(p, "grid"), &o->grid, "cells per side over the points' box");
+  t->Double(P(p, "smoothness"), &o->smoothness, "bending weight relative to the gradients");
+  t->Int(P(p, "min_points"), &o->min_points, "fewer points: the fit fails");
+  t->Int(P(p, "robust_rounds"), &o->robust_rounds, "reweighted rounds against wrong normals");
+}
+
+void AddFields(OptionTable* t, const std::string& p, IsometricRefineOptions* o) {
+  t->Int(P(p, "neighbours"), &o->neighbours, "k of the nearest-neighbour edges");
+  t->Int(P(p, "iterations"), &o->iterations, "Levenberg-Marquardt iterations at most");
+  t->Double(P(p, "huber"), &o->huber, "Huber threshold, relative edge change (0: none)");
+  t->Double(P(p, "max_point_rms"), &o->max_point_rms, "points whose edges change more fail");
+  t->Int(P(p, "max_points"), &o->max_points, "solved on an even subset of this many");
+  t->Double(P(p, "start_pull"), &o->start_pull, "pull of each log-depth toward its start");
+}
+
+void AddFields(OptionTable* t, const std::string& p, TemplateBuildOptions* o) {
+  t->Enum(P(p, "kind"), &o->kind, TemplateKindName, ParseTemplateKind,
+          {TemplateKind::kGrid, TemplateKind::kDelaunay}, "template mesh: grid or delaunay");
+  t->Int(P(p, "grid"), &o->grid, "grid: nodes per side");
+  t->Double(P(p, "margin"), &o->margin, "grid: the box grown by this share on every side");
+  t->Double(P(p, "max_edge"), &o->max_edge, "delaunay: drop triangles with longer edges");
+}
+
+void AddFields(OptionTable* t, const std::string& p, AlignmentOptions* o) {
+  t->Int(P(p, "min_points"), &o->min_points, "shared points needed");
+  t->Double(P(p, "gate"), &o->gate, "inliers: residual below this many robust sigmas");
+  t->Double(P(p, "min_inlier_fraction"), &o->min_inlier_fraction, "fewer inliers: it fails");
+  t->Int(P(p, "rounds"), &o->rounds, "fit / re-gate rounds");
+  t->Bool(P(p, "similarity"), &o->similarity, "a full Sim(3) instead of the scale alone");
+}
+
+void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
+  AddFields(t, P(p, "warp"), &o->warp);
+  AddFields(t, P(p, "nrsfm"), &o->nrsfm);
+  AddFields(t, P(p, "sfn"), &o->sfn);
+  t->Bool(P(p, "isometric_refine"), &o->isometric_refine,
+          "after NRSfM, the keyframes' depths refined by edge-length preservation");
+  AddFields(t, P(p, "iso"), &o->iso);
+  AddFields(t, P(p, "templ"), &o->templ);
+  AddFields(t, P(p, "align"), &o->align);
+  t->Int(P(p, "covisible_keyframes"), &o->covisible_keyframes, "earlier keyframes for the warps");
+  t->Int(P(p, "min_shared_points"), &o->min_shared_points, "points a keyframe shares with them");
+  t->Double(P(p, "min_solved_fraction"), &o->min_solved_fraction,
+            "NRSfM solving fewer points has failed");
+  t->Double(P(p, "max_alignment_rms"), &o->max_alignment_rms,
+            "reject an NRSfM surface whose alignment to the map leaves more RMS (share of depth)");
+  t->Double(P(p, "map_fit_smoothness"), &o->map_fit_smoothness, "smoothness of the map-fit surface");
+  t->Double(P(p, "map_fit_reach_px"), &o->map_fit_reach_px,
+            "a map-fit template covers points within this many pixels of the map's (0: all)");
+  t->Bool(P(p, "map_fit_on_mesh"), &o->map_fit_on_mesh, "a map-fit template takes the map's mesh");
+  t->Double(P(p, "initial_plane_margin"), &o->initial_plane_margin,
+            "the plane start's grid beyond the keypoints' box, share per side (0..0.5)");
+  t->Bool(P(p, "initial_plane"), &o->initial_plane,
+          "the first template: the original code's plane (false: NRSfM over the first keyframes)");
+}
+
+void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
+  AddFields(t, P(p, "step1.tracker"), &o->step1.tracker);
+  t->Bool(P(p, "step1.homography"), &o->step1.homography,
+          "step 1 warps the patch by the last estimate's homography (eq. 3)");
+  t->Int(P(p, "step1.homography_levels"), &o->step1.homography_levels, "levels of that warped step");
+  AddFields(t, P(p, "step2.tracker"), &o->step2.tracker);
+  t->Double(P(p, "step2.max_px"), &o->step2.max_px,
+            "a re-found point further than this from its projection is dropped, pixels");
+  t->Doubles(P(p, "step2.refine_thresholds_px"), &o->step2.refine_thresholds_px,
+             "step 2's optimisation rounds, pixels");
+  t->Int(P(p, "step2.refine_iterations"), &o->step2.refine_iterations, "iterations per round");
+  t->Int(P(p, "step2.min_refine_found"), &o->step2.min_refine_found,
+         "step 2's optimisation runs when it re-found at least this many");
+  t->Int(P(p, "step2.rescue_min_points"), &o->step2.rescue_min_points,
+         "re-found points that bring a frame back when step 1 failed");
+  AddFields(t, P(p, "sft"), &o->sft);
+  AddFields(t, P(p, "keypoints"), &o->keypoints);
+  AddFields(t, P(p, "mapping"), &o->mapping);
+  t->Enum(P(p, "keyframes.policy"), &o->keyframes.policy, KeyframePolicyName, ParseKeyframePolicy,
+          {KeyframePolicy::kAdaptive, KeyframePolicy::kFixed},
+          "adaptive (few tracked map points / much outside the template) or fixed (the original)");
+  t->Int(P(p, "keyframes.every"), &o->keyframes.every, "fixed: a keyframe every N frames");
+  t->Int(P(p, "keyframes.template_every"), &o->keyframes.template_every,
+         "fixed: a new template every M frames");
+  t->Double(P(p, "keyframes.min_tracked"), &o->keyframes.min_tracked,
+            "adaptive: keyframe below this share of the last keyframe's tracked points");
+  t->Int(P(p, "keyframes.max_gap"), &o->keyframes.max_gap, "adaptive: a keyframe after N frames");
+  t->Double(P(p, "keyframes.outside"), &o->keyframes.outside,
+            "adaptive: new template when this share is outside it or out of view");
+  t->Int(P(p, "keyframes.max_templates"), &o->keyframes.max_templates,
+         "make at most N templates (the first included); 0: no limit");
+  t->Int(P(p, "init.keyframes"), &o->init.keyframes, "keyframes of the initial NRSfM");
+  t->Int(P(p, "init.keyframe_every"), &o->init.keyframe_every, "frames between them");
+  t->Bool(P(p, "join.embed_new_points"), &o->join.embed_new_points,
+          "new keypoints join the current template (false: they wait for the next)");
+  t->Int(P(p, "join.embed_new_below"), &o->join.embed_new_below,
+         "... only while fewer than N of its points are tracked; 0: always");
+  t->Int(P(p, "join.support_rings"), &o->join.support_rings,
+         "... only onto faces within N rings of the frame's inliers; -1: anywhere");
+  t->Int(P(p, "join.widen_below"), &o->join.widen_below,
+         "... one ring further while fewer than N template points are tracked");
+  t->Int(P(p, "loss.min_inliers"), &o->loss.min_inliers, "fewer inliers: LOST");
+  t->Double(P(p, "loss.min_frame_ncc"), &o->loss.min_frame_ncc,
+            "a frame correlating less with the previous one is an abrupt change: LOST");
+  t->Int(P(p, "loss.reinit_after"), &o->loss.reinit_after,
+         "after N consecutive LOST frames start a new map; 0: stay LOST");
+  t->Int(P(p, "covisible_min_gap"), &o->covisible_min_gap,
+         "covisible keyframes of a new template at least this many frames apart");
+  t->Int(P(p, "max_points"), &o->max_points, "tracked points the keyframes top up to");
+  t->Int(P(p, "mask_margin"), &o->mask_margin, "pixels of dilation of the tool mask");
+  t->Bool(P(p, "sequential"), &o->sequential,
+          "mapping in the tracking thread: deterministic, identical files every run");
+}
+
+}  // namespace sdslam

@@ -1,0 +1,75 @@
+#include "io/calib_io.h"
+
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
+#include "io/atomic_file.h"
+#include "io/text_io.h"
+
+namespace sdslam {
+
+Status ReadCalib(const std::string& path, Camera* camera) {
+  if (!std::filesystem::is_regular_file(path)) return Status::Error(path + ": no such file");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
+      return Status::Error(path + ": not a readable OpenCV YAML file");
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": malformed YAML (" + std::string(e.what()) + ")");
+  }
+  Camera c;
+  auto read = [&](const char* key, double* value, bool required) -> Status {
+    const cv::FileNode n = fs[key];
+    if (n.empty() || n.isNone()) {
+      if (required) return Status::Error(path + ": missing required key " + key);
+      return Status::Ok();
+    }
+    if (!n.isReal() && !n.isInt()) return Status::Error(path + ": key " + key + " is not a number");
+    *value = static_cast<double>(n);
+    return Status::Ok();
+  };
+  double w = 0, h = 0;
+  SDSLAM_RETURN_IF_ERROR(read("Camera.fx", &c.fx, true));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.fy", &c.fy, true));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.cx", &c.cx, true));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.cy", &c.cy, true));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.width", &w, true));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.height", &h, true));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.k1", &c.k1, false));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.k2", &c.k2, false));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.p1", &c.p1, false));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.p2", &c.p2, false));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.k3", &c.k3, false));
+  SDSLAM_RETURN_IF_ERROR(read("Camera.fps", &c.fps, false));
+  c.width = static_cast<int>(w);
+  c.height = static_cast<int>(h);
+  std::string why;
+  if (!c.Check(&why)) return Status::Error(path + ": " + why);
+  *camera = c;
+  return Status::Ok();
+}
+
+std::string FormatCalib(const Camera& c) {
+  std::string s = "%YAML:1.0\n---\n# Camera intrinsics (pinhole, pixels; OpenCV distortion model)\n";
+  auto num = [&](const char* key, double v) { s += std::string(key) + ": " + FormatDouble(v, 10) + "\n"; };
+  num("Camera.fx", c.fx);
+  num("Camera.fy", c.fy);
+  num("Camera.cx", c.cx);
+  num("Camera.cy", c.cy);
+  num("Camera.k1", c.k1);
+  num("Camera.k2", c.k2);
+  num("Camera.p1", c.p1);
+  num("Camera.p2", c.p2);
+  num("Camera.k3", c.k3);
+  s += "Camera.width: " + std::to_string(c.width) + "\n";
+  s += "Camera.height: " + std::to_string(c.height) + "\n";
+  num("Camera.fps", c.fps);
+  return s;
+}
+
+Status WriteCalib(const std::string& path, const Camera& camera) {
+  return WriteFileAtomic(path, FormatCalib(camera));
+}
+
+}  // namespace sdslam

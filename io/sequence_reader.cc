@@ -1,0 +1,93 @@
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "io/atomic_file.h"
+#include "io/calib_io.h"
+#include "io/ply_io.h"
+#include "io/sequence.h"
+#include "io/text_io.h"
+
+namespace sdslam {
+
+namespace fs = std::filesystem;
+
+Status SequenceReader::Open(const std::string& dir) {
+  dir_ = dir;
+  if (!fs::is_directory(dir)) return Status::Error(dir + ": no such sequence folder");
+  SDSLAM_RETURN_IF_ERROR(ReadCalib(dir + "/calib.yaml", &camera_));
+  const std::string times_path = dir + "/times.txt";
+  if (!fs::is_regular_file(times_path))
+    return Status::Error(times_path + ": missing (an unfinished or foreign folder?)");
+  SDSLAM_RETURN_IF_ERROR(ReadTimes(times_path, &times_));
+  if (times_.empty()) return Status::Error(times_path + ": no timestamps");
+  for (int i = 0; i < num_frames(); ++i) {
+    if (!fs::is_regular_file(ImagePath(i)))
+      return Status::Error(ImagePath(i) + ": missing (times.txt lists " + std::to_string(num_frames()) + " frames)");
+  }
+  return Status::Ok();
+}
+
+bool SequenceReader::has_groundtruth() const { return fs::is_regular_file(dir_ + "/groundtruth/poses.txt"); }
+
+Status SequenceReader::RequireGroundTruth() const {
+  if (has_groundtruth()) return Status::Ok();
+  return Status::Error(dir_ + ": the sequence has no ground truth (groundtruth/poses.txt missing)");
+}
+
+std::string SequenceReader::ImagePath(int frame) const { return dir_ + "/images/" + FrameName(frame) + ".png"; }
+
+namespace {
+Status LoadChecked(const std::string& path, int flags, int type, const Camera& cam, cv::Mat* out) {
+  if (!fs::is_regular_file(path)) return Status::Error(path + ": missing");
+  cv::Mat m = cv::imread(path, flags);
+  if (m.empty()) return Status::Error(path + ": unreadable image");
+  if (m.cols != cam.width || m.rows != cam.height)
+    return Status::Error(path + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                         ", calib.yaml says " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
+  if (m.type() != type) return Status::Error(path + ": unexpected pixel type");
+  *out = m;
+  return Status::Ok();
+}
+}  // namespace
+
+Status SequenceReader::LoadImage(int frame, cv::Mat* bgr) const {
+  return LoadChecked(ImagePath(frame), cv::IMREAD_COLOR, CV_8UC3, camera_, bgr);
+}
+Status SequenceReader::LoadDepth(int frame, cv::Mat* depth) const {
+  return LoadChecked(dir_ + "/groundtruth/depth/" + FrameName(frame) + ".tiff", cv::IMREAD_UNCHANGED, CV_32FC1, camera_, depth);
+}
+Status SequenceReader::LoadMask(int frame, cv::Mat* mask) const {
+  return LoadChecked(dir_ + "/groundtruth/masks/" + FrameName(frame) + ".png", cv::IMREAD_GRAYSCALE, CV_8UC1, camera_, mask);
+}
+Status SequenceReader::LoadPoses(std::vector<StampedPose>* poses) const {
+  const std::string path = dir_ + "/groundtruth/poses.txt";
+  if (!fs::is_regular_file(path)) return Status::Error(path + ": missing (sequence has no ground truth)");
+  SDSLAM_RETURN_IF_ERROR(ReadTumTrajectory(path, poses));
+  if (static_cast<int>(poses->size()) != num_frames())
+    return Status::Error(path + ": " + std::to_string(poses->size()) + " poses for " + std::to_string(num_frames()) + " frames");
+  return Status::Ok();
+}
+Status SequenceReader::LoadTracks(std::vector<TrackRow>* rows) const {
+  const std::string path = dir_ + "/groundtruth/tracks.csv";
+  if (!fs::is_regular_file(path)) return Status::Error(path + ": missing (sequence has no ground truth)");
+  return ReadTracksCsv(path, rows);
+}
+Status SequenceReader::LoadRestMesh(TriangleMesh* mesh) const { return ReadPly(dir_ + "/groundtruth/mesh/rest.ply", mesh); }
+Status SequenceReader::LoadVertices(int nv, std::vector<MatrixX3d>* per_frame) const {
+  const std::string path = dir_ + "/groundtruth/mesh/vertices.bin";
+  std::string data;
+  SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &data));
+  const size_t frame_bytes = static_cast<size_t>(nv) * 3 * sizeof(float);
+  if (nv <= 0 || data.size() != frame_bytes * num_frames())
+    return Status::Error(path + ": " + std::to_string(data.size()) + " bytes, expected " +
+                         std::to_string(num_frames()) + " frames x " + std::to_string(nv) + " vertices x 3 float32");
+  per_frame->assign(num_frames(), MatrixX3d(nv, 3));
+  const float* p = reinterpret_cast<const float*>(data.data());
+  for (int f = 0; f < num_frames(); ++f)
+    for (int i = 0; i < nv; ++i)
+      for (int k = 0; k < 3; ++k) (*per_frame)[f](i, k) = *p++;
+  return Status::Ok();
+}
+
+}  // namespace sdslam

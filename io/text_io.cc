@@ -1,0 +1,120 @@
+#include "io/text_io.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "io/atomic_file.h"
+
+namespace sdslam {
+
+std::string FormatDouble(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+  std::string s(buf);
+  if (std::isfinite(v) && s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string FormatFixed(double v, int decimals) {
+  std::string s;
+  AppendFixed(&s, v, decimals);
+  return s;
+}
+
+void AppendFixed(std::string* out, double v, int decimals) {
+  char buf[64];
+  if (v == 0) v = 0;  // no "-0.000"
+  auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, decimals);
+  std::string_view sv(buf, r.ptr - buf);
+  if (sv.size() > 1 && sv[0] == '-' && sv.find_first_not_of("-0.") == std::string_view::npos)
+    sv.remove_prefix(1);  // "-0.000000" after rounding
+  out->append(sv);
+}
+
+std::vector<std::string_view> SplitLines(std::string_view text) {
+  std::vector<std::string_view> lines;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    start = end + 1;
+  }
+  return lines;
+}
+
+std::vector<std::string_view> SplitFields(std::string_view line, char sep) {
+  std::vector<std::string_view> out;
+  if (sep == ' ') {
+    size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+      if (i >= line.size()) break;
+      size_t j = i;
+      while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
+      out.push_back(line.substr(i, j - i));
+      i = j;
+    }
+    return out;
+  }
+  size_t start = 0;
+  while (true) {
+    const size_t end = line.find(sep, start);
+    out.push_back(Trim(line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start)));
+    if (end == std::string_view::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+bool ParseDouble(std::string_view s, double* v) {
+  s = Trim(s);
+  if (s.empty()) return false;
+  if (s.front() == '+') s.remove_prefix(1);
+  auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(*v);
+}
+
+bool ParseInt(std::string_view s, long* v) {
+  s = Trim(s);
+  if (s.empty()) return false;
+  auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+Status ReadTimes(const std::string& path, std::vector<double>* times) {
+  std::string text;
+  SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &text));
+  times->clear();
+  const auto lines = SplitLines(text);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::string_view line = Trim(lines[i]);
+    if (line.empty() || line.front() == '#') continue;
+    double t;
+    if (!ParseDouble(SplitFields(line, ' ').front(), &t))
+      return Status::Error(path + ":" + std::to_string(i + 1) + ": not a timestamp: '" + std::string(line) + "'");
+    times->push_back(t);
+  }
+  return Status::Ok();
+}
+
+std::string FormatTimes(const std::vector<double>& times) {
+  std::string s;
+  for (double t : times) {
+    AppendFixed(&s, t, 6);
+    s += '\n';
+  }
+  return s;
+}
+
+}  // namespace sdslam

@@ -1,0 +1,279 @@
+// The evaluator against numbers known in advance: runs built from a generated sequence's own
+// ground truth, scaled, perturbed and thinned in known ways.
+#include "eval/evaluate.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+
+#include "io/atomic_file.h"
+#include "io/run_io.h"
+#include "core/metrics/sim3.h"
+#include "core/random.h"
+#include "sim/synthesize.h"
+#include "tests/test_util.h"
+
+namespace sdslam {
+namespace {
+
+using testing::TempDir;
+
+constexpr int kFrames = 30;
+
+class EvaluateTest : public ::testing::Test {
+ protected:
+  // A rigid cloth: its ground-truth depth interpolates to 1e-7 (a deforming mesh has creases
+  // between triangles, where bilinear depth is off by up to ~0.05 mm; see DeformingSurface below).
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    SceneOptions o;
+    o.scene = "mandala";
+    o.level = 0;
+    o.frames = kFrames;
+    o.width = 320;
+    o.height = 240;
+    o.grid = 61;
+    o.seed = 21;
+    FolderSequenceWriter w(*dir_ / "seq");
+    ASSERT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
+    ASSERT_TRUE(seq_.Open(*dir_ / "seq").ok());
+    ASSERT_TRUE(seq_.LoadTracks(&tracks_).ok());
+    ASSERT_TRUE(seq_.LoadPoses(&poses_).ok());
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  // True scale of frame t: the run's points are s_t times the truth.
+  static double TrueScale(int t) { return 0.8 + 0.3 * std::sin(0.2 * t); }
+
+  // A run whose points are s_t x (ground truth + noise), with outliers pushed back along the ray.
+  RunData MakeRun(double noise_m, double outlier_fraction, int thin_every = 0, int thin_to = 0) {
+    RunData run;
+    run.dir = *dir_ / "run";
+    Rng rng(77);
+    std::map<int, int> count;
+    for (const TrackRow& r : tracks_) {
+      if (!r.visible) continue;
+      if (thin_every > 0 && r.frame % thin_every == 0 && count[r.frame] >= thin_to) continue;
+      ++count[r.frame];
+      Eigen::Vector3d q = poses_[r.frame].world_from_cam.Inverse() * r.p_in_world;
+      q += noise_m * Eigen::Vector3d(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
+      if (rng.Uniform() < outlier_fraction) q *= rng.Uniform(1.08, 1.2);
+      run.points.push_back({r.frame, r.track_id, r.uv, TrueScale(r.frame) * q});
+    }
+    for (int t = 0; t < kFrames; ++t) {
+      RunFrameRow f;
+      f.frame = t;
+      f.timestamp = seq_.times()[t];
+      f.state = TrackingState::kOk;
+      run.frames.push_back(f);
+    }
+    return run;
+  }
+
+  static TempDir* dir_;
+  static SequenceReader seq_;
+  static std::vector<TrackRow> tracks_;
+  static std::vector<StampedPose> poses_;
+};
+TempDir* EvaluateTest::dir_ = nullptr;
+SequenceReader EvaluateTest::seq_;
+std::vector<TrackRow> EvaluateTest::tracks_;
+std::vector<StampedPose> EvaluateTest::poses_;
+
+TEST_F(EvaluateTest, ExactScaledPointsHaveNoErrorAndTheInverseScale) {
+  RunData run = MakeRun(0, 0);
+  // The trajectory: a scaled, rotated and shifted copy of the truth.
+  const Rigid3d S(
+      Eigen::Quaterniond(Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -1, 0.2).normalized())),
+      Eigen::Vector3d(2, -3, 0.5));
+  for (const StampedPose& p : poses_) {
+    Rigid3d T = S * p.world_from_cam;
+    T.translation *= 0.25;
+    run.trajectory.push_back({p.timestamp, T});
+  }
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(seq_, run, EvaluateOptions(), &r).ok());
+  ASSERT_EQ(r.frames_evaluated, kFrames);
+  std::vector<double> inv;
+  for (const FrameEvaluation& e : r.frames) {
+    ASSERT_TRUE(e.evaluated);
+    EXPECT_GT(e.n_usable, 0.9 * e.n_points);
+    for (const ScaleFit* f : {&e.rmse, &e.sd_defslam, &e.nr_slam}) {
+      EXPECT_LT(f->error_m, 1e-6) << "frame " << e.frame;
+      EXPECT_NEAR(f->scale * TrueScale(e.frame), 1.0, 1e-6) << "frame " << e.frame;
+    }
+    inv.push_back(1.0 / TrueScale(e.frame));
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  const double expected_drift =
+      median({inv.end() - 10, inv.end()}) / median({inv.begin(), inv.begin() + 10});
+  EXPECT_NEAR(r.scale_drift / expected_drift, 1.0, 1e-5);
+  EXPECT_NEAR(r.scale_max_over_min / (*std::max_element(inv.begin(), inv.end()) /
+                                      *std::min_element(inv.begin(), inv.end())),
+              1.0, 1e-5);
+  ASSERT_TRUE(r.ate_rmse_mm.has_value());
+  EXPECT_LT(*r.ate_rmse_mm, 1e-3);
+  EXPECT_EQ(r.ate_frames, kFrames);
+  EXPECT_NEAR(r.ate_scale, 4.0, 1e-9);
+  double path = 0;
+  for (int t = 1; t < kFrames; ++t)
+    path += (poses_[t].world_from_cam.translation - poses_[t - 1].world_from_cam.translation).norm();
+  ASSERT_TRUE(r.true_path_length_mm.has_value());
+  EXPECT_NEAR(*r.true_path_length_mm, 1000 * path, 1e-9);
+  ASSERT_TRUE(r.camera_surface_rmse_mm.has_value());
+  EXPECT_LT(*r.camera_surface_rmse_mm, 1e-3);
+  EXPECT_LT(*r.camera_surface_rot_deg, 1e-4);
+  EXPECT_DOUBLE_EQ(r.tracked_fraction, 1.0);
+}
+
+// Each frame's points moved rigidly in the camera frame (a camera placed wrongly against the
+// surface it sees): the camera-to-surface error is that motion's translation, in the truth's
+// scale, whatever the per-frame scale of the run; the rotation its angle.
+TEST_F(EvaluateTest, CameraSurfaceErrorIsTheRigidOffsetOfEachFrame) {
+  RunData run = MakeRun(0, 0);
+  auto motion = [](int t) {
+    const Eigen::Matrix3d R(Eigen::AngleAxisd(0.01 * (t % 5), Eigen::Vector3d(1, 2, -0.5).normalized()));
+    const Eigen::Vector3d shift(0.004 * std::cos(t), -0.003, 0.002 * (t % 3));  // metres, truth scale
+    return std::make_pair(R, shift);
+  };
+  for (RunPointRow& p : run.points) {
+    const auto [R, shift] = motion(p.frame);
+    const double s = TrueScale(p.frame);
+    // P = s (R Q + shift): Q = R^T (P / s - shift), the camera at -R^T shift.
+    p.p_in_cam = s * (R * (p.p_in_cam / s) + shift);
+  }
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(seq_, run, EvaluateOptions(), &r).ok());
+  ASSERT_EQ(r.frames_evaluated, kFrames);
+  double sse = 0;
+  for (const FrameEvaluation& e : r.frames) {
+    const auto [R, shift] = motion(e.frame);
+    ASSERT_TRUE(e.camera_ok);
+    EXPECT_NEAR(e.camera_offset_m, shift.norm(), 1e-6) << "frame " << e.frame;
+    EXPECT_NEAR(e.camera_rot_deg, 0.01 * (e.frame % 5) * 180 / M_PI, 1e-4) << "frame " << e.frame;
+    sse += shift.squaredNorm();
+  }
+  ASSERT_TRUE(r.camera_surface_rmse_mm.has_value());
+  EXPECT_NEAR(*r.camera_surface_rmse_mm, 1000 * std::sqrt(sse / kFrames), 1e-3);
+}
+
+TEST_F(EvaluateTest, ExactPointsOnADeformingSurfaceAreLimitedOnlyByTheDepthMap) {
+  TempDir d;
+  SceneOptions o;
+  o.scene = "mandala";
+  o.level = 3;
+  o.frames = 8;
+  o.width = 320;
+  o.height = 240;
+  o.seed = 4;
+  FolderSequenceWriter w(d / "seq");
+  ASSERT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
+  SequenceReader s;
+  ASSERT_TRUE(s.Open(d / "seq").ok());
+  std::vector<TrackRow> tracks;
+  std::vector<StampedPose> poses;
+  ASSERT_TRUE(s.LoadTracks(&tracks).ok());
+  ASSERT_TRUE(s.LoadPoses(&poses).ok());
+  RunData run;
+  for (const TrackRow& r : tracks)
+    if (r.visible)
+      run.points.push_back({r.frame, r.track_id, r.uv,
+                            2.0 * (poses[r.frame].world_from_cam.Inverse() * r.p_in_world)});
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(s, run, EvaluateOptions(), &r).ok());
+  EXPECT_EQ(r.frames_evaluated, 8);
+  EXPECT_LT(r.rmse_mm, 0.02);
+  for (const FrameEvaluation& e : r.frames) EXPECT_NEAR(e.rmse.scale, 0.5, 1e-4);
+}
+
+TEST_F(EvaluateTest, GaussianNoiseGivesSigmaTimesRootThree) {
+  const double sigma = 0.002;
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(seq_, MakeRun(sigma, 0), EvaluateOptions(), &r).ok());
+  EXPECT_NEAR(r.rmse_mm, 1000 * sigma * std::sqrt(3.0), 0.1 * 1000 * sigma * std::sqrt(3.0));
+  // The mean of a 3D Gaussian's norm is sigma * 2 sqrt(2/pi).
+  EXPECT_NEAR(r.mean_error_mm, 1000 * sigma * 2 * std::sqrt(2 / M_PI), 0.1 * 1000 * sigma * 1.6);
+}
+
+TEST_F(EvaluateTest, RobustProtocolsResistGrossOutliers) {
+  EvaluationResult clean, dirty;
+  ASSERT_TRUE(EvaluateRun(seq_, MakeRun(0.001, 0), EvaluateOptions(), &clean).ok());
+  ASSERT_TRUE(EvaluateRun(seq_, MakeRun(0.001, 0.15), EvaluateOptions(), &dirty).ok());
+  // rmse is pulled by the outliers: squared errors and a biased scale.
+  EXPECT_GT(dirty.rmse_mm, 5 * clean.rmse_mm);
+  // nr-slam drops them: its error stays near the clean value.
+  EXPECT_LT(dirty.nr_slam_rmse_mm, 1.3 * clean.nr_slam_rmse_mm);
+  // sd-defslam's scale stays at the truth (its error is a mean over all points by definition,
+  // so it grows by about outlier fraction x outlier size: 15 % x ~10 cm, not more).
+  double worst_sd = 0, worst_rmse = 0;
+  for (const FrameEvaluation& e : dirty.frames) {
+    worst_sd = std::max(worst_sd, std::abs(e.sd_defslam.scale * TrueScale(e.frame) - 1));
+    worst_rmse = std::max(worst_rmse, std::abs(e.rmse.scale * TrueScale(e.frame) - 1));
+  }
+  EXPECT_LT(worst_sd, 0.005);
+  EXPECT_GT(worst_rmse, 0.015);
+  EXPECT_LT(dirty.mean_error_mm - clean.mean_error_mm, 0.15 * 150);
+  EXPECT_LT(dirty.mean_error_mm, dirty.rmse_mm);
+}
+
+TEST_F(EvaluateTest, FramesWithTooFewPointsAreSkippedAndCounted) {
+  EvaluationResult r;
+  // Every 4th frame keeps only 10 points (frames 0, 4, ..., 28: 8 frames).
+  ASSERT_TRUE(EvaluateRun(seq_, MakeRun(0, 0, 4, 10), EvaluateOptions(), &r).ok());
+  EXPECT_EQ(r.frames_skipped_few_points, 8);
+  EXPECT_EQ(r.frames_evaluated, kFrames - 8);
+  EXPECT_EQ(r.frames_with_points, kFrames);
+  for (const FrameEvaluation& e : r.frames) EXPECT_EQ(e.evaluated, e.frame % 4 != 0);
+}
+
+TEST_F(EvaluateTest, TrackedFractionCountsFromInitialisation) {
+  RunData run = MakeRun(0, 0);
+  for (int t = 0; t < 5; ++t) run.frames[t].state = TrackingState::kNotInitialized;
+  run.frames[10].state = TrackingState::kLost;
+  run.frames[11].state = TrackingState::kRelocalized;
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(seq_, run, EvaluateOptions(), &r).ok());
+  EXPECT_EQ(r.first_initialized_frame, 5);
+  EXPECT_DOUBLE_EQ(r.tracked_fraction, 24.0 / 25.0);
+}
+
+TEST_F(EvaluateTest, ErrorsNameTheProblem) {
+  EvaluationResult r;
+  RunData run = MakeRun(0, 0);
+  run.points.push_back({kFrames + 5, 1, {10, 10}, {0, 0, 1}});
+  Status st = EvaluateRun(seq_, run, EvaluateOptions(), &r);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("frame 35 does not exist"), std::string::npos) << st.message();
+
+  // A points.csv with a missing column.
+  TempDir d;
+  ASSERT_TRUE(WriteFileAtomic(d / "frames.csv", kFramesHeader).ok());
+  ASSERT_TRUE(WriteFileAtomic(d / "points.csv", "frame,point_id,u,v,x,y\n0,1,2,3,4,5\n").ok());
+  st = ReadRun(d.path(), &run);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("points.csv: missing column 'z'"), std::string::npos) << st.message();
+
+  // A sequence without ground truth.
+  TempDir bare;
+  namespace fs = std::filesystem;
+  fs::copy(*dir_ / "seq", bare / "seq", fs::copy_options::recursive);
+  fs::remove_all(bare / "seq/groundtruth");
+  SequenceReader s;
+  ASSERT_TRUE(s.Open(bare / "seq").ok());
+  st = EvaluateRun(s, MakeRun(0, 0), EvaluateOptions(), &r);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("no ground truth"), std::string::npos) << st.message();
+
+  EvaluateOptions bad;
+  bad.protocol = "orb-slam";
+  st = EvaluateRun(seq_, MakeRun(0, 0), bad, &r);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("unknown protocol 'orb-slam'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sdslam

@@ -1,0 +1,60 @@
+// The banded Cholesky with a Schur-eliminated border against a dense solve of the same
+// bordered system.
+#include "slam/deformation/banded_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include "core/random.h"
+
+namespace sdslam {
+namespace {
+
+TEST(BandedSolver, MatchesADenseSolveOfTheBorderedSystem) {
+  Rng rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 10 + 7 * trial, band = 1 + trial % 9;
+    // A random banded SPD block: a banded factor L, A = L L^T + I.
+    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = std::max(0, i - band / 2); j <= i; ++j) L(i, j) = rng.Uniform(-1, 1);
+    const Eigen::MatrixXd A = L * L.transpose() + Eigen::MatrixXd::Identity(n, n);
+    Eigen::MatrixXd B(n, 6);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 6; ++k) B(i, k) = rng.Uniform(-0.3, 0.3);
+    Eigen::Matrix<double, 6, 6> C = 10 * Eigen::Matrix<double, 6, 6>::Identity() + B.transpose() * A.inverse() * B;
+    Eigen::VectorXd a(n);
+    Eigen::Matrix<double, 6, 1> c;
+    for (int i = 0; i < n; ++i) a[i] = rng.Uniform(-1, 1);
+    for (int k = 0; k < 6; ++k) c[k] = rng.Uniform(-1, 1);
+    BandMatrix band_a;
+    band_a.Resize(n, band);
+    for (int i = 0; i < n; ++i)
+      for (int j = std::max(0, i - band); j <= i; ++j) band_a.Lower(i, j) = A(i, j);
+    Eigen::VectorXd x;
+    Eigen::Matrix<double, 6, 1> y;
+    ASSERT_TRUE(SolveBandedWithBorder(band_a, B, C, a, c, &x, &y)) << trial;
+    Eigen::MatrixXd M(n + 6, n + 6);
+    M << A, B, B.transpose(), C;
+    Eigen::VectorXd rhs(n + 6);
+    rhs << a, c;
+    const Eigen::VectorXd z = M.ldlt().solve(rhs);
+    EXPECT_LT((x - z.head(n)).norm(), 1e-9 * (1 + z.norm())) << trial;
+    EXPECT_LT((y - z.tail(6)).norm(), 1e-9 * (1 + z.norm())) << trial;
+  }
+}
+
+TEST(BandedSolver, RejectsAMatrixThatIsNotPositiveDefinite) {
+  BandMatrix A;
+  A.Resize(4, 1);
+  for (int i = 0; i < 4; ++i) A.Lower(i, i) = i == 2 ? -1 : 2;
+  Eigen::VectorXd x;
+  Eigen::Matrix<double, 6, 1> y;
+  EXPECT_FALSE(SolveBandedWithBorder(A, Eigen::MatrixXd::Zero(4, 6), Eigen::Matrix<double, 6, 6>::Identity(),
+                                     Eigen::VectorXd::Ones(4), Eigen::Matrix<double, 6, 1>::Ones(), &x, &y));
+}
+
+}  // namespace
+}  // namespace sdslam
