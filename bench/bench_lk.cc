@@ -11,8 +11,8 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "core/image.h"
-#include "io/sequence.h"
 #include "core/random.h"
+#include "io/sequence.h"
 #include "sim/synthesize.h"
 #include "slam/photometric/lk_tracker.h"
 #include "slam/photometric/opencv_lk.h"

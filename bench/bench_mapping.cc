@@ -29,7 +29,8 @@ struct Data {
     Rng rng(7);
     const double radii[6] = {0.6, 0.45, 0.8, 0.5, 1.2, 0.7};
     std::vector<Eigen::Vector2d> st;
-    for (int i = 0; i < 200; ++i) st.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12));
+    for (int i = 0; i < 200; ++i)
+      st.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12));
     for (int v = 0; v < 6; ++v) {
       const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.04 * v, Eigen::Vector3d::UnitY()) *
                                  Eigen::AngleAxisd(-0.03 * v, Eigen::Vector3d::UnitX()))
@@ -38,7 +39,8 @@ struct Data {
       std::vector<Eigen::Vector2d> xs;
       for (const auto& q : st) {
         const double r = radii[v];
-        const Eigen::Vector3d p = R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) + t;
+        const Eigen::Vector3d p =
+            R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) + t;
         if (v == 0) p0.push_back(p);
         const double noise = 0.1 / cam.fx;
         xs.push_back(p.head<2>() / p.z() + noise * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian()));
@@ -147,7 +149,9 @@ void BM_TemplateAndAlignment(benchmark::State& state) {
   for (auto _ : state) {
     TriangleMesh m;
     std::string why;
-    BuildSurfaceTemplate(D().x[0], [](const Eigen::Vector2d& x) { return Eigen::Vector3d(x.x(), x.y(), 1); }, o.templ, &m, &why);
+    BuildSurfaceTemplate(
+        D().x[0], [](const Eigen::Vector2d& x) { return Eigen::Vector3d(x.x(), x.y(), 1); },
+        o.templ, &m, &why);
     benchmark::DoNotOptimize(AlignSurfaceToMap(D().p0, map, o.align));
   }
 }
@@ -170,7 +174,8 @@ void BM_WholeKeyframe(benchmark::State& state) {
   for (auto _ : state) r = RunMappingJob(job, o);
   if (r.method != TemplateSource::kNrsfm) {
     state.SkipWithError(("the keyframe's template is not NRSfM's: " +
-                         std::string(TemplateSourceName(r.method)) + " (" + r.message + ")").c_str());
+                         std::string(TemplateSourceName(r.method)) + " (" + r.message + ")")
+                            .c_str());
     return;
   }
   state.SetLabel(TemplateSourceName(r.method));

@@ -42,7 +42,7 @@ void RunSystem(benchmark::State& state, bool sequential, KeyframePolicy policy) 
   const MemorySequence& seq = Sequence();
   std::vector<double> total, lk, opt1, search, opt2, key;
   double mapping_ms = 0;
-  int jobs = 0;
+  int jobs = 0, lost = 0, untracked = 0;
   for (auto _ : state) {
     SystemOptions o;
     o.sequential = sequential;
@@ -51,9 +51,17 @@ void RunSystem(benchmark::State& state, bool sequential, KeyframePolicy policy) 
     bool initialised = false;
     for (size_t i = 0; i < seq.frames.size(); ++i) {
       FrameResult r;
-      if (!system.Track(static_cast<int>(i), seq.frames[i].timestamp, seq.frames[i].image, cv::Mat(), &r).ok()) std::abort();
+      if (!system
+               .Track(static_cast<int>(i), seq.frames[i].timestamp, seq.frames[i].image, cv::Mat(),
+                      &r)
+               .ok())
+        std::abort();
       // Not the frames before initialisation, nor the one that runs it (NRSfM and the replay).
-      if (r.state == TrackingState::kNotInitialized) continue;
+      if (r.state == TrackingState::kNotInitialized) {
+        untracked += initialised;  // after initialisation a frame is tracked or lost
+        continue;
+      }
+      lost += r.state == TrackingState::kLost;
       if (!initialised) {
         initialised = true;
         continue;
@@ -69,6 +77,13 @@ void RunSystem(benchmark::State& state, bool sequential, KeyframePolicy policy) 
     mapping_ms += system.stats().mapping_ms_total;
     jobs += static_cast<int>(system.stats().mapping_log.size());
   }
+  // A latency of a system that does not track is no figure: this sequence is tracked in full.
+  if (lost > 0 || untracked > 0 || total.empty()) {
+    state.SkipWithError(("the system lost " + std::to_string(lost) + " frames (" +
+                         std::to_string(untracked) + " not initialised after it was)")
+                            .c_str());
+    return;
+  }
   state.counters["median_ms"] = Median(total);
   state.counters["p95_ms"] = Median(total, 0.95);
   state.counters["lk_ms"] = Median(lk);
@@ -81,15 +96,29 @@ void RunSystem(benchmark::State& state, bool sequential, KeyframePolicy policy) 
 
 // The default (adaptive keyframes) and the original's fixed rule, whose new template every 25
 // frames keeps the mapping thread busy.
-void BM_SystemParallel(benchmark::State& state) { RunSystem(state, false, KeyframePolicy::kAdaptive); }
-void BM_SystemSequential(benchmark::State& state) { RunSystem(state, true, KeyframePolicy::kAdaptive); }
-void BM_SystemParallelFixedKeyframes(benchmark::State& state) { RunSystem(state, false, KeyframePolicy::kFixed); }
-void BM_SystemSequentialFixedKeyframes(benchmark::State& state) { RunSystem(state, true, KeyframePolicy::kFixed); }
+void BM_SystemParallel(benchmark::State& state) {
+  RunSystem(state, false, KeyframePolicy::kAdaptive);
+}
+void BM_SystemSequential(benchmark::State& state) {
+  RunSystem(state, true, KeyframePolicy::kAdaptive);
+}
+void BM_SystemParallelFixedKeyframes(benchmark::State& state) {
+  RunSystem(state, false, KeyframePolicy::kFixed);
+}
+void BM_SystemSequentialFixedKeyframes(benchmark::State& state) {
+  RunSystem(state, true, KeyframePolicy::kFixed);
+}
 
 BENCHMARK(BM_SystemParallel)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_SystemSequential)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_SystemParallelFixedKeyframes)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_SystemSequentialFixedKeyframes)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_SystemParallelFixedKeyframes)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_SystemSequentialFixedKeyframes)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace sdslam

@@ -7,10 +7,14 @@ namespace sdslam {
 
 bool Camera::Check(std::string* why) const {
   std::ostringstream s;
-  if (!(fx > 0) || !(fy > 0)) s << "focal lengths must be > 0 (fx=" << fx << ", fy=" << fy << ")";
-  else if (width <= 0 || height <= 0) s << "image size must be > 0 (" << width << "x" << height << ")";
-  else if (!(fps > 0)) s << "fps must be > 0 (" << fps << ")";
-  else if (!std::isfinite(cx) || !std::isfinite(cy)) s << "principal point is not finite";
+  if (!(fx > 0) || !(fy > 0))
+    s << "focal lengths must be > 0 (fx=" << fx << ", fy=" << fy << ")";
+  else if (width <= 0 || height <= 0)
+    s << "image size must be > 0 (" << width << "x" << height << ")";
+  else if (!(fps > 0))
+    s << "fps must be > 0 (" << fps << ")";
+  else if (!std::isfinite(cx) || !std::isfinite(cy))
+    s << "principal point is not finite";
   if (s.str().empty()) return true;
   if (why) *why = s.str();
   return false;

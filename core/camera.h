@@ -9,11 +9,11 @@
 namespace sdslam {
 
 struct Camera {
-  double fx = 0, fy = 0;  // focal lengths, pixels, > 0
-  double cx = 0, cy = 0;  // principal point, pixels
+  double fx = 0, fy = 0;                          // focal lengths, pixels, > 0
+  double cx = 0, cy = 0;                          // principal point, pixels
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  // OpenCV distortion coefficients
-  int width = 0, height = 0;  // image size, pixels, > 0
-  double fps = 30;            // frames per second, > 0
+  int width = 0, height = 0;                      // image size, pixels, > 0
+  double fps = 30;                                // frames per second, > 0
 
   bool Check(std::string* why) const;
   bool HasDistortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }

@@ -19,6 +19,17 @@ inline bool CheckOption(bool ok, const std::string& message, std::string* why) {
   return ok;
 }
 
+// `o.Check` with its message prefixed by the field `o` is in the enclosing options struct
+// ("grid must be in [1, 64]" -> "warp.grid must be in [1, 64]"), so that a nested options
+// struct's message names the field from the top.
+template <typename Options>
+bool CheckNested(const Options& o, const char* field, std::string* why) {
+  std::string inner;
+  if (o.Check(&inner)) return true;
+  if (why) *why = std::string(field) + "." + inner;
+  return false;
+}
+
 // A finite value in [lo, hi]; `field` names it in the message.
 inline bool CheckInRange(double value, double lo, double hi, const char* field, std::string* why) {
   if (std::isfinite(value) && value >= lo && value <= hi) return true;

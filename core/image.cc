@@ -7,9 +7,12 @@ namespace sdslam {
 cv::Mat ToGrayFloat(const cv::Mat& image) {
   SDSLAM_CHECK(!image.empty());
   cv::Mat gray;
-  if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  else if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
-  else gray = image;
+  if (image.channels() == 3)
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+  else
+    gray = image;
   cv::Mat out;
   gray.convertTo(out, CV_32F);
   return out;

@@ -16,14 +16,15 @@ namespace sdslam {
 cv::Mat ToGrayFloat(const cv::Mat& image);
 
 struct ImagePyramid {
-  std::vector<cv::Mat> levels;  // CV_32FC1, level 0 full resolution
+  std::vector<cv::Mat> levels;          // CV_32FC1, level 0 full resolution
   std::vector<cv::Mat> grad_x, grad_y;  // Scharr / 32: grey levels per pixel; empty unless asked
   int num_levels() const { return static_cast<int>(levels.size()); }
 };
 
 // Builds `num_levels` levels (>= 1), stopping early when a level would be smaller than
 // `min_size` pixels on a side. With gradients, also the Scharr derivatives of every level.
-ImagePyramid BuildPyramid(const cv::Mat& image, int num_levels, bool with_gradients, int min_size = 8);
+ImagePyramid BuildPyramid(const cv::Mat& image, int num_levels, bool with_gradients,
+                          int min_size = 8);
 
 // Bilinear sample of a CV_32FC1 image; coordinates are clamped to the image.
 inline float SampleBilinear(const cv::Mat& img, double x, double y) {

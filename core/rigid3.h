@@ -12,8 +12,10 @@ struct Rigid3d {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 
   Rigid3d() = default;
-  Rigid3d(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) : rotation(q.normalized()), translation(t) {}
-  Rigid3d(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) : rotation(Eigen::Quaterniond(R).normalized()), translation(t) {}
+  Rigid3d(const Eigen::Quaterniond& q, const Eigen::Vector3d& t)
+      : rotation(q.normalized()), translation(t) {}
+  Rigid3d(const Eigen::Matrix3d& R, const Eigen::Vector3d& t)
+      : rotation(Eigen::Quaterniond(R).normalized()), translation(t) {}
 
   Eigen::Matrix3d R() const { return rotation.toRotationMatrix(); }
   Eigen::Matrix4d ToMatrix() const {

@@ -31,17 +31,17 @@ class Status {
 
 }  // namespace sdslam
 
-#define SDSLAM_CHECK(cond)                                              \
-  do {                                                                  \
+#define SDSLAM_CHECK(cond)                                             \
+  do {                                                                 \
     if (!(cond)) ::sdslam::CheckFailed(__FILE__, __LINE__, #cond, ""); \
   } while (0)
-#define SDSLAM_CHECK_MSG(cond, msg)                                        \
-  do {                                                                     \
+#define SDSLAM_CHECK_MSG(cond, msg)                                       \
+  do {                                                                    \
     if (!(cond)) ::sdslam::CheckFailed(__FILE__, __LINE__, #cond, (msg)); \
   } while (0)
 // Returns the status from the enclosing function when it is an error.
-#define SDSLAM_RETURN_IF_ERROR(expr)          \
-  do {                                        \
-    ::sdslam::Status _st = (expr);            \
-    if (!_st.ok()) return _st;                \
+#define SDSLAM_RETURN_IF_ERROR(expr) \
+  do {                               \
+    ::sdslam::Status _st = (expr);   \
+    if (!_st.ok()) return _st;       \
   } while (0)

@@ -1,25 +1,28 @@
 #include "core/tracking_state.h"
 
+#include "core/enum_names.h"
+
 namespace sdslam {
 
 const char* TrackingStateName(TrackingState s) {
   switch (s) {
-    case TrackingState::kOk: return "OK";
-    case TrackingState::kLost: return "LOST";
-    case TrackingState::kRelocalized: return "RELOCALIZED";
-    case TrackingState::kNotInitialized: return "NOT_INITIALIZED";
+    case TrackingState::kOk:
+      return "OK";
+    case TrackingState::kLost:
+      return "LOST";
+    case TrackingState::kRelocalized:
+      return "RELOCALIZED";
+    case TrackingState::kNotInitialized:
+      return "NOT_INITIALIZED";
   }
   return "?";
 }
 
 bool ParseTrackingState(const std::string& s, TrackingState* state) {
-  for (TrackingState t : {TrackingState::kOk, TrackingState::kLost, TrackingState::kRelocalized,
-                          TrackingState::kNotInitialized})
-    if (s == TrackingStateName(t)) {
-      *state = t;
-      return true;
-    }
-  return false;
+  return ParseByName(s,
+                     {TrackingState::kOk, TrackingState::kLost, TrackingState::kRelocalized,
+                      TrackingState::kNotInitialized},
+                     TrackingStateName, state);
 }
 
 }  // namespace sdslam

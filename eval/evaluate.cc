@@ -5,31 +5,42 @@
 #include <map>
 #include <sstream>
 
+#include "core/enum_names.h"
+#include "core/metrics/sim3.h"
 #include "io/json_writer.h"
 #include "io/text_io.h"
-#include "core/metrics/sim3.h"
 
 namespace sdslam {
 
+const char* ScaleProtocolName(ScaleProtocol p) {
+  return p == ScaleProtocol::kSdDefSlam ? "sd-defslam"
+         : p == ScaleProtocol::kNrSlam  ? "nr-slam"
+                                        : "rmse";
+}
+
+bool ParseScaleProtocol(const std::string& s, ScaleProtocol* p) {
+  return ParseByName(s, {ScaleProtocol::kRmse, ScaleProtocol::kSdDefSlam, ScaleProtocol::kNrSlam},
+                     ScaleProtocolName, p);
+}
+
 bool EvaluateOptions::Check(std::string* why) const {
   std::ostringstream s;
-  if (protocol != "rmse" && protocol != "sd-defslam" && protocol != "nr-slam")
-    s << "unknown protocol '" << protocol << "' (rmse, sd-defslam, nr-slam)";
-  else if (min_points < 3)
+  if (min_points < 3)
     s << "min points " << min_points << " must be >= 3";
   else if (!(depth_agreement >= 0) || depth_agreement > 1)
     s << "depth agreement " << depth_agreement << " out of range 0..1";
   else if (!(sd_defslam.inlier_sigmas > 0) || sd_defslam.max_hypotheses < 1)
     s << "sd-defslam options out of range";
-  else if (!(nr_slam.keep_fraction > 0) || nr_slam.keep_fraction > 1 || !(nr_slam.iqr_factor >= 0) || nr_slam.iterations < 1)
+  else if (!(nr_slam.keep_fraction > 0) || nr_slam.keep_fraction > 1 ||
+           !(nr_slam.iqr_factor >= 0) || nr_slam.iterations < 1)
     s << "nr-slam options out of range";
   if (s.str().empty()) return true;
   if (why) *why = s.str();
   return false;
 }
 
-bool GroundTruthPointAt(const Camera& cam, const cv::Mat& depth, const cv::Mat& mask, const Eigen::Vector2d& uv,
-                        double agreement, Eigen::Vector3d* q) {
+bool GroundTruthPointAt(const Camera& cam, const cv::Mat& depth, const cv::Mat& mask,
+                        const Eigen::Vector2d& uv, double agreement, Eigen::Vector3d* q) {
   if (!std::isfinite(uv.x()) || !std::isfinite(uv.y())) return false;
   const int xn = static_cast<int>(std::lround(uv.x())), yn = static_cast<int>(std::lround(uv.y()));
   if (xn < 0 || yn < 0 || xn >= depth.cols || yn >= depth.rows) return false;
@@ -73,15 +84,15 @@ double MedianOf(std::vector<double> v) {
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
-const ScaleFit& Chosen(const FrameEvaluation& e, const std::string& protocol) {
-  if (protocol == "sd-defslam") return e.sd_defslam;
-  if (protocol == "nr-slam") return e.nr_slam;
+const ScaleFit& Chosen(const FrameEvaluation& e, ScaleProtocol protocol) {
+  if (protocol == ScaleProtocol::kSdDefSlam) return e.sd_defslam;
+  if (protocol == ScaleProtocol::kNrSlam) return e.nr_slam;
   return e.rmse;
 }
 }  // namespace
 
-Status EvaluateRun(const SequenceReader& seq, const RunData& run, const EvaluateOptions& o, EvaluationResult* r,
-                   const std::function<void(int, int)>& progress) {
+Status EvaluateRun(const SequenceReader& seq, const RunData& run, const EvaluateOptions& o,
+                   EvaluationResult* r, const std::function<void(int, int)>& progress) {
   std::string why;
   if (!o.Check(&why)) return Status::Error(why);
   SDSLAM_RETURN_IF_ERROR(seq.RequireGroundTruth());
@@ -90,13 +101,15 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
   r->frames_total = n;
   for (const RunFrameRow& f : run.frames)
     if (f.frame < 0 || f.frame >= n)
-      return Status::Error(run.dir + "/frames.csv: frame " + std::to_string(f.frame) + " does not exist in " +
-                           seq.dir() + " (" + std::to_string(n) + " frames)");
+      return Status::Error(run.dir + "/frames.csv: frame " + std::to_string(f.frame) +
+                           " does not exist in " + seq.dir() + " (" + std::to_string(n) +
+                           " frames)");
   std::map<int, std::vector<const RunPointRow*>> by_frame;
   for (const RunPointRow& p : run.points) {
     if (p.frame < 0 || p.frame >= n)
-      return Status::Error(run.dir + "/points.csv: frame " + std::to_string(p.frame) + " does not exist in " +
-                           seq.dir() + " (" + std::to_string(n) + " frames)");
+      return Status::Error(run.dir + "/points.csv: frame " + std::to_string(p.frame) +
+                           " does not exist in " + seq.dir() + " (" + std::to_string(n) +
+                           " frames)");
     by_frame[p.frame].push_back(&p);
   }
 
@@ -150,7 +163,8 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
     const double first = MedianOf({scales.begin(), scales.begin() + k});
     const double last = MedianOf({scales.end() - k, scales.end()});
     r->scale_drift = last / first;
-    r->scale_max_over_min = *std::max_element(scales.begin(), scales.end()) / *std::min_element(scales.begin(), scales.end());
+    r->scale_max_over_min = *std::max_element(scales.begin(), scales.end()) /
+                            *std::min_element(scales.begin(), scales.end());
   }
   if (n_camera > 0) {
     r->camera_surface_rmse_mm = 1000 * std::sqrt(sse_offset / n_camera);
@@ -168,7 +182,9 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
   if (r->first_initialized_frame >= 0) {
     int tracked = 0;
     for (const auto& [frame, state] : states)
-      if (frame >= r->first_initialized_frame && (state == TrackingState::kOk || state == TrackingState::kRelocalized)) ++tracked;
+      if (frame >= r->first_initialized_frame &&
+          (state == TrackingState::kOk || state == TrackingState::kRelocalized))
+        ++tracked;
     r->tracked_fraction = static_cast<double>(tracked) / (n - r->first_initialized_frame);
   }
 
@@ -211,8 +227,10 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
 
 std::string FormatFramesEvalCsv(const EvaluationResult& r) {
   std::string s =
-      "frame,n_points,n_usable,evaluated,scale_rmse,error_rmse_m,scale_sd_defslam,error_sd_defslam_m,"
-      "inliers_sd_defslam,scale_nr_slam,error_nr_slam_m,kept_nr_slam,camera_offset_m,camera_rot_deg\n";
+      "frame,n_points,n_usable,evaluated,scale_rmse,error_rmse_m,scale_sd_defslam,error_sd_defslam_"
+      "m,"
+      "inliers_sd_defslam,scale_nr_slam,error_nr_slam_m,kept_nr_slam,camera_offset_m,camera_rot_"
+      "deg\n";
   for (const FrameEvaluation& e : r.frames) {
     s += std::to_string(e.frame);
     s += ',';
@@ -239,13 +257,13 @@ std::string FormatFramesEvalCsv(const EvaluationResult& r) {
   return s;
 }
 
-std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& o, const std::string& run_dir,
-                              const std::string& sequence_dir) {
+std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& o,
+                              const std::string& run_dir, const std::string& sequence_dir) {
   JsonWriter j;
   j.Value("format_version", kFormatVersion);
   j.Value("run", run_dir);
   j.Value("sequence", sequence_dir);
-  j.Value("protocol", o.protocol);
+  j.Value("protocol", ScaleProtocolName(o.protocol));
   j.Value("rmse_mm", r.rmse_mm);
   j.Value("mean_error_mm", r.mean_error_mm);
   j.Value("nr_slam_rmse_mm", r.nr_slam_rmse_mm);
@@ -274,9 +292,10 @@ std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& 
   j.Value("scale_drift_window_frames", 10);
   j.Value("ate_alignment", "sim3 (Umeyama), camera centres, poses matched by timestamp");
   j.Value("ate_max_time_diff_s", o.ate_max_time_diff);
-  j.Value("camera_surface",
-          "per evaluated frame: Umeyama similarity of the estimated points onto the true ones (camera "
-          "frames); the camera's offset is its translation, RMS over frames");
+  j.Value(
+      "camera_surface",
+      "per evaluated frame: Umeyama similarity of the estimated points onto the true ones (camera "
+      "frames); the camera's offset is its translation, RMS over frames");
   j.BeginObject("rmse");
   j.Value("scale", "least squares over all points, 3D");
   j.Value("error", "RMS of |Q - sP| per frame, mean over frames");

@@ -11,18 +11,26 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.h"
-#include "io/run_io.h"
-#include "io/sequence.h"
 #include "core/metrics/scale_fit.h"
 #include "core/status.h"
+#include "io/run_io.h"
+#include "io/sequence.h"
 
 namespace sdslam {
 
+// The per-frame scale fits of docs/metrics.md; every one is always computed, the protocol says
+// whose scales give scale_drift.
+enum class ScaleProtocol { kRmse, kSdDefSlam, kNrSlam };
+const char* ScaleProtocolName(ScaleProtocol p);  // rmse | sd-defslam | nr-slam
+bool ParseScaleProtocol(const std::string& s, ScaleProtocol* p);
+
 struct EvaluateOptions {
-  std::string protocol = "rmse";  // which fit gives the scales for scale_drift: rmse | sd-defslam | nr-slam
-  int min_points = 20;            // frames with fewer usable points are not evaluated (SD-DefSLAM's code: 50)
-  double depth_agreement = 0.02;  // bilinear depth only when the 4 neighbours agree within this fraction
-  double ate_max_time_diff = 0.01;  // seconds: a trajectory pose matches the frame closest in time within this
+  ScaleProtocol protocol = ScaleProtocol::kRmse;  // which fit gives the scales for scale_drift
+  int min_points = 20;  // frames with fewer usable points are not evaluated (SD-DefSLAM's code: 50)
+  double depth_agreement =
+      0.02;  // bilinear depth only when the 4 neighbours agree within this fraction
+  double ate_max_time_diff =
+      0.01;  // seconds: a trajectory pose matches the frame closest in time within this
   SdDefSlamScaleOptions sd_defslam;
   NrSlamScaleOptions nr_slam;
   bool Check(std::string* why) const;
@@ -30,8 +38,8 @@ struct EvaluateOptions {
 
 struct FrameEvaluation {
   int frame = 0;
-  int n_points = 0;   // points the run reports in this frame
-  int n_usable = 0;   // with valid ground-truth depth, off tools
+  int n_points = 0;  // points the run reports in this frame
+  int n_usable = 0;  // with valid ground-truth depth, off tools
   bool evaluated = false;
   ScaleFit rmse, sd_defslam, nr_slam;
   // The camera against the surface it sees (gauge-free): the similarity that best maps the
@@ -44,7 +52,7 @@ struct FrameEvaluation {
 
 struct EvaluationResult {
   std::vector<FrameEvaluation> frames;  // one per frame with points, in frame order
-  int frames_total = 0;       // frames of the sequence
+  int frames_total = 0;                 // frames of the sequence
   int frames_with_points = 0;
   int frames_evaluated = 0;
   int frames_skipped_few_points = 0;  // had points, but fewer than min_points usable
@@ -67,8 +75,8 @@ struct EvaluationResult {
 // The true camera-frame point seen at pixel uv: the ground-truth depth there (bilinear when the
 // four neighbours are valid and agree, else the nearest pixel), back-projected. False when the
 // depth is 0, the pixel is on a tool, or uv is outside the image.
-bool GroundTruthPointAt(const Camera& camera, const cv::Mat& depth, const cv::Mat& mask, const Eigen::Vector2d& uv,
-                        double depth_agreement, Eigen::Vector3d* q);
+bool GroundTruthPointAt(const Camera& camera, const cv::Mat& depth, const cv::Mat& mask,
+                        const Eigen::Vector2d& uv, double depth_agreement, Eigen::Vector3d* q);
 
 // Fits all three protocols to one frame's points.
 FrameEvaluation EvaluateFrame(const PointList& P, const PointList& Q, const EvaluateOptions& o);
@@ -76,12 +84,12 @@ FrameEvaluation EvaluateFrame(const PointList& P, const PointList& Q, const Eval
 // Reads the ground truth of the frames the run reports and scores it. Errors name what is wrong
 // (a frame the sequence does not have, a sequence without ground truth).
 // `progress` (optional) is called with (frames done, frames to do).
-Status EvaluateRun(const SequenceReader& sequence, const RunData& run, const EvaluateOptions& o, EvaluationResult* r,
-                   const std::function<void(int, int)>& progress = nullptr);
+Status EvaluateRun(const SequenceReader& sequence, const RunData& run, const EvaluateOptions& o,
+                   EvaluationResult* r, const std::function<void(int, int)>& progress = nullptr);
 
 // frames_eval.csv and metrics.json contents.
 std::string FormatFramesEvalCsv(const EvaluationResult& r);
-std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& o, const std::string& run_dir,
-                              const std::string& sequence_dir);
+std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& o,
+                              const std::string& run_dir, const std::string& sequence_dir);
 
 }  // namespace sdslam

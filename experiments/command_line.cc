@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <cstring>
 
-#include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
+#include <CLI/CLI.hpp>
 
 namespace sdslam {
 
@@ -29,7 +29,8 @@ CommandLine::CommandLine(std::string command, const std::string& usage, const st
           [this](const std::vector<std::string>& items) {
             for (const std::string& item : items) {
               const size_t eq = item.find('=');
-              if (eq == std::string::npos) throw CLI::ValidationError("--set", "expected PATH=VALUE, not '" + item + "'");
+              if (eq == std::string::npos)
+                throw CLI::ValidationError("--set", "expected PATH=VALUE, not '" + item + "'");
               const Status st = table_.Set(item.substr(0, eq), item.substr(eq + 1));
               if (!st.ok()) throw CLI::ValidationError("--set", st.message());
             }
@@ -41,7 +42,8 @@ CommandLine::CommandLine(std::string command, const std::string& usage, const st
       "--help-options",
       [this] {
         for (const OptionTable::Field& f : table_.fields())
-          std::printf("  %-58s %-16s %s\n", (f.path + " = " + f.get()).c_str(), f.type.c_str(), f.help.c_str());
+          std::printf("  %-58s %-16s %s\n", (f.path + " = " + f.get()).c_str(), f.type.c_str(),
+                      f.help.c_str());
         throw CLI::Success();
       },
       "list every option's config path, value, type and meaning, and exit");
@@ -55,7 +57,8 @@ void CommandLine::String(const std::string& flag, const std::string& path, std::
   Flag(flag, path);
 }
 
-void CommandLine::Int(const std::string& flag, const std::string& path, int* v, const std::string& help) {
+void CommandLine::Int(const std::string& flag, const std::string& path, int* v,
+                      const std::string& help) {
   table_.Int(path, v, help);
   Flag(flag, path);
 }
@@ -72,7 +75,8 @@ void CommandLine::Double(const std::string& flag, const std::string& path, doubl
   Flag(flag, path);
 }
 
-void CommandLine::Bool(const std::string& flag, const std::string& path, bool* v, const std::string& help) {
+void CommandLine::Bool(const std::string& flag, const std::string& path, bool* v,
+                       const std::string& help) {
   table_.Bool(path, v, help);
   Switch(flag, {{path, "true"}}, help);
 }
@@ -89,10 +93,12 @@ void CommandLine::Flag(const std::string& flag, const std::string& path, const s
       },
       (help.empty() ? f->help : help) + " [" + path + "]");
   o->default_str(f->get());
-  o->type_name(f->list ? "LIST" : f->type == "string" ? "TEXT" : f->type == "int" || f->type == "uint64" ? "INT"
-                                   : f->type == "double"                                     ? "NUM"
-                                   : f->type == "bool"                                       ? "BOOL"
-                                                                                             : f->type);
+  o->type_name(f->list                                   ? "LIST"
+               : f->type == "string"                     ? "TEXT"
+               : f->type == "int" || f->type == "uint64" ? "INT"
+               : f->type == "double"                     ? "NUM"
+               : f->type == "bool"                       ? "BOOL"
+                                                         : f->type);
 }
 
 void CommandLine::Choice(const std::string& flag, const std::string& path,
@@ -136,10 +142,12 @@ void CommandLine::Custom(const std::string& flag, const std::vector<std::string>
   o->default_str(default_text);
 }
 
-void CommandLine::Switch(const std::string& flag, std::vector<std::pair<std::string, std::string>> sets,
+void CommandLine::Switch(const std::string& flag,
+                         std::vector<std::pair<std::string, std::string>> sets,
                          const std::string& help) {
   for (const auto& [path, text] : sets) {
-    if (!table_.Find(path)) CheckFailed(__FILE__, __LINE__, "field exists", "switch --" + flag + ": no option " + path);
+    if (!table_.Find(path))
+      CheckFailed(__FILE__, __LINE__, "field exists", "switch --" + flag + ": no option " + path);
     bindings_.push_back({flag, path});
   }
   app_->add_flag_function(
@@ -177,16 +185,20 @@ int CommandLine::Parse(int argc, char** argv) {
   // --config first, so that the flags override what it sets.
   for (int i = 1; i < argc; ++i) {
     std::string file;
-    if (!std::strcmp(argv[i], "--config") && i + 1 < argc) file = argv[i + 1];
-    else if (!std::strncmp(argv[i], "--config=", 9)) file = argv[i] + 9;
-    else continue;
+    if (!std::strcmp(argv[i], "--config") && i + 1 < argc)
+      file = argv[i + 1];
+    else if (!std::strncmp(argv[i], "--config=", 9))
+      file = argv[i] + 9;
+    else
+      continue;
     YAML::Node doc;
     try {
       doc = YAML::LoadFile(file);
     } catch (const YAML::BadFile&) {
       return ReportError(command_, file + ": cannot read the config file", 2);
     } catch (const YAML::Exception& e) {
-      return ReportError(command_, file + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg, 2);
+      return ReportError(command_,
+                         file + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg, 2);
     }
     const YAML::Node map = doc.IsMap() && doc["config"] ? doc["config"] : doc;
     const Status st = table_.Read(map, file);
@@ -208,7 +220,8 @@ int CommandLine::Parse(int argc, char** argv) {
     // A table field may come from the config file: set when it is no longer empty.
     for (const Binding& b : bindings_)
       if (b.flag == flag && !config_file_.empty()) set = set || !table_.Find(b.path)->get().empty();
-    if (!set) return ReportError(command_, "missing required option --" + flag + " (see --help)", 2);
+    if (!set)
+      return ReportError(command_, "missing required option --" + flag + " (see --help)", 2);
   }
   return -1;
 }
@@ -222,9 +235,11 @@ std::string CommandLine::Explain(const std::string& why, const std::string& pref
     // The path as a whole word: not the prefix of a longer one.
     if (at == std::string::npos) continue;
     const size_t end = at + rel.size();
-    if (end < why.size() && (std::isalnum(static_cast<unsigned char>(why[end])) || why[end] == '_' || why[end] == '.'))
+    if (end < why.size() &&
+        (std::isalnum(static_cast<unsigned char>(why[end])) || why[end] == '_' || why[end] == '.'))
       continue;
-    if (flags.find(Long(b.flag)) == std::string::npos) flags += (flags.empty() ? "" : ", ") + Long(b.flag);
+    if (flags.find(Long(b.flag)) == std::string::npos)
+      flags += (flags.empty() ? "" : ", ") + Long(b.flag);
   }
   return flags.empty() ? why : why + " (" + flags + ")";
 }

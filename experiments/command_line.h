@@ -31,9 +31,11 @@ class CommandLine {
   const std::string& command() const { return command_; }
 
   // A new field of the table at `path` and its flag, in one call.
-  void String(const std::string& flag, const std::string& path, std::string* v, const std::string& help);
+  void String(const std::string& flag, const std::string& path, std::string* v,
+              const std::string& help);
   void Int(const std::string& flag, const std::string& path, int* v, const std::string& help);
-  void Uint64(const std::string& flag, const std::string& path, uint64_t* v, const std::string& help);
+  void Uint64(const std::string& flag, const std::string& path, uint64_t* v,
+              const std::string& help);
   void Double(const std::string& flag, const std::string& path, double* v, const std::string& help);
   // ... a boolean field set true by the switch `--flag`.
   void Bool(const std::string& flag, const std::string& path, bool* v, const std::string& help);

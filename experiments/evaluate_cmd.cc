@@ -2,13 +2,13 @@
 #include <cstdio>
 #include <string>
 
+#include "eval/evaluate.h"
+#include "experiments/command_line.h"
+#include "experiments/commands.h"
+#include "experiments/progress.h"
 #include "io/atomic_file.h"
 #include "io/run_io.h"
 #include "io/sequence.h"
-#include "eval/evaluate.h"
-#include "experiments/commands.h"
-#include "experiments/command_line.h"
-#include "experiments/progress.h"
 
 namespace sdslam {
 
@@ -16,30 +16,33 @@ int EvaluateCommand(int argc, char** argv) {
   EvaluateOptions o;
   std::string run_dir, seq_dir;
   bool quiet = false;
-  CommandLine cl("evaluate", "sdslam evaluate --run RUN --sequence SEQ [options]",
-                "Scores a run (trajectory.txt, frames.csv, points.csv) against a sequence's ground "
-                "truth: per-frame\n"
-                "scale fits and 3D errors under three protocols, scale drift, tracked fraction and "
-                "the trajectory\n"
-                "error after a Sim(3) alignment. Writes RUN/metrics.json and RUN/frames_eval.csv.");
+  CommandLine cl(
+      "evaluate", "sdslam evaluate --run RUN --sequence SEQ [options]",
+      "Scores a run (trajectory.txt, frames.csv, points.csv) against a sequence's ground "
+      "truth: per-frame\n"
+      "scale fits and 3D errors under three protocols, scale drift, tracked fraction and "
+      "the trajectory\n"
+      "error after a Sim(3) alignment. Writes RUN/metrics.json and RUN/frames_eval.csv.");
   cl.Plain("run", &run_dir, "run folder");
   cl.Plain("sequence", &seq_dir, "sequence folder with groundtruth/");
-  cl.String("protocol", "protocol", &o.protocol,
-      "scale fit for scale_drift: rmse | sd-defslam | nr-slam (all errors are always reported)");
+  cl.table().Enum("protocol", &o.protocol, ScaleProtocolName, ParseScaleProtocol,
+                  {ScaleProtocol::kRmse, ScaleProtocol::kSdDefSlam, ScaleProtocol::kNrSlam},
+                  "scale fit for scale_drift (all errors are always reported)");
+  cl.Flag("protocol", "protocol");
   cl.Int("min-points", "min_points", &o.min_points,
-            "frames with fewer usable points are not evaluated (the SD-DefSLAM code used 50)");
+         "frames with fewer usable points are not evaluated (the SD-DefSLAM code used 50)");
   cl.Double("depth-agreement", "depth_agreement", &o.depth_agreement,
-               "bilinear ground-truth depth only if the 4 neighbours agree within this fraction");
+            "bilinear ground-truth depth only if the 4 neighbours agree within this fraction");
   cl.Double("inlier-sigmas", "sd_defslam.inlier_sigmas", &o.sd_defslam.inlier_sigmas,
-               "sd-defslam: inlier threshold in robust standard deviations");
+            "sd-defslam: inlier threshold in robust standard deviations");
   cl.Double("keep-fraction", "nr_slam.keep_fraction", &o.nr_slam.keep_fraction,
-               "nr-slam: fraction of the best points kept");
+            "nr-slam: fraction of the best points kept");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
   cl.Require("run");
   cl.Require("sequence");
   if (const int code = cl.Parse(argc, argv); code >= 0) return code;
   std::string why;
-  if (!o.Check(&why)) return ReportError("evaluate", why, 2);
+  if (!o.Check(&why)) return ReportError("evaluate", cl.Explain(why), 2);
   auto fail = [](const Status& st) { return ReportError("evaluate", st.message(), 1); };
   SequenceReader seq;
   Status st = seq.Open(seq_dir);
@@ -58,7 +61,7 @@ int EvaluateCommand(int argc, char** argv) {
   if (!st.ok()) return fail(st);
 
   std::printf("evaluate %s against %s (protocol %s, min %d points)\n", run_dir.c_str(),
-              seq_dir.c_str(), o.protocol.c_str(), o.min_points);
+              seq_dir.c_str(), ScaleProtocolName(o.protocol), o.min_points);
   std::printf("  %-22s %d / %d (%d with points; %d skipped: fewer than %d usable points)\n",
               "frames evaluated", r.frames_evaluated, r.frames_total, r.frames_with_points,
               r.frames_skipped_few_points, o.min_points);

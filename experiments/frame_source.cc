@@ -57,18 +57,22 @@ class ImageFolderSource : public FrameSource {
     for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
       if (!e.is_regular_file()) continue;
       std::string ext = e.path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" ||
-          ext == ".ppm" || ext == ".pgm")
+      std::transform(ext.begin(), ext.end(), ext.begin(),
+                     [](unsigned char c) { return std::tolower(c); });
+      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" ||
+          ext == ".tiff" || ext == ".ppm" || ext == ".pgm")
         files_.push_back(e.path().string());
     }
     if (ec) return Status::Error(dir + ": cannot list: " + ec.message());
-    if (files_.empty()) return Status::Error(dir + ": no images (.png, .jpg, .jpeg, .bmp, .tif, .ppm, .pgm)");
+    if (files_.empty())
+      return Status::Error(dir + ": no images (.png, .jpg, .jpeg, .bmp, .tif, .ppm, .pgm)");
     std::sort(files_.begin(), files_.end());
     return Status::Ok();
   }
   const Camera& camera() const override { return camera_; }
-  std::string description() const override { return "images " + dir_ + " (" + std::to_string(files_.size()) + ")"; }
+  std::string description() const override {
+    return "images " + dir_ + " (" + std::to_string(files_.size()) + ")";
+  }
   int num_frames() const override { return static_cast<int>(files_.size()); }
   Status Next(SourceFrame* f, bool* got) override {
     *got = false;
@@ -95,9 +99,11 @@ class VideoSource : public FrameSource {
  public:
   Status Open(const std::string& path, const std::string& calib) {
     path_ = path;
-    if (!std::filesystem::is_regular_file(path)) return Status::Error(path + ": no such video file");
+    if (!std::filesystem::is_regular_file(path))
+      return Status::Error(path + ": no such video file");
     SDSLAM_RETURN_IF_ERROR(ReadCalib(calib, &camera_));
-    if (!cap_.open(path)) return Status::Error(path + ": cannot open the video (unknown format or codec)");
+    if (!cap_.open(path))
+      return Status::Error(path + ": cannot open the video (unknown format or codec)");
     count_ = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
     if (count_ <= 0) count_ = -1;
     return Status::Ok();
@@ -128,21 +134,24 @@ class VideoSource : public FrameSource {
 
 }  // namespace
 
-Status OpenSequenceSource(const std::string& dir, bool gt_masks, std::unique_ptr<FrameSource>* out) {
+Status OpenSequenceSource(const std::string& dir, bool gt_masks,
+                          std::unique_ptr<FrameSource>* out) {
   auto s = std::make_unique<SequenceSource>();
   SDSLAM_RETURN_IF_ERROR(s->Open(dir, gt_masks));
   *out = std::move(s);
   return Status::Ok();
 }
 
-Status OpenImageFolderSource(const std::string& dir, const std::string& calib, std::unique_ptr<FrameSource>* out) {
+Status OpenImageFolderSource(const std::string& dir, const std::string& calib,
+                             std::unique_ptr<FrameSource>* out) {
   auto s = std::make_unique<ImageFolderSource>();
   SDSLAM_RETURN_IF_ERROR(s->Open(dir, calib));
   *out = std::move(s);
   return Status::Ok();
 }
 
-Status OpenVideoSource(const std::string& path, const std::string& calib, std::unique_ptr<FrameSource>* out) {
+Status OpenVideoSource(const std::string& path, const std::string& calib,
+                       std::unique_ptr<FrameSource>* out) {
   auto s = std::make_unique<VideoSource>();
   SDSLAM_RETURN_IF_ERROR(s->Open(path, calib));
   *out = std::move(s);

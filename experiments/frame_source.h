@@ -16,8 +16,8 @@ namespace sdslam {
 struct SourceFrame {
   int index = 0;
   double timestamp = 0;
-  cv::Mat image;  // 8-bit BGR or grey
-  cv::Mat mask;   // empty, or CV_8UC1 with 255 on tools
+  cv::Mat image;     // 8-bit BGR or grey
+  cv::Mat mask;      // empty, or CV_8UC1 with 255 on tools
   std::string name;  // the file (or video and frame) it came from, for error messages
 };
 
@@ -35,6 +35,7 @@ class FrameSource {
 Status OpenSequenceSource(const std::string& dir, bool gt_masks, std::unique_ptr<FrameSource>* out);
 Status OpenImageFolderSource(const std::string& dir, const std::string& calib,
                              std::unique_ptr<FrameSource>* out);
-Status OpenVideoSource(const std::string& path, const std::string& calib, std::unique_ptr<FrameSource>* out);
+Status OpenVideoSource(const std::string& path, const std::string& calib,
+                       std::unique_ptr<FrameSource>* out);
 
 }  // namespace sdslam

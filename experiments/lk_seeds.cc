@@ -4,8 +4,8 @@
 
 namespace sdslam {
 
-Status LkSeeds::Start(const SequenceReader& seq, int first, const std::vector<Eigen::Vector2d>& seeds,
-                      const TrackerOptions& tracker) {
+Status LkSeeds::Start(const SequenceReader& seq, int first,
+                      const std::vector<Eigen::Vector2d>& seeds, const TrackerOptions& tracker) {
   tracker_ = tracker;
   cv::Mat img;
   SDSLAM_RETURN_IF_ERROR(seq.LoadImage(first, &img));
@@ -14,7 +14,8 @@ Status LkSeeds::Start(const SequenceReader& seq, int first, const std::vector<Ei
   uv_ = seeds;
   alive_.assign(seeds.size(), false);
   for (size_t i = 0; i < seeds.size(); ++i)
-    alive_[i] = MakeReferencePatch(pyr, uv_[i], tracker_.lk.window, tracker_.lk.levels, &patches_[i]);
+    alive_[i] =
+        MakeReferencePatch(pyr, uv_[i], tracker_.lk.window, tracker_.lk.levels, &patches_[i]);
   return Status::Ok();
 }
 

@@ -5,8 +5,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "io/sequence.h"
 #include "core/status.h"
+#include "io/sequence.h"
 #include "slam/photometric/lk_tracker.h"
 
 namespace sdslam {

@@ -3,53 +3,62 @@
 #include <cstdio>
 #include <string>
 
+#include "experiments/command_line.h"
+#include "experiments/commands.h"
+#include "experiments/nrsfm_experiment.h"
 #include "io/atomic_file.h"
 #include "io/json_writer.h"
 #include "io/ply_io.h"
 #include "io/text_io.h"
-#include "experiments/commands.h"
-#include "experiments/command_line.h"
-#include "experiments/nrsfm_experiment.h"
 
 namespace sdslam {
 
 int NrsfmCommand(int argc, char** argv) {
   NrsfmExperimentOptions o;
   std::string seq_dir, out, keyframes = "0,5,10,15,20";
-  CommandLine cl("nrsfm", "sdslam nrsfm --sequence SEQ --keyframes 0,5,10,15,20 --out DIR [--noise-px S]",
-                "Isometric NRSfM for the first keyframe from the ground-truth tracks visible in "
-                "all the keyframes:\n"
-                "warps to the others, normals, shape-from-normals; writes DIR/metrics.json "
-                "(median_normal_error_deg,\n"
-                "depth_rmse_percent) and DIR/template.ply.");
+  CommandLine cl("nrsfm",
+                 "sdslam nrsfm --sequence SEQ --keyframes 0,5,10,15,20 --out DIR [--noise-px S]",
+                 "Isometric NRSfM for the first keyframe from the ground-truth tracks visible in "
+                 "all the keyframes:\n"
+                 "warps to the others, normals, shape-from-normals; writes DIR/metrics.json "
+                 "(median_normal_error_deg,\n"
+                 "depth_rmse_percent) and DIR/template.ply.");
   cl.String("sequence", "sequence", &seq_dir, "sequence folder with groundtruth/");
   cl.String("keyframes", "keyframes", &keyframes,
-               "comma-separated frame indices; the first is the reference");
+            "comma-separated frame indices; the first is the reference");
   cl.Plain("out", &out, "output folder");
-  cl.String("correspondences", "correspondences", &o.correspondences,
-               "gt (the ground-truth tracks) | lk (tracked from the first keyframe by the gain-bias LK)");
-  cl.Double("noise-px", "noise_px", &o.noise_px, "gt: Gaussian noise on the correspondences, pixels");
+  cl.String(
+      "correspondences", "correspondences", &o.correspondences,
+      "gt (the ground-truth tracks) | lk (tracked from the first keyframe by the gain-bias LK)");
+  cl.Double("noise-px", "noise_px", &o.noise_px,
+            "gt: Gaussian noise on the correspondences, pixels");
   cl.Uint64("seed", "seed", &o.seed, "seed of the noise");
   cl.Int("warp-grid", "warp.grid", &o.steps.warp.grid, "B-spline cells per side of the warps");
-  cl.Double("warp-smoothness", "warp.smoothness", &o.steps.warp.smoothness, "bending weight of the warps");
+  cl.Double("warp-smoothness", "warp.smoothness", &o.steps.warp.smoothness,
+            "bending weight of the warps");
   cl.Int("template-grid", "template_grid", &o.template_grid, "nodes per side of the template");
-  cl.Double("max-residual", "nrsfm.max_residual", &o.steps.nrsfm.max_residual, "NRSfM: points above this residual fail");
+  cl.Double("max-residual", "nrsfm.max_residual", &o.steps.nrsfm.max_residual,
+            "NRSfM: points above this residual fail");
   cl.Double("max-uncertainty", "nrsfm.max_uncertainty", &o.steps.nrsfm.max_uncertainty,
-               "NRSfM: points whose k is less certain than this (normalised units) fail");
+            "NRSfM: points whose k is less certain than this (normalised units) fail");
   std::string refine = "isometric", refine_init = "nrsfm";
   cl.String("refine", "refine", &refine,
-               "after NRSfM: isometric (edge-length refinement of every keyframe's depths) | none");
+            "after NRSfM: isometric (edge-length refinement of every keyframe's depths) | none");
   cl.String("refine-init", "refine_init", &refine_init,
-               "starts of the refinement: nrsfm (planes and the NRSfM surface, the better kept) | plane (planes only)");
-  cl.Int("iso-neighbours", "iso.neighbours", &o.steps.iso.neighbours, "refinement: k of the nearest-neighbour edges");
-  cl.Int("iso-iterations", "iso.iterations", &o.steps.iso.iterations, "refinement: Levenberg-Marquardt iterations at most");
+            "starts of the refinement: nrsfm (planes and the NRSfM surface, the better kept) | "
+            "plane (planes only)");
+  cl.Int("iso-neighbours", "iso.neighbours", &o.steps.iso.neighbours,
+         "refinement: k of the nearest-neighbour edges");
+  cl.Int("iso-iterations", "iso.iterations", &o.steps.iso.iterations,
+         "refinement: Levenberg-Marquardt iterations at most");
   cl.Int("iso-max-points", "iso.max_points", &o.steps.iso.max_points,
-            "refinement: solved on an even subset of at most this many points");
+         "refinement: solved on an even subset of at most this many points");
   cl.Double("iso-start-pull", "iso.start_pull", &o.steps.iso.start_pull,
-               "refinement: weight of a pull of each log-depth toward its start");
-  cl.Double("iso-huber", "iso.huber", &o.steps.iso.huber, "refinement: Huber threshold, relative edge change");
+            "refinement: weight of a pull of each log-depth toward its start");
+  cl.Double("iso-huber", "iso.huber", &o.steps.iso.huber,
+            "refinement: Huber threshold, relative edge change");
   cl.Double("iso-max-point-rms", "iso.max_point_rms", &o.steps.iso.max_point_rms,
-               "refinement: points whose edges change more (RMS, relative) fail");
+            "refinement: points whose edges change more (RMS, relative) fail");
   cl.Require("sequence");
   cl.Require("out");
   if (const int code = cl.Parse(argc, argv); code >= 0) return code;
@@ -64,11 +73,12 @@ int NrsfmCommand(int argc, char** argv) {
   if (refine != "isometric" && refine != "none")
     return ReportError("nrsfm", "--refine must be isometric or none, not '" + refine + "'", 2);
   if (refine_init != "nrsfm" && refine_init != "plane")
-    return ReportError("nrsfm", "--refine-init must be nrsfm or plane, not '" + refine_init + "'", 2);
+    return ReportError("nrsfm", "--refine-init must be nrsfm or plane, not '" + refine_init + "'",
+                       2);
   o.steps.refine = refine == "isometric";
   o.steps.refine_from_nrsfm = refine_init == "nrsfm";
   std::string why;
-  if (!o.Check(&why)) return ReportError("nrsfm", why, 2);
+  if (!o.Check(&why)) return ReportError("nrsfm", cl.Explain(why), 2);
   SequenceReader seq;
   Status st = seq.Open(seq_dir);
   if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
@@ -92,14 +102,18 @@ int NrsfmCommand(int argc, char** argv) {
   if (o.correspondences == "lk") j.Value("correspondence_rms_px", r.correspondence_rms_px);
   {
     std::string w;
-    for (double v : r.warp_rms_px) w += (w.empty() ? "" : ",") + FormatDouble(v, 4);
+    for (double v : r.warp_rms_px) {
+      if (!w.empty()) w += ',';
+      w += FormatDouble(v, 4);
+    }
     j.Value("warp_rms_px", w);
   }
   j.Value("refine", refine);
   j.Value("nrsfm_solved", r.nrsfm_solved);
-  j.Value("nrsfm_median_normal_error_deg", r.nrsfm_median_normal_error_deg >= 0
-                                               ? std::optional<double>(r.nrsfm_median_normal_error_deg)
-                                               : std::nullopt);
+  j.Value("nrsfm_median_normal_error_deg",
+          r.nrsfm_median_normal_error_deg >= 0
+              ? std::optional<double>(r.nrsfm_median_normal_error_deg)
+              : std::nullopt);
   if (o.steps.refine) {
     j.Value("refine_edges", r.iso.edges);
     j.Value("refine_iterations", r.iso.iterations);
@@ -125,10 +139,11 @@ int NrsfmCommand(int argc, char** argv) {
     std::printf("  infinitesimal planarity alone: %d solved, median normal error %.2f deg\n",
                 r.nrsfm_solved, r.nrsfm_median_normal_error_deg);
   if (o.steps.refine)
-    std::printf("  isometric refinement (start kept: %s): %d edges, %d iterations, edge change rms "
-                "%.4f -> %.4f, %.1f ms\n",
-                r.refined_from_nrsfm ? "nrsfm" : "planes",
-                r.iso.edges, r.iso.iterations, r.iso.initial_rms, r.iso.final_rms, r.refine_ms);
+    std::printf(
+        "  isometric refinement (start kept: %s): %d edges, %d iterations, edge change rms "
+        "%.4f -> %.4f, %.1f ms\n",
+        r.refined_from_nrsfm ? "nrsfm" : "planes", r.iso.edges, r.iso.iterations, r.iso.initial_rms,
+        r.iso.final_rms, r.refine_ms);
   return 0;
 }
 

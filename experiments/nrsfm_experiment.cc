@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/check.h"
 #include "core/random.h"
 #include "experiments/lk_seeds.h"
 #include "experiments/track_surface.h"
@@ -21,11 +22,13 @@ bool NrsfmExperimentOptions::Check(std::string* why) const {
   if (correspondences == "lk")
     for (size_t i = 1; i < keyframes.size(); ++i)
       if (keyframes[i] <= keyframes[i - 1])
-        return fail("with tracked correspondences the keyframes must increase (the first is tracked forward)");
+        return fail(
+            "with tracked correspondences the keyframes must increase (the first is tracked "
+            "forward)");
   if (!(noise_px >= 0)) return fail("noise must be >= 0");
   if (template_grid < 2 || template_grid > 100) return fail("template grid out of range 2..100");
-  return steps.warp.Check(why) && steps.nrsfm.Check(why) && steps.sfn.Check(why) &&
-         steps.iso.Check(why);
+  return CheckNested(steps.warp, "warp", why) && CheckNested(steps.nrsfm, "nrsfm", why) &&
+         CheckNested(steps.sfn, "sfn", why) && CheckNested(steps.iso, "iso", why);
 }
 
 Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOptions& o,
@@ -92,7 +95,8 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
         for (size_t k = 1; k < o.keyframes.size(); ++k) {
           auto it = at.find({o.keyframes[k], seed_ids[i]});
           if (it == at.end() || !it->second->visible) continue;
-          sse += (cam.Project(Eigen::Vector3d(x[i][k].x(), x[i][k].y(), 1)) - it->second->uv).squaredNorm();
+          sse += (cam.Project(Eigen::Vector3d(x[i][k].x(), x[i][k].y(), 1)) - it->second->uv)
+                     .squaredNorm();
           ++n;
         }
       }
@@ -140,15 +144,17 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
   // The infinitesimal-planarity normals alone, reported beside the final ones.
   std::vector<double> ip_err;
   for (size_t p = 0; p < vn.normals.size(); ++p)
-    if (vn.normals[p].ok && has_truth[p]) ip_err.push_back(angle_deg(vn.normals[p].normal, true_normal[p]));
+    if (vn.normals[p].ok && has_truth[p])
+      ip_err.push_back(angle_deg(vn.normals[p].normal, true_normal[p]));
   if (!ip_err.empty()) {
     std::nth_element(ip_err.begin(), ip_err.begin() + ip_err.size() / 2, ip_err.end());
     r->nrsfm_median_normal_error_deg = ip_err[ip_err.size() / 2];
   }
   if (!ok) {
-    r->message = vn.failed_view >= 0 ? "warp to keyframe " + std::to_string(o.keyframes[vn.failed_view + 1]) +
-                                           " failed: " + vs.message
-                                     : vs.message;
+    r->message = vn.failed_view >= 0
+                     ? "warp to keyframe " + std::to_string(o.keyframes[vn.failed_view + 1]) +
+                           " failed: " + vs.message
+                     : vs.message;
     return Status::Ok();
   }
   // The final normals: NRSfM's own, or the refined surface's.
@@ -159,7 +165,8 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
   for (size_t p = 0; p < n; ++p)
     if (vs.point_ok[p]) {
       which.push_back(p);
-      estimated_normal.push_back(vs.refined ? NormalFromK(x0[p], depth.K(x0[p])) : vn.normals[p].normal);
+      estimated_normal.push_back(vs.refined ? NormalFromK(x0[p], depth.K(x0[p]))
+                                            : vn.normals[p].normal);
     }
   std::vector<double> err;
   for (size_t q = 0; q < which.size(); ++q) {

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "io/sequence.h"
 #include "core/mesh.h"
-#include "slam/photometric/options.h"
 #include "core/status.h"
+#include "io/sequence.h"
 #include "slam/mapping/views_surface.h"
+#include "slam/photometric/options.h"
 
 namespace sdslam {
 
@@ -42,9 +42,9 @@ struct NrsfmExperimentResult {
   std::string message;  // why it failed (degenerate input), for the summary
   int points = 0, solved = 0;
   double correspondence_rms_px = 0;  // lk: tracked against true pixels in the other keyframes
-  int nrsfm_solved = 0;  // points the infinitesimal-planarity equations accepted
+  int nrsfm_solved = 0;              // points the infinitesimal-planarity equations accepted
   double nrsfm_median_normal_error_deg = -1;  // of those, against the truth (-1: none)
-  IsometricRefineSummary iso;  // when refined: the start kept
+  IsometricRefineSummary iso;                 // when refined: the start kept
   bool refined_from_nrsfm = false;
   double refine_ms = 0;  // both starts
   double median_normal_error_deg = 0, p90_normal_error_deg = 0;

@@ -43,7 +43,8 @@ void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
   t->Double(P(p, "reprojection_weight"), &o->reprojection_weight, "per observation, pixels^2");
   t->Double(P(p, "huber_px"), &o->huber_px, "Huber threshold of the reprojection, pixels");
   t->Double(P(p, "stretch_weight"), &o->stretch_weight, "stretching: (relative edge change)^2");
-  t->Double(P(p, "bending_weight"), &o->bending_weight, "bending: (Laplacian change / mean edge)^2");
+  t->Double(P(p, "bending_weight"), &o->bending_weight,
+            "bending: (Laplacian change / mean edge)^2");
   t->Enum(P(p, "bending"), &o->bending, BendingFormName, ParseBendingForm,
           {BendingForm::kLength, BendingForm::kVector, BendingForm::kNone},
           "bending form: DefSLAM's |L| change, the vector form, or none");
@@ -58,10 +59,10 @@ void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
   t->Int(P(p, "iterations_per_round"), &o->iterations_per_round, "Levenberg-Marquardt iterations");
   t->Double(P(p, "function_tolerance"), &o->function_tolerance,
             "stop a round when a step lowers the cost by less than this, relative");
-  t->Enum(P(p, "linear_solver"), &o->linear_solver, SftLinearSolverName, ParseSftLinearSolver,
-          {SftLinearSolver::kSparseCholesky, SftLinearSolver::kCgnr,
-           SftLinearSolver::kDenseCholesky},
-          "Ceres' linear solver");
+  t->Enum(
+      P(p, "linear_solver"), &o->linear_solver, SftLinearSolverName, ParseSftLinearSolver,
+      {SftLinearSolver::kSparseCholesky, SftLinearSolver::kCgnr, SftLinearSolver::kDenseCholesky},
+      "Ceres' linear solver");
   t->Enum(P(p, "solver"), &o->solver, SftSolverName, ParseSftSolver,
           {SftSolver::kCeres, SftSolver::kBanded},
           "ceres (the reference) or banded (the fast path over the same residuals)");
@@ -70,7 +71,8 @@ void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
   t->Int(P(p, "num_threads"), &o->num_threads, "Ceres threads");
   t->Double(P(p, "restart_blend"), &o->restart_blend,
             "a second start, the nodes moved this fraction back to rest (0: one start)");
-  t->Int(P(p, "restart_iterations"), &o->restart_iterations, "the second start's iterations per round");
+  t->Int(P(p, "restart_iterations"), &o->restart_iterations,
+         "the second start's iterations per round");
   t->Double(P(p, "restart_score_cap_px"), &o->restart_score_cap_px,
             "the starts' consensus score caps each reprojection error here, pixels");
 }
@@ -149,7 +151,8 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
             "NRSfM solving fewer points has failed");
   t->Double(P(p, "max_alignment_rms"), &o->max_alignment_rms,
             "reject an NRSfM surface whose alignment to the map leaves more RMS (share of depth)");
-  t->Double(P(p, "map_fit_smoothness"), &o->map_fit_smoothness, "smoothness of the map-fit surface");
+  t->Double(P(p, "map_fit_smoothness"), &o->map_fit_smoothness,
+            "smoothness of the map-fit surface");
   t->Double(P(p, "map_fit_reach_px"), &o->map_fit_reach_px,
             "a map-fit template covers points within this many pixels of the map's (0: all)");
   t->Bool(P(p, "map_fit_on_mesh"), &o->map_fit_on_mesh, "a map-fit template takes the map's mesh");
@@ -163,7 +166,8 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
   AddFields(t, P(p, "step1.tracker"), &o->step1.tracker);
   t->Bool(P(p, "step1.homography"), &o->step1.homography,
           "step 1 warps the patch by the last estimate's homography (eq. 3)");
-  t->Int(P(p, "step1.homography_levels"), &o->step1.homography_levels, "levels of that warped step");
+  t->Int(P(p, "step1.homography_levels"), &o->step1.homography_levels,
+         "levels of that warped step");
   AddFields(t, P(p, "step2.tracker"), &o->step2.tracker);
   t->Double(P(p, "step2.max_px"), &o->step2.max_px,
             "a re-found point further than this from its projection is dropped, pixels");

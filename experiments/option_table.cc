@@ -63,15 +63,17 @@ std::vector<std::string> SplitCommas(const std::string& s) {
 }
 
 bool UnderPrefix(const std::string& path, const std::string& prefix) {
-  return prefix.empty() || (path.size() > prefix.size() && path.compare(0, prefix.size(), prefix) == 0 &&
-                            path[prefix.size()] == '.');
+  return prefix.empty() ||
+         (path.size() > prefix.size() && path.compare(0, prefix.size(), prefix) == 0 &&
+          path[prefix.size()] == '.');
 }
 
 }  // namespace
 
 void OptionTable::Add(Field f) {
   for (const Field& g : fields_)
-    if (g.path == f.path) CheckFailed(__FILE__, __LINE__, "unique path", "option " + f.path + " twice");
+    if (g.path == f.path)
+      CheckFailed(__FILE__, __LINE__, "unique path", "option " + f.path + " twice");
   fields_.push_back(std::move(f));
 }
 
@@ -105,8 +107,10 @@ void OptionTable::Double(const std::string& path, double* v, const std::string& 
 void OptionTable::Bool(const std::string& path, bool* v, const std::string& help) {
   Add({path, help, "bool", false, [v] { return std::string(*v ? "true" : "false"); },
        [v](const std::string& s, std::string* why) {
-         if (s == "true" || s == "1") *v = true;
-         else if (s == "false" || s == "0") *v = false;
+         if (s == "true" || s == "1")
+           *v = true;
+         else if (s == "false" || s == "0")
+           *v = false;
          else {
            *why = "expected true or false, not '" + s + "'";
            return false;
@@ -123,11 +127,15 @@ void OptionTable::String(const std::string& path, std::string* v, const std::str
        }});
 }
 
-void OptionTable::Doubles(const std::string& path, std::vector<double>* v, const std::string& help) {
+void OptionTable::Doubles(const std::string& path, std::vector<double>* v,
+                          const std::string& help) {
   Add({path, help, "doubles", true,
        [v] {
          std::string s;
-         for (size_t i = 0; i < v->size(); ++i) s += (i ? "," : "") + FormatNumber((*v)[i]);
+         for (size_t i = 0; i < v->size(); ++i) {
+           if (i) s += ',';
+           s += FormatNumber((*v)[i]);
+         }
          return s;
        },
        [v](const std::string& s, std::string* why) {
@@ -163,7 +171,8 @@ Status OptionTable::ReadNode(const YAML::Node& node, const std::string& path,
                              const std::string& source) {
   if (node.IsMap()) {
     for (const auto& kv : node) {
-      if (!kv.first.IsScalar()) return Status::Error(source + ": a key under '" + path + "' is not a name");
+      if (!kv.first.IsScalar())
+        return Status::Error(source + ": a key under '" + path + "' is not a name");
       const std::string key = kv.first.Scalar();
       SDSLAM_RETURN_IF_ERROR(ReadNode(kv.second, path.empty() ? key : path + "." + key, source));
     }
@@ -176,7 +185,8 @@ Status OptionTable::ReadNode(const YAML::Node& node, const std::string& path,
     if (!f->list) return Status::Error(source + ": " + path + ": expected one value, not a list");
     for (size_t i = 0; i < node.size(); ++i) {
       if (!node[i].IsScalar()) return Status::Error(source + ": " + path + ": a list of numbers");
-      text += (i ? "," : "") + node[i].Scalar();
+      if (i) text += ',';
+      text += node[i].Scalar();
     }
   } else if (node.IsScalar()) {
     text = node.Scalar();
@@ -188,7 +198,8 @@ Status OptionTable::ReadNode(const YAML::Node& node, const std::string& path,
   return Status::Ok();
 }
 
-Status OptionTable::Read(const YAML::Node& map, const std::string& source, const std::string& prefix) {
+Status OptionTable::Read(const YAML::Node& map, const std::string& source,
+                         const std::string& prefix) {
   if (!map.IsMap()) return Status::Error(source + ": expected a map of options");
   return ReadNode(map, prefix, source);
 }

@@ -5,18 +5,18 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
 #include "io/sequence.h"
 #include "io/text_io.h"
-#include <yaml-cpp/yaml.h>
 
-#include "io/yaml_writer.h"
-#include "experiments/commands.h"
 #include "experiments/command_line.h"
-#include "experiments/option_fields.h"
+#include "experiments/commands.h"
 #include "experiments/frame_source.h"
+#include "experiments/option_fields.h"
 #include "experiments/output_dir.h"
 #include "experiments/progress.h"
 #include "experiments/run_folder.h"
+#include "io/yaml_writer.h"
 #include "slam/system/system.h"
 
 namespace sdslam {
@@ -31,7 +31,8 @@ double Percentile(std::vector<double> v, double q) {
 }
 
 const char* kTimingHeader =
-    "frame,pyramid_ms,lk_ms,opt1_ms,search_ms,opt2_ms,keyframe_ms,total_ms,local_map,found_step1,found_step2,"
+    "frame,pyramid_ms,lk_ms,opt1_ms,search_ms,opt2_ms,keyframe_ms,total_ms,local_map,found_step1,"
+    "found_step2,"
     "matched_fraction,inlier_fraction,new_template,reason\n";
 
 RunFrameRow FrameRow(const FrameResult& r) {
@@ -49,9 +50,10 @@ RunFrameRow FrameRow(const FrameResult& r) {
 
 void AppendTiming(std::string* out, const FrameResult& r) {
   char line[256];
-  std::snprintf(line, sizeof line, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,%.4f,%.4f,%d,", r.frame,
-                r.ms.pyramid, r.ms.lk, r.ms.opt1, r.ms.search, r.ms.opt2, r.ms.keyframe, r.ms.total, r.local_map,
-                r.found_step1, r.found_step2, r.matched_fraction, r.inlier_fraction, r.new_template ? 1 : 0);
+  std::snprintf(line, sizeof line, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%d,%d,%.4f,%.4f,%d,",
+                r.frame, r.ms.pyramid, r.ms.lk, r.ms.opt1, r.ms.search, r.ms.opt2, r.ms.keyframe,
+                r.ms.total, r.local_map, r.found_step1, r.found_step2, r.matched_fraction,
+                r.inlier_fraction, r.new_template ? 1 : 0);
   *out += line;
   std::string reason = r.reason;
   std::replace(reason.begin(), reason.end(), ',', ';');
@@ -80,7 +82,8 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
   cl->Flag("images", "input.images");
   cl->Flag("video", "input.video");
   cl->Flag("calib", "input.calib");
-  cl->Switch("gt-masks", {{"input.gt_masks", "true"}}, "sequence: remove tool pixels with groundtruth/masks");
+  cl->Switch("gt-masks", {{"input.gt_masks", "true"}},
+             "sequence: remove tool pixels with groundtruth/masks");
   cl->Switch("sequential", {{"system.sequential", "true"}},
              "mapping in the tracking thread: deterministic, identical files every run");
   cl->Flag("frames", "input.frames");
@@ -96,19 +99,23 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
   cl->Flag("template-grid", "system.mapping.templ.grid");
   cl->Flag("max-points", "system.max_points");
   cl->Flag("max-alignment-rms", "system.mapping.max_alignment_rms");
-  cl->Choice("nrsfm-refine", "system.mapping.isometric_refine", {{"isometric", "true"}, {"none", "false"}},
+  cl->Choice("nrsfm-refine", "system.mapping.isometric_refine",
+             {{"isometric", "true"}, {"none", "false"}},
              "mapping, after NRSfM: isometric (every keyframe's depths refined by edge-length "
              "preservation) | none (NRSfM's normals alone)");
   cl->Flag("warp-smoothness", "system.mapping.warp.smoothness");
   cl->Flag("nrsfm-max-uncertainty", "system.mapping.nrsfm.max_uncertainty");
   cl->Flag("iso-start-pull", "system.mapping.iso.start_pull");
   cl->Flag("min-inliers", "system.loss.min_inliers");
-  cl->Flag("local-map", "system.step2.tracker.model", "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
-  cl->Flag("local-map-levels", "system.step2.tracker.lk.levels", "step-2 tracker: pyramid levels (paper: 1)");
+  cl->Flag("local-map", "system.step2.tracker.model",
+           "step-2 tracker: homography (paper eq. 3) | gain-bias | basic");
+  cl->Flag("local-map-levels", "system.step2.tracker.lk.levels",
+           "step-2 tracker: pyramid levels (paper: 1)");
   cl->Flag("local-map-max-px", "system.step2.max_px");
-  cl->Choice("step1", "system.step1.homography", {{"homography", "true"}, {"gain-bias", "false"}},
-             "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | "
-             "gain-bias (translation, eq. 2)");
+  cl->Choice(
+      "step1", "system.step1.homography", {{"homography", "true"}, {"gain-bias", "false"}},
+      "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | "
+      "gain-bias (translation, eq. 2)");
   cl->Flag("reinit-after", "system.loss.reinit_after");
   cl->Flag("max-templates", "system.keyframes.max_templates");
   cl->Switch("defer-new-points", {{"system.join.embed_new_points", "false"}},
@@ -121,10 +128,13 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
              "everywhere, not its mesh");
   cl->Flag("join-widen-below", "system.join.widen_below");
   cl->Flag("join-support-rings", "system.join.support_rings");
-  cl->Switch("no-ssim", {{"system.step1.tracker.ssim.enabled", "false"}, {"system.step2.tracker.ssim.enabled", "false"}},
+  cl->Switch("no-ssim",
+             {{"system.step1.tracker.ssim.enabled", "false"},
+              {"system.step2.tracker.ssim.enabled", "false"}},
              "disable the SSIM rejection of both steps");
   cl->Flag("ssim", "system.step1.tracker.ssim.threshold", "step 1: SSIM threshold (paper: 0.85)");
-  cl->Flag("ssim-local-map", "system.step2.tracker.ssim.threshold", "step 2: SSIM threshold (paper: 0.75)");
+  cl->Flag("ssim-local-map", "system.step2.tracker.ssim.threshold",
+           "step 2: SSIM threshold (paper: 0.75)");
   cl->Flag("w-stretch", "system.sft.stretch_weight");
   cl->Flag("w-bend", "system.sft.bending_weight");
   cl->Flag("w-rest", "system.sft.rest_weight");
@@ -167,7 +177,7 @@ void WriteOptionsSummary(const SystemOptions& o, YamlWriter* y) {
   y->Value("warp_smoothness", o.mapping.warp.smoothness);
   y->Value("min_inliers", o.loss.min_inliers);
   y->Value("frame_tracker", o.step1.homography ? "homography (from the last estimate)"
-                                                : TrackerModelName(o.step1.tracker.model));
+                                               : TrackerModelName(o.step1.tracker.model));
   y->Value("local_map_tracker", TrackerModelName(o.step2.tracker.model));
   y->Value("local_map_levels", o.step2.tracker.lk.levels);
   y->Value("local_map_max_px", o.step2.max_px);
@@ -193,14 +203,15 @@ int RunCommand(int argc, char** argv) {
   RunInput in;
   std::string out;
   bool quiet = false;
-  CommandLine cl("run",
-                 "sdslam run (--sequence SEQ | --images DIR --calib calib.yaml | --video FILE --calib "
-                 "calib.yaml) --out RUN [options]",
-                 "The SD-DefSLAM system: photometric deformable tracking at frame rate, NRSfM mapping "
-                 "on keyframes in\nits own thread (or, with --sequential, in the same thread, "
-                 "deterministically). Writes a run folder\n(docs/formats.md) plus timing.csv and "
-                 "mapping.log; score it with `sdslam evaluate`.\n`sdslam run --config RUN/run.yaml "
-                 "--out RUN2` runs RUN again with every option it used.");
+  CommandLine cl(
+      "run",
+      "sdslam run (--sequence SEQ | --images DIR --calib calib.yaml | --video FILE --calib "
+      "calib.yaml) --out RUN [options]",
+      "The SD-DefSLAM system: photometric deformable tracking at frame rate, NRSfM mapping "
+      "on keyframes in\nits own thread (or, with --sequential, in the same thread, "
+      "deterministically). Writes a run folder\n(docs/formats.md) plus timing.csv and "
+      "mapping.log; score it with `sdslam evaluate`.\n`sdslam run --config RUN/run.yaml "
+      "--out RUN2` runs RUN again with every option it used.");
   DefineRunFlags(&cl, &in, &o);
   cl.Plain("out", &out, "run folder to write");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
@@ -214,11 +225,15 @@ int RunCommand(int argc, char** argv) {
   }
   const std::string& seq_dir = in.sequence;
   const int inputs = !in.sequence.empty() + !in.images.empty() + !in.video.empty();
-  if (inputs != 1) return ReportError("run", "give exactly one of --sequence, --images, --video", 2);
+  if (inputs != 1)
+    return ReportError("run", "give exactly one of --sequence, --images, --video", 2);
   if (!in.sequence.empty() && !in.calib.empty())
-    return ReportError("run", "--calib is for --images and --video (a sequence has its calib.yaml)", 2);
-  if (in.sequence.empty() && in.calib.empty()) return ReportError("run", "--images and --video need --calib", 2);
-  if (in.gt_masks && in.sequence.empty()) return ReportError("run", "--gt-masks needs --sequence", 2);
+    return ReportError("run", "--calib is for --images and --video (a sequence has its calib.yaml)",
+                       2);
+  if (in.sequence.empty() && in.calib.empty())
+    return ReportError("run", "--images and --video need --calib", 2);
+  if (in.gt_masks && in.sequence.empty())
+    return ReportError("run", "--gt-masks needs --sequence", 2);
   if (in.frames < 0) return ReportError("run", "frames must be >= 0 (--frames)", 2);
   std::string why;
   if (!o.Check(&why)) return ReportError("run", cl.Explain(why, "system."), 2);
@@ -227,12 +242,13 @@ int RunCommand(int argc, char** argv) {
   const bool sequential = o.sequential;
 
   std::unique_ptr<FrameSource> source;
-  Status st = !seq_dir.empty()    ? OpenSequenceSource(seq_dir, gt_masks, &source)
+  Status st = !seq_dir.empty()     ? OpenSequenceSource(seq_dir, gt_masks, &source)
               : !in.images.empty() ? OpenImageFolderSource(in.images, in.calib, &source)
                                    : OpenVideoSource(in.video, in.calib, &source);
   if (!st.ok()) return ReportError("run", st.message(), 1);
-  const int total = max_frames > 0 && source->num_frames() > 0 ? std::min(max_frames, source->num_frames())
-                                                                : (max_frames > 0 ? max_frames : source->num_frames());
+  const int total = max_frames > 0 && source->num_frames() > 0
+                        ? std::min(max_frames, source->num_frames())
+                        : (max_frames > 0 ? max_frames : source->num_frames());
   StagedOutputDir staged;
   st = staged.Begin(out, "run.yaml", "# sdslam run");
   if (!st.ok()) return ReportError("run", st.message(), 1);
@@ -254,7 +270,8 @@ int RunCommand(int argc, char** argv) {
     if (!st.ok()) return ReportError("run", f.name + ": " + st.message(), 1);
     run.frames.push_back(FrameRow(r));
     if (r.has_pose) run.trajectory.push_back({f.timestamp, r.world_from_cam});
-    for (const PointEstimate& p : r.points) run.points.push_back({r.frame, p.point_id, p.uv, p.p_in_cam});
+    for (const PointEstimate& p : r.points)
+      run.points.push_back({r.frame, p.point_id, p.uv, p.p_in_cam});
     AppendTiming(&timing, r);
     if (r.state != TrackingState::kNotInitialized) ms.push_back(r.ms.total);
     if (r.state == TrackingState::kLost) {
@@ -303,7 +320,8 @@ int RunCommand(int argc, char** argv) {
   y.Value("templates_plane", s.templates_plane);
   y.Value("mapping_failed", s.mapping_failed);
   y.Value("mapping_skipped_busy", s.mapping_skipped_busy);
-  y.Value("mapping_ms_mean", s.mapping_log.empty() ? 0.0 : s.mapping_ms_total / s.mapping_log.size());
+  y.Value("mapping_ms_mean",
+          s.mapping_log.empty() ? 0.0 : s.mapping_ms_total / s.mapping_log.size());
   y.Value("mapping_ms_max", s.mapping_ms_max);
   y.Value("ms_per_frame_median", Percentile(ms, 0.5));
   y.Value("ms_per_frame_p95", Percentile(ms, 0.95));
@@ -317,13 +335,18 @@ int RunCommand(int argc, char** argv) {
   if (st.ok()) st = staged.Commit();
   if (!st.ok()) return ReportError("run", st.message(), 1);
   std::printf(
-      "run: %d frames, initialised at frame %d (%s), tracked %d of %d after it (%.1f %%), %d keyframes, %d templates "
+      "run: %d frames, initialised at frame %d (%s), tracked %d of %d after it (%.1f %%), %d "
+      "keyframes, %d templates "
       "(%d nrsfm, %d map-fit), %d new maps after a loss, %.1f ms per frame (median; p95 %.1f)\n",
-      done, s.initialized_at, s.init_method.empty() ? "not initialised" : s.init_method.c_str(), tracked, after_init,
-      after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes, s.templates, s.templates_nrsfm, s.templates_map_fit,
-      s.reinitialisations, Percentile(ms, 0.5), Percentile(ms, 0.95));
-  std::printf("  wrote %s%s\n", out.c_str(),
-              seq_dir.empty() ? "" : (" (score it: sdslam evaluate --run " + out + " --sequence " + seq_dir + ")").c_str());
+      done, s.initialized_at, s.init_method.empty() ? "not initialised" : s.init_method.c_str(),
+      tracked, after_init, after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes,
+      s.templates, s.templates_nrsfm, s.templates_map_fit, s.reinitialisations, Percentile(ms, 0.5),
+      Percentile(ms, 0.95));
+  std::printf(
+      "  wrote %s%s\n", out.c_str(),
+      seq_dir.empty()
+          ? ""
+          : (" (score it: sdslam evaluate --run " + out + " --sequence " + seq_dir + ")").c_str());
   return 0;
 }
 

@@ -20,7 +20,8 @@ Status WriteRunFolder(const std::string& dir, const RunData& run, const std::str
   SDSLAM_RETURN_IF_ERROR(WriteFileAtomic(dir + "/points.csv", points));
   for (const auto& [name, mesh] : meshes)
     SDSLAM_RETURN_IF_ERROR(WritePly(dir + "/map/" + name + ".ply", mesh));
-  for (const auto& [name, text] : extra_files) SDSLAM_RETURN_IF_ERROR(WriteFileAtomic(dir + "/" + name, text));
+  for (const auto& [name, text] : extra_files)
+    SDSLAM_RETURN_IF_ERROR(WriteFileAtomic(dir + "/" + name, text));
   return WriteFileAtomic(dir + "/run.yaml", run_yaml);
 }
 

@@ -5,9 +5,9 @@
 #include <utility>
 #include <vector>
 
-#include "io/run_io.h"
 #include "core/mesh.h"
 #include "core/status.h"
+#include "io/run_io.h"
 
 namespace sdslam {
 

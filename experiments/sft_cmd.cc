@@ -2,16 +2,16 @@
 #include <cstdio>
 #include <string>
 
-#include "io/text_io.h"
 #include <yaml-cpp/yaml.h>
+#include "io/text_io.h"
 
-#include "io/yaml_writer.h"
-#include "experiments/commands.h"
 #include "experiments/command_line.h"
+#include "experiments/commands.h"
 #include "experiments/option_fields.h"
 #include "experiments/output_dir.h"
 #include "experiments/progress.h"
 #include "experiments/sft_experiment.h"
+#include "io/yaml_writer.h"
 
 namespace sdslam {
 
@@ -28,7 +28,8 @@ int SftCommand(int argc, char** argv) {
       "the previous one (paper eq. 4-5). Writes a run folder; score it with `sdslam evaluate`.");
   OptionTable& t = cl.table();
   t.String("sequence", &seq_dir, "sequence folder with groundtruth/");
-  t.String("correspondences", &o.correspondences, "gt (ground-truth tracks) | lk (gain-bias LK from frame 0)");
+  t.String("correspondences", &o.correspondences,
+           "gt (ground-truth tracks) | lk (gain-bias LK from frame 0)");
   t.Int("grid", &o.grid, "template nodes per side");
   t.Double("noise_px", &o.noise_px, "gt: Gaussian noise on the observations, pixels");
   t.Double("outliers", &o.outliers, "gt: fraction of gross outliers (20-60 px off)");
@@ -68,8 +69,8 @@ int SftCommand(int argc, char** argv) {
       return Status::Ok();
     };
   };
-  cl.Custom("w-camera-rot", {"sft.camera_prior"}, prior(0), "camera motion prior, rotation (rad^-2)",
-            FormatNumber(o.sft.camera_prior[0]));
+  cl.Custom("w-camera-rot", {"sft.camera_prior"}, prior(0),
+            "camera motion prior, rotation (rad^-2)", FormatNumber(o.sft.camera_prior[0]));
   cl.Custom("w-camera-trans", {"sft.camera_prior"}, prior(3),
             "camera motion prior, translation (m^-2)", FormatNumber(o.sft.camera_prior[3]));
   cl.Flag("huber", "sft.huber_px");
@@ -153,8 +154,7 @@ int SftCommand(int argc, char** argv) {
       "sft on %s: %d frames, %d embedded points, %d lost, %d kept the second start, inliers "
       "%.1f %%, %.2f ms per frame (max %.2f)\n",
       seq_dir.c_str(), static_cast<int>(r.run.frames.size()), r.embedded_points, r.lost_frames,
-      r.restarted_frames,
-      100 * r.mean_inlier_fraction, r.mean_ms_per_frame, r.max_ms_per_frame);
+      r.restarted_frames, 100 * r.mean_inlier_fraction, r.mean_ms_per_frame, r.max_ms_per_frame);
   std::printf(
       "  template floor (best nodes for the true points, per frame): %.2f mm RMS; the camera on "
       "those nodes: %.2f mm RMS\n",

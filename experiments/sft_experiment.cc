@@ -4,12 +4,13 @@
 #include <cmath>
 #include <map>
 
+#include "core/check.h"
 #include "core/image.h"
-#include "io/atomic_file.h"
-#include "io/ply_io.h"
-#include "eval/evaluate.h"
 #include "core/metrics/sim3.h"
 #include "core/random.h"
+#include "eval/evaluate.h"
+#include "io/atomic_file.h"
+#include "io/ply_io.h"
 
 #include "experiments/lk_seeds.h"
 #include "slam/deformation/sft_references.h"
@@ -29,7 +30,7 @@ bool SftExperimentOptions::Check(std::string* why) const {
   if (!(outliers >= 0) || outliers > 0.9) return fail("outlier fraction out of range 0..0.9");
   if (max_points < 0 || (max_points > 0 && max_points < 10))
     return fail("max points must be 0 (all) or >= 10");
-  return sft.Check(why) && tracker.Check(why);
+  return CheckNested(sft, "sft", why) && CheckNested(tracker, "tracker", why);
 }
 
 namespace {
@@ -42,8 +43,8 @@ struct Embedding {
 // One frame's floor of the template (slam/deformation/sft_references.h) over the frame's
 // visible embedded tracks.
 struct FloorFit : TemplateFloor {
-  std::vector<const TrackRow*> seen;  // the frame's visible embedded tracks
-  std::vector<int> point;             // their embedded points
+  std::vector<const TrackRow*> seen;   // the frame's visible embedded tracks
+  std::vector<int> point;              // their embedded points
   std::vector<Eigen::Vector3d> truth;  // their true world positions
 };
 
@@ -263,9 +264,9 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
       if (f == 0 || fit.seen.size() < 6) continue;
       std::vector<SftObservation> obs;
       for (size_t i = 0; i < fit.seen.size(); ++i)
-        obs.push_back({fit.point[i], fit.seen[i]->uv + o.noise_px * Eigen::Vector2d(
-                                                                    oracle_rng.Gaussian(),
-                                                                    oracle_rng.Gaussian())});
+        obs.push_back(
+            {fit.point[i], fit.seen[i]->uv + o.noise_px * Eigen::Vector2d(oracle_rng.Gaussian(),
+                                                                          oracle_rng.Gaussian())});
       Rigid3d pose = poses[f].world_from_cam.Inverse();
       if (!SolvePoseOnFixedNodes(tmpl, points, obs, fit.X, cam, &pose)) continue;
       cam_sq += (pose.Inverse().translation - poses[f].world_from_cam.translation).squaredNorm();

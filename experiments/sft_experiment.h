@@ -9,10 +9,10 @@
 #include <functional>
 #include <string>
 
-#include "io/run_io.h"
-#include "io/sequence.h"
 #include "core/status.h"
 #include "experiments/run_folder.h"
+#include "io/run_io.h"
+#include "io/sequence.h"
 #include "slam/deformation/sft_optimizer.h"
 #include "slam/photometric/options.h"
 

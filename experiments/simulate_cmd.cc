@@ -4,12 +4,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "io/atomic_file.h"
-#include "io/sequence.h"
-#include "experiments/commands.h"
 #include "experiments/command_line.h"
+#include "experiments/commands.h"
 #include "experiments/output_dir.h"
 #include "experiments/progress.h"
+#include "io/atomic_file.h"
+#include "io/sequence.h"
 #include "sim/scene.h"
 #include "sim/synthesize.h"
 
@@ -19,35 +19,39 @@ int SimulateCommand(int argc, char** argv) {
   SceneOptions o;
   std::string out, texture;
   bool list = false, quiet = false, no_noise = false;
-  CommandLine cl("simulate", "sdslam simulate --scene NAME --out DIR [options]",
+  CommandLine cl(
+      "simulate", "sdslam simulate --scene NAME --out DIR [options]",
       "Renders a deforming, textured scene offscreen (OSMesa) and writes images with exact ground\n"
       "truth: poses, z-depth, tool masks, point tracks, the deformed mesh and the light.");
   cl.String("scene", "scene", &o.scene, "scene name (see --list-scenes)");
   cl.Int("level", "level", &o.level,
-            "deformation level 0 (rigid) .. 4 (aggressive); -1 = the scene's default");
+         "deformation level 0 (rigid) .. 4 (aggressive); -1 = the scene's default");
   cl.Int("frames", "frames", &o.frames, "number of frames");
   cl.Uint64("seed", "seed", &o.seed,
-               "random seed (texture details, motion phases, tracks, noise, tools)");
-  cl.Plain("out", &out,
-               "output sequence folder (replaced only if it holds an sdslam sequence)");
+            "random seed (texture details, motion phases, tracks, noise, tools)");
+  cl.Plain("out", &out, "output sequence folder (replaced only if it holds an sdslam sequence)");
   cl.Int("width", "width", &o.width, "image width, pixels");
   cl.Int("height", "height", &o.height, "image height, pixels");
   cl.Double("fps", "fps", &o.fps, "frames per second");
   cl.String("texture", "texture", &texture,
-               "image file to print on the surface instead of the procedural texture");
+            "image file to print on the surface instead of the procedural texture");
   cl.Int("tools", "tools", &o.tools,
-            "number of surgical tools; -1 = the scene's default (heart 1, others 0)");
+         "number of surgical tools; -1 = the scene's default (heart 1, others 0)");
   cl.Double("noise", "noise_sigma", &o.noise_sigma, "sensor noise std. dev., grey levels");
-  cl.Double("vignetting", "vignetting", &o.vignetting, "darkening at the image corners, fraction 0..0.9");
-  cl.Switch("no-noise", {{"noise_sigma", "0"}, {"vignetting", "0"}}, "turn sensor noise and vignetting off");
+  cl.Double("vignetting", "vignetting", &o.vignetting,
+            "darkening at the image corners, fraction 0..0.9");
+  cl.Switch("no-noise", {{"noise_sigma", "0"}, {"vignetting", "0"}},
+            "turn sensor noise and vignetting off");
   cl.Int("tracks", "num_tracks", &o.num_tracks,
-            "ground-truth point tracks over the surface; 0 = scene default (mandala 600, organ "
-            "1500, heart 800, exploration 2400)");
+         "ground-truth point tracks over the surface; 0 = scene default (mandala 600, organ "
+         "1500, heart 800, exploration 2400)");
   cl.Int("msaa", "msaa", &o.msaa, "anti-aliasing samples per pixel for the colour image");
   cl.Int("grid", "grid", &o.grid, "surface mesh vertices along its longer side; 0 = scene default");
   cl.Double("stretch", "stretch", &o.stretch,
-               "mandala: weight 0..1 of an extra non-isometric (stretching) wave");
-  cl.String("lost-mode", "lost_mode", &o.lost_mode, "exploration: how the view is lost: cover | pullout");
+            "mandala: weight 0..1 of an extra non-isometric (stretching) wave");
+  cl.table().Enum("lost_mode", &o.lost_mode, LostModeName, ParseLostMode,
+                  {LostMode::kCover, LostMode::kPullout}, "exploration: how the view is lost");
+  cl.Flag("lost-mode", "lost_mode");
   cl.PlainSwitch("list-scenes", &list, "list the scenes, one line each, and exit");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
   if (const int code = cl.Parse(argc, argv); code >= 0) return code;
@@ -72,7 +76,7 @@ int SimulateCommand(int argc, char** argv) {
     o.texture_name = std::filesystem::path(texture).filename().string();
   }
   std::string why;
-  if (!o.Check(&why)) return ReportError("simulate", why, 2);
+  if (!o.Check(&why)) return ReportError("simulate", cl.Explain(why), 2);
 
   // Write into a sibling staging folder, then swap it in: the sequence appears complete or not at
   // all.

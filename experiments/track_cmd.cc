@@ -2,12 +2,12 @@
 #include <cstdio>
 #include <string>
 
-#include "io/atomic_file.h"
-#include "io/json_writer.h"
-#include "experiments/commands.h"
 #include "experiments/command_line.h"
+#include "experiments/commands.h"
 #include "experiments/progress.h"
 #include "experiments/track_experiment.h"
+#include "io/atomic_file.h"
+#include "io/json_writer.h"
 
 namespace sdslam {
 
@@ -15,7 +15,9 @@ int TrackCommand(int argc, char** argv) {
   TrackExperimentOptions o;
   std::string seq_dir, out, model = "gain-bias";
   bool no_ssim = false, quiet = false;
-  CommandLine cl("track", "sdslam track --sequence SEQ --out DIR --tracker basic|gain-bias|homography|opencv [options]",
+  CommandLine cl(
+      "track",
+      "sdslam track --sequence SEQ --out DIR --tracker basic|gain-bias|homography|opencv [options]",
       "Seeds tracks at the ground-truth positions of the tracks visible in frame 0 (and every K "
       "frames with\n"
       "--reseed-every), tracks them through the sequence with patches from their seed frame, and "
@@ -30,14 +32,16 @@ int TrackCommand(int argc, char** argv) {
   cl.String("tracker", "tracker", &model, "basic | gain-bias | homography | opencv");
   cl.Int("window", "lk.window", &o.tracker.lk.window, "patch side, pixels (odd)");
   cl.Int("levels", "lk.levels", &o.tracker.lk.levels, "pyramid levels including full resolution");
-  cl.Int("iterations", "lk.iterations", &o.tracker.lk.iterations, "Gauss-Newton iterations per level");
+  cl.Int("iterations", "lk.iterations", &o.tracker.lk.iterations,
+         "Gauss-Newton iterations per level");
   cl.Double("epsilon", "lk.epsilon", &o.tracker.lk.epsilon, "convergence: step below this, pixels");
   cl.Double("min-eigenvalue", "lk.min_eigenvalue", &o.tracker.lk.min_eigenvalue,
-               "untrackable below this gradient eigenvalue per pixel");
-  cl.Double("ssim", "ssim.threshold", &o.tracker.ssim.threshold, "reject tracks whose SSIM is below this");
+            "untrackable below this gradient eigenvalue per pixel");
+  cl.Double("ssim", "ssim.threshold", &o.tracker.ssim.threshold,
+            "reject tracks whose SSIM is below this");
   cl.PlainSwitch("no-ssim", &no_ssim, "no SSIM rejection");
   cl.Int("reseed-every", "reseed_every", &o.reseed_every,
-            "reseed the visible tracks not alive every K frames; 0 = never");
+         "reseed the visible tracks not alive every K frames; 0 = never");
   cl.Int("frames", "frames", &o.max_frames, "use only the first N frames; 0 = all");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
   cl.Require("sequence");
@@ -48,7 +52,7 @@ int TrackCommand(int argc, char** argv) {
                        "unknown tracker '" + model + "' (basic, gain-bias, homography, opencv)", 2);
   o.tracker.ssim.enabled = !no_ssim;
   std::string why;
-  if (!o.Check(&why)) return ReportError("track", why, 2);
+  if (!o.Check(&why)) return ReportError("track", cl.Explain(why), 2);
   auto fail = [](const Status& st) { return ReportError("track", st.message(), 1); };
   SequenceReader seq;
   Status st = seq.Open(seq_dir);

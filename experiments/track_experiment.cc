@@ -5,17 +5,18 @@
 #include <memory>
 #include <opencv2/imgproc.hpp>
 
+#include "core/check.h"
 #include "core/image.h"
-#include "io/text_io.h"
 #include "core/metrics/sim3.h"
 #include "experiments/track_surface.h"
+#include "io/text_io.h"
 #include "slam/photometric/lk_tracker.h"
 #include "slam/photometric/opencv_lk.h"
 
 namespace sdslam {
 
 bool TrackExperimentOptions::Check(std::string* why) const {
-  if (!tracker.Check(why)) return false;
+  if (!CheckNested(tracker, "tracker", why)) return false;
   if (reseed_every < 0) {
     if (why) *why = "reseed-every must be >= 0";
     return false;

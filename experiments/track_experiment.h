@@ -8,9 +8,9 @@
 #include <map>
 #include <string>
 
-#include "io/sequence.h"
 #include "core/metrics/point_tracking.h"
 #include "core/status.h"
+#include "io/sequence.h"
 #include "slam/photometric/options.h"
 
 namespace sdslam {

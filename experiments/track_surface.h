@@ -4,8 +4,8 @@
 
 #include <vector>
 
-#include "io/sequence.h"
 #include "core/status.h"
+#include "io/sequence.h"
 
 namespace sdslam {
 

@@ -51,8 +51,11 @@ Status ReadCalib(const std::string& path, Camera* camera) {
 }
 
 std::string FormatCalib(const Camera& c) {
-  std::string s = "%YAML:1.0\n---\n# Camera intrinsics (pinhole, pixels; OpenCV distortion model)\n";
-  auto num = [&](const char* key, double v) { s += std::string(key) + ": " + FormatDouble(v, 10) + "\n"; };
+  std::string s =
+      "%YAML:1.0\n---\n# Camera intrinsics (pinhole, pixels; OpenCV distortion model)\n";
+  auto num = [&](const char* key, double v) {
+    s += std::string(key) + ": " + FormatDouble(v, 10) + "\n";
+  };
   num("Camera.fx", c.fx);
   num("Camera.fy", c.fy);
   num("Camera.cx", c.cx);

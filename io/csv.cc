@@ -10,7 +10,8 @@ Status CsvTable::Read(const std::string& path) {
   SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &text_));
   const auto lines = SplitLines(text_);
   size_t first = 0;
-  while (first < lines.size() && (Trim(lines[first]).empty() || Trim(lines[first]).front() == '#')) ++first;
+  while (first < lines.size() && (Trim(lines[first]).empty() || Trim(lines[first]).front() == '#'))
+    ++first;
   if (first == lines.size()) return Status::Error(path + ": empty file (no header line)");
   header_.clear();
   for (auto f : SplitFields(lines[first], ',')) header_.emplace_back(f);
@@ -20,8 +21,9 @@ Status CsvTable::Read(const std::string& path) {
     if (Trim(lines[i]).empty() || Trim(lines[i]).front() == '#') continue;
     auto fields = SplitFields(lines[i], ',');
     if (fields.size() < header_.size())
-      return Status::Error(path + ":" + std::to_string(i + 1) + ": " + std::to_string(fields.size()) +
-                           " fields, the header has " + std::to_string(header_.size()));
+      return Status::Error(path + ":" + std::to_string(i + 1) + ": " +
+                           std::to_string(fields.size()) + " fields, the header has " +
+                           std::to_string(header_.size()));
     rows_.push_back(std::move(fields));
     line_of_row_.push_back(static_cast<int>(i + 1));
   }
@@ -47,14 +49,16 @@ Status CsvTable::Column(const std::string& name, int* index) const {
 
 Status CsvTable::GetDouble(size_t row, int column, double* v) const {
   if (ParseDouble(rows_[row][column], v)) return Status::Ok();
-  return Status::Error(path_ + ":" + std::to_string(line_of_row_[row]) + ": column '" + header_[column] +
-                       "' is not a number: '" + std::string(rows_[row][column]) + "'");
+  return Status::Error(path_ + ":" + std::to_string(line_of_row_[row]) + ": column '" +
+                       header_[column] + "' is not a number: '" + std::string(rows_[row][column]) +
+                       "'");
 }
 
 Status CsvTable::GetInt(size_t row, int column, long* v) const {
   if (ParseInt(rows_[row][column], v)) return Status::Ok();
-  return Status::Error(path_ + ":" + std::to_string(line_of_row_[row]) + ": column '" + header_[column] +
-                       "' is not an integer: '" + std::string(rows_[row][column]) + "'");
+  return Status::Error(path_ + ":" + std::to_string(line_of_row_[row]) + ": column '" +
+                       header_[column] + "' is not an integer: '" +
+                       std::string(rows_[row][column]) + "'");
 }
 
 }  // namespace sdslam

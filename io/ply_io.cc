@@ -30,7 +30,8 @@ Status WritePly(const std::string& path, const TriangleMesh& m) {
     s += '\n';
   }
   for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-    s += "3 " + std::to_string(m.F(f, 0)) + " " + std::to_string(m.F(f, 1)) + " " + std::to_string(m.F(f, 2)) + "\n";
+    s += "3 " + std::to_string(m.F(f, 0)) + " " + std::to_string(m.F(f, 1)) + " " +
+         std::to_string(m.F(f, 2)) + "\n";
   return WriteFileAtomic(path, s);
 }
 
@@ -41,12 +42,16 @@ struct Property {
 int TypeSize(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
   if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32")
+    return 4;
   if (t == "double" || t == "float64") return 8;
   return 0;
 }
 double ReadBinary(const char* p, const std::string& t) {
-  auto get = [&](auto v) { std::memcpy(&v, p, sizeof(v)); return static_cast<double>(v); };
+  auto get = [&](auto v) {
+    std::memcpy(&v, p, sizeof(v));
+    return static_cast<double>(v);
+  };
   if (t == "char" || t == "int8") return get(int8_t());
   if (t == "uchar" || t == "uint8") return get(uint8_t());
   if (t == "short" || t == "int16") return get(int16_t());
@@ -77,15 +82,21 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
     std::istringstream ls(line);
     std::string word;
     ls >> word;
-    if (word == "format") ls >> format;
+    if (word == "format")
+      ls >> format;
     else if (word == "element") {
       std::string name;
       long n;
       ls >> name >> n;
       elements.push_back({name, n});
-      if (name == "vertex") { nv = n; current = &vprops; }
-      else if (name == "face") { nf = n; current = &fprops; }
-      else current = nullptr;
+      if (name == "vertex") {
+        nv = n;
+        current = &vprops;
+      } else if (name == "face") {
+        nf = n;
+        current = &fprops;
+      } else
+        current = nullptr;
     } else if (word == "property" && current) {
       Property p;
       ls >> p.type;
@@ -97,19 +108,29 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
   if (format != "ascii" && format != "binary_little_endian")
     return Status::Error(path + ": unsupported PLY format '" + format + "'");
   if (nv < 0 || nf < 0) return Status::Error(path + ": needs vertex and face elements");
-  if (elements.empty() || elements[0].first != "vertex" || elements.size() < 2 || elements[1].first != "face")
+  if (elements.empty() || elements[0].first != "vertex" || elements.size() < 2 ||
+      elements[1].first != "face")
     return Status::Error(path + ": expected the vertex element first and the face element second");
   int ix = -1, iy = -1, iz = -1, is = -1, it = -1;
   for (int k = 0; k < static_cast<int>(vprops.size()); ++k) {
     const auto& n = vprops[k].name;
-    if (n == "x") ix = k; else if (n == "y") iy = k; else if (n == "z") iz = k;
-    else if (n == "s" || n == "u" || n == "texture_u") is = k;
-    else if (n == "t" || n == "v" || n == "texture_v") it = k;
-    if (!vprops[k].count_type.empty()) return Status::Error(path + ": list vertex properties not supported");
+    if (n == "x")
+      ix = k;
+    else if (n == "y")
+      iy = k;
+    else if (n == "z")
+      iz = k;
+    else if (n == "s" || n == "u" || n == "texture_u")
+      is = k;
+    else if (n == "t" || n == "v" || n == "texture_v")
+      it = k;
+    if (!vprops[k].count_type.empty())
+      return Status::Error(path + ": list vertex properties not supported");
   }
   if (ix < 0 || iy < 0 || iz < 0) return Status::Error(path + ": vertex element lacks x, y or z");
   if (fprops.size() != 1 || fprops[0].count_type.empty())
-    return Status::Error(path + ": face element must have exactly one list property (vertex_indices)");
+    return Status::Error(path +
+                         ": face element must have exactly one list property (vertex_indices)");
   TriangleMesh m;
   m.V.resize(nv, 3);
   if (is >= 0 && it >= 0) m.UV.resize(nv, 2);
@@ -119,21 +140,24 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
     std::istringstream in(data.substr(body));
     for (long i = 0; i < nv; ++i) {
       for (auto& v : vals)
-        if (!(in >> v)) return Status::Error(path + ": truncated or malformed vertex " + std::to_string(i));
+        if (!(in >> v))
+          return Status::Error(path + ": truncated or malformed vertex " + std::to_string(i));
       m.V.row(i) << vals[ix], vals[iy], vals[iz];
       if (m.UV.rows()) m.UV.row(i) << vals[is], vals[it];
     }
     for (long f = 0; f < nf; ++f) {
       long n, a, b, c;
       if (!(in >> n >> a >> b >> c) || n != 3)
-        return Status::Error(path + ": face " + std::to_string(f) + " is not a triangle or is malformed");
+        return Status::Error(path + ": face " + std::to_string(f) +
+                             " is not a triangle or is malformed");
       m.F.row(f) << a, b, c;
     }
   } else {
     size_t off = body;
     int vsize = 0;
     for (const auto& p : vprops) vsize += TypeSize(p.type);
-    if (data.size() < off + static_cast<size_t>(vsize) * nv) return Status::Error(path + ": truncated vertex data");
+    if (data.size() < off + static_cast<size_t>(vsize) * nv)
+      return Status::Error(path + ": truncated vertex data");
     for (long i = 0; i < nv; ++i) {
       for (size_t k = 0; k < vprops.size(); ++k) {
         vals[k] = ReadBinary(data.data() + off, vprops[k].type);
@@ -148,7 +172,8 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
       const int n = static_cast<int>(ReadBinary(data.data() + off, fprops[0].count_type));
       off += cs;
       if (n != 3) return Status::Error(path + ": face " + std::to_string(f) + " is not a triangle");
-      for (int k = 0; k < 3; ++k, off += is_) m.F(f, k) = static_cast<int>(ReadBinary(data.data() + off, fprops[0].type));
+      for (int k = 0; k < 3; ++k, off += is_)
+        m.F(f, k) = static_cast<int>(ReadBinary(data.data() + off, fprops[0].type));
     }
   }
   if (m.F.size() && (m.F.minCoeff() < 0 || m.F.maxCoeff() >= nv))

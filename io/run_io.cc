@@ -11,7 +11,8 @@ void AppendFrameRow(std::string* out, const RunFrameRow& r) {
   *out += std::to_string(r.frame) + ",";
   AppendFixed(out, r.timestamp, 6);
   *out += std::string(",") + TrackingStateName(r.state) + "," + (r.keyframe ? "1" : "0") + "," +
-          std::to_string(r.n_tracked) + "," + std::to_string(r.n_inliers) + "," + std::to_string(r.n_map_points) + ",";
+          std::to_string(r.n_tracked) + "," + std::to_string(r.n_inliers) + "," +
+          std::to_string(r.n_map_points) + ",";
   AppendFixed(out, r.ms_total, 3);
   *out += "\n";
 }
@@ -32,7 +33,8 @@ Status ReadFramesCsv(const std::string& path, std::vector<RunFrameRow>* rows) {
   CsvTable t;
   SDSLAM_RETURN_IF_ERROR(t.Read(path));
   int c[8];
-  const char* names[8] = {"frame", "timestamp", "state", "keyframe", "n_tracked", "n_inliers", "n_map_points", "ms_total"};
+  const char* names[8] = {"frame",     "timestamp", "state",        "keyframe",
+                          "n_tracked", "n_inliers", "n_map_points", "ms_total"};
   for (int k = 0; k < 8; ++k) SDSLAM_RETURN_IF_ERROR(t.Column(names[k], &c[k]));
   rows->clear();
   for (size_t i = 0; i < t.num_rows(); ++i) {
@@ -87,7 +89,8 @@ Status ReadRun(const std::string& dir, RunData* run) {
   if (!fs::is_directory(dir)) return Status::Error(dir + ": no such run folder");
   run->dir = dir;
   for (const char* f : {"frames.csv", "points.csv"})
-    if (!fs::is_regular_file(dir + "/" + f)) return Status::Error(dir + "/" + f + ": missing (is this a run folder?)");
+    if (!fs::is_regular_file(dir + "/" + f))
+      return Status::Error(dir + "/" + f + ": missing (is this a run folder?)");
   SDSLAM_RETURN_IF_ERROR(ReadFramesCsv(dir + "/frames.csv", &run->frames));
   SDSLAM_RETURN_IF_ERROR(ReadPointsCsv(dir + "/points.csv", &run->points));
   run->trajectory.clear();

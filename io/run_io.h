@@ -6,12 +6,11 @@
 
 #include <Eigen/Core>
 
-#include "io/tum_io.h"
 #include "core/status.h"
 #include "core/tracking_state.h"
+#include "io/tum_io.h"
 
 namespace sdslam {
-
 
 struct RunFrameRow {
   int frame = 0;
@@ -25,11 +24,12 @@ struct RunFrameRow {
 struct RunPointRow {
   int frame = 0;
   long point_id = 0;
-  Eigen::Vector2d uv = Eigen::Vector2d::Zero();      // observation, pixels
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();        // observation, pixels
   Eigen::Vector3d p_in_cam = Eigen::Vector3d::Zero();  // estimate in that frame's camera frame
 };
 
-inline const char* kFramesHeader = "frame,timestamp,state,keyframe,n_tracked,n_inliers,n_map_points,ms_total\n";
+inline const char* kFramesHeader =
+    "frame,timestamp,state,keyframe,n_tracked,n_inliers,n_map_points,ms_total\n";
 inline const char* kPointsHeader = "frame,point_id,u,v,x,y,z\n";
 void AppendFrameRow(std::string* out, const RunFrameRow& r);
 void AppendPointRow(std::string* out, const RunPointRow& r);

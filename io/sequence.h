@@ -9,11 +9,11 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.h"
-#include "io/tracks_io.h"
-#include "io/tum_io.h"
 #include "core/mesh.h"
 #include "core/rigid3.h"
 #include "core/status.h"
+#include "io/tracks_io.h"
+#include "io/tum_io.h"
 
 namespace sdslam {
 
@@ -21,8 +21,8 @@ inline constexpr int kFormatVersion = 1;
 
 struct SequenceInfo {
   Camera camera;
-  TriangleMesh rest_mesh;        // the surface at rest, world frame, t = 0
-  std::string sequence_yaml;     // the full text of sequence.yaml
+  TriangleMesh rest_mesh;     // the surface at rest, world frame, t = 0
+  std::string sequence_yaml;  // the full text of sequence.yaml
   int num_frames = 0;
 };
 
@@ -31,9 +31,9 @@ struct FrameSample {
   int index = 0;
   double timestamp = 0;
   Rigid3d world_from_cam;
-  cv::Mat image;   // CV_8UC3, BGR
-  cv::Mat depth;   // CV_32FC1, z-depth in metres, 0 where nothing is hit
-  cv::Mat mask;    // CV_8UC1, 255 on tools
+  cv::Mat image;                 // CV_8UC3, BGR
+  cv::Mat depth;                 // CV_32FC1, z-depth in metres, 0 where nothing is hit
+  cv::Mat mask;                  // CV_8UC1, 255 on tools
   MatrixX3d vertices;            // world positions of the rest mesh's vertices at this frame
   std::vector<TrackRow> tracks;  // one row per track
   Eigen::Vector3d light_in_cam = Eigen::Vector3d::Zero();
@@ -65,7 +65,8 @@ class MemorySequence : public SequenceSink {
     return Status::Ok();
   }
   Status End() override { return Status::Ok(); }
-  bool images_only = false;  // drop depth, vertices and tracks as they arrive (keep image, mask, pose)
+  bool images_only =
+      false;  // drop depth, vertices and tracks as they arrive (keep image, mask, pose)
   SequenceInfo info;
   std::vector<FrameSample> frames;
 };
@@ -78,8 +79,8 @@ std::string FrameName(int index);
 class FolderSequenceWriter : public SequenceSink {
  public:
   struct Options {
-    int png_compression = 1;   // zlib level for PNGs, 0..9 (1: fast, files ~15 % larger)
-    int queue_capacity = 4;    // frames buffered for the encoder thread
+    int png_compression = 1;  // zlib level for PNGs, 0..9 (1: fast, files ~15 % larger)
+    int queue_capacity = 4;   // frames buffered for the encoder thread
   };
   explicit FolderSequenceWriter(std::string dir);
   FolderSequenceWriter(std::string dir, Options options);

@@ -23,19 +23,24 @@ Status SequenceReader::Open(const std::string& dir) {
   if (times_.empty()) return Status::Error(times_path + ": no timestamps");
   for (int i = 0; i < num_frames(); ++i) {
     if (!fs::is_regular_file(ImagePath(i)))
-      return Status::Error(ImagePath(i) + ": missing (times.txt lists " + std::to_string(num_frames()) + " frames)");
+      return Status::Error(ImagePath(i) + ": missing (times.txt lists " +
+                           std::to_string(num_frames()) + " frames)");
   }
   return Status::Ok();
 }
 
-bool SequenceReader::has_groundtruth() const { return fs::is_regular_file(dir_ + "/groundtruth/poses.txt"); }
+bool SequenceReader::has_groundtruth() const {
+  return fs::is_regular_file(dir_ + "/groundtruth/poses.txt");
+}
 
 Status SequenceReader::RequireGroundTruth() const {
   if (has_groundtruth()) return Status::Ok();
   return Status::Error(dir_ + ": the sequence has no ground truth (groundtruth/poses.txt missing)");
 }
 
-std::string SequenceReader::ImagePath(int frame) const { return dir_ + "/images/" + FrameName(frame) + ".png"; }
+std::string SequenceReader::ImagePath(int frame) const {
+  return dir_ + "/images/" + FrameName(frame) + ".png";
+}
 
 namespace {
 Status LoadChecked(const std::string& path, int flags, int type, const Camera& cam, cv::Mat* out) {
@@ -43,8 +48,9 @@ Status LoadChecked(const std::string& path, int flags, int type, const Camera& c
   cv::Mat m = cv::imread(path, flags);
   if (m.empty()) return Status::Error(path + ": unreadable image");
   if (m.cols != cam.width || m.rows != cam.height)
-    return Status::Error(path + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
-                         ", calib.yaml says " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
+    return Status::Error(path + ": image is " + std::to_string(m.cols) + "x" +
+                         std::to_string(m.rows) + ", calib.yaml says " + std::to_string(cam.width) +
+                         "x" + std::to_string(cam.height));
   if (m.type() != type) return Status::Error(path + ": unexpected pixel type");
   *out = m;
   return Status::Ok();
@@ -55,25 +61,32 @@ Status SequenceReader::LoadImage(int frame, cv::Mat* bgr) const {
   return LoadChecked(ImagePath(frame), cv::IMREAD_COLOR, CV_8UC3, camera_, bgr);
 }
 Status SequenceReader::LoadDepth(int frame, cv::Mat* depth) const {
-  return LoadChecked(dir_ + "/groundtruth/depth/" + FrameName(frame) + ".tiff", cv::IMREAD_UNCHANGED, CV_32FC1, camera_, depth);
+  return LoadChecked(dir_ + "/groundtruth/depth/" + FrameName(frame) + ".tiff",
+                     cv::IMREAD_UNCHANGED, CV_32FC1, camera_, depth);
 }
 Status SequenceReader::LoadMask(int frame, cv::Mat* mask) const {
-  return LoadChecked(dir_ + "/groundtruth/masks/" + FrameName(frame) + ".png", cv::IMREAD_GRAYSCALE, CV_8UC1, camera_, mask);
+  return LoadChecked(dir_ + "/groundtruth/masks/" + FrameName(frame) + ".png", cv::IMREAD_GRAYSCALE,
+                     CV_8UC1, camera_, mask);
 }
 Status SequenceReader::LoadPoses(std::vector<StampedPose>* poses) const {
   const std::string path = dir_ + "/groundtruth/poses.txt";
-  if (!fs::is_regular_file(path)) return Status::Error(path + ": missing (sequence has no ground truth)");
+  if (!fs::is_regular_file(path))
+    return Status::Error(path + ": missing (sequence has no ground truth)");
   SDSLAM_RETURN_IF_ERROR(ReadTumTrajectory(path, poses));
   if (static_cast<int>(poses->size()) != num_frames())
-    return Status::Error(path + ": " + std::to_string(poses->size()) + " poses for " + std::to_string(num_frames()) + " frames");
+    return Status::Error(path + ": " + std::to_string(poses->size()) + " poses for " +
+                         std::to_string(num_frames()) + " frames");
   return Status::Ok();
 }
 Status SequenceReader::LoadTracks(std::vector<TrackRow>* rows) const {
   const std::string path = dir_ + "/groundtruth/tracks.csv";
-  if (!fs::is_regular_file(path)) return Status::Error(path + ": missing (sequence has no ground truth)");
+  if (!fs::is_regular_file(path))
+    return Status::Error(path + ": missing (sequence has no ground truth)");
   return ReadTracksCsv(path, rows);
 }
-Status SequenceReader::LoadRestMesh(TriangleMesh* mesh) const { return ReadPly(dir_ + "/groundtruth/mesh/rest.ply", mesh); }
+Status SequenceReader::LoadRestMesh(TriangleMesh* mesh) const {
+  return ReadPly(dir_ + "/groundtruth/mesh/rest.ply", mesh);
+}
 Status SequenceReader::LoadVertices(int nv, std::vector<MatrixX3d>* per_frame) const {
   const std::string path = dir_ + "/groundtruth/mesh/vertices.bin";
   std::string data;
@@ -81,7 +94,8 @@ Status SequenceReader::LoadVertices(int nv, std::vector<MatrixX3d>* per_frame) c
   const size_t frame_bytes = static_cast<size_t>(nv) * 3 * sizeof(float);
   if (nv <= 0 || data.size() != frame_bytes * num_frames())
     return Status::Error(path + ": " + std::to_string(data.size()) + " bytes, expected " +
-                         std::to_string(num_frames()) + " frames x " + std::to_string(nv) + " vertices x 3 float32");
+                         std::to_string(num_frames()) + " frames x " + std::to_string(nv) +
+                         " vertices x 3 float32");
   per_frame->assign(num_frames(), MatrixX3d(nv, 3));
   const float* p = reinterpret_cast<const float*>(data.data());
   for (int f = 0; f < num_frames(); ++f)

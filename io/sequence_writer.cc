@@ -26,11 +26,13 @@ Status EncodeAndWrite(const std::string& path, const std::string& ext, const cv:
                       const std::vector<int>& params) {
   std::vector<uchar> buf;
   try {
-    if (!cv::imencode(ext, img, buf, params)) return Status::Error(path + ": image encoding failed");
+    if (!cv::imencode(ext, img, buf, params))
+      return Status::Error(path + ": image encoding failed");
   } catch (const cv::Exception& e) {
     return Status::Error(path + ": image encoding failed (" + std::string(e.what()) + ")");
   }
-  return WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+  return WriteFileAtomic(path,
+                         std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 }  // namespace
 
@@ -53,11 +55,13 @@ struct FolderSequenceWriter::Impl {
     const std::string name = FrameName(f.index);
     // Huffman-only deflate: half the time of level-1 deflate, and smaller files for
     // rendered images (measured 16 ms vs 30 ms, 616 kB vs 671 kB for a 640x480 mandala frame).
-    const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, options.png_compression, cv::IMWRITE_PNG_STRATEGY,
-                                  cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
+    const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, options.png_compression,
+                                  cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
     SDSLAM_RETURN_IF_ERROR(EncodeAndWrite(dir + "/images/" + name + ".png", ".png", f.image, png));
-    SDSLAM_RETURN_IF_ERROR(EncodeAndWrite(dir + "/groundtruth/depth/" + name + ".tiff", ".tiff", f.depth, {}));
-    SDSLAM_RETURN_IF_ERROR(EncodeAndWrite(dir + "/groundtruth/masks/" + name + ".png", ".png", f.mask, png));
+    SDSLAM_RETURN_IF_ERROR(
+        EncodeAndWrite(dir + "/groundtruth/depth/" + name + ".tiff", ".tiff", f.depth, {}));
+    SDSLAM_RETURN_IF_ERROR(
+        EncodeAndWrite(dir + "/groundtruth/masks/" + name + ".png", ".png", f.mask, png));
     poses.Write(FormatTumLine(f.timestamp, f.world_from_cam));
     std::string rows;
     rows.reserve(f.tracks.size() * 72);
@@ -67,7 +71,8 @@ struct FolderSequenceWriter::Impl {
     for (Eigen::Index i = 0; i < f.vertices.rows(); ++i)
       for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(f.vertices(i, k));
     static_assert(std::endian::native == std::endian::little, "vertices.bin is little-endian");
-    vertices.Write(std::string_view(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float)));
+    vertices.Write(
+        std::string_view(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float)));
     std::string l;
     AppendFixed(&l, f.timestamp, 6);
     for (int k = 0; k < 3; ++k) {
@@ -110,8 +115,10 @@ struct FolderSequenceWriter::Impl {
   }
 };
 
-FolderSequenceWriter::FolderSequenceWriter(std::string dir) : FolderSequenceWriter(std::move(dir), Options()) {}
-FolderSequenceWriter::FolderSequenceWriter(std::string dir, Options options) : impl_(std::make_unique<Impl>()) {
+FolderSequenceWriter::FolderSequenceWriter(std::string dir)
+    : FolderSequenceWriter(std::move(dir), Options()) {}
+FolderSequenceWriter::FolderSequenceWriter(std::string dir, Options options)
+    : impl_(std::make_unique<Impl>()) {
   impl_->dir = std::move(dir);
   impl_->options = options;
 }
@@ -120,7 +127,8 @@ FolderSequenceWriter::~FolderSequenceWriter() { impl_->StopWorker(); }
 
 Status FolderSequenceWriter::Begin(const SequenceInfo& info) {
   Impl& m = *impl_;
-  for (const char* sub : {"", "/images", "/groundtruth/depth", "/groundtruth/masks", "/groundtruth/mesh"})
+  for (const char* sub :
+       {"", "/images", "/groundtruth/depth", "/groundtruth/masks", "/groundtruth/mesh"})
     SDSLAM_RETURN_IF_ERROR(MakeDirectories(m.dir + sub));
   SDSLAM_RETURN_IF_ERROR(WriteFileAtomic(m.dir + "/sequence.yaml", info.sequence_yaml));
   SDSLAM_RETURN_IF_ERROR(WriteCalib(m.dir + "/calib.yaml", info.camera));
@@ -132,7 +140,9 @@ Status FolderSequenceWriter::Begin(const SequenceInfo& info) {
   SDSLAM_RETURN_IF_ERROR(m.lights.Open(m.dir + "/groundtruth/lights.txt"));
   m.poses.Write("# T_world_cam per frame: timestamp tx ty tz qx qy qz qw (metres)\n");
   m.tracks.Write(kTracksHeader);
-  m.lights.Write("# timestamp light_x light_y light_z intensity (light position in the camera frame, metres)\n");
+  m.lights.Write(
+      "# timestamp light_x light_y light_z intensity (light position in the camera frame, "
+      "metres)\n");
   m.times.clear();
   m.worker = std::thread([&m] { m.Run(); });
   return Status::Ok();
@@ -142,7 +152,8 @@ Status FolderSequenceWriter::Add(FrameSample frame) {
   Impl& m = *impl_;
   SDSLAM_CHECK(m.worker.joinable());
   if (frame.vertices.rows() != m.num_vertices)
-    return Status::Error("frame " + std::to_string(frame.index) + ": vertex count differs from rest mesh");
+    return Status::Error("frame " + std::to_string(frame.index) +
+                         ": vertex count differs from rest mesh");
   if (frame.index != static_cast<int>(m.times.size()))
     return Status::Error("frames must be added in order: got " + std::to_string(frame.index));
   m.times.push_back(frame.timestamp);

@@ -64,7 +64,8 @@ std::vector<std::string_view> SplitFields(std::string_view line, char sep) {
   size_t start = 0;
   while (true) {
     const size_t end = line.find(sep, start);
-    out.push_back(Trim(line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start)));
+    out.push_back(Trim(
+        line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start)));
     if (end == std::string_view::npos) break;
     start = end + 1;
   }
@@ -73,7 +74,8 @@ std::vector<std::string_view> SplitFields(std::string_view line, char sep) {
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -102,7 +104,8 @@ Status ReadTimes(const std::string& path, std::vector<double>* times) {
     if (line.empty() || line.front() == '#') continue;
     double t;
     if (!ParseDouble(SplitFields(line, ' ').front(), &t))
-      return Status::Error(path + ":" + std::to_string(i + 1) + ": not a timestamp: '" + std::string(line) + "'");
+      return Status::Error(path + ":" + std::to_string(i + 1) + ": not a timestamp: '" +
+                           std::string(line) + "'");
     times->push_back(t);
   }
   return Status::Ok();

@@ -18,7 +18,8 @@ std::string FormatFixed(double v, int decimals);
 void AppendFixed(std::string* out, double v, int decimals);
 
 std::vector<std::string_view> SplitLines(std::string_view text);
-std::vector<std::string_view> SplitFields(std::string_view line, char sep);  // sep ' ' splits on runs of whitespace
+std::vector<std::string_view> SplitFields(std::string_view line,
+                                          char sep);  // sep ' ' splits on runs of whitespace
 std::string_view Trim(std::string_view s);
 bool ParseDouble(std::string_view s, double* v);
 bool ParseInt(std::string_view s, long* v);

@@ -26,13 +26,17 @@ Status ReadTracksCsv(const std::string& path, std::vector<TrackRow>* rows) {
   std::string text;
   SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &text));
   const auto lines = SplitLines(text);
-  if (lines.empty()) return Status::Error(path + ": empty file (expected header " + std::string(kTracksHeader).substr(0, 33) + ")");
+  if (lines.empty())
+    return Status::Error(path + ": empty file (expected header " +
+                         std::string(kTracksHeader).substr(0, 33) + ")");
   const auto header = SplitFields(lines[0], ',');
   const char* want[] = {"frame", "track_id", "u", "v", "visible", "x", "y", "z"};
   for (int k = 0; k < 8; ++k) {
     if (static_cast<int>(header.size()) <= k || header[k] != want[k])
-      return Status::Error(path + ": header must start with frame,track_id,u,v,visible,x,y,z; column " +
-                           std::to_string(k + 1) + " is '" + (static_cast<int>(header.size()) > k ? std::string(header[k]) : "") + "'");
+      return Status::Error(
+          path + ": header must start with frame,track_id,u,v,visible,x,y,z; column " +
+          std::to_string(k + 1) + " is '" +
+          (static_cast<int>(header.size()) > k ? std::string(header[k]) : "") + "'");
   }
   rows->clear();
   rows->reserve(lines.size());
@@ -40,7 +44,8 @@ Status ReadTracksCsv(const std::string& path, std::vector<TrackRow>* rows) {
     if (Trim(lines[i]).empty()) continue;
     const auto f = SplitFields(lines[i], ',');
     const std::string where = path + ":" + std::to_string(i + 1);
-    if (f.size() < 8) return Status::Error(where + ": expected 8 columns, found " + std::to_string(f.size()));
+    if (f.size() < 8)
+      return Status::Error(where + ": expected 8 columns, found " + std::to_string(f.size()));
     TrackRow r;
     long frame, id, vis;
     double v[5];
@@ -48,7 +53,8 @@ Status ReadTracksCsv(const std::string& path, std::vector<TrackRow>* rows) {
       return Status::Error(where + ": frame, track_id and visible must be integers");
     const int idx[5] = {2, 3, 5, 6, 7};
     for (int k = 0; k < 5; ++k)
-      if (!ParseDouble(f[idx[k]], &v[k])) return Status::Error(where + ": not a number: '" + std::string(f[idx[k]]) + "'");
+      if (!ParseDouble(f[idx[k]], &v[k]))
+        return Status::Error(where + ": not a number: '" + std::string(f[idx[k]]) + "'");
     r.frame = static_cast<int>(frame);
     r.track_id = static_cast<int>(id);
     r.visible = vis != 0;

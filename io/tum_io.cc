@@ -10,7 +10,8 @@ std::string FormatTumLine(double timestamp, const Rigid3d& T) {
   if (q.w() < 0) q.coeffs() = -q.coeffs();  // one sign, so files compare byte for byte
   std::string s;
   AppendFixed(&s, timestamp, 6);
-  for (double v : {T.translation.x(), T.translation.y(), T.translation.z(), q.x(), q.y(), q.z(), q.w()}) {
+  for (double v :
+       {T.translation.x(), T.translation.y(), T.translation.z(), q.x(), q.y(), q.z(), q.w()}) {
     s += ' ';
     AppendFixed(&s, v, 9);
   }
@@ -28,10 +29,13 @@ Status ReadTumTrajectory(const std::string& path, std::vector<StampedPose>* pose
     if (line.empty() || line.front() == '#') continue;
     const auto f = SplitFields(line, ' ');
     const std::string where = path + ":" + std::to_string(i + 1);
-    if (f.size() != 8) return Status::Error(where + ": expected 8 numbers (t tx ty tz qx qy qz qw), found " + std::to_string(f.size()));
+    if (f.size() != 8)
+      return Status::Error(where + ": expected 8 numbers (t tx ty tz qx qy qz qw), found " +
+                           std::to_string(f.size()));
     double v[8];
     for (int k = 0; k < 8; ++k)
-      if (!ParseDouble(f[k], &v[k])) return Status::Error(where + ": not a number: '" + std::string(f[k]) + "'");
+      if (!ParseDouble(f[k], &v[k]))
+        return Status::Error(where + ": not a number: '" + std::string(f[k]) + "'");
     Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (q.norm() < 1e-6) return Status::Error(where + ": zero quaternion");
     poses->push_back({v[0], Rigid3d(q.normalized(), Eigen::Vector3d(v[1], v[2], v[3]))});

@@ -5,8 +5,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "io/text_io.h"
 #include "core/status.h"
+#include "io/text_io.h"
 
 namespace sdslam {
 
@@ -27,7 +27,7 @@ bool NeedsQuotes(const std::string& s) {
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '/' ||
           c == '-' || c == '+'))
       return true;
-  static const char* kReserved[] = {"true", "false", "yes", "no",   "on",   "off",
+  static const char* kReserved[] = {"true", "false", "yes",  "no",    "on",   "off",
                                     "null", "~",     "True", "False", "Null", "NULL"};
   for (const char* r : kReserved)
     if (s == r) return true;

@@ -5,7 +5,7 @@ PKGS=(
   build-essential cmake pkg-config
   libeigen3-dev libceres-dev
   libopencv-dev
-  libcgal-dev libopenmesh-dev libosmesa6-dev libgl-dev libglm-dev
+  libcgal-dev libosmesa6-dev libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   python3-numpy python3-opencv python3-yaml

@@ -21,7 +21,8 @@ double ValueNoise::Sample(double x, double y) const {
   const double tx = x - fx, ty = y - fy;
   const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
   auto at = [&](long i, long j) {
-    i %= n_; j %= n_;
+    i %= n_;
+    j %= n_;
     if (i < 0) i += n_;
     if (j < 0) j += n_;
     return values_[j * n_ + i];
@@ -64,9 +65,9 @@ Bgr Hsv(double h, double s, double v) {  // h in [0,1)
 }
 
 struct Ring {
-  double r0, r1;   // radii, fraction of the half-size
-  int petals;      // angular repetitions
-  int style;       // 0 petals, 1 zigzag band, 2 dotted band, 3 striped band
+  double r0, r1;  // radii, fraction of the half-size
+  int petals;     // angular repetitions
+  int style;      // 0 petals, 1 zigzag band, 2 dotted band, 3 striped band
   Bgr fg, bg, line;
   double twist;
 };
@@ -111,28 +112,38 @@ cv::Mat MakeMandalaTexture(uint64_t seed, int size) {
       Bgr c;
       const Ring* ring = nullptr;
       for (const auto& g : rings)
-        if (rad >= g.r0 && rad < g.r1) { ring = &g; break; }
+        if (rad >= g.r0 && rad < g.r1) {
+          ring = &g;
+          break;
+        }
       if (rad < 0.04) {
         c = Mix(palette[0], palette[1], 0.5 + 0.5 * std::cos(rad * 300));
       } else if (ring) {
         const double t = (rad - ring->r0) / (ring->r1 - ring->r0);  // 0..1 across the ring
         const double a = ang * ring->petals / 2 + ring->twist * t * kPi;
-        const double phase = 0.5 + 0.5 * std::cos(a * 2);            // 1 at petal centres
+        const double phase = 0.5 + 0.5 * std::cos(a * 2);  // 1 at petal centres
         double inside = 0;
         switch (ring->style) {
-          case 0: inside = Smooth(0.02, -0.02, t - (0.15 + 0.8 * std::pow(phase, 0.7))); break;
-          case 1: inside = Smooth(0.03, -0.03, std::abs(t - 0.5) - 0.45 * std::abs(std::sin(a))); break;
+          case 0:
+            inside = Smooth(0.02, -0.02, t - (0.15 + 0.8 * std::pow(phase, 0.7)));
+            break;
+          case 1:
+            inside = Smooth(0.03, -0.03, std::abs(t - 0.5) - 0.45 * std::abs(std::sin(a)));
+            break;
           case 2: {
             const double du = std::fmod(std::abs(a) / kPi * 2, 1.0) - 0.5, dv = (t - 0.5) * 1.2;
             inside = Smooth(0.02, -0.02, std::sqrt(du * du + dv * dv) - 0.32);
             break;
           }
-          default: inside = Smooth(0.1, -0.1, std::sin(a * 3 + t * 12)); break;
+          default:
+            inside = Smooth(0.1, -0.1, std::sin(a * 3 + t * 12));
+            break;
         }
         c = Mix(ring->bg, ring->fg, inside);
         // Fine radial hatching inside the petals and outlines at ring borders.
         c = Scale(c, 0.85 + 0.15 * std::cos(ang * ring->petals * 6 + t * 40));
-        const double edge = std::min(t, 1 - t) * (ring->r1 - ring->r0) * size * 0.5;  // pixels to border
+        const double edge =
+            std::min(t, 1 - t) * (ring->r1 - ring->r0) * size * 0.5;  // pixels to border
         if (edge < 2.5) c = Mix(ring->line, c, edge / 2.5);
         const double petal_edge = std::abs(inside - 0.5);
         if (petal_edge < 0.25) c = Mix(ring->line, c, 0.35 + 2.6 * petal_edge);
@@ -162,13 +173,14 @@ cv::Mat MakeTissueTexture(uint64_t seed, int size) {
     auto* row = img.ptr<cv::Vec3f>(y);
     for (int x = 0; x < size; ++x) {
       const double u = static_cast<double>(x) / size, v = static_cast<double>(y) / size;
-      const double low = noise.Fbm(u * 5, v * 5, 4);          // broad colour variation
-      const double mid = noise.Fbm(u * 30 + 40, v * 30, 3);    // mottling
-      const double fine = grain.Fbm(u * 180, v * 180, 2);      // surface granularity (~1 mm)
-      const double g = grain.Sample(u * 700 + 11, v * 700);    // fine grain
+      const double low = noise.Fbm(u * 5, v * 5, 4);         // broad colour variation
+      const double mid = noise.Fbm(u * 30 + 40, v * 30, 3);  // mottling
+      const double fine = grain.Fbm(u * 180, v * 180, 2);    // surface granularity (~1 mm)
+      const double g = grain.Sample(u * 700 + 11, v * 700);  // fine grain
       const double shade = 1 + 0.10 * low + 0.08 * mid + 0.40 * fine + 0.12 * g;
       // Reddish pink tissue, BGR in [0,1].
-      row[x] = cv::Vec3f(static_cast<float>((0.32 + 0.04 * mid) * shade), static_cast<float>((0.36 + 0.03 * low) * shade),
+      row[x] = cv::Vec3f(static_cast<float>((0.32 + 0.04 * mid) * shade),
+                         static_cast<float>((0.36 + 0.03 * low) * shade),
                          static_cast<float>(0.78 * shade));
     }
   });
@@ -182,9 +194,13 @@ cv::Mat MakeTissueTexture(uint64_t seed, int size) {
   };
   std::vector<Branch> stack;
   for (int k = 0; k < 9; ++k)
-    stack.push_back({{rng.Uniform(0, size), rng.Uniform(0, size)}, rng.Uniform(0, 6.283), size * rng.Uniform(0.003, 0.006), 160});
+    stack.push_back({{rng.Uniform(0, size), rng.Uniform(0, size)},
+                     rng.Uniform(0, 6.283),
+                     size * rng.Uniform(0.003, 0.006),
+                     160});
   for (int k = 0; k < 400; ++k)  // capillaries
-    stack.push_back({{rng.Uniform(0, size), rng.Uniform(0, size)}, rng.Uniform(0, 6.283), size * 0.0008, 30});
+    stack.push_back(
+        {{rng.Uniform(0, size), rng.Uniform(0, size)}, rng.Uniform(0, 6.283), size * 0.0008, 30});
   int budget = 2000;
   while (!stack.empty() && budget-- > 0) {
     Branch b = stack.back();
@@ -195,9 +211,11 @@ cv::Mat MakeTissueTexture(uint64_t seed, int size) {
       b.dir += rng.Uniform(-0.25, 0.25);
       b.p += cv::Point2d(std::cos(b.dir), std::sin(b.dir)) * (size * 0.003);
       if (rng.Uniform() < 0.02 && b.width > 1.0)
-        stack.push_back({b.p, b.dir + (rng.Uniform() < 0.5 ? -0.7 : 0.7), b.width * 0.65, b.steps / 2});
+        stack.push_back(
+            {b.p, b.dir + (rng.Uniform() < 0.5 ? -0.7 : 0.7), b.width * 0.65, b.steps / 2});
     }
-    cv::polylines(vessels, pts, false, cv::Scalar(1.0), std::max(1, static_cast<int>(std::round(b.width))), cv::LINE_AA);
+    cv::polylines(vessels, pts, false, cv::Scalar(1.0),
+                  std::max(1, static_cast<int>(std::round(b.width))), cv::LINE_AA);
   }
   cv::GaussianBlur(vessels, vessels, cv::Size(0, 0), size * 0.0015 + 0.5);
   ParallelFor(0, size, 2, [&](int y) {
@@ -221,7 +239,8 @@ cv::Mat MakeCoveredLensImage(uint64_t seed, int width, int height) {
     for (int x = 0; x < width; ++x) {
       const double n = noise.Fbm(x * 3.0 / width, y * 3.0 / width, 2);
       const double s = 0.6 + 0.25 * n;
-      row[x] = cv::Vec3b(cv::saturate_cast<uchar>(20 * s), cv::saturate_cast<uchar>(18 * s), cv::saturate_cast<uchar>(70 * s));
+      row[x] = cv::Vec3b(cv::saturate_cast<uchar>(20 * s), cv::saturate_cast<uchar>(18 * s),
+                         cv::saturate_cast<uchar>(70 * s));
     }
   }
   return img;

@@ -1,9 +1,9 @@
 #include "sim/renderer.h"
 
 #define GL_GLEXT_PROTOTYPES 1
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <algorithm>
 #include <cmath>
@@ -55,7 +55,8 @@ void main() {
   vec3 L = u_light_pos - v_pos;
   float d = length(L);
   vec3 l = L / d;
-  float spot = pow(max(-l.z, 0.0), u_spot_exp);  // angle between the light's axis (+z) and the ray to the point
+  // spot: the angle between the light's axis (+z) and the ray to the point
+  float spot = pow(max(-l.z, 0.0), u_spot_exp);
   float E = u_light_intensity * spot * (u_ref_dist * u_ref_dist) / (d * d);
   float diffuse = max(dot(n, l), 0.0);
   vec3 h = normalize(l + view);
@@ -131,7 +132,8 @@ struct OffscreenRenderer::Impl {
 
   void Upload(const DrawItem& it) {
     glBindBuffer(GL_ARRAY_BUFFER, vbo_pos);
-    glBufferData(GL_ARRAY_BUFFER, it.num_vertices * 3 * sizeof(float), it.positions, GL_STREAM_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, it.num_vertices * 3 * sizeof(float), it.positions,
+                 GL_STREAM_DRAW);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
     glEnableVertexAttribArray(0);
     glBindBuffer(GL_ARRAY_BUFFER, vbo_nrm);
@@ -148,7 +150,8 @@ struct OffscreenRenderer::Impl {
       glVertexAttrib2f(2, 0.f, 0.f);
     }
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, it.num_triangles * 3 * sizeof(uint32_t), it.indices, GL_STREAM_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, it.num_triangles * 3 * sizeof(uint32_t), it.indices,
+                 GL_STREAM_DRAW);
   }
 };
 
@@ -167,11 +170,21 @@ int OffscreenRenderer::msaa_samples() const { return impl_->samples; }
 Status OffscreenRenderer::Init(const Camera& cam, int msaa, float near_m, float far_m) {
   Impl& m = *impl_;
   m.camera = cam;
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
-                         OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
   m.ctx = OSMesaCreateContextAttribs(attribs, nullptr);
-  if (!m.ctx) return Status::Error("OSMesa: cannot create an OpenGL 3.3 core context (is libosmesa6 installed?)");
+  if (!m.ctx)
+    return Status::Error(
+        "OSMesa: cannot create an OpenGL 3.3 core context (is libosmesa6 installed?)");
   m.dummy.assign(4, 0);
   if (!OSMesaMakeCurrent(m.ctx, m.dummy.data(), GL_UNSIGNED_BYTE, 1, 1))
     return Status::Error("OSMesa: OSMesaMakeCurrent failed");
@@ -268,7 +281,8 @@ int OffscreenRenderer::AddTexture(const cv::Mat& bgr) {
   glBindTexture(GL_TEXTURE_2D, tex);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   // BGR bytes uploaded as RGB: the shader works in BGR order and so does the read-back.
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, bgr.cols, bgr.rows, 0, GL_RGB, GL_UNSIGNED_BYTE, bgr.data);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, bgr.cols, bgr.rows, 0, GL_RGB, GL_UNSIGNED_BYTE,
+               bgr.data);
   glGenerateMipmap(GL_TEXTURE_2D);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -303,7 +317,8 @@ void OffscreenRenderer::Render(const std::vector<DrawItem>& items, const CameraL
   // gl_FragCoord is at pixel centres (i + 0.5); the optical centre is at (cx + 0.5, cy + 0.5).
   glUniform2f(glGetUniformLocation(m.color_prog, "u_center"), static_cast<float>(m.camera.cx + 0.5),
               static_cast<float>(m.camera.cy + 0.5));
-  glUniform1f(glGetUniformLocation(m.color_prog, "u_corner"), 0.5f * std::sqrt(float(W * W + H * H)));
+  glUniform1f(glGetUniformLocation(m.color_prog, "u_corner"),
+              0.5f * std::sqrt(float(W * W + H * H)));
   glUniform1i(glGetUniformLocation(m.color_prog, "u_tex"), 0);
   for (const DrawItem& it : items) {
     m.Upload(it);
@@ -313,8 +328,8 @@ void OffscreenRenderer::Render(const std::vector<DrawItem>& items, const CameraL
       glActiveTexture(GL_TEXTURE0);
       glBindTexture(GL_TEXTURE_2D, m.textures.at(it.material.texture));
     }
-    glUniform3f(glGetUniformLocation(m.color_prog, "u_color"), it.material.color.x(), it.material.color.y(),
-                it.material.color.z());
+    glUniform3f(glGetUniformLocation(m.color_prog, "u_color"), it.material.color.x(),
+                it.material.color.y(), it.material.color.z());
     glUniform1f(glGetUniformLocation(m.color_prog, "u_specular"), it.material.specular);
     glUniform1f(glGetUniformLocation(m.color_prog, "u_shininess"), it.material.shininess);
     glDrawElements(GL_TRIANGLES, it.num_triangles * 3, GL_UNSIGNED_INT, nullptr);

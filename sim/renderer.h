@@ -21,11 +21,11 @@
 namespace sdslam {
 
 struct Material {
-  int texture = -1;                                   // AddTexture() handle, or -1 for `color`
+  int texture = -1;  // AddTexture() handle, or -1 for `color`
   Eigen::Vector3f color = Eigen::Vector3f(0.5f, 0.5f, 0.5f);  // BGR albedo in [0,1] when untextured
-  float specular = 0.0f;                              // Blinn-Phong specular weight, >= 0
-  float shininess = 32.0f;                            // Blinn-Phong exponent, > 0
-  bool is_tool = false;                               // drawn into the tool mask
+  float specular = 0.0f;                                      // Blinn-Phong specular weight, >= 0
+  float shininess = 32.0f;                                    // Blinn-Phong exponent, > 0
+  bool is_tool = false;                                       // drawn into the tool mask
 };
 
 // A triangle mesh in the camera frame. Pointers stay owned by the caller during Render().
@@ -42,10 +42,10 @@ struct DrawItem {
 // A point light attached to the camera: a spot along +z with inverse-square falloff.
 struct CameraLight {
   Eigen::Vector3f position_in_cam = Eigen::Vector3f::Zero();  // metres
-  float intensity = 1.0f;             // irradiance factor at `reference_distance`
-  float reference_distance = 1.0f;    // metres, > 0
-  float spot_exponent = 1.0f;         // cos^e angular falloff around +z
-  float ambient = 0.05f;              // ambient term, fraction of albedo
+  float intensity = 1.0f;           // irradiance factor at `reference_distance`
+  float reference_distance = 1.0f;  // metres, > 0
+  float spot_exponent = 1.0f;       // cos^e angular falloff around +z
+  float ambient = 0.05f;            // ambient term, fraction of albedo
 };
 
 struct RenderOutput {

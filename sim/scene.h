@@ -10,9 +10,9 @@
 #include <opencv2/core.hpp>
 
 #include "core/camera.h"
-#include "io/yaml_writer.h"
 #include "core/mesh.h"
 #include "core/rigid3.h"
+#include "io/yaml_writer.h"
 #include "sim/renderer.h"
 
 namespace sdslam {
@@ -29,15 +29,20 @@ struct SceneInfo {
 const std::vector<SceneInfo>& ListScenes();
 const SceneInfo* FindScene(const std::string& name);
 
+// How the exploration scene loses the view: the lens covered, or the camera pulled out.
+enum class LostMode { kCover, kPullout };
+const char* LostModeName(LostMode m);  // cover | pullout
+bool ParseLostMode(const std::string& s, LostMode* m);
+
 struct SceneParams {
-  int level = 2;            // deformation level 0..4
+  int level = 2;  // deformation level 0..4
   uint64_t seed = 1;
   int frames = 300;
   double fps = 30;
-  double stretch = 0;       // mandala: weight of an extra non-isometric (stretching) wave, 0..1
-  int grid = 0;             // surface vertices along the longer side; 0 = scene default
-  std::string lost_mode = "cover";  // exploration: "cover" (lens covered) or "pullout"
-  cv::Mat texture;          // optional user texture (BGR) for the surface
+  double stretch = 0;  // mandala: weight of an extra non-isometric (stretching) wave, 0..1
+  int grid = 0;        // surface vertices along the longer side; 0 = scene default
+  LostMode lost_mode = LostMode::kCover;  // exploration: how the view is lost
+  cv::Mat texture;                        // optional user texture (BGR) for the surface
 };
 
 class Scene {

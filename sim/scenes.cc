@@ -1,11 +1,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/enum_names.h"
 #include "core/random.h"
 #include "sim/procedural.h"
 #include "sim/scene.h"
 
 namespace sdslam {
+
+const char* LostModeName(LostMode m) { return m == LostMode::kPullout ? "pullout" : "cover"; }
+
+bool ParseLostMode(const std::string& s, LostMode* m) {
+  return ParseByName(s, {LostMode::kCover, LostMode::kPullout}, LostModeName, m);
+}
 
 namespace {
 
@@ -60,7 +67,8 @@ class MandalaScene : public Scene {
     cam_phase_[3] = rng.Uniform(0, 2 * kPi);
     theta0_ = SlopeForAmplitude(amplitude_, 2 * kPi / wavelength_);
     nx_ = ny_ = p.grid > 0 ? p.grid : 101;
-    rest_ = MakeGridMesh(nx_, ny_, [](double u, double v) { return Eigen::Vector3d(u - 0.5, v - 0.5, 0); });
+    rest_ = MakeGridMesh(nx_, ny_,
+                         [](double u, double v) { return Eigen::Vector3d(u - 0.5, v - 0.5, 0); });
     texture_ = p.texture.empty() ? MakeMandalaTexture(p.seed, 2048) : p.texture;
   }
 
@@ -95,7 +103,10 @@ class MandalaScene : public Scene {
     int count = 0;
     for (int i = 0; i < n; ++i) {
       const double s = -s_max + i * h;
-      if (std::abs(s) <= 0.5 * wavelength_) { zmean += Z[i]; ++count; }
+      if (std::abs(s) <= 0.5 * wavelength_) {
+        zmean += Z[i];
+        ++count;
+      }
     }
     zmean /= count;
     const Eigen::Vector2d d(std::cos(direction_), std::sin(direction_)), dp(-d.y(), d.x());
@@ -113,7 +124,8 @@ class MandalaScene : public Scene {
       const double Zs = Z[j] * (1 - a) + Z[j + 1] * a - zmean;
       double z = Zs;
       if (p_.stretch > 0)
-        z += p_.stretch * amplitude_ * ramp * std::sin(ks * d2.dot(xy) - omega_s * t + stretch_phase_);
+        z += p_.stretch * amplitude_ * ramp *
+             std::sin(ks * d2.dot(xy) - omega_s * t + stretch_phase_);
       const Eigen::Vector2d pxy = d * Xs + dp * q;
       V->row(i) << pxy.x(), pxy.y(), z;
     }
@@ -234,14 +246,24 @@ class TissueScene : public Scene {
   TissueScene(Kind kind, const SceneParams& p) : kind_(kind), p_(p), relief_(p.seed * 5003 + 7) {
     Rng rng(p.seed * 7777 + static_cast<uint64_t>(kind) * 13 + 5);
     switch (kind) {
-      case kOrgan: width_ = 0.24; height_ = 0.18; break;
-      case kHeart: width_ = 0.16; height_ = 0.12; break;
-      case kExploration: width_ = 0.42; height_ = 0.22; break;
+      case kOrgan:
+        width_ = 0.24;
+        height_ = 0.18;
+        break;
+      case kHeart:
+        width_ = 0.16;
+        height_ = 0.12;
+        break;
+      case kExploration:
+        width_ = 0.42;
+        height_ = 0.22;
+        break;
     }
     const int nbumps = kind == kExploration ? 14 : 7;
     for (int i = 0; i < nbumps; ++i)
       bumps_.push_back({{rng.Uniform(-0.5, 0.5) * width_, rng.Uniform(-0.5, 0.5) * height_},
-                        rng.Uniform(-0.006, 0.009), rng.Uniform(0.015, 0.04)});
+                        rng.Uniform(-0.006, 0.009),
+                        rng.Uniform(0.015, 0.04)});
     if (kind == kHeart) bumps_.push_back({{0, 0}, 0.018, 0.04});  // the heart's dome
     // Deformation: breathing (organ, exploration) or beating (heart).
     static const double kBreath[5] = {0, 0.001, 0.002, 0.003, 0.004};
@@ -255,8 +277,12 @@ class TissueScene : public Scene {
     const double spacing = kind == kExploration ? 0.003 : 0.0022;
     const double longer = std::max(width_, height_);
     const int nlong = p.grid > 0 ? p.grid : static_cast<int>(std::round(longer / spacing)) + 1;
-    nx_ = width_ >= height_ ? nlong : std::max(2, static_cast<int>(std::round((nlong - 1) * width_ / height_)) + 1);
-    ny_ = width_ >= height_ ? std::max(2, static_cast<int>(std::round((nlong - 1) * height_ / width_)) + 1) : nlong;
+    nx_ = width_ >= height_
+              ? nlong
+              : std::max(2, static_cast<int>(std::round((nlong - 1) * width_ / height_)) + 1);
+    ny_ = width_ >= height_
+              ? std::max(2, static_cast<int>(std::round((nlong - 1) * height_ / width_)) + 1)
+              : nlong;
     rest_ = MakeGridMesh(nx_, ny_, [&](double u, double v) {
       const double x = (u - 0.5) * width_, y = (v - 0.5) * height_;
       return Eigen::Vector3d(x, y, -Height(x, y));
@@ -324,7 +350,8 @@ class TissueScene : public Scene {
       case kOrgan: {
         // Approaches to 4.5 cm and backs off to 9.5 cm (a 12 s cycle: at most 0.6 % scale
         // change a frame) while moving sideways.
-        const double dist = 0.07 - 0.025 * std::cos(2 * kPi * t / kApproachPeriod + 0.3 * cam_phase_[0]);
+        const double dist =
+            0.07 - 0.025 * std::cos(2 * kPi * t / kApproachPeriod + 0.3 * cam_phase_[0]);
         const double x = 0.03 * std::sin(2 * kPi * t / 10.0 + cam_phase_[1]);
         const double y = 0.02 * std::sin(2 * kPi * t / 7.0 + cam_phase_[2]);
         eye = {x, y, -dist - Height(x, y)};
@@ -346,11 +373,12 @@ class TissueScene : public Scene {
         // already-seen tissue. Knots in normalised time.
         const double tau = T > 0 ? t / T : 0;
         static const std::vector<Eigen::Vector3d> knots = {
-            {-0.14, 0.00, 0.070}, {-0.08, 0.02, 0.065}, {-0.02, -0.02, 0.075}, {0.04, 0.01, 0.070},
-            {0.10, -0.01, 0.068}, {0.02, 0.00, 0.080},  {-0.08, 0.01, 0.075},  {-0.12, -0.01, 0.068},
-            {-0.06, 0.02, 0.072}, {0.00, 0.00, 0.070},  {0.04, -0.02, 0.066}};
+            {-0.14, 0.00, 0.070}, {-0.08, 0.02, 0.065},  {-0.02, -0.02, 0.075},
+            {0.04, 0.01, 0.070},  {0.10, -0.01, 0.068},  {0.02, 0.00, 0.080},
+            {-0.08, 0.01, 0.075}, {-0.12, -0.01, 0.068}, {-0.06, 0.02, 0.072},
+            {0.00, 0.00, 0.070},  {0.04, -0.02, 0.066}};
         Eigen::Vector3d k = CatmullRom(knots, tau);
-        if (p_.lost_mode == "pullout" && LostAt(tau)) {
+        if (p_.lost_mode == LostMode::kPullout && LostAt(tau)) {
           const double f = (tau - 0.42) / 0.10;
           k.z() += 0.25 * std::sin(kPi * f);  // pulled out to ~0.3 m and back
         }
@@ -391,7 +419,8 @@ class TissueScene : public Scene {
   double ToolScale() const override { return 0.0025; }
 
   bool LensCovered(int frame) const override {
-    return kind_ == kExploration && p_.lost_mode == "cover" && frame >= lost_begin_ && frame < lost_end_;
+    return kind_ == kExploration && p_.lost_mode == LostMode::kCover && frame >= lost_begin_ &&
+           frame < lost_end_;
   }
 
   void Describe(YamlWriter* y) const override {
@@ -401,12 +430,14 @@ class TissueScene : public Scene {
     y->Value("height_m", height_);
     y->Ints("grid", {nx_, ny_});
     y->Value("bumps", static_cast<int>(bumps_.size()));
-    y->Value("texture", p_.texture.empty() ? "procedural tissue (seeded): reddish, faint vessels" : "user image");
+    y->Value("texture", p_.texture.empty() ? "procedural tissue (seeded): reddish, faint vessels"
+                                           : "user image");
     y->EndMap();
     y->BeginMap("deformation");
     y->Value("model", amplitude_ == 0 ? "rigid"
-                      : kind_ == kHeart ? "beating: periodic bulge with in-plane radial stretch (non-isometric)"
-                                        : "breathing: slow periodic bulge along the normal");
+                      : kind_ == kHeart
+                          ? "beating: periodic bulge with in-plane radial stretch (non-isometric)"
+                          : "breathing: slow periodic bulge along the normal");
     y->Value("level", p_.level);
     y->Value("amplitude_m", amplitude_);
     y->Value("period_s", period_);
@@ -429,7 +460,7 @@ class TissueScene : public Scene {
         break;
       case kExploration:
         y->Value("kind", "explore left to right, lose the view, return over seen tissue");
-        y->Value("lost_mode", p_.lost_mode);
+        y->Value("lost_mode", LostModeName(p_.lost_mode));
         y->Ints("lost_frames", {lost_begin_, lost_end_});
         y->Value("lost_frames_note", "[first, end): frames first .. end-1 show nothing usable");
         break;
@@ -456,10 +487,22 @@ class TissueScene : public Scene {
 
 const std::vector<SceneInfo>& ListScenes() {
   static const std::vector<SceneInfo> kScenes = {
-      {"mandala", "1 m hanging cloth with a colourful print, travelling waves (level 0 rigid .. 4 aggressive), camera at 0.6-0.9 m", 0, 2, 600},
-      {"organ", "low-texture wet tissue at 4-10 cm, light on the endoscope (brightness changes > 2x), gentle breathing", 0, 2, 1500},
-      {"heart", "beating tissue (periodic, non-isometric), almost static camera, a surgical tool enters and leaves", 1, 2, 800},
-      {"exploration", "long exploration over tissue, the view is lost for a stretch, then returns over seen tissue", 0, 1, 2400},
+      {"mandala",
+       "1 m hanging cloth with a colourful print, travelling waves (level 0 rigid .. 4 "
+       "aggressive), camera at 0.6-0.9 m",
+       0, 2, 600},
+      {"organ",
+       "low-texture wet tissue at 4-10 cm, light on the endoscope (brightness changes > 2x), "
+       "gentle breathing",
+       0, 2, 1500},
+      {"heart",
+       "beating tissue (periodic, non-isometric), almost static camera, a surgical tool enters and "
+       "leaves",
+       1, 2, 800},
+      {"exploration",
+       "long exploration over tissue, the view is lost for a stretch, then returns over seen "
+       "tissue",
+       0, 1, 2400},
   };
   return kScenes;
 }
@@ -474,7 +517,8 @@ std::unique_ptr<Scene> MakeScene(const std::string& name, const SceneParams& par
   if (name == "mandala") return std::make_unique<MandalaScene>(params);
   if (name == "organ") return std::make_unique<TissueScene>(TissueScene::kOrgan, params);
   if (name == "heart") return std::make_unique<TissueScene>(TissueScene::kHeart, params);
-  if (name == "exploration") return std::make_unique<TissueScene>(TissueScene::kExploration, params);
+  if (name == "exploration")
+    return std::make_unique<TissueScene>(TissueScene::kExploration, params);
   return nullptr;
 }
 

@@ -6,8 +6,8 @@
 #include <map>
 #include <sstream>
 
-#include "io/yaml_writer.h"
 #include "core/random.h"
+#include "io/yaml_writer.h"
 #include "sim/procedural.h"
 #include "sim/renderer.h"
 #include "sim/scene.h"
@@ -44,9 +44,8 @@ bool SceneOptions::Check(std::string* why) const {
     s << "grid " << grid << " out of range 3..1000 (or 0 for the scene default)";
   } else if (!(stretch >= 0) || stretch > 1) {
     s << "stretch " << stretch << " out of range 0..1";
-  } else if (lost_mode != "cover" && lost_mode != "pullout") {
-    s << "lost mode '" << lost_mode << "' is not cover or pullout";
-  } else if (!texture.empty() && (texture.type() != CV_8UC3 || texture.cols < 2 || texture.rows < 2)) {
+  } else if (!texture.empty() &&
+             (texture.type() != CV_8UC3 || texture.cols < 2 || texture.rows < 2)) {
     s << "texture must be an 8-bit colour image";
   }
   if (s.str().empty()) return true;
@@ -119,12 +118,13 @@ std::vector<std::pair<int, int>> UniqueEdges(const MatrixX3i& F) {
 }
 
 // Frustum culling: keep the triangles not entirely outside one side of the view.
-void CullTriangles(const std::vector<float>& pos_cam, const MatrixX3i& F, const Camera& cam, float near_m,
-                   std::vector<uint32_t>* indices) {
+void CullTriangles(const std::vector<float>& pos_cam, const MatrixX3i& F, const Camera& cam,
+                   float near_m, std::vector<uint32_t>* indices) {
   const size_t nv = pos_cam.size() / 3;
   std::vector<uint8_t> code(nv);
   const double hx = (0.5 * cam.width + 2) / cam.fx, hy = (0.5 * cam.height + 2) / cam.fy;
-  const double ox = (cam.cx - 0.5 * (cam.width - 1)) / cam.fx, oy = (cam.cy - 0.5 * (cam.height - 1)) / cam.fy;
+  const double ox = (cam.cx - 0.5 * (cam.width - 1)) / cam.fx,
+               oy = (cam.cy - 0.5 * (cam.height - 1)) / cam.fy;
   for (size_t i = 0; i < nv; ++i) {
     const double x = pos_cam[3 * i], y = pos_cam[3 * i + 1], z = pos_cam[3 * i + 2];
     uint8_t c = 0;
@@ -156,8 +156,8 @@ void ToFloats(const MatrixX3d& M, const Rigid3d& T, bool rotate_only, std::vecto
 }
 
 std::string BuildSequenceYaml(const SceneOptions& o, int level, int num_tracks, const Camera& cam,
-                              const Scene& scene, const std::vector<ToolPlan>& tools, const SynthesisSummary& stats,
-                              int msaa) {
+                              const Scene& scene, const std::vector<ToolPlan>& tools,
+                              const SynthesisSummary& stats, int msaa) {
   YamlWriter y;
   y.Comment("sdslam synthetic sequence (shared/spec/FORMATS.md v1). Units: metres, seconds.");
   y.Value("format_version", kFormatVersion);
@@ -191,7 +191,9 @@ std::string BuildSequenceYaml(const SceneOptions& o, int level, int num_tracks, 
   y.EndMap();
   y.BeginMap("light");
   const CameraLight l = scene.Light(0, scene.WorldFromCam(0));
-  y.Value("model", "point light with inverse-square falloff and cos^e spot around the optical axis; Blinn-Phong");
+  y.Value("model",
+          "point light with inverse-square falloff and cos^e spot around the optical axis; "
+          "Blinn-Phong");
   y.Value("attached_to_camera", o.scene != "mandala");
   y.Value("intensity", l.intensity);
   y.Value("reference_distance_m", l.reference_distance);
@@ -209,7 +211,8 @@ std::string BuildSequenceYaml(const SceneOptions& o, int level, int num_tracks, 
   y.BeginMap("noise");
   y.Value("sensor_sigma_grey", o.noise_sigma);
   y.Value("vignetting", o.vignetting);
-  y.Value("vignetting_model", "brightness x (1 - vignetting r^2), r = distance to the optical centre / half diagonal");
+  y.Value("vignetting_model",
+          "brightness x (1 - vignetting r^2), r = distance to the optical centre / half diagonal");
   y.EndMap();
   y.BeginMap("rendering");
   y.Value("renderer", "OSMesa (llvmpipe) OpenGL 3.3 core, offscreen");
@@ -218,8 +221,12 @@ std::string BuildSequenceYaml(const SceneOptions& o, int level, int num_tracks, 
   y.EndMap();
   y.BeginMap("tracks");
   y.Value("count", num_tracks);
-  y.Value("placement", "jittered grid in texture space; fixed triangle + barycentric coordinates of the rest mesh");
-  y.Value("visibility", "in image, in front, facing the camera, not hidden (|rendered depth - z| <= 1 % z), not on a tool");
+  y.Value(
+      "placement",
+      "jittered grid in texture space; fixed triangle + barycentric coordinates of the rest mesh");
+  y.Value("visibility",
+          "in image, in front, facing the camera, not hidden (|rendered depth - z| <= 1 % z), not "
+          "on a tool");
   y.EndMap();
   return y.str();
 }
@@ -261,8 +268,11 @@ Status SynthesizeSequence(const SceneOptions& o, SequenceSink* sink, const Progr
     MatrixX3d V, Vprev;
     for (int f = 0; f < o.frames; ++f) {
       scene->Deform(f / o.fps, &V);
-      stats.max_vertex_displacement_m = std::max(stats.max_vertex_displacement_m, (V - rest.V).rowwise().norm().maxCoeff());
-      if (f > 0) stats.max_vertex_speed_mps = std::max(stats.max_vertex_speed_mps, (V - Vprev).rowwise().norm().maxCoeff() * o.fps);
+      stats.max_vertex_displacement_m =
+          std::max(stats.max_vertex_displacement_m, (V - rest.V).rowwise().norm().maxCoeff());
+      if (f > 0)
+        stats.max_vertex_speed_mps =
+            std::max(stats.max_vertex_speed_mps, (V - Vprev).rowwise().norm().maxCoeff() * o.fps);
       for (size_t e = 0; e < edges.size(); ++e) {
         const double len = (V.row(edges[e].first) - V.row(edges[e].second)).norm();
         stats.max_edge_strain = std::max(stats.max_edge_strain, std::abs(len / rest_len[e] - 1));
@@ -280,7 +290,8 @@ Status SynthesizeSequence(const SceneOptions& o, SequenceSink* sink, const Progr
   seq.camera = cam;
   seq.rest_mesh = rest;
   seq.num_frames = o.frames;
-  seq.sequence_yaml = BuildSequenceYaml(o, sp.level, num_tracks, cam, *scene, tools, stats, renderer.msaa_samples());
+  seq.sequence_yaml = BuildSequenceYaml(o, sp.level, num_tracks, cam, *scene, tools, stats,
+                                        renderer.msaa_samples());
   SDSLAM_RETURN_IF_ERROR(sink->Begin(seq));
 
   const NoiseTable noise(o.seed);
@@ -329,7 +340,8 @@ Status SynthesizeSequence(const SceneOptions& o, SequenceSink* sink, const Progr
         it.indices = m->indices.data();
         it.num_triangles = static_cast<int>(m->indices.size() / 3);
         it.material.is_tool = true;
-        it.material.color = m == &shaft ? Eigen::Vector3f(0.62f, 0.60f, 0.58f) : Eigen::Vector3f(0.35f, 0.35f, 0.36f);
+        it.material.color = m == &shaft ? Eigen::Vector3f(0.62f, 0.60f, 0.58f)
+                                        : Eigen::Vector3f(0.35f, 0.35f, 0.36f);
         it.material.specular = 0.9f;
         it.material.shininess = 40;
         items.push_back(it);
@@ -346,7 +358,8 @@ Status SynthesizeSequence(const SceneOptions& o, SequenceSink* sink, const Progr
       out.depth.setTo(0);
       out.mask.setTo(0);
     }
-    noise.Apply(&out.bgr, o.noise_sigma, o.seed * 1000003ull + static_cast<uint64_t>(f) * 7919ull + 1);
+    noise.Apply(&out.bgr, o.noise_sigma,
+                o.seed * 1000003ull + static_cast<uint64_t>(f) * 7919ull + 1);
     if (cv::countNonZero(out.mask) > 0) ++stats.tool_frames;
     s.image = out.bgr;
     s.depth = out.depth;
@@ -369,7 +382,8 @@ Status SynthesizeSequence(const SceneOptions& o, SequenceSink* sink, const Progr
       bool vis = !covered_now && pc.z() > kNear && cam.InImage(row.uv) &&
                  FN.row(tr.face).dot(centre - p) > 0;
       if (vis) {
-        const int x = static_cast<int>(std::lround(row.uv.x())), y = static_cast<int>(std::lround(row.uv.y()));
+        const int x = static_cast<int>(std::lround(row.uv.x())),
+                  y = static_cast<int>(std::lround(row.uv.y()));
         const float d = out.depth.at<float>(y, x);
         vis = d > 0 && std::abs(d - pc.z()) <= 0.01 * pc.z() && out.mask.at<uchar>(y, x) == 0;
       }

@@ -8,16 +8,17 @@
 
 #include <opencv2/core.hpp>
 
-#include "io/sequence.h"
 #include "core/status.h"
+#include "io/sequence.h"
+#include "sim/scene.h"
 
 namespace sdslam {
 
 struct SceneOptions {
   std::string scene = "mandala";  // one of ListScenes()
-  int level = -1;                 // deformation level 0 (rigid) .. 4 (aggressive); -1 = scene default
-  int frames = 300;               // number of frames, >= 1
-  uint64_t seed = 1;              // every random choice derives from it
+  int level = -1;     // deformation level 0 (rigid) .. 4 (aggressive); -1 = scene default
+  int frames = 300;   // number of frames, >= 1
+  uint64_t seed = 1;  // every random choice derives from it
   int width = 640, height = 480;  // image size, pixels, 16..4096
   double fps = 30;                // frames per second, > 0
   int tools = -1;                 // surgical tools; -1 = scene default
@@ -27,9 +28,9 @@ struct SceneOptions {
   int msaa = 4;                   // multisample anti-aliasing samples for colour, 1..16
   int grid = 0;                   // surface mesh vertices along its longer side; 0 = scene default
   double stretch = 0;             // mandala: non-isometric stretching wave weight, 0..1
-  std::string lost_mode = "cover";  // exploration: how the view is lost: cover | pullout
-  cv::Mat texture;                // optional surface texture (BGR, CV_8UC3); empty = procedural
-  std::string texture_name;       // recorded in sequence.yaml when `texture` is set
+  LostMode lost_mode = LostMode::kCover;  // exploration: how the view is lost
+  cv::Mat texture;           // optional surface texture (BGR, CV_8UC3); empty = procedural
+  std::string texture_name;  // recorded in sequence.yaml when `texture` is set
 
   bool Check(std::string* why) const;
 };
@@ -48,7 +49,7 @@ struct SynthesisSummary {
 // Called after each frame with (frames done, total).
 using ProgressFn = std::function<void(int, int)>;
 
-Status SynthesizeSequence(const SceneOptions& options, SequenceSink* sink, const ProgressFn& progress,
-                          SynthesisSummary* summary);
+Status SynthesizeSequence(const SceneOptions& options, SequenceSink* sink,
+                          const ProgressFn& progress, SynthesisSummary* summary);
 
 }  // namespace sdslam

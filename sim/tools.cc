@@ -12,8 +12,8 @@ double SmoothStep(double x) {
   return x * x * (3 - 2 * x);
 }
 
-void AddQuad(ToolMesh* m, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-             const Eigen::Vector3d& d, const Rigid3d& T) {
+void AddQuad(ToolMesh* m, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+             const Eigen::Vector3d& c, const Eigen::Vector3d& d, const Rigid3d& T) {
   // Flat-shaded quad a-b-c-d (any winding; the renderer is two-sided).
   const Eigen::Vector3d n = (T.rotation * (b - a).cross(d - a)).normalized();
   const uint32_t base = static_cast<uint32_t>(m->positions.size() / 3);
@@ -28,8 +28,8 @@ void AddQuad(ToolMesh* m, const Eigen::Vector3d& a, const Eigen::Vector3d& b, co
 }
 
 // A box between z0 and z1 of half-widths (wx0, wy0) at z0 and (wx1, wy1) at z1, tool frame.
-void AddTaperedBox(ToolMesh* m, double z0, double z1, double wx0, double wy0, double wx1, double wy1,
-                   const Rigid3d& T) {
+void AddTaperedBox(ToolMesh* m, double z0, double z1, double wx0, double wy0, double wx1,
+                   double wy1, const Rigid3d& T) {
   Eigen::Vector3d p[8];
   for (int k = 0; k < 4; ++k) {
     const double sx = (k == 0 || k == 3) ? -1 : 1, sy = (k < 2) ? -1 : 1;
@@ -64,7 +64,8 @@ void AddCylinder(ToolMesh* m, double z0, double z1, double r, int sides, const R
   }
   // Cap at z1 (the tip end) as a fan.
   const uint32_t centre = static_cast<uint32_t>(m->positions.size() / 3);
-  const Eigen::Vector3d q = T * Eigen::Vector3d(0, 0, z1), nz = T.rotation * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d q = T * Eigen::Vector3d(0, 0, z1),
+                        nz = T.rotation * Eigen::Vector3d::UnitZ();
   for (int k = 0; k < 3; ++k) {
     m->positions.push_back(static_cast<float>(q[k]));
     m->normals.push_back(static_cast<float>(nz[k]));
@@ -92,7 +93,9 @@ std::vector<ToolPlan> PlanTools(int count, int frames, double scale_m, Rng* rng)
     // Staggered windows: tool k is in view for about 60 % of the sequence, shifted.
     const double span = 0.6, start = count > 1 ? 0.08 + 0.3 * k / (count - 1) : 0.15;
     t.enter_frame = static_cast<int>(std::round((start + rng->Uniform(-0.03, 0.03)) * frames));
-    t.leave_frame = std::min(frames - 1, static_cast<int>(std::round((start + span + rng->Uniform(-0.03, 0.03)) * frames)));
+    t.leave_frame =
+        std::min(frames - 1,
+                 static_cast<int>(std::round((start + span + rng->Uniform(-0.03, 0.03)) * frames)));
     if (t.leave_frame <= t.enter_frame + 4) t.leave_frame = std::min(frames - 1, t.enter_frame + 5);
     const int sides[3] = {0, 1, 2};
     t.side = sides[(rng->UniformInt(0, 2) + k) % 3];
@@ -111,24 +114,39 @@ bool BuildToolMesh(const ToolPlan& plan, int frame, const Camera& cam, double su
   *shaft = ToolMesh();
   *jaws = ToolMesh();
   if (frame < plan.enter_frame || frame > plan.leave_frame) return false;
-  const double tau = static_cast<double>(frame - plan.enter_frame) / std::max(1, plan.leave_frame - plan.enter_frame);
+  const double tau = static_cast<double>(frame - plan.enter_frame) /
+                     std::max(1, plan.leave_frame - plan.enter_frame);
   // Normalised image half-extents and the entry direction (outward, image plane).
   const double hx = 0.5 * cam.width / cam.fx, hy = 0.5 * cam.height / cam.fy;
   Eigen::Vector2d out_dir, along;
   switch (plan.side) {
-    case 0: out_dir = {-1, 0}; along = {0, hy}; break;
-    case 1: out_dir = {1, 0}; along = {0, hy}; break;
-    case 2: out_dir = {0, 1}; along = {hx, 0}; break;
-    default: out_dir = {0, -1}; along = {hx, 0}; break;
+    case 0:
+      out_dir = {-1, 0};
+      along = {0, hy};
+      break;
+    case 1:
+      out_dir = {1, 0};
+      along = {0, hy};
+      break;
+    case 2:
+      out_dir = {0, 1};
+      along = {hx, 0};
+      break;
+    default:
+      out_dir = {0, -1};
+      along = {hx, 0};
+      break;
   }
   const double extent = std::abs(out_dir.x()) > 0 ? hx : hy;
   const Eigen::Vector2d outside = out_dir * extent * 1.6 + along * plan.entry_offset;
   const Eigen::Vector2d inside = out_dir * extent * 0.25 + along * plan.entry_offset * 0.5;
   const double in = SmoothStep(tau / 0.2), out = SmoothStep((tau - 0.8) / 0.2);
   const double w = tau * 6.0;  // wandering while inside
-  const Eigen::Vector2d wander(0.35 * hx * std::sin(w + plan.phase), 0.3 * hy * std::sin(0.7 * w + 2 * plan.phase));
+  const Eigen::Vector2d wander(0.35 * hx * std::sin(w + plan.phase),
+                               0.3 * hy * std::sin(0.7 * w + 2 * plan.phase));
   const double inside_weight = in * (1 - out);
-  const Eigen::Vector2d tip_n = outside + (inside - outside) * inside_weight + wander * inside_weight;
+  const Eigen::Vector2d tip_n =
+      outside + (inside - outside) * inside_weight + wander * inside_weight;
   const double z = plan.depth_fraction * surface_distance_m;
   const Eigen::Vector3d tip(tip_n.x() * z, tip_n.y() * z, z);
   // The shaft comes from outside the view, towards the camera side: tool z axis = handle -> tip.
@@ -147,7 +165,8 @@ bool BuildToolMesh(const ToolPlan& plan, int frame, const Camera& cam, double su
   // Two jaws hinged at the tip, opening and closing.
   const double opening = 0.35 * (0.5 + 0.5 * std::sin(tau * 9 + plan.phase));
   for (int s : {-1, 1}) {
-    const Eigen::Matrix3d hinge = Eigen::AngleAxisd(s * opening, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d hinge =
+        Eigen::AngleAxisd(s * opening, Eigen::Vector3d::UnitX()).toRotationMatrix();
     const Rigid3d jaw = cam_from_tool * Rigid3d(hinge, Eigen::Vector3d(0, s * 0.35 * r, 0));
     AddTaperedBox(jaws, 0.0, plan.jaw_length_m, 0.8 * r, 0.3 * r, 0.35 * r, 0.12 * r, jaw);
   }
@@ -157,7 +176,8 @@ bool BuildToolMesh(const ToolPlan& plan, int frame, const Camera& cam, double su
 void DescribeTools(const std::vector<ToolPlan>& tools, YamlWriter* y) {
   y->BeginMap("tools");
   y->Value("count", static_cast<int>(tools.size()));
-  y->Value("model", "metallic shaft with a joint and two opening jaws; planned in the camera frame");
+  y->Value("model",
+           "metallic shaft with a joint and two opening jaws; planned in the camera frame");
   if (!tools.empty()) {
     y->BeginList("items");
     static const char* kSides[] = {"left", "right", "bottom", "top"};

@@ -13,6 +13,7 @@ add_executable(core_tests
   core/rigid3_test.cc
   io/calib_io_test.cc
   io/io_test.cc
+  io/sequence_test.cc
   core/metrics/scale_fit_test.cc
 )
 target_link_libraries(core_tests PRIVATE sdslam_core sdslam_io sdslam_test_util sdslam_flags)
@@ -22,6 +23,8 @@ add_executable(sim_tests
   sim/renderer_test.cc
   sim/scenes_test.cc
   sim/synthesize_test.cc
+  sim/procedural_test.cc
+  sim/tools_test.cc
 )
 target_link_libraries(sim_tests PRIVATE sdslam_sim sdslam_test_util sdslam_flags)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
@@ -33,6 +36,7 @@ add_executable(slam_tests
   slam/deformation/template_test.cc
   slam/deformation/banded_solver_test.cc
   slam/mapping/bspline_grid_test.cc
+  slam/mapping/views_surface_test.cc
   slam/mapping/nrsfm_test.cc
   slam/mapping/spline_warp_test.cc
   slam/mapping/template_builder_test.cc
@@ -60,7 +64,7 @@ add_executable(e2e_tests eval/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc
 target_link_libraries(e2e_tests PRIVATE sdslam_sim sdslam_cli sdslam_test_util sdslam_flags)
 gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/option_table_test.cc)
+add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/option_table_test.cc experiments/frame_source_test.cc)
 target_link_libraries(cli_tests PRIVATE sdslam_cli sdslam_test_util sdslam_flags)
 target_compile_definitions(cli_tests PRIVATE SDSLAM_BIN="$<TARGET_FILE:sdslam>")
 add_dependencies(cli_tests sdslam)
@@ -85,3 +89,7 @@ if(EXISTS ${SDSLAM_CHECKER} AND SYSTEM_PYTHON3)
     set_tests_properties(check_sequence_${name} PROPERTIES FIXTURES_REQUIRED seq_${name})
   endforeach()
 endif()
+
+# Every source formatted by .clang-format (skipped, and says so, where clang-format is absent).
+add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)

@@ -16,9 +16,11 @@ namespace sdslam::testing {
 // row-major m x n Jacobian. `plus(x, k, h, out)` moves x by h along tangent direction k
 // (nullptr: x[k] += h, the Euclidean case); `tangent` is the number of such directions.
 inline void ExpectJacobianMatchesCentralDifferences(
-    const std::function<bool(const std::vector<double>&, std::vector<double>*, std::vector<double>*)>& residuals,
+    const std::function<bool(const std::vector<double>&, std::vector<double>*,
+                             std::vector<double>*)>& residuals,
     const std::vector<double>& x, int m, int tangent, double tol, const std::string& what,
-    const std::function<void(const std::vector<double>&, int, double, std::vector<double>*)>& plus = nullptr,
+    const std::function<void(const std::vector<double>&, int, double, std::vector<double>*)>& plus =
+        nullptr,
     double h = 1e-6) {
   std::vector<double> r(m), J(static_cast<size_t>(m) * tangent);
   ASSERT_TRUE(residuals(x, &r, &J)) << what;
@@ -36,7 +38,8 @@ inline void ExpectJacobianMatchesCentralDifferences(
     ASSERT_TRUE(residuals(xm, &rm, nullptr)) << what;
     for (int i = 0; i < m; ++i) {
       const double numeric = (rp[i] - rm[i]) / (2 * h);
-      EXPECT_NEAR(J[static_cast<size_t>(i) * tangent + k], numeric, tol * std::max(1.0, std::abs(numeric)))
+      EXPECT_NEAR(J[static_cast<size_t>(i) * tangent + k], numeric,
+                  tol * std::max(1.0, std::abs(numeric)))
           << what << ": residual " << i << ", direction " << k;
     }
   }

@@ -22,8 +22,8 @@ MATCHER_P3(PoseNear, expected, max_angle_rad, max_translation, "") {
 // Vertices (#V x 3) within `tol` of `expected`, vertex by vertex.
 MATCHER_P2(VerticesNear, expected, tol, "") {
   if (arg.rows() != expected.rows() || arg.cols() != expected.cols()) {
-    *result_listener << "has " << arg.rows() << " x " << arg.cols() << " against " << expected.rows()
-                     << " x " << expected.cols();
+    *result_listener << "has " << arg.rows() << " x " << arg.cols() << " against "
+                     << expected.rows() << " x " << expected.cols();
     return false;
   }
   Eigen::Index worst = 0;

@@ -4,8 +4,8 @@
 
 namespace sdslam {
 
-PointTrackingMetrics ScorePointTracks(const std::vector<TrackInstance>& instances, const GroundTruthTracks& gt,
-                                      double survival_threshold_px) {
+PointTrackingMetrics ScorePointTracks(const std::vector<TrackInstance>& instances,
+                                      const GroundTruthTracks& gt, double survival_threshold_px) {
   PointTrackingMetrics m;
   long within[5] = {0, 0, 0, 0, 0};
   std::vector<double> errors;

@@ -103,7 +103,8 @@ ScaleFit FitScaleNrSlam(const PointList& P, const PointList& Q, const NrSlamScal
     std::vector<int> idx;
     for (int i = 0; i < n; ++i)
       if (r[i] <= limit) idx.push_back(i);
-    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return r[a] < r[b] || (r[a] == r[b] && a < b); });
+    std::sort(idx.begin(), idx.end(),
+              [&](int a, int b) { return r[a] < r[b] || (r[a] == r[b] && a < b); });
     idx.resize(std::max<size_t>(1, static_cast<size_t>(std::ceil(o.keep_fraction * idx.size()))));
     // Gauss-Newton on sum (zQ - s zP)^2: linear in s, one step lands on the minimum.
     double g = 0, H = 0;

@@ -9,22 +9,22 @@
 namespace sdslam {
 
 struct ScaleFit {
-  bool ok = false;    // false when there are too few points or the fit is degenerate
-  double scale = 0;   // Q ~ scale * P
-  double error_m = 0; // the protocol's per-frame error, metres
-  int n_used = 0;     // points in the error
-  int n_inliers = 0;  // points in the final scale fit
+  bool ok = false;     // false when there are too few points or the fit is degenerate
+  double scale = 0;    // Q ~ scale * P
+  double error_m = 0;  // the protocol's per-frame error, metres
+  int n_used = 0;      // points in the error
+  int n_inliers = 0;   // points in the final scale fit
 };
 
 struct SdDefSlamScaleOptions {
-  double inlier_sigmas = 2.5;   // inliers: residual < inlier_sigmas x robust std. dev.
-  int max_hypotheses = 500;     // scale hypotheses z(Q)/z(P) tried (evenly spread when more points)
+  double inlier_sigmas = 2.5;  // inliers: residual < inlier_sigmas x robust std. dev.
+  int max_hypotheses = 500;    // scale hypotheses z(Q)/z(P) tried (evenly spread when more points)
 };
 
 struct NrSlamScaleOptions {
-  double iqr_factor = 1.5;      // drop depth residuals above Q3 + iqr_factor x IQR
-  double keep_fraction = 0.9;   // then keep the best fraction
-  int iterations = 5;           // Gauss-Newton rounds (re-selecting the points each round)
+  double iqr_factor = 1.5;     // drop depth residuals above Q3 + iqr_factor x IQR
+  double keep_fraction = 0.9;  // then keep the best fraction
+  int iterations = 5;          // Gauss-Newton rounds (re-selecting the points each round)
 };
 
 using PointList = std::vector<Eigen::Vector3d>;

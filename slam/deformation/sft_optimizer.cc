@@ -10,6 +10,7 @@
 #include <set>
 
 #include "core/check.h"
+#include "core/enum_names.h"
 #include "slam/deformation/banded_solver.h"
 #include "slam/deformation/energies.h"
 
@@ -20,65 +21,56 @@ const char* BendingFormName(BendingForm b) {
 }
 
 bool ParseBendingForm(const std::string& s, BendingForm* b) {
-  for (BendingForm f : {BendingForm::kLength, BendingForm::kVector, BendingForm::kNone})
-    if (s == BendingFormName(f)) {
-      *b = f;
-      return true;
-    }
-  return false;
+  return ParseByName(s, {BendingForm::kLength, BendingForm::kVector, BendingForm::kNone},
+                     BendingFormName, b);
 }
 
 const char* SftSolverName(SftSolver s) { return s == SftSolver::kBanded ? "banded" : "ceres"; }
 
 bool ParseSftSolver(const std::string& s, SftSolver* out) {
-  for (SftSolver v : {SftSolver::kCeres, SftSolver::kBanded})
-    if (s == SftSolverName(v)) {
-      *out = v;
-      return true;
-    }
-  return false;
+  return ParseByName(s, {SftSolver::kCeres, SftSolver::kBanded}, SftSolverName, out);
 }
 
 const char* SftLinearSolverName(SftLinearSolver s) {
   switch (s) {
-    case SftLinearSolver::kCgnr: return "cgnr";
-    case SftLinearSolver::kDenseCholesky: return "dense-cholesky";
-    case SftLinearSolver::kSparseCholesky: break;
+    case SftLinearSolver::kCgnr:
+      return "cgnr";
+    case SftLinearSolver::kDenseCholesky:
+      return "dense-cholesky";
+    case SftLinearSolver::kSparseCholesky:
+      break;
   }
   return "sparse-cholesky";
 }
 
 bool ParseSftLinearSolver(const std::string& s, SftLinearSolver* out) {
-  for (SftLinearSolver v : {SftLinearSolver::kSparseCholesky, SftLinearSolver::kCgnr,
-                            SftLinearSolver::kDenseCholesky})
-    if (s == SftLinearSolverName(v)) {
-      *out = v;
-      return true;
-    }
-  return false;
+  return ParseByName(
+      s,
+      {SftLinearSolver::kSparseCholesky, SftLinearSolver::kCgnr, SftLinearSolver::kDenseCholesky},
+      SftLinearSolverName, out);
 }
 
 bool SftOptions::Check(std::string* why) const {
   bool thresholds_ok = !outlier_thresholds_px.empty();
   for (double t : outlier_thresholds_px) thresholds_ok = thresholds_ok && t > 0;
-  return CheckOption(reprojection_weight > 0, "sft.reprojection_weight must be > 0", why) &&
-         CheckOption(huber_px > 0, "sft.huber_px must be > 0", why) &&
-         CheckOption(stretch_weight >= 0 && bending_weight >= 0 && rest_weight >= 0 &&
-                         drift_weight >= 0,
-                     "sft term weights (stretch, bending, rest, drift) must be >= 0", why) &&
+  return CheckOption(reprojection_weight > 0, "reprojection_weight must be > 0", why) &&
+         CheckOption(huber_px > 0, "huber_px must be > 0", why) &&
+         CheckOption(
+             stretch_weight >= 0 && bending_weight >= 0 && rest_weight >= 0 && drift_weight >= 0,
+             "term weights (stretch, bending, rest, drift) must be >= 0", why) &&
          CheckOption(camera_prior.allFinite() && (camera_prior.array() >= 0).all(),
-                     "sft.camera_prior weights must be >= 0", why) &&
-         CheckOption(rings >= 0 && rings <= 10, "sft.rings must be in [0, 10]", why) &&
-         CheckOption(thresholds_ok, "sft.outlier_thresholds_px needs at least one round, each > 0",
+                     "camera_prior weights must be >= 0", why) &&
+         CheckOption(rings >= 0 && rings <= 10, "rings must be in [0, 10]", why) &&
+         CheckOption(thresholds_ok, "outlier_thresholds_px needs at least one round, each > 0",
                      why) &&
-         CheckOption(iterations_per_round >= 1, "sft.iterations_per_round must be >= 1", why) &&
-         CheckOption(restart_blend >= 0 && restart_blend <= 1, "sft.restart_blend must be in [0, 1]",
+         CheckOption(iterations_per_round >= 1, "iterations_per_round must be >= 1", why) &&
+         CheckOption(restart_blend >= 0 && restart_blend <= 1, "restart_blend must be in [0, 1]",
                      why) &&
-         CheckOption(restart_iterations >= 1, "sft.restart_iterations must be >= 1", why) &&
-         CheckOption(restart_score_cap_px > 0, "sft.restart_score_cap_px must be > 0", why) &&
+         CheckOption(restart_iterations >= 1, "restart_iterations must be >= 1", why) &&
+         CheckOption(restart_score_cap_px > 0, "restart_score_cap_px must be > 0", why) &&
          CheckOption(function_tolerance > 0 && function_tolerance < 1,
-                     "sft.function_tolerance must be in (0, 1)", why) &&
-         CheckOption(num_threads >= 1, "sft.num_threads must be >= 1", why);
+                     "function_tolerance must be in (0, 1)", why) &&
+         CheckOption(num_threads >= 1, "num_threads must be >= 1", why);
 }
 
 namespace {
@@ -469,8 +461,8 @@ class BandedProblem {
   Eigen::Matrix<double, 6, 6> C_saved_;
   Eigen::VectorXd a_saved_;
   Eigen::Matrix<double, 6, 1> c_saved_;
-  std::vector<int> col_;                 // per term: first column of each block in J_
-  std::vector<double> J_, H_, g_;        // per term: Jacobian, J^T J (upper), J^T r
+  std::vector<int> col_;           // per term: first column of each block in J_
+  std::vector<double> J_, H_, g_;  // per term: Jacobian, J^T J (upper), J^T r
 };
 
 }  // namespace
@@ -581,8 +573,7 @@ double ConsensusScore(const Template& tmpl, const std::vector<EmbeddedPoint>& po
                       const Rigid3d& T, const MatrixX3d& X, double cap_px) {
   double score = 0;
   for (const SftObservation& ob : obs) {
-    if (ob.point < 0 || ob.point >= static_cast<int>(points.size()) ||
-        points[ob.point].face < 0)
+    if (ob.point < 0 || ob.point >= static_cast<int>(points.size()) || points[ob.point].face < 0)
       continue;
     const double e = ReprojectionErrorPx(tmpl, points[ob.point], camera, T, X, ob.uv);
     score += std::isfinite(e) ? std::min(e * e, cap_px * cap_px) : cap_px * cap_px;

@@ -85,7 +85,7 @@ struct SftSummary {
   int free_nodes = 0;
   double time_ms = 0;
   double rms_reprojection_px = 0;  // over the final inliers
-  bool restarted = false;  // the second start (restart_blend) won
+  bool restarted = false;          // the second start (restart_blend) won
 };
 
 // Optimises cam_from_world and the free nodes of X (world positions, #V x 3) for one frame.

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include <Eigen/Sparse>
 #include <ceres/ceres.h>
+#include <Eigen/Sparse>
 
 #include "slam/deformation/energies.h"
 

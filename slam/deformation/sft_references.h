@@ -18,8 +18,8 @@ namespace sdslam {
 
 struct TemplateFloor {
   bool ok = false;
-  MatrixX3d X;        // #V x 3, world frame: the best node positions
-  double rms_m = 0;   // RMS distance of the fitted points to the true ones, metres
+  MatrixX3d X;       // #V x 3, world frame: the best node positions
+  double rms_m = 0;  // RMS distance of the fitted points to the true ones, metres
 };
 
 // The node positions that best fit the true world positions `p_in_world[i]` of the embedded

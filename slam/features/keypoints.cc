@@ -1,5 +1,7 @@
 #include "slam/features/keypoints.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -9,17 +11,13 @@
 namespace sdslam {
 
 bool KeypointOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (max_points < 0) return fail("keypoints: max points must be >= 0");
-  if (fast_threshold < 1 || fast_threshold > 200) return fail("keypoints: FAST threshold out of range 1..200");
-  if (border < 3) return fail("keypoints: border must be >= 3 pixels");
-  if (!(min_distance >= 1)) return fail("keypoints: min distance must be >= 1 pixel");
-  if (buckets < 1 || buckets > 64) return fail("keypoints: buckets out of range 1..64");
-  if (mask_margin < 0) return fail("keypoints: mask margin must be >= 0");
-  return true;
+  return CheckOption(max_points >= 0, "max_points must be >= 0", why) &&
+         CheckOption(fast_threshold >= 1 && fast_threshold <= 200,
+                     "fast_threshold must be in 1..200", why) &&
+         CheckOption(border >= 3, "border must be >= 3 pixels", why) &&
+         CheckOption(min_distance >= 1, "min_distance must be >= 1 pixel", why) &&
+         CheckOption(buckets >= 1 && buckets <= 64, "buckets must be in 1..64", why) &&
+         CheckOption(mask_margin >= 0, "mask_margin must be >= 0", why);
 }
 
 std::vector<Eigen::Vector2d> DetectKeypoints(const cv::Mat& gray8, const cv::Mat& mask,
@@ -75,7 +73,8 @@ std::vector<Eigen::Vector2d> DetectKeypoints(const cv::Mat& gray8, const cv::Mat
     if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
     return a.pt.x < b.pt.x;
   });
-  const int per_bucket = std::max(1, (o.max_points + o.buckets * o.buckets - 1) / (o.buckets * o.buckets));
+  const int per_bucket =
+      std::max(1, (o.max_points + o.buckets * o.buckets - 1) / (o.buckets * o.buckets));
   std::vector<int> in_bucket(static_cast<size_t>(o.buckets) * o.buckets, 0);
   // Two passes: first at most per_bucket per bucket (spread), then the strongest of the rest.
   for (int pass = 0; pass < 2 && static_cast<int>(out.size()) < o.max_points; ++pass) {

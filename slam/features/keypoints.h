@@ -12,12 +12,12 @@
 namespace sdslam {
 
 struct KeypointOptions {
-  int max_points = 150;       // new keypoints per keyframe at most
-  int fast_threshold = 12;    // FAST intensity threshold; halved (down to 3) while too few are found
-  int border = 16;            // pixels kept free at the image border (patch + pyramid margin)
-  double min_distance = 12;   // pixels from any existing point and from each other
-  int buckets = 8;            // buckets per side; each keeps its strongest corners
-  int mask_margin = 8;        // pixels of dilation of the occluder mask
+  int max_points = 150;      // new keypoints per keyframe at most
+  int fast_threshold = 12;   // FAST intensity threshold; halved (down to 3) while too few are found
+  int border = 16;           // pixels kept free at the image border (patch + pyramid margin)
+  double min_distance = 12;  // pixels from any existing point and from each other
+  int buckets = 8;           // buckets per side; each keeps its strongest corners
+  int mask_margin = 8;       // pixels of dilation of the occluder mask
   bool Check(std::string* why) const;
 };
 

@@ -1,5 +1,7 @@
 #include "slam/mapping/isometric_refine.h"
 
+#include "core/check.h"
+
 #include "slam/mapping/shape_from_normals.h"
 
 #include <ceres/ceres.h>
@@ -13,17 +15,12 @@
 namespace sdslam {
 
 bool IsometricRefineOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (neighbours < 2 || neighbours > 64) return fail("isometric refinement: neighbours out of range 2..64");
-  if (iterations < 1) return fail("isometric refinement: iterations must be >= 1");
-  if (!(huber >= 0)) return fail("isometric refinement: huber threshold must be >= 0");
-  if (!(max_point_rms > 0)) return fail("isometric refinement: max point rms must be > 0");
-  if (max_points < 10) return fail("isometric refinement: max points must be >= 10");
-  if (!(start_pull >= 0)) return fail("isometric refinement: start pull must be >= 0");
-  return true;
+  return CheckOption(neighbours >= 2 && neighbours <= 64, "neighbours must be in 2..64", why) &&
+         CheckOption(iterations >= 1, "iterations must be >= 1", why) &&
+         CheckOption(huber >= 0, "huber must be >= 0", why) &&
+         CheckOption(max_point_rms > 0, "max_point_rms must be > 0", why) &&
+         CheckOption(max_points >= 10, "max_points must be >= 10", why) &&
+         CheckOption(start_pull >= 0, "start_pull must be >= 0", why);
 }
 
 std::vector<std::pair<int, int>> NearestNeighbourEdges(const std::vector<Eigen::Vector2d>& points,
@@ -138,7 +135,8 @@ IsometricRefineSummary RefineAll(const std::vector<std::vector<Eigen::Vector2d>>
       for (double d : dv) valid = valid && d > 0 && std::isfinite(d);
     }
     if (!valid) {
-      s.message = "isometric refinement: initial depths must be positive, one per point and keyframe";
+      s.message =
+          "isometric refinement: initial depths must be positive, one per point and keyframe";
       return s;
     }
   }
@@ -179,7 +177,8 @@ IsometricRefineSummary RefineAll(const std::vector<std::vector<Eigen::Vector2d>>
   int anchor = 0;
   for (int i = 1; i < N; ++i)
     if ((x[0][i] - centroid).squaredNorm() < (x[0][anchor] - centroid).squaredNorm()) anchor = i;
-  if (problem.HasParameterBlock(&logd[0][anchor])) problem.SetParameterBlockConstant(&logd[0][anchor]);
+  if (problem.HasParameterBlock(&logd[0][anchor]))
+    problem.SetParameterBlockConstant(&logd[0][anchor]);
   // A weak pull of every log-depth toward its start (the shift that the held point leaves
   // free is the same for all, so this pull does not fight the scale gauge).
   std::vector<double> start_logd;
@@ -188,7 +187,8 @@ IsometricRefineSummary RefineAll(const std::vector<std::vector<Eigen::Vector2d>>
     for (int v = 0; v < V; ++v)
       for (int i = 0; i < N; ++i) {
         if (v == 0 && i == anchor) continue;
-        problem.AddResidualBlock(new StartPullCost(start_logd[v * N + i], o.start_pull), nullptr, &logd[v][i]);
+        problem.AddResidualBlock(new StartPullCost(start_logd[v * N + i], o.start_pull), nullptr,
+                                 &logd[v][i]);
       }
   }
   // Relative change of each edge per view, for the summary and the per-point gate.
@@ -199,9 +199,11 @@ IsometricRefineSummary RefineAll(const std::vector<std::vector<Eigen::Vector2d>>
     if (point_n) point_n->assign(N, 0);
     for (size_t e = 0; e < edges.size(); ++e) {
       const auto [i, j] = edges[e];
-      const double l0 = (std::exp(logd[0][i]) * Ray(x[0][i]) - std::exp(logd[0][j]) * Ray(x[0][j])).norm();
+      const double l0 =
+          (std::exp(logd[0][i]) * Ray(x[0][i]) - std::exp(logd[0][j]) * Ray(x[0][j])).norm();
       for (int v = 1; v < V; ++v) {
-        const double l = (std::exp(logd[v][i]) * Ray(x[v][i]) - std::exp(logd[v][j]) * Ray(x[v][j])).norm();
+        const double l =
+            (std::exp(logd[v][i]) * Ray(x[v][i]) - std::exp(logd[v][j]) * Ray(x[v][j])).norm();
         const double r = l0 > 0 ? (l - l0) / l0 : 0;
         sse += r * r;
         ++n;
@@ -243,7 +245,8 @@ IsometricRefineSummary RefineAll(const std::vector<std::vector<Eigen::Vector2d>>
   for (int i = 0; i < N; ++i) {
     const bool good = point_n[i] > 0 && std::sqrt(point_sse[i] / point_n[i]) <= o.max_point_rms;
     bool finite = true;
-    for (int v = 0; v < V; ++v) finite = finite && std::isfinite((*depths)[v][i]) && (*depths)[v][i] > 0;
+    for (int v = 0; v < V; ++v)
+      finite = finite && std::isfinite((*depths)[v][i]) && (*depths)[v][i] > 0;
     (*point_ok)[i] = good && finite;
     if ((*point_ok)[i]) ++s.good_points;
   }
@@ -257,8 +260,9 @@ IsometricRefineSummary RefineAll(const std::vector<std::vector<Eigen::Vector2d>>
   if (s.good_points < 4) {
     depths->clear();
     point_ok->clear();
-    s.message = "isometric refinement: no consistent isometric shape (" + std::to_string(s.good_points) +
-                " points within " + std::to_string(o.max_point_rms) + ")";
+    s.message = "isometric refinement: no consistent isometric shape (" +
+                std::to_string(s.good_points) + " points within " +
+                std::to_string(o.max_point_rms) + ")";
     return s;
   }
   s.ok = true;
@@ -304,7 +308,8 @@ IsometricRefineSummary RefineIsometric(const std::vector<std::vector<Eigen::Vect
   const int N = x.empty() ? 0 : static_cast<int>(x[0].size());
   bool same = true;
   for (const auto& xv : x) same = same && static_cast<int>(xv.size()) == N;
-  if (!same || N <= o.max_points || x.size() < 2) return RefineAll(x, initial_depths, o, depths, point_ok);
+  if (!same || N <= o.max_points || x.size() < 2)
+    return RefineAll(x, initial_depths, o, depths, point_ok);
   // Solved on an even subset; every view's depths at the other points from a smooth surface
   // through the subset's (over that view's image).
   const auto t0 = std::chrono::steady_clock::now();
@@ -315,7 +320,8 @@ IsometricRefineSummary RefineIsometric(const std::vector<std::vector<Eigen::Vect
     for (int i : subset) xs[v].push_back(x[v][i]);
   for (size_t v = 0; v < initial_depths.size(); ++v)
     for (int i : subset)
-      init[v].push_back(initial_depths[v].size() == static_cast<size_t>(N) ? initial_depths[v][i] : 1.0);
+      init[v].push_back(initial_depths[v].size() == static_cast<size_t>(N) ? initial_depths[v][i]
+                                                                           : 1.0);
   std::vector<std::vector<double>> ds;
   std::vector<bool> ok_s;
   IsometricRefineSummary s = RefineAll(xs, init, o, &ds, &ok_s);
@@ -357,7 +363,8 @@ IsometricRefineSummary RefineIsometric(const std::vector<std::vector<Eigen::Vect
     if (!in_subset[i]) {
       int nearest = 0;
       for (size_t q = 1; q < subset.size(); ++q)
-        if ((x[0][subset[q]] - x[0][i]).squaredNorm() < (x[0][subset[nearest]] - x[0][i]).squaredNorm())
+        if ((x[0][subset[q]] - x[0][i]).squaredNorm() <
+            (x[0][subset[nearest]] - x[0][i]).squaredNorm())
           nearest = static_cast<int>(q);
       (*point_ok)[i] = ok_s[nearest];
     }

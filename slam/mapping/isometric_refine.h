@@ -27,15 +27,15 @@
 namespace sdslam {
 
 struct IsometricRefineOptions {
-  int neighbours = 8;        // k of the k-nearest-neighbour graph in the reference image
+  int neighbours = 8;   // k of the k-nearest-neighbour graph in the reference image
   int iterations = 15;  // Levenberg-Marquardt iterations at most (most of the gain: the first 10)
   // Huber threshold on the log edge-length ratio, 0 for plain least squares (the default): a
   // robust loss caps the cost of the few edges to a held point, so that shrinking every other
   // depth toward zero (a tiny, perfectly isometric copy) becomes a cheap wrong minimum.
   double huber = 0;
   double max_point_rms = 0.03;  // points whose edges' RMS relative change exceeds this fail
-  int max_points = 100;   // solved on an even subset of this many; the others interpolated
-  double start_pull = 0;  // weight of a pull of each log-depth toward its start (0: none)
+  int max_points = 100;         // solved on an even subset of this many; the others interpolated
+  double start_pull = 0;        // weight of a pull of each log-depth toward its start (0: none)
   bool Check(std::string* why) const;
 };
 
@@ -43,7 +43,7 @@ struct IsometricRefineSummary {
   bool ok = false;
   std::string message;
   int points = 0, views = 0, edges = 0, iterations = 0;
-  int good_points = 0;              // points within max_point_rms
+  int good_points = 0;                    // points within max_point_rms
   double initial_rms = 0, final_rms = 0;  // RMS relative edge-length change
   double ms = 0;
 };

@@ -1,5 +1,7 @@
 #include "slam/mapping/nrsfm.h"
 
+#include "core/check.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -8,17 +10,12 @@
 namespace sdslam {
 
 bool NrsfmOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (!(k_range > 0)) return fail("k range must be > 0");
-  if (starts_per_side < 1) return fail("starts per side must be >= 1");
-  if (iterations < 1) return fail("iterations must be >= 1");
-  if (refine_starts < 1) return fail("refine starts must be >= 1");
-  if (!(max_residual > 0)) return fail("max residual must be > 0");
-  if (!(max_uncertainty > 0)) return fail("max uncertainty must be > 0");
-  return true;
+  return CheckOption(k_range > 0, "k_range must be > 0", why) &&
+         CheckOption(starts_per_side >= 1, "starts_per_side must be >= 1", why) &&
+         CheckOption(iterations >= 1, "iterations must be >= 1", why) &&
+         CheckOption(refine_starts >= 1, "refine_starts must be >= 1", why) &&
+         CheckOption(max_residual > 0, "max_residual must be > 0", why) &&
+         CheckOption(max_uncertainty > 0, "max_uncertainty must be > 0", why);
 }
 
 namespace {
@@ -76,8 +73,9 @@ AffineK OtherKMap(const Eigen::Matrix2d& J, const Eigen::Vector2d& hxx, const Ei
   return r;
 }
 
-Eigen::Vector2d ResidualsWithOtherK(const Eigen::Vector2d& x, const Eigen::Vector2d& k, const Eigen::Vector2d& y,
-                                    const Eigen::Matrix2d& J, const Eigen::Vector2d& k2) {
+Eigen::Vector2d ResidualsWithOtherK(const Eigen::Vector2d& x, const Eigen::Vector2d& k,
+                                    const Eigen::Vector2d& y, const Eigen::Matrix2d& J,
+                                    const Eigen::Vector2d& k2) {
   const Eigen::Matrix2d g1 = Metric(x, k), g2 = J.transpose() * Metric(y, k2) * J;
   // g1 = r g2 for some r > 0: the two cross-ratios vanish. Normalised by the magnitudes so
   // that residuals compare across points.
@@ -88,8 +86,9 @@ Eigen::Vector2d ResidualsWithOtherK(const Eigen::Vector2d& x, const Eigen::Vecto
 }
 
 // The residuals of ResidualsWithOtherK and their analytic derivatives with respect to k.
-Eigen::Vector2d ResidualsAndJacobian(const Eigen::Vector2d& x, const Eigen::Vector2d& k, const Eigen::Vector2d& y,
-                                     const Eigen::Matrix2d& J, const AffineK& other, Eigen::Matrix2d* D) {
+Eigen::Vector2d ResidualsAndJacobian(const Eigen::Vector2d& x, const Eigen::Vector2d& k,
+                                     const Eigen::Vector2d& y, const Eigen::Matrix2d& J,
+                                     const AffineK& other, Eigen::Matrix2d* D) {
   const Eigen::Vector2d k2 = other(k);
   // d Metric / d k_c at (x, k), as symmetric 2x2 matrices.
   auto dmetric = [](const Eigen::Vector2d& p, const Eigen::Vector2d& kk, int c) {
@@ -103,13 +102,17 @@ Eigen::Vector2d ResidualsAndJacobian(const Eigen::Vector2d& x, const Eigen::Vect
   };
   const Eigen::Matrix2d g1 = Metric(x, k), g2 = J.transpose() * Metric(y, k2) * J;
   const double n1 = g1.norm(), n2 = g2.norm(), s = n1 * n2 + 1e-12;
-  const double a = g1(0, 0) * g2(0, 1) - g1(0, 1) * g2(0, 0), b = g1(0, 0) * g2(1, 1) - g1(1, 1) * g2(0, 0);
-  const Eigen::Matrix2d e0 = J.transpose() * dmetric(y, k2, 0) * J, e1 = J.transpose() * dmetric(y, k2, 1) * J;
+  const double a = g1(0, 0) * g2(0, 1) - g1(0, 1) * g2(0, 0),
+               b = g1(0, 0) * g2(1, 1) - g1(1, 1) * g2(0, 0);
+  const Eigen::Matrix2d e0 = J.transpose() * dmetric(y, k2, 0) * J,
+                        e1 = J.transpose() * dmetric(y, k2, 1) * J;
   for (int c = 0; c < 2; ++c) {
     const Eigen::Matrix2d d1 = dmetric(x, k, c);
     const Eigen::Matrix2d d2 = other.M(0, c) * e0 + other.M(1, c) * e1;
-    const double da = d1(0, 0) * g2(0, 1) + g1(0, 0) * d2(0, 1) - d1(0, 1) * g2(0, 0) - g1(0, 1) * d2(0, 0);
-    const double db = d1(0, 0) * g2(1, 1) + g1(0, 0) * d2(1, 1) - d1(1, 1) * g2(0, 0) - g1(1, 1) * d2(0, 0);
+    const double da =
+        d1(0, 0) * g2(0, 1) + g1(0, 0) * d2(0, 1) - d1(0, 1) * g2(0, 0) - g1(0, 1) * d2(0, 0);
+    const double db =
+        d1(0, 0) * g2(1, 1) + g1(0, 0) * d2(1, 1) - d1(1, 1) * g2(0, 0) - g1(1, 1) * d2(0, 0);
     const double dn1 = n1 > 0 ? (g1.array() * d1.array()).sum() / n1 : 0;
     const double dn2 = n2 > 0 ? (g2.array() * d2.array()).sum() / n2 : 0;
     const double ds = dn1 * n2 + n1 * dn2;
@@ -120,10 +123,10 @@ Eigen::Vector2d ResidualsAndJacobian(const Eigen::Vector2d& x, const Eigen::Vect
 
 }  // namespace
 
-Eigen::Vector2d IsometryResidualsJacobian(const Eigen::Vector2d& x, const Eigen::Vector2d& k, const Eigen::Vector2d& y,
-                                          const Eigen::Matrix2d& J, const Eigen::Vector2d& hxx,
-                                          const Eigen::Vector2d& hxy, const Eigen::Vector2d& hyy,
-                                          Eigen::Matrix2d* D) {
+Eigen::Vector2d IsometryResidualsJacobian(const Eigen::Vector2d& x, const Eigen::Vector2d& k,
+                                          const Eigen::Vector2d& y, const Eigen::Matrix2d& J,
+                                          const Eigen::Vector2d& hxx, const Eigen::Vector2d& hxy,
+                                          const Eigen::Vector2d& hyy, Eigen::Matrix2d* D) {
   return ResidualsAndJacobian(x, k, y, J, OtherKMap(J, hxx, hxy, hyy), D);
 }
 

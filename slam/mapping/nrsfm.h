@@ -41,7 +41,7 @@ struct NrsfmPoint {
   Eigen::Vector3d normal =
       Eigen::Vector3d::UnitZ();  // unit, camera frame of the reference, facing it
   double residual = 0;           // RMS of the equations at the solution
-  double uncertainty = 0;  // standard deviation of k along its worst direction
+  double uncertainty = 0;        // standard deviation of k along its worst direction
 };
 
 struct NrsfmSummary {

@@ -1,5 +1,7 @@
 #include "slam/mapping/shape_from_normals.h"
 
+#include "core/check.h"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -9,7 +11,8 @@ namespace sdslam {
 namespace {
 
 // Solves (A + eps I) x = b by LDLT; false when the factorisation fails.
-bool SolveRegularised(Eigen::MatrixXd* A, const Eigen::VectorXd& b, double eps, Eigen::VectorXd* x) {
+bool SolveRegularised(Eigen::MatrixXd* A, const Eigen::VectorXd& b, double eps,
+                      Eigen::VectorXd* x) {
   A->diagonal().array() += eps;
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(*A);
   if (ldlt.info() != Eigen::Success) return false;
@@ -20,14 +23,10 @@ bool SolveRegularised(Eigen::MatrixXd* A, const Eigen::VectorXd& b, double eps, 
 }  // namespace
 
 bool ShapeFromNormalsOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (grid < 1 || grid > 64) return fail("shape-from-normals grid out of range 1..64");
-  if (!(smoothness > 0)) return fail("shape-from-normals smoothness must be > 0");
-  if (min_points < 3) return fail("min points must be >= 3");
-  return true;
+  return CheckOption(grid >= 1 && grid <= 64, "grid must be in 1..64", why) &&
+         CheckOption(smoothness > 0, "smoothness must be > 0", why) &&
+         CheckOption(min_points >= 3, "min_points must be >= 3", why) &&
+         CheckOption(robust_rounds >= 0, "robust_rounds must be >= 0", why);
 }
 
 ShapeFromNormalsSummary DepthSurface::Fit(const std::vector<Eigen::Vector2d>& points,
@@ -52,7 +51,8 @@ ShapeFromNormalsSummary DepthSurface::Fit(const std::vector<Eigen::Vector2d>& po
   }
   const double extent = grid_.extent();
   const int m = grid_.num_controls();
-  const Eigen::MatrixXd R = o.smoothness * points.size() * grid_.BendingEnergy() / (extent * extent);
+  const Eigen::MatrixXd R =
+      o.smoothness * points.size() * grid_.BendingEnergy() / (extent * extent);
   // Iteratively reweighted least squares (Cauchy weights on each point's gradient residual):
   // NRSfM from noisy warps leaves some normals far off (the other root of the equations), and
   // a plain least-squares fit would tilt the whole surface toward them.
@@ -120,7 +120,8 @@ ShapeFromNormalsSummary DepthSurface::FitToDepths(const std::vector<Eigen::Vecto
     return s;
   }
   if (points.size() != depths.size() || static_cast<int>(points.size()) < o.min_points) {
-    s.message = "too few points with depths for a surface fit (" + std::to_string(points.size()) + ")";
+    s.message =
+        "too few points with depths for a surface fit (" + std::to_string(points.size()) + ")";
     return s;
   }
   for (double d : depths)
@@ -154,7 +155,8 @@ ShapeFromNormalsSummary DepthSurface::FitToDepths(const std::vector<Eigen::Vecto
   }
   offset_ = 0;
   double sse = 0;
-  for (size_t i = 0; i < points.size(); ++i) sse += std::pow(LogDepth(points[i]) - std::log(depths[i]), 2);
+  for (size_t i = 0; i < points.size(); ++i)
+    sse += std::pow(LogDepth(points[i]) - std::log(depths[i]), 2);
   s.rms_gradient_residual = std::sqrt(sse / points.size());  // here: RMS log-depth residual
   s.ok = true;
   return s;

@@ -1,5 +1,7 @@
 #include "slam/mapping/spline_warp.h"
 
+#include "core/check.h"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -7,16 +9,11 @@
 namespace sdslam {
 
 bool WarpOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (grid < 1 || grid > 64) return fail("warp grid out of range 1..64");
-  if (!(smoothness > 0)) return fail("warp smoothness must be > 0");
-  if (robust_iterations < 1) return fail("robust iterations must be >= 1");
-  if (!(huber_px > 0)) return fail("huber threshold must be > 0");
-  if (min_points < 3) return fail("min points must be >= 3");
-  return true;
+  return CheckOption(grid >= 1 && grid <= 64, "grid must be in 1..64", why) &&
+         CheckOption(smoothness > 0, "smoothness must be > 0", why) &&
+         CheckOption(robust_iterations >= 1, "robust_iterations must be >= 1", why) &&
+         CheckOption(huber_px > 0, "huber_px must be > 0", why) &&
+         CheckOption(min_points >= 3, "min_points must be >= 3", why);
 }
 
 WarpFitSummary SplineWarp::Fit(const std::vector<Eigen::Vector2d>& src,

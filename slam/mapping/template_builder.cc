@@ -1,5 +1,7 @@
 #include "slam/mapping/template_builder.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -12,37 +14,32 @@
 
 namespace sdslam {
 
-const char* TemplateKindName(TemplateKind k) { return k == TemplateKind::kGrid ? "grid" : "delaunay"; }
+const char* TemplateKindName(TemplateKind k) {
+  return k == TemplateKind::kGrid ? "grid" : "delaunay";
+}
 
 bool ParseTemplateKind(const std::string& s, TemplateKind* k) {
-  if (s == "grid") *k = TemplateKind::kGrid;
-  else if (s == "delaunay") *k = TemplateKind::kDelaunay;
-  else return false;
+  if (s == "grid")
+    *k = TemplateKind::kGrid;
+  else if (s == "delaunay")
+    *k = TemplateKind::kDelaunay;
+  else
+    return false;
   return true;
 }
 
 bool TemplateBuildOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (grid < 2 || grid > 100) return fail("template grid out of range 2..100");
-  if (!(margin >= 0) || margin > 0.5) return fail("template margin out of range 0..0.5");
-  if (!(max_edge > 1)) return fail("template max edge must be > 1 median edge");
-  return true;
+  return CheckOption(grid >= 2 && grid <= 100, "grid must be in 2..100", why) &&
+         CheckOption(margin >= 0 && margin <= 0.5, "margin must be in [0, 0.5]", why) &&
+         CheckOption(max_edge > 1, "max_edge must be > 1 median edge", why);
 }
 
 bool AlignmentOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (min_points < 3) return fail("alignment: min points must be >= 3");
-  if (!(gate > 0)) return fail("alignment: gate must be > 0");
-  if (!(min_inlier_fraction > 0) || min_inlier_fraction > 1)
-    return fail("alignment: min inlier fraction out of range (0, 1]");
-  if (rounds < 1) return fail("alignment: rounds must be >= 1");
-  return true;
+  return CheckOption(min_points >= 3, "min_points must be >= 3", why) &&
+         CheckOption(gate > 0, "gate must be > 0", why) &&
+         CheckOption(min_inlier_fraction > 0 && min_inlier_fraction <= 1,
+                     "min_inlier_fraction must be in (0, 1]", why) &&
+         CheckOption(rounds >= 1, "rounds must be >= 1", why);
 }
 
 namespace {
@@ -80,7 +77,8 @@ bool DelaunayFaces(const std::vector<Eigen::Vector2d>& points, double max_edge, 
   }
   if (kept.empty()) return false;
   F->resize(static_cast<int>(kept.size()), 3);
-  for (size_t i = 0; i < kept.size(); ++i) F->row(static_cast<int>(i)) << kept[i][0], kept[i][1], kept[i][2];
+  for (size_t i = 0; i < kept.size(); ++i)
+    F->row(static_cast<int>(i)) << kept[i][0], kept[i][1], kept[i][2];
   return true;
 }
 
@@ -122,7 +120,8 @@ bool BuildSurfaceTemplate(const std::vector<Eigen::Vector2d>& points,
     std::map<std::pair<double, double>, int> unique;
     std::vector<Eigen::Vector2d> pts;
     for (const auto& p : points)
-      if (unique.emplace(std::make_pair(p.x(), p.y()), static_cast<int>(pts.size())).second) pts.push_back(p);
+      if (unique.emplace(std::make_pair(p.x(), p.y()), static_cast<int>(pts.size())).second)
+        pts.push_back(p);
     if (pts.size() < 3) return fail("a Delaunay template needs 3 distinct points");
     MatrixX3i F;
     if (!DelaunayFaces(pts, o.max_edge, &F)) return fail("the points are collinear: no triangles");
@@ -137,19 +136,22 @@ bool BuildSurfaceTemplate(const std::vector<Eigen::Vector2d>& points,
     for (size_t i = 0; i < pts.size(); ++i) {
       if (remap[i] < 0) continue;
       mesh->V.row(remap[i]) = surface(pts[i]).transpose();
-      mesh->UV.row(remap[i]) << (pts[i].x() - lo.x()) / (hi.x() - lo.x()), (pts[i].y() - lo.y()) / (hi.y() - lo.y());
+      mesh->UV.row(remap[i]) << (pts[i].x() - lo.x()) / (hi.x() - lo.x()),
+          (pts[i].y() - lo.y()) / (hi.y() - lo.y());
     }
     for (int f = 0; f < F.rows(); ++f)
       for (int k = 0; k < 3; ++k) F(f, k) = remap[F(f, k)];
     mesh->F = F;
   }
   for (int i = 0; i < mesh->V.rows(); ++i)
-    if (!(mesh->V(i, 2) > 0) || !std::isfinite(mesh->V(i, 2))) return fail("the surface has a vertex behind the camera or at infinity");
+    if (!(mesh->V(i, 2) > 0) || !std::isfinite(mesh->V(i, 2)))
+      return fail("the surface has a vertex behind the camera or at infinity");
   return true;
 }
 
 AlignmentResult AlignSurfaceToMap(const std::vector<Eigen::Vector3d>& surface,
-                                  const std::vector<Eigen::Vector3d>& map, const AlignmentOptions& o) {
+                                  const std::vector<Eigen::Vector3d>& map,
+                                  const AlignmentOptions& o) {
   AlignmentResult r;
   std::string why;
   if (!o.Check(&why)) {
@@ -207,7 +209,8 @@ AlignmentResult AlignSurfaceToMap(const std::vector<Eigen::Vector3d>& surface,
       next.scale = fitted ? num / den : 1;
     }
     if (!fitted) {
-      r.message = "too few consistent points for the alignment (" + std::to_string(src.size()) + ")";
+      r.message =
+          "too few consistent points for the alignment (" + std::to_string(src.size()) + ")";
       return r;
     }
     T = next;

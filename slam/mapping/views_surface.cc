@@ -30,7 +30,8 @@ bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
                           from_normals.Fit(ip_x, ip_k, {}, o.sfn).ok;
   if (!o.refine) {
     if (!ip_surface) {
-      out->message = "shape-from-normals: too few points solved by NRSfM (" + std::to_string(ip_x.size()) + ")";
+      out->message = "shape-from-normals: too few points solved by NRSfM (" +
+                     std::to_string(ip_x.size()) + ")";
       return false;
     }
     out->surface = from_normals;

@@ -19,7 +19,7 @@ struct ViewsSurfaceOptions {
   WarpOptions warp;
   NrsfmOptions nrsfm;
   ShapeFromNormalsOptions sfn;
-  bool refine = true;            // the isometric refinement after NRSfM
+  bool refine = true;  // the isometric refinement after NRSfM
   // The refinement has local minima: it runs from fronto-parallel planes and, when NRSfM gave
   // a surface, from that surface too, and keeps the start whose edges agree best (the lower
   // final RMS); either start alone fails on some mandala level-3 keyframe sets
@@ -29,15 +29,15 @@ struct ViewsSurfaceOptions {
 };
 
 struct ViewsSurface {
-  ViewsNrsfm nrsfm;               // the infinitesimal-planarity step (warps, normals)
-  bool refined = false;           // the surface comes from the refined depths
+  ViewsNrsfm nrsfm;                 // the infinitesimal-planarity step (warps, normals)
+  bool refined = false;             // the surface comes from the refined depths
   bool refined_from_nrsfm = false;  // ... of the start from the NRSfM surface (else planes)
   double refine_ms = 0;             // both starts
-  IsometricRefineSummary iso;     // when the refinement ran
-  std::vector<bool> point_ok;     // per reference point: the surface is built from it
-  int used_points = 0;            // how many
-  DepthSurface surface;           // relative depth over the reference image
-  std::string message;            // why it failed
+  IsometricRefineSummary iso;       // when the refinement ran
+  std::vector<bool> point_ok;       // per reference point: the surface is built from it
+  int used_points = 0;              // how many
+  DepthSurface surface;             // relative depth over the reference image
+  std::string message;              // why it failed
 };
 
 // `x0`: the reference keyframe's points, `views[j]`: the same points in covisible keyframe j

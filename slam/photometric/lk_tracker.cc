@@ -12,7 +12,6 @@
 #include "core/clones.h"
 #include "slam/photometric/ssim.h"
 
-
 namespace sdslam {
 
 const char* TrackStatusName(TrackStatus s) {
@@ -81,10 +80,8 @@ struct StepSums {
 };
 
 // The sums one Gauss-Newton step needs from the samples J (vectorised reduction).
-SDSLAM_CLONES StepSums Accumulate(const float* J,
-                                                                      const float* gx,
-                                                                      const float* gy,
-                                                                      const float* I, int n) {
+SDSLAM_CLONES StepSums Accumulate(const float* J, const float* gx, const float* gy, const float* I,
+                                  int n) {
   float sgxJ = 0, sgyJ = 0, sJ = 0, sJJ = 0, sJI = 0;
 #pragma omp simd reduction(+ : sgxJ, sgyJ, sJ, sJJ, sJI)
   for (int k = 0; k < n; ++k) {
@@ -100,9 +97,8 @@ SDSLAM_CLONES StepSums Accumulate(const float* J,
 
 // Bilinear samples of window rows starting at r0 with fixed weights (the patch is translated by
 // a sub-pixel offset, the same for every pixel). Compiled for AVX2 and plain SSE2.
-SDSLAM_CLONES void SampleRows(const float* r0, size_t stride,
-                                                                  int window, float w00, float w01,
-                                                                  float w10, float w11, float* J) {
+SDSLAM_CLONES void SampleRows(const float* r0, size_t stride, int window, float w00, float w01,
+                              float w10, float w11, float* J) {
   for (int j = 0; j < window; ++j, r0 += stride) {
     const float* r1 = r0 + stride;
     float* out = J + j * window;
@@ -157,7 +153,8 @@ bool WarpedInside(const cv::Mat& img, const WarpedGrid& g, const Eigen::Vector2d
 }
 
 // Bilinear samples at the warped positions shifted by d; every position is inside.
-SDSLAM_CLONES void SampleWarped(const cv::Mat& img, const WarpedGrid& g, const Eigen::Vector2d& d, float* J) {
+SDSLAM_CLONES void SampleWarped(const cv::Mat& img, const WarpedGrid& g, const Eigen::Vector2d& d,
+                                float* J) {
   const float dx = static_cast<float>(d.x()), dy = static_cast<float>(d.y());
   const float* data = img.ptr<float>(0);
   const size_t stride = img.step1();
@@ -257,7 +254,8 @@ TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
       gxx = Gt(0, 0);
       gxy = Gt(0, 1);
       gyy = Gt(1, 1);
-      const Eigen::Vector2d sg = M * Eigen::Vector2d(L.sgx, L.sgy), sgI = M * Eigen::Vector2d(L.sgxI, L.sgyI);
+      const Eigen::Vector2d sg = M * Eigen::Vector2d(L.sgx, L.sgy),
+                            sgI = M * Eigen::Vector2d(L.sgxI, L.sgyI);
       sgx = sg.x();
       sgy = sg.y();
       sgxI = sgI.x();
@@ -407,8 +405,8 @@ Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d&
   return K * (R - t * n.transpose() / d) * K.inverse();
 }
 
-bool TriangleHomography(const Eigen::Matrix3d& K, const Eigen::Vector3d ref[3], const Eigen::Vector3d cur[3],
-                        Eigen::Matrix3d* H) {
+bool TriangleHomography(const Eigen::Matrix3d& K, const Eigen::Vector3d ref[3],
+                        const Eigen::Vector3d cur[3], Eigen::Matrix3d* H) {
   const std::vector<Eigen::Vector3d> X(ref, ref + 3), Y(cur, cur + 3);
   Sim3 motion;
   if (!AlignUmeyama(X, Y, false, &motion)) return false;

@@ -32,10 +32,16 @@ struct ReferencePatch {
 
 // Takes the patch from a pyramid built with gradients. False when the patch does not fit in
 // the full-resolution image.
-bool MakeReferencePatch(const ImagePyramid& ref, const Eigen::Vector2d& uv_ref, int window, int levels,
-                        ReferencePatch* patch);
+bool MakeReferencePatch(const ImagePyramid& ref, const Eigen::Vector2d& uv_ref, int window,
+                        int levels, ReferencePatch* patch);
 
-enum class TrackStatus { kTracked, kLostOutOfImage, kLostNotConverged, kLostLowTexture, kRejectedSsim };
+enum class TrackStatus {
+  kTracked,
+  kLostOutOfImage,
+  kLostNotConverged,
+  kLostLowTexture,
+  kRejectedSsim
+};
 const char* TrackStatusName(TrackStatus s);
 
 struct TrackResult {
@@ -51,23 +57,25 @@ struct TrackResult {
 // For TrackerModel::kHomography, `cur_from_ref` (3x3, full-resolution pixels) warps the
 // reference patch and predicts the position; the extra displacement starts at 0 and uv_init
 // is not used. Not for TrackerModel::kOpenCv (see opencv_lk.h).
-TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur, const Eigen::Vector2d& uv_init,
-                       const Eigen::Matrix3d* cur_from_ref, const TrackerOptions& options);
+TrackResult TrackPatch(const ReferencePatch& patch, const ImagePyramid& cur,
+                       const Eigen::Vector2d& uv_init, const Eigen::Matrix3d* cur_from_ref,
+                       const TrackerOptions& options);
 
 // SSIM of the patch against `cur` (level 0) at uv with the LS gain/bias correction; also
 // returns that gain and bias.
-double PatchSsim(const ReferencePatch& patch, const cv::Mat& cur, const Eigen::Vector2d& uv, double* gain, double* bias);
+double PatchSsim(const ReferencePatch& patch, const cv::Mat& cur, const Eigen::Vector2d& uv,
+                 double* gain, double* bias);
 
 // The plane-induced homography from the reference camera to the current one (paper eq. 3):
 // H = K (R - t n^T / d) K^-1 with cur_from_ref = (R, t) and the plane n^T X + d = 0 in the
 // reference camera frame: n the unit normal facing the camera, d > 0 the plane's distance.
-Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                                const Eigen::Vector3d& n, double d);
+Eigen::Matrix3d PlaneHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R,
+                                const Eigen::Vector3d& t, const Eigen::Vector3d& n, double d);
 
 // Eq. 3 from the local surface element: the rigid motion (Kabsch) of a triangle from its
 // position in the reference camera frame to the current one, its plane in the reference frame.
 // False for a degenerate triangle or one whose plane passes through the reference camera.
-bool TriangleHomography(const Eigen::Matrix3d& K, const Eigen::Vector3d ref[3], const Eigen::Vector3d cur[3],
-                        Eigen::Matrix3d* H);
+bool TriangleHomography(const Eigen::Matrix3d& K, const Eigen::Vector3d ref[3],
+                        const Eigen::Vector3d cur[3], Eigen::Matrix3d* H);
 
 }  // namespace sdslam

@@ -14,8 +14,10 @@ namespace sdslam {
 // An OpenCV pyramid (cv::buildOpticalFlowPyramid) of an 8-bit grey image.
 std::vector<cv::Mat> BuildOpenCvPyramid(const cv::Mat& gray8, const LkOptions& lk);
 
-void TrackWithOpenCv(const std::vector<cv::Mat>& ref_pyramid, const std::vector<cv::Mat>& cur_pyramid,
-                     const std::vector<ReferencePatch>& patches, const std::vector<Eigen::Vector2d>& uv_init,
-                     const cv::Mat& cur_level0, const TrackerOptions& options, std::vector<TrackResult>* results);
+void TrackWithOpenCv(const std::vector<cv::Mat>& ref_pyramid,
+                     const std::vector<cv::Mat>& cur_pyramid,
+                     const std::vector<ReferencePatch>& patches,
+                     const std::vector<Eigen::Vector2d>& uv_init, const cv::Mat& cur_level0,
+                     const TrackerOptions& options, std::vector<TrackResult>* results);
 
 }  // namespace sdslam

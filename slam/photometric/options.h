@@ -13,20 +13,21 @@ const char* TrackerModelName(TrackerModel m);
 bool ParseTrackerModel(const std::string& name, TrackerModel* m);
 
 struct LkOptions {
-  int window = 11;              // patch side, pixels, odd, 3..31
-  int levels = 5;               // pyramid levels including full resolution, 1..8 (OpenCV maxLevel = levels - 1)
-  int iterations = 10;          // Gauss-Newton iterations per level, >= 1
-  double epsilon = 0.01;        // convergence: displacement step below this, pixels (of the level)
-  double min_eigenvalue = 0.05; // smallest eigenvalue of the patch's gradient matrix per pixel,
-                                // (grey levels / pixel)^2; below it the patch is untrackable
-  double max_final_step = 0.5;  // pixels: a last step larger than this at full resolution is not converged
+  int window = 11;  // patch side, pixels, odd, 3..31
+  int levels = 5;   // pyramid levels including full resolution, 1..8 (OpenCV maxLevel = levels - 1)
+  int iterations = 10;           // Gauss-Newton iterations per level, >= 1
+  double epsilon = 0.01;         // convergence: displacement step below this, pixels (of the level)
+  double min_eigenvalue = 0.05;  // smallest eigenvalue of the patch's gradient matrix per pixel,
+                                 // (grey levels / pixel)^2; below it the patch is untrackable
+  double max_final_step =
+      0.5;  // pixels: a last step larger than this at full resolution is not converged
   double min_gain = 0.2, max_gain = 5.0;  // plausible range of the patch gain alpha (eq. 2)
   bool Check(std::string* why) const;
 };
 
 struct SsimOptions {
   bool enabled = true;
-  double threshold = 0.85;   // reject a frame-to-frame track below this SSIM
+  double threshold = 0.85;            // reject a frame-to-frame track below this SSIM
   double local_map_threshold = 0.75;  // the same when re-finding local-map points (homography LK)
   bool Check(std::string* why) const;
 };

@@ -8,7 +8,8 @@ double SsimFromSums(const SsimSums& s) {
   const double vx = (s.sxx - s.n * mx * mx) / (s.n - 1);
   const double vy = (s.syy - s.n * my * my) / (s.n - 1);
   const double cxy = (s.sxy - s.n * mx * my) / (s.n - 1);
-  return ((2 * mx * my + kSsimC1) * (2 * cxy + kSsimC2)) / ((mx * mx + my * my + kSsimC1) * (vx + vy + kSsimC2));
+  return ((2 * mx * my + kSsimC1) * (2 * cxy + kSsimC2)) /
+         ((mx * mx + my * my + kSsimC1) * (vx + vy + kSsimC2));
 }
 
 double SsimCorrected(const SsimSums& s, double gain, double bias) {

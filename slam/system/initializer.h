@@ -32,7 +32,7 @@ struct InitBuffer {
 };
 
 struct ReplaySummary {
-  bool ok = false;  // the last frame's optimisation kept at least `min_inliers`
+  bool ok = false;         // the last frame's optimisation kept at least `min_inliers`
   Rigid3d cam_from_world;  // after the last frame that succeeded (the start if none did)
   // The last frame's observations of the template and which were inliers.
   std::vector<SftObservation> observations;

@@ -1,6 +1,7 @@
 #include "slam/system/keyframe_policy.h"
 
 #include "core/check.h"
+#include "core/enum_names.h"
 
 namespace sdslam {
 
@@ -9,24 +10,16 @@ const char* KeyframePolicyName(KeyframePolicy p) {
 }
 
 bool ParseKeyframePolicy(const std::string& s, KeyframePolicy* p) {
-  if (s == "fixed")
-    *p = KeyframePolicy::kFixed;
-  else if (s == "adaptive")
-    *p = KeyframePolicy::kAdaptive;
-  else
-    return false;
-  return true;
+  return ParseByName(s, {KeyframePolicy::kFixed, KeyframePolicy::kAdaptive}, KeyframePolicyName, p);
 }
 
 bool KeyframeOptions::Check(std::string* why) const {
-  return CheckOption(every >= 1, "keyframes.every must be >= 1", why) &&
-         CheckOption(template_every >= every, "keyframes.template_every must be >= keyframes.every",
-                     why) &&
-         CheckOption(min_tracked > 0 && min_tracked < 1, "keyframes.min_tracked must be in (0, 1)",
-                     why) &&
-         CheckOption(max_gap >= 2, "keyframes.max_gap must be >= 2", why) &&
-         CheckOption(outside > 0 && outside < 1, "keyframes.outside must be in (0, 1)", why) &&
-         CheckOption(max_templates >= 0, "keyframes.max_templates must be >= 0", why);
+  return CheckOption(every >= 1, "every must be >= 1", why) &&
+         CheckOption(template_every >= every, "template_every must be >= every", why) &&
+         CheckOption(min_tracked > 0 && min_tracked < 1, "min_tracked must be in (0, 1)", why) &&
+         CheckOption(max_gap >= 2, "max_gap must be >= 2", why) &&
+         CheckOption(outside > 0 && outside < 1, "outside must be in (0, 1)", why) &&
+         CheckOption(max_templates >= 0, "max_templates must be >= 0", why);
 }
 
 KeyframeDecision DecideKeyframe(const KeyframeOptions& o, const KeyframeCounts& c) {

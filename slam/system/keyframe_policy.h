@@ -17,16 +17,17 @@ bool ParseKeyframePolicy(const std::string& s, KeyframePolicy* p);
 
 struct KeyframeOptions {
   KeyframePolicy policy = KeyframePolicy::kAdaptive;
-  int every = 5;            // fixed: a keyframe every N frames, >= 1; adaptive: templates at
-                            // least 2N frames apart
-  int template_every = 25;  // fixed: a new template every M frames, >= every
+  int every = 5;              // fixed: a keyframe every N frames, >= 1; adaptive: templates at
+                              // least 2N frames apart
+  int template_every = 25;    // fixed: a new template every M frames, >= every
   double min_tracked = 0.75;  // adaptive: keyframe when the tracked template points fall below
                               // this share of those at the last keyframe, (0, 1)
   int max_gap = 10;           // adaptive: a keyframe after this many frames at the latest, >= 2
   double outside = 0.3;  // adaptive: new template when more than this share of the tracked points
                          // is outside the template, or fewer than this share of its nodes is in
                          // view, (0, 1)
-  int max_templates = 0;  // no new template once this many were made (the first included); 0: no limit
+  int max_templates =
+      0;  // no new template once this many were made (the first included); 0: no limit
   bool Check(std::string* why) const;
 };
 
@@ -35,11 +36,11 @@ struct KeyframeCounts {
   int frame = 0;
   int last_keyframe_frame = 0;
   int last_template_frame = 0;
-  int tracked = 0;           // tracked points
-  int tracked_embedded = 0;  // ... of them in the template
+  int tracked = 0;                   // tracked points
+  int tracked_embedded = 0;          // ... of them in the template
   int tracked_at_last_keyframe = 0;  // tracked template points right after the last keyframe
-  int nodes = 0;             // template nodes
-  int nodes_in_view = 0;     // ... that project into the image
+  int nodes = 0;                     // template nodes
+  int nodes_in_view = 0;             // ... that project into the image
   int templates_made = 0;
 };
 

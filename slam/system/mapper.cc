@@ -1,5 +1,7 @@
 #include "slam/system/mapper.h"
 
+#include "core/check.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,7 +21,8 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
   // The covisible keyframes: as many (most recent first) as share enough points with all.
   std::vector<int> use;
   std::vector<int> shared;
-  for (size_t j = 0; j < job.others.size() && static_cast<int>(use.size()) < o.covisible_keyframes; ++j) {
+  for (size_t j = 0; j < job.others.size() && static_cast<int>(use.size()) < o.covisible_keyframes;
+       ++j) {
     std::vector<int> next;
     for (size_t i = 0; i < job.x.size(); ++i) {
       bool all = Finite(job.others[j][i]);
@@ -32,7 +35,8 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
   }
   r->covisible_used = static_cast<int>(use.size());
   if (use.size() < 2) {
-    *why = "fewer than 2 covisible keyframes share " + std::to_string(o.min_shared_points) + " points";
+    *why =
+        "fewer than 2 covisible keyframes share " + std::to_string(o.min_shared_points) + " points";
     return false;
   }
   std::vector<Eigen::Vector2d> x0;
@@ -61,7 +65,8 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
     return false;
   }
   if (vs.used_points < o.min_solved_fraction * x0.size()) {
-    *why = "NRSfM solved only " + std::to_string(vs.used_points) + " of " + std::to_string(x0.size()) + " points";
+    *why = "NRSfM solved only " + std::to_string(vs.used_points) + " of " +
+           std::to_string(x0.size()) + " points";
     return false;
   }
   *surface = vs.surface;
@@ -72,10 +77,14 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
 
 const char* TemplateSourceName(TemplateSource s) {
   switch (s) {
-    case TemplateSource::kNrsfm: return "nrsfm";
-    case TemplateSource::kMapFit: return "map-fit";
-    case TemplateSource::kPlane: return "plane";
-    case TemplateSource::kNone: break;
+    case TemplateSource::kNrsfm:
+      return "nrsfm";
+    case TemplateSource::kMapFit:
+      return "map-fit";
+    case TemplateSource::kPlane:
+      return "plane";
+    case TemplateSource::kNone:
+      break;
   }
   return "none";
 }
@@ -112,7 +121,8 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
       r.method = TemplateSource::kNrsfm;
       place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(nrsfm_surface.Point(x)); };
     } else {
-      r.method = TemplateSource::kPlane;  // the original code's start: a fronto-parallel plane at depth 1
+      r.method =
+          TemplateSource::kPlane;  // the original code's start: a fronto-parallel plane at depth 1
       place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(job.plane_depth * ray(x)); };
     }
   } else {
@@ -135,14 +145,17 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
     }
     if (aligned) {
       r.method = TemplateSource::kNrsfm;
-      place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(align * nrsfm_surface.Point(x)); };
+      place = [&](const Eigen::Vector2d& x) {
+        return Eigen::Vector3d(align * nrsfm_surface.Point(x));
+      };
     } else {
       ShapeFromNormalsOptions fo = o.sfn;
       fo.smoothness = o.map_fit_smoothness;
       const ShapeFromNormalsSummary fs = fit_surface.FitToDepths(map_x, map_z, fo);
       if (!fs.ok) {
         r.message += (r.message.empty() ? "" : "; ") + std::string("map fit: ") + fs.message;
-        r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                   .count();
         return r;
       }
       r.method = TemplateSource::kMapFit;
@@ -151,7 +164,8 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
       place = [&](const Eigen::Vector2d& x) {
         EmbeddedPoint e;
         double z;
-        if (o.map_fit_on_mesh && job.map_faces.rows() > 0 && EmbedByRay(job.map_faces, job.map_nodes_in_cam, x, &e, &z))
+        if (o.map_fit_on_mesh && job.map_faces.rows() > 0 &&
+            EmbedByRay(job.map_faces, job.map_nodes_in_cam, x, &e, &z))
           return Eigen::Vector3d(z * ray(x));
         return Eigen::Vector3d(fit_surface.Point(x));
       };
@@ -181,7 +195,8 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
   }
   r.embedding.resize(job.ids.size());
   for (size_t i = 0; i < job.ids.size(); ++i)
-    if (!covered[i] || !EmbedByRay(mesh.F, mesh.V, job.x[i], &r.embedding[i])) r.embedding[i].face = -1;
+    if (!covered[i] || !EmbedByRay(mesh.F, mesh.V, job.x[i], &r.embedding[i]))
+      r.embedding[i].face = -1;
   const Rigid3d world_from_cam = job.cam_from_world.Inverse();
   r.mesh_in_world = mesh;
   for (int v = 0; v < mesh.V.rows(); ++v)
@@ -192,19 +207,18 @@ MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
 }
 
 bool MappingOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
-  if (covisible_keyframes < 2) return fail("mapping needs at least 2 covisible keyframes");
-  if (min_shared_points < 12) return fail("min shared points must be >= 12");
-  if (!(min_solved_fraction >= 0) || min_solved_fraction > 1) return fail("min solved fraction out of range 0..1");
-  if (!(max_alignment_rms > 0)) return fail("max alignment RMS must be > 0");
-  if (!(map_fit_smoothness > 0)) return fail("map fit smoothness must be > 0");
-  if (!(map_fit_reach_px >= 0)) return fail("map fit reach must be >= 0");
-  if (!(initial_plane_margin >= 0) || initial_plane_margin > 0.5) return fail("plane margin out of range 0..0.5");
-  return warp.Check(why) && nrsfm.Check(why) && sfn.Check(why) && iso.Check(why) && templ.Check(why) &&
-         align.Check(why);
+  return CheckOption(covisible_keyframes >= 2, "covisible_keyframes must be >= 2", why) &&
+         CheckOption(min_shared_points >= 12, "min_shared_points must be >= 12", why) &&
+         CheckOption(min_solved_fraction >= 0 && min_solved_fraction <= 1,
+                     "min_solved_fraction must be in [0, 1]", why) &&
+         CheckOption(max_alignment_rms > 0, "max_alignment_rms must be > 0", why) &&
+         CheckOption(map_fit_smoothness > 0, "map_fit_smoothness must be > 0", why) &&
+         CheckOption(map_fit_reach_px >= 0, "map_fit_reach_px must be >= 0", why) &&
+         CheckOption(initial_plane_margin >= 0 && initial_plane_margin <= 0.5,
+                     "initial_plane_margin must be in [0, 0.5]", why) &&
+         CheckNested(warp, "warp", why) && CheckNested(nrsfm, "nrsfm", why) &&
+         CheckNested(sfn, "sfn", why) && CheckNested(iso, "iso", why) &&
+         CheckNested(templ, "templ", why) && CheckNested(align, "align", why);
 }
 
 }  // namespace sdslam

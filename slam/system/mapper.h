@@ -1,6 +1,6 @@
 // What the mapping thread does with a keyframe (paper section III,
-// docs/mapping.md): warps to its covisible keyframes, isometric NRSfM, shape-from-normals, scale and
-// Sim(3) alignment to the map, and a new template over the keyframe's points. A plain function
+// docs/mapping.md): warps to its covisible keyframes, isometric NRSfM, shape-from-normals, scale
+// and Sim(3) alignment to the map, and a new template over the keyframe's points. A plain function
 // of a self-contained job, so that the threaded and the sequential system run the same code.
 #pragma once
 
@@ -20,13 +20,13 @@ namespace sdslam {
 struct MappingJob {
   int keyframe = 0;  // index of the keyframe in the system's list
   int frame = 0;
-  bool initial = false;    // the first template: no map to align to, scale = median depth 1
-  double plane_depth = 1;  // the plane start's depth (1, or the lost map's after a reset)
+  bool initial = false;      // the first template: no map to align to, scale = median depth 1
+  double plane_depth = 1;    // the plane start's depth (1, or the lost map's after a reset)
   bool plane_start = false;  // a plane even when the first map started from NRSfM (a reset)
-  int generation = 0;      // the map it belongs to (a re-initialisation starts a new one)
-  Rigid3d cam_from_world;  // of the keyframe (identity for the first)
+  int generation = 0;        // the map it belongs to (a re-initialisation starts a new one)
+  Rigid3d cam_from_world;    // of the keyframe (identity for the first)
   Camera camera;
-  std::vector<long> ids;         // the points observed in the keyframe
+  std::vector<long> ids;           // the points observed in the keyframe
   std::vector<Eigen::Vector2d> x;  // their normalised coordinates there
   std::vector<bool> has_map;       // the map has an estimate of the point (embedded, tracked)
   std::vector<Eigen::Vector3d> map_in_cam;  // that estimate, keyframe camera frame

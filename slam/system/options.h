@@ -37,8 +37,8 @@ struct MappingOptions {
   // 14 x 14: mandala level 4's crests (radius ~7 cm) need the finer grid (docs/system.md).
   TemplateBuildOptions templ{TemplateKind::kGrid, 14};
   AlignmentOptions align;
-  int covisible_keyframes = 4;  // earlier keyframes used for the warps of a keyframe
-  int min_shared_points = 20;   // points a keyframe must share with all of them
+  int covisible_keyframes = 4;       // earlier keyframes used for the warps of a keyframe
+  int min_shared_points = 20;        // points a keyframe must share with all of them
   double min_solved_fraction = 0.5;  // NRSfM: fewer points solved means the NRSfM failed
   // A new NRSfM surface whose alignment to the map leaves an RMS above this share of the mean
   // depth is rejected: the template is then fitted to the map's own estimate instead.
@@ -63,7 +63,8 @@ struct FrameToFrameOptions {
   // The patch warped by the homography of the last estimate (eq. 3 from the previous frame's
   // geometry) instead of the translation-only gain-bias model.
   bool homography = true;
-  int homography_levels = 3;  // pyramid levels of that warped step, >= 1 (the warp predicts the shape)
+  int homography_levels =
+      3;  // pyramid levels of that warped step, >= 1 (the warp predicts the shape)
   bool Check(std::string* why) const;
 };
 
@@ -102,7 +103,8 @@ struct InitOptions {
 // wait, tracked, for the next template.
 struct JoinOptions {
   bool embed_new_points = true;  // false: every new point waits for the next template
-  int embed_new_below = 200;  // join only while fewer than this many template points are tracked (0: always)
+  int embed_new_below =
+      200;  // join only while fewer than this many template points are tracked (0: always)
   // ... and only onto faces the current frame supports: all three nodes within this many rings
   // of a face holding one of the frame's inlier observations (elsewhere the estimate is stale or
   // extrapolated, and casting onto it bakes that error in); -1: anywhere on the template.
@@ -133,9 +135,10 @@ struct SystemOptions {
   InitOptions init;
   JoinOptions join;
   LossOptions loss;
-  int covisible_min_gap = 10;  // covisible keyframes of a new template: at least this many frames apart
-  int max_points = 400;  // tracked points the keyframes top up to, >= 20
-  int mask_margin = 6;   // pixels of dilation of the tool mask for tracking, >= 0
+  int covisible_min_gap =
+      10;                  // covisible keyframes of a new template: at least this many frames apart
+  int max_points = 400;    // tracked points the keyframes top up to, >= 20
+  int mask_margin = 6;     // pixels of dilation of the tool mask for tracking, >= 0
   bool sequential = true;  // mapping in the tracking thread (deterministic) or in its own thread
   bool Check(std::string* why) const;
 };

@@ -25,51 +25,56 @@
 namespace sdslam {
 
 bool FrameToFrameOptions::Check(std::string* why) const {
-  return CheckOption(tracker.model == TrackerModel::kGainBias || tracker.model == TrackerModel::kBasic,
-                     "step1.tracker.model must be gain-bias or basic", why) &&
-         CheckOption(homography_levels >= 1, "step1.homography_levels must be >= 1", why) &&
-         tracker.Check(why);
+  return CheckOption(
+             tracker.model == TrackerModel::kGainBias || tracker.model == TrackerModel::kBasic,
+             "tracker.model must be gain-bias or basic", why) &&
+         CheckOption(homography_levels >= 1, "homography_levels must be >= 1", why) &&
+         CheckNested(tracker, "tracker", why);
 }
 
 bool LocalMapOptions::Check(std::string* why) const {
   return CheckOption(tracker.model == TrackerModel::kHomography ||
                          tracker.model == TrackerModel::kGainBias ||
                          tracker.model == TrackerModel::kBasic,
-                     "step2.tracker.model must be homography, gain-bias or basic", why) &&
-         CheckOption(max_px > 0, "step2.max_px must be > 0", why) &&
-         CheckOption(!refine_thresholds_px.empty() && refine_iterations >= 1,
-                     "step2 needs at least one refine round of one iteration", why) &&
-         CheckOption(min_refine_found >= 1, "step2.min_refine_found must be >= 1", why) &&
-         tracker.Check(why);
+                     "tracker.model must be homography, gain-bias or basic", why) &&
+         CheckOption(max_px > 0, "max_px must be > 0", why) &&
+         CheckOption(
+             !refine_thresholds_px.empty() && refine_iterations >= 1,
+             "refine_thresholds_px and refine_iterations need at least one round of one iteration",
+             why) &&
+         CheckOption(min_refine_found >= 1, "min_refine_found must be >= 1", why) &&
+         CheckNested(tracker, "tracker", why);
 }
 
 bool InitOptions::Check(std::string* why) const {
-  return CheckOption(keyframes >= 3, "init.keyframes must be >= 3", why) &&
-         CheckOption(keyframe_every >= 1, "init.keyframe_every must be >= 1", why);
+  return CheckOption(keyframes >= 3, "keyframes must be >= 3", why) &&
+         CheckOption(keyframe_every >= 1, "keyframe_every must be >= 1", why);
 }
 
 bool JoinOptions::Check(std::string* why) const {
-  return CheckOption(embed_new_below >= 0, "join.embed_new_below must be >= 0", why) &&
-         CheckOption(support_rings >= -1, "join.support_rings must be >= -1", why) &&
-         CheckOption(widen_below >= 0, "join.widen_below must be >= 0", why);
+  return CheckOption(embed_new_below >= 0, "embed_new_below must be >= 0", why) &&
+         CheckOption(support_rings >= -1, "support_rings must be >= -1", why) &&
+         CheckOption(widen_below >= 0, "widen_below must be >= 0", why);
 }
 
 bool LossOptions::Check(std::string* why) const {
-  return CheckOption(min_inliers >= 6, "loss.min_inliers must be >= 6", why) &&
-         CheckOption(min_frame_ncc >= -1 && min_frame_ncc <= 1,
-                     "loss.min_frame_ncc must be in [-1, 1]", why) &&
-         CheckOption(reinit_after >= 0, "loss.reinit_after must be >= 0", why);
+  return CheckOption(min_inliers >= 6, "min_inliers must be >= 6", why) &&
+         CheckOption(min_frame_ncc >= -1 && min_frame_ncc <= 1, "min_frame_ncc must be in [-1, 1]",
+                     why) &&
+         CheckOption(reinit_after >= 0, "reinit_after must be >= 0", why);
 }
 
 bool SystemOptions::Check(std::string* why) const {
-  return step1.Check(why) && step2.Check(why) &&
+  return CheckNested(step1, "step1", why) && CheckNested(step2, "step2", why) &&
          CheckOption(step2.rescue_min_points >= loss.min_inliers,
                      "step2.rescue_min_points must be >= loss.min_inliers", why) &&
-         keyframes.Check(why) && init.Check(why) && join.Check(why) && loss.Check(why) &&
+         CheckNested(keyframes, "keyframes", why) && CheckNested(init, "init", why) &&
+         CheckNested(join, "join", why) && CheckNested(loss, "loss", why) &&
          CheckOption(covisible_min_gap >= 0, "covisible_min_gap must be >= 0", why) &&
          CheckOption(max_points >= 20, "max_points must be >= 20", why) &&
-         CheckOption(mask_margin >= 0, "mask_margin must be >= 0", why) && sft.Check(why) &&
-         keypoints.Check(why) && mapping.Check(why);
+         CheckOption(mask_margin >= 0, "mask_margin must be >= 0", why) &&
+         CheckNested(sft, "sft", why) && CheckNested(keypoints, "keypoints", why) &&
+         CheckNested(mapping, "mapping", why);
 }
 
 namespace {
@@ -121,7 +126,8 @@ struct System::Impl {
   // and the triangle then describe the same instant.
   void Reanchor(MapPoint* p, const ImagePyramid& pg, const MatrixX3d& Xc) {
     ReferencePatch patch;
-    if (!MakeReferencePatch(pg, p->uv, o.step1.tracker.lk.window, o.step1.tracker.lk.levels, &patch))
+    if (!MakeReferencePatch(pg, p->uv, o.step1.tracker.lk.window, o.step1.tracker.lk.levels,
+                            &patch))
       return;
     p->patch = std::move(patch);
     p->ref_cam_from_world = cam_from_world;
@@ -171,8 +177,9 @@ struct System::Impl {
     // New points join the template (cast onto its estimated shape, which bakes the estimate's
     // error into their embedding) only while the template runs short of tracked points; the
     // others wait, tracked, for the next template. Points that waited join too when it does.
-    const bool embed = map.has_template() && o.join.embed_new_points &&
-                       (o.join.embed_new_below == 0 || tracked_in_template < o.join.embed_new_below);
+    const bool embed =
+        map.has_template() && o.join.embed_new_points &&
+        (o.join.embed_new_below == 0 || tracked_in_template < o.join.embed_new_below);
     const bool wide = tracked_in_template < o.join.widen_below;
     const LkOptions& lk = o.step1.tracker.lk;
     // This frame's pyramid with gradients (for patches), built once and only when needed.
@@ -193,7 +200,8 @@ struct System::Impl {
     }
     if (detect) {
       KeypointOptions ko = o.keypoints;
-      ko.max_points = first ? o.max_points : std::min(ko.max_points, std::max(0, o.max_points - tracked));
+      ko.max_points =
+          first ? o.max_points : std::min(ko.max_points, std::max(0, o.max_points - tracked));
       if (ko.max_points > 0) {
         cv::Mat gray8;
         gray.convertTo(gray8, CV_8U);
@@ -207,7 +215,8 @@ struct System::Impl {
           if (embed && EmbedByRay(map.faces(), Xc, cam.PixelToNormalized(uv), &p.emb) &&
               MayJoin(p.emb.face, wide)) {
             p.embedded = true;
-            for (int k = 0; k < 3; ++k) p.tri_ref[k] = Xc.row(map.faces()(p.emb.face, k)).transpose();
+            for (int k = 0; k < 3; ++k)
+              p.tri_ref[k] = Xc.row(map.faces()(p.emb.face, k)).transpose();
           }
           const MapPoint& added = map.AddPoint(std::move(p));
           kf.ids.push_back(added.id);
@@ -263,11 +272,13 @@ struct System::Impl {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     for (int j : order) {
       std::unordered_map<long, Eigen::Vector2d> at;
-      for (size_t i = 0; i < keyframes[j].ids.size(); ++i) at[Index(keyframes[j].ids[i])] = keyframes[j].uv[i];
+      for (size_t i = 0; i < keyframes[j].ids.size(); ++i)
+        at[Index(keyframes[j].ids[i])] = keyframes[j].uv[i];
       std::vector<Eigen::Vector2d> xs;
       for (PointId id : kf.ids) {
         auto it = at.find(Index(id));
-        xs.push_back(it == at.end() ? Eigen::Vector2d(nan, nan) : cam.PixelToNormalized(it->second));
+        xs.push_back(it == at.end() ? Eigen::Vector2d(nan, nan)
+                                    : cam.PixelToNormalized(it->second));
       }
       job.others.push_back(std::move(xs));
     }
@@ -276,11 +287,12 @@ struct System::Impl {
 
   void Log(const MappingResult& r) {
     char line[512];
-    std::snprintf(line, sizeof line,
-                  "keyframe %d (frame %d): %s%s, nrsfm %d/%d points, %d covisible, scale %.4g, %.1f ms%s%s",
-                  r.keyframe, r.frame, r.ok ? "template by " : "failed",
-                  r.ok ? TemplateSourceName(r.method) : "", r.nrsfm_solved, r.nrsfm_points,
-                  r.covisible_used, r.scale, r.ms, r.message.empty() ? "" : ": ", r.message.c_str());
+    std::snprintf(
+        line, sizeof line,
+        "keyframe %d (frame %d): %s%s, nrsfm %d/%d points, %d covisible, scale %.4g, %.1f ms%s%s",
+        r.keyframe, r.frame, r.ok ? "template by " : "failed",
+        r.ok ? TemplateSourceName(r.method) : "", r.nrsfm_solved, r.nrsfm_points, r.covisible_used,
+        r.scale, r.ms, r.message.empty() ? "" : ": ", r.message.c_str());
     stats.mapping_log.push_back(line);
     stats.mapping_ms_total += r.ms;
     stats.mapping_ms_max = std::max(stats.mapping_ms_max, r.ms);
@@ -415,7 +427,8 @@ struct System::Impl {
       int n = 0;
       for (size_t i = 0; i < replay.observations.size(); ++i) {
         n += replay.inlier[i];
-        if (!replay.inlier[i]) map.point(map.embedding().id(replay.observations[i].point)).tracked = false;
+        if (!replay.inlier[i])
+          map.point(map.embedding().id(replay.observations[i].point)).tracked = false;
       }
       out->n_inliers = n;
       EmitPoints(replay.observations, replay.inlier, out);
@@ -430,7 +443,8 @@ struct System::Impl {
       // The original code's start: a plane at depth 1 from the first keyframe on, no waiting.
       // A new map after a loss starts the same way: the camera is moving on, and waiting
       // for NRSfM's keyframes on tracks alone would lose it again.
-      if (!map.keyframes().empty() && (o.mapping.initial_plane || generation > 0)) Initialise(frame, out);
+      if (!map.keyframes().empty() && (o.mapping.initial_plane || generation > 0))
+        Initialise(frame, out);
       return;
     }
     const int n = TrackFrameToFrame(o.step1, Image(), cam_from_world, &map);
@@ -473,10 +487,11 @@ struct System::Impl {
     for (MapPoint& p : map.points()) p.tracked = false;
     char why[160];
     if (ncc_previous < o.loss.min_frame_ncc)
-      std::snprintf(why, sizeof why, "abrupt image change (correlation %.2f with the previous frame)",
-                    ncc_previous);
+      std::snprintf(why, sizeof why,
+                    "abrupt image change (correlation %.2f with the previous frame)", ncc_previous);
     else
-      std::snprintf(why, sizeof why, "the view does not match the last tracked frame (correlation %.2f)",
+      std::snprintf(why, sizeof why,
+                    "the view does not match the last tracked frame (correlation %.2f)",
                     ncc_last_ok);
     out->reason = why;
     MarkLost(out);
@@ -508,8 +523,10 @@ struct System::Impl {
       if (ok1) {
         std::vector<SftObservation> kept;
         for (size_t i = 0; i < obs.size(); ++i)
-          if (inlier[i]) kept.push_back(obs[i]);
-          else map.point(map.embedding().id(obs[i].point)).tracked = false;
+          if (inlier[i])
+            kept.push_back(obs[i]);
+          else
+            map.point(map.embedding().id(obs[i].point)).tracked = false;
         obs.swap(kept);
       } else {
         T1 = cam_from_world;
@@ -529,9 +546,9 @@ struct System::Impl {
     auto t3 = Clock::now();
     out->ms.search = Ms(t2, t3);
     if (!ok1 && static_cast<int>(found.size()) < o.step2.rescue_min_points) {
-      out->reason = "step 1 tracked " + std::to_string(out->found_step1) + " map points and step 2 re-found " +
-                    std::to_string(found.size()) + " (a rescue needs " +
-                    std::to_string(o.step2.rescue_min_points) + ")";
+      out->reason = "step 1 tracked " + std::to_string(out->found_step1) +
+                    " map points and step 2 re-found " + std::to_string(found.size()) +
+                    " (a rescue needs " + std::to_string(o.step2.rescue_min_points) + ")";
       found.clear();
     }
     for (const auto& [id, uv] : found) obs.push_back({map.embedding().slot(id), uv});
@@ -541,7 +558,8 @@ struct System::Impl {
     if ((static_cast<int>(found.size()) >= o.step2.min_refine_found || !ok1) &&
         static_cast<int>(obs.size()) >= min_inliers) {
       SftOptions refine = o.sft;
-      if (ok1) {  // from step 1's solution; when step 1 failed, the full rounds from the previous frame
+      if (ok1) {  // from step 1's solution; when step 1 failed, the full rounds from the previous
+                  // frame
         refine.outlier_thresholds_px = o.step2.refine_thresholds_px;
         refine.iterations_per_round = o.step2.refine_iterations;
       }
@@ -672,19 +690,21 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
   const auto t0 = Clock::now();
   const std::string where = "frame " + std::to_string(index) + ": ";
   if (image.empty()) return Status::Error(where + "empty image");
-  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
+  if (image.depth() != CV_8U ||
+      (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
     return Status::Error(where + "expected an 8-bit grey, BGR or BGRA image");
   if (image.cols != m.cam.width || image.rows != m.cam.height)
-    return Status::Error(where + "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                         " but the calibration says " + std::to_string(m.cam.width) + "x" +
-                         std::to_string(m.cam.height));
+    return Status::Error(where + "image is " + std::to_string(image.cols) + "x" +
+                         std::to_string(image.rows) + " but the calibration says " +
+                         std::to_string(m.cam.width) + "x" + std::to_string(m.cam.height));
   if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != image.size()))
     return Status::Error(where + "the mask must be 8-bit single-channel and of the image's size");
   *out = FrameResult();
   out->frame = index;
   out->timestamp = timestamp;
   // A map lost for `reinit_after` frames is closed; this frame starts a new one.
-  const bool reset = m.initialized && m.o.loss.reinit_after > 0 && m.lost_run >= m.o.loss.reinit_after;
+  const bool reset =
+      m.initialized && m.o.loss.reinit_after > 0 && m.lost_run >= m.o.loss.reinit_after;
   if (reset) m.Reset();
   if (m.initialized) m.TakeMapping(out);
   m.PrepareImages(image, mask);
@@ -701,7 +721,8 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
     out->ms.keyframe = Ms(tk, Clock::now());
   }
   if (reset)
-    out->reason = "new map after " + std::to_string(m.o.loss.reinit_after) + " lost frames; " + out->reason;
+    out->reason =
+        "new map after " + std::to_string(m.o.loss.reinit_after) + " lost frames; " + out->reason;
   if (out->has_pose) out->world_from_cam = m.cam_from_world.Inverse();
   out->n_map_points = m.map.embedding().size();
   ++m.stats.frames;

@@ -34,12 +34,13 @@ namespace sdslam {
 
 // Milliseconds per stage of one frame's tracking.
 struct StageTimes {
-  double pyramid = 0;   // grey conversion, pyramid, mask
-  double lk = 0;        // step 1: frame-to-frame gain-bias LK, SSIM included
-  double opt1 = 0;      // step 1: deformable optimisation
-  double search = 0;    // step 2: local map projection and homography LK, SSIM included
-  double opt2 = 0;      // step 2: deformable optimisation
-  double keyframe = 0;  // keypoints, patches, embedding, mapping hand-over (sequential: the mapping too)
+  double pyramid = 0;  // grey conversion, pyramid, mask
+  double lk = 0;       // step 1: frame-to-frame gain-bias LK, SSIM included
+  double opt1 = 0;     // step 1: deformable optimisation
+  double search = 0;   // step 2: local map projection and homography LK, SSIM included
+  double opt2 = 0;     // step 2: deformable optimisation
+  double keyframe =
+      0;  // keypoints, patches, embedding, mapping hand-over (sequential: the mapping too)
   double total = 0;
 };
 
@@ -55,13 +56,13 @@ struct FrameResult {
   double timestamp = 0;
   TrackingState state = TrackingState::kNotInitialized;
   bool keyframe = false;
-  int n_tracked = 0;     // points tracked in this frame (both steps)
-  int n_inliers = 0;     // ... that the deformable optimisation kept
-  int n_map_points = 0;  // points in the active template
+  int n_tracked = 0;                  // points tracked in this frame (both steps)
+  int n_inliers = 0;                  // ... that the deformable optimisation kept
+  int n_map_points = 0;               // points in the active template
   std::vector<PointEstimate> points;  // the inliers
   bool has_pose = false;
   Rigid3d world_from_cam;
-  std::string reason;  // why LOST / NOT_INITIALIZED
+  std::string reason;         // why LOST / NOT_INITIALIZED
   bool new_template = false;  // a template was swapped in at the start of this frame
   int local_map = 0, found_step1 = 0, found_step2 = 0;
   double matched_fraction = 0, inlier_fraction = 0;  // docs/metrics.md, over the local map
@@ -88,7 +89,8 @@ class System {
 
   // One frame: BGR or grey 8-bit image of the calibration's size; `mask` empty or CV_8UC1
   // with 255 on tool pixels. Errors only for bad input (wrong size, wrong type).
-  Status Track(int index, double timestamp, const cv::Mat& image, const cv::Mat& mask, FrameResult* out);
+  Status Track(int index, double timestamp, const cv::Mat& image, const cv::Mat& mask,
+               FrameResult* out);
   // Waits for the mapping thread and applies nothing more.
   void Finish();
   const SystemStats& stats() const;

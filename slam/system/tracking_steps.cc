@@ -76,8 +76,10 @@ LocalMapSearch SearchLocalMap(const LocalMapOptions& o, const TrackingImage& ima
   for (int e = 0; e < emb.size(); ++e) {
     const MapPoint& p = map.point(emb.id(e));
     Eigen::Vector3d tri[3];
-    for (int k = 0; k < 3; ++k) tri[k] = cam_from_world * Eigen::Vector3d(nodes.row(F(p.emb.face, k)));
-    const Eigen::Vector3d pc = p.emb.bary[0] * tri[0] + p.emb.bary[1] * tri[1] + p.emb.bary[2] * tri[2];
+    for (int k = 0; k < 3; ++k)
+      tri[k] = cam_from_world * Eigen::Vector3d(nodes.row(F(p.emb.face, k)));
+    const Eigen::Vector3d pc =
+        p.emb.bary[0] * tri[0] + p.emb.bary[1] * tri[1] + p.emb.bary[2] * tri[2];
     if (!(pc.z() > 0)) continue;
     const Eigen::Vector2d uvp = cam.Project(pc);
     if (!cam.InImage(uvp, half)) continue;

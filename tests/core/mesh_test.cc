@@ -8,11 +8,13 @@ namespace sdslam {
 namespace {
 
 TEST(Mesh, GridHasExpectedTopologyAndNormals) {
-  const TriangleMesh m = MakeGridMesh(5, 4, [](double u, double v) { return Eigen::Vector3d(u, v, 0); });
+  const TriangleMesh m =
+      MakeGridMesh(5, 4, [](double u, double v) { return Eigen::Vector3d(u, v, 0); });
   EXPECT_EQ(m.num_vertices(), 20);
   EXPECT_EQ(m.num_faces(), 2 * 4 * 3);
   const MatrixX3d N = FaceNormals(m.V, m.F);
-  for (int f = 0; f < m.num_faces(); ++f) EXPECT_NEAR(N(f, 2), -1.0, 1e-12);  // x right, y down: front faces -z
+  for (int f = 0; f < m.num_faces(); ++f)
+    EXPECT_NEAR(N(f, 2), -1.0, 1e-12);  // x right, y down: front faces -z
   const MatrixX3d VN = VertexNormals(m.V, m.F);
   for (int v = 0; v < m.num_vertices(); ++v) EXPECT_NEAR(VN(v, 2), -1.0, 1e-12);
 }
@@ -20,7 +22,8 @@ TEST(Mesh, GridHasExpectedTopologyAndNormals) {
 TEST(Mesh, LocateOnGridReproducesTextureCoordinates) {
   const int nx = 7, ny = 5;
   // Any placement: the barycentric point of the located face interpolates the UVs exactly.
-  const TriangleMesh m = MakeGridMesh(nx, ny, [](double u, double v) { return Eigen::Vector3d(u, v * v, u * v); });
+  const TriangleMesh m =
+      MakeGridMesh(nx, ny, [](double u, double v) { return Eigen::Vector3d(u, v * v, u * v); });
   Rng rng(4);
   for (int i = 0; i < 500; ++i) {
     const Eigen::Vector2d uv(rng.Uniform(), rng.Uniform());

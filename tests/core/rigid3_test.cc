@@ -9,7 +9,8 @@ namespace {
 
 Rigid3d RandomPose(Rng* rng) {
   Eigen::Quaterniond q(rng->Gaussian(), rng->Gaussian(), rng->Gaussian(), rng->Gaussian());
-  return Rigid3d(q.normalized(), Eigen::Vector3d(rng->Gaussian(), rng->Gaussian(), rng->Gaussian()));
+  return Rigid3d(q.normalized(),
+                 Eigen::Vector3d(rng->Gaussian(), rng->Gaussian(), rng->Gaussian()));
 }
 
 TEST(Rigid3d, ComposesRightToLeftAndInverts) {
@@ -19,7 +20,9 @@ TEST(Rigid3d, ComposesRightToLeftAndInverts) {
     const Eigen::Vector3d p_c(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
     EXPECT_LT(((a_from_b * b_from_c) * p_c - a_from_b * (b_from_c * p_c)).norm(), 1e-12);
     EXPECT_LT((a_from_b.Inverse() * (a_from_b * p_c) - p_c).norm(), 1e-12);
-    EXPECT_LT((a_from_b.ToMatrix() * a_from_b.Inverse().ToMatrix() - Eigen::Matrix4d::Identity()).norm(), 1e-12);
+    EXPECT_LT(
+        (a_from_b.ToMatrix() * a_from_b.Inverse().ToMatrix() - Eigen::Matrix4d::Identity()).norm(),
+        1e-12);
   }
 }
 

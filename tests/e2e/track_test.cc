@@ -98,7 +98,7 @@ TEST_F(TrackBench, ErrorsAreReported) {
   TrackExperimentResult r;
   const Status st = RunTrackExperiment(Sequence("organ", 2, 25, 0), o, &r);
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.message().find("window 4 must be odd"), std::string::npos);
+  EXPECT_NE(st.message().find("tracker.lk.window must be odd, 3..31, not 4"), std::string::npos);
 }
 
 }  // namespace

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <map>
 
-#include "io/atomic_file.h"
-#include "io/run_io.h"
 #include "core/metrics/sim3.h"
 #include "core/random.h"
+#include "io/atomic_file.h"
+#include "io/run_io.h"
 #include "sim/synthesize.h"
 #include "tests/test_util.h"
 
@@ -121,7 +121,8 @@ TEST_F(EvaluateTest, ExactScaledPointsHaveNoErrorAndTheInverseScale) {
   EXPECT_NEAR(r.ate_scale, 4.0, 1e-9);
   double path = 0;
   for (int t = 1; t < kFrames; ++t)
-    path += (poses_[t].world_from_cam.translation - poses_[t - 1].world_from_cam.translation).norm();
+    path +=
+        (poses_[t].world_from_cam.translation - poses_[t - 1].world_from_cam.translation).norm();
   ASSERT_TRUE(r.true_path_length_mm.has_value());
   EXPECT_NEAR(*r.true_path_length_mm, 1000 * path, 1e-9);
   ASSERT_TRUE(r.camera_surface_rmse_mm.has_value());
@@ -136,8 +137,10 @@ TEST_F(EvaluateTest, ExactScaledPointsHaveNoErrorAndTheInverseScale) {
 TEST_F(EvaluateTest, CameraSurfaceErrorIsTheRigidOffsetOfEachFrame) {
   RunData run = MakeRun(0, 0);
   auto motion = [](int t) {
-    const Eigen::Matrix3d R(Eigen::AngleAxisd(0.01 * (t % 5), Eigen::Vector3d(1, 2, -0.5).normalized()));
-    const Eigen::Vector3d shift(0.004 * std::cos(t), -0.003, 0.002 * (t % 3));  // metres, truth scale
+    const Eigen::Matrix3d R(
+        Eigen::AngleAxisd(0.01 * (t % 5), Eigen::Vector3d(1, 2, -0.5).normalized()));
+    const Eigen::Vector3d shift(0.004 * std::cos(t), -0.003,
+                                0.002 * (t % 3));  // metres, truth scale
     return std::make_pair(R, shift);
   };
   for (RunPointRow& p : run.points) {
@@ -269,10 +272,14 @@ TEST_F(EvaluateTest, ErrorsNameTheProblem) {
   EXPECT_NE(st.message().find("no ground truth"), std::string::npos) << st.message();
 
   EvaluateOptions bad;
-  bad.protocol = "orb-slam";
+  bad.min_points = 1;
   st = EvaluateRun(seq_, MakeRun(0, 0), bad, &r);
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.message().find("unknown protocol 'orb-slam'"), std::string::npos);
+  EXPECT_NE(st.message().find("min points 1 must be >= 3"), std::string::npos) << st.message();
+  ScaleProtocol p;
+  EXPECT_FALSE(ParseScaleProtocol("orb-slam", &p));
+  ASSERT_TRUE(ParseScaleProtocol("nr-slam", &p));
+  EXPECT_EQ(p, ScaleProtocol::kNrSlam);
 }
 
 }  // namespace

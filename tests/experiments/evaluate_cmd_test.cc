@@ -73,7 +73,8 @@ TEST(EvaluateCommand, ScoresARunBuiltFromTheGroundTruth) {
   EXPECT_NE(r.output.find("--sequence"), std::string::npos) << r.output;
   r = RunSdslam("evaluate --run " + run + " --sequence " + seq + " --protocol best");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("unknown protocol"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'best' is not one of rmse|sd-defslam|nr-slam"), std::string::npos)
+      << r.output;
 }
 
 }  // namespace

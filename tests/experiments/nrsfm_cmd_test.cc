@@ -15,7 +15,6 @@ using testing::Result;
 using testing::RunSdslam;
 using testing::TempDir;
 
-
 TEST(NrsfmCommand, RigidClothNormalsAndShape) {
   TempDir dir;
   const std::string seq = dir / "seq";
@@ -29,8 +28,8 @@ TEST(NrsfmCommand, RigidClothNormalsAndShape) {
   EXPECT_TRUE(std::filesystem::is_regular_file(dir / "out/template.ply"));
   // Tracked by the gain-bias LK from frame 0 instead (measured: 0.9 px from the truth by frame
   // 20, 1.3 deg; by frame 60 the tracks have drifted 7 px and no shape survives that).
-  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10,15,20 --correspondences lk --out " +
-                (dir / "lk"));
+  r = RunSdslam("nrsfm --sequence " + seq +
+                " --keyframes 0,5,10,15,20 --correspondences lk --out " + (dir / "lk"));
   ASSERT_EQ(r.code, 0) << r.output;
   const std::string lk = ReadAll(dir / "lk/metrics.json");
   EXPECT_LT(JsonNumber(lk, "median_normal_error_deg"), 3.0) << lk;
@@ -84,7 +83,8 @@ TEST(NrsfmCommand, DegenerateInputFailsInTheSummary) {
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5 --out " + (dir / "two"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("at least 3 keyframes"), std::string::npos) << r.output;
-  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --refine bogus --out " + (dir / "b"));
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --refine bogus --out " +
+                (dir / "b"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--refine must be isometric or none"), std::string::npos) << r.output;
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --correspondences sift --out " +
@@ -94,7 +94,8 @@ TEST(NrsfmCommand, DegenerateInputFailsInTheSummary) {
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --iso-neighbours 1 --out " +
                 (dir / "k"));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("neighbours out of range"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("iso.neighbours must be in 2..64 (--iso-neighbours)"), std::string::npos)
+      << r.output;
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,99 --out " + (dir / "far"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("keyframe 99 does not exist"), std::string::npos) << r.output;

@@ -16,8 +16,9 @@ namespace sdslam {
 namespace {
 
 TEST(OptionTable, NumbersReadBackExactly) {
-  for (double v : {0.1, 1.0 / 3, 2e4, 1e-300, -7.25, 0.85, 1e22,
-                   std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
+  for (double v :
+       {0.1, 1.0 / 3, 2e4, 1e-300, -7.25, 0.85, 1e22, std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity()}) {
     double back;
     ASSERT_TRUE(ParseNumber(FormatNumber(v), &back)) << FormatNumber(v);
     EXPECT_EQ(back, v) << FormatNumber(v);
@@ -40,12 +41,18 @@ TEST(OptionTable, EveryFieldOfTheSystemRoundTripsThroughYaml) {
   // A value of each field's type, different from the default.
   for (const OptionTable::Field& f : ta.fields()) {
     std::string text;
-    if (f.type == "int" || f.type == "uint64") text = std::to_string(std::stol(f.get()) + 3);
-    else if (f.type == "double") text = FormatNumber(std::stod(f.get() == ".inf" ? "1" : f.get()) * 1.5 + 0.125);
-    else if (f.type == "bool") text = f.get() == "true" ? "false" : "true";
-    else if (f.type == "doubles") text = f.path.find("camera_prior") != std::string::npos ? "1,2,3,4,5,6" : "7,3.5";
-    else if (f.type.find('|') != std::string::npos) text = f.type.substr(f.type.rfind('|') + 1);
-    else text = "x";
+    if (f.type == "int" || f.type == "uint64")
+      text = std::to_string(std::stol(f.get()) + 3);
+    else if (f.type == "double")
+      text = FormatNumber(std::stod(f.get() == ".inf" ? "1" : f.get()) * 1.5 + 0.125);
+    else if (f.type == "bool")
+      text = f.get() == "true" ? "false" : "true";
+    else if (f.type == "doubles")
+      text = f.path.find("camera_prior") != std::string::npos ? "1,2,3,4,5,6" : "7,3.5";
+    else if (f.type.find('|') != std::string::npos)
+      text = f.type.substr(f.type.rfind('|') + 1);
+    else
+      text = "x";
     ASSERT_TRUE(ta.Set(f.path, text).ok()) << f.path << " = " << text;
   }
   YAML::Emitter e;
@@ -55,7 +62,8 @@ TEST(OptionTable, EveryFieldOfTheSystemRoundTripsThroughYaml) {
   AddFields(&tb, "system", &b);
   const Status st = tb.Read(YAML::Load(e.c_str())["system"], "test.yaml", "system");
   ASSERT_TRUE(st.ok()) << st.message();
-  for (const OptionTable::Field& f : ta.fields()) EXPECT_EQ(tb.Find(f.path)->get(), f.get()) << f.path;
+  for (const OptionTable::Field& f : ta.fields())
+    EXPECT_EQ(tb.Find(f.path)->get(), f.get()) << f.path;
   EXPECT_EQ(b.sft.camera_prior[5], 6);
   EXPECT_EQ(b.step2.refine_thresholds_px, (std::vector<double>{7, 3.5}));
   EXPECT_EQ(b.keyframes.every, a.keyframes.every);
@@ -67,12 +75,16 @@ TEST(OptionTable, ErrorsNameTheFileAndTheKey) {
   OptionTable t;
   AddFields(&t, "system", &o);
   Status st = t.Read(YAML::Load("system: {step1: {homography: maybe}}"), "c.yaml");
-  EXPECT_NE(st.message().find("c.yaml: system.step1.homography: expected true or false, not 'maybe'"),
-            std::string::npos) << st.message();
+  EXPECT_NE(
+      st.message().find("c.yaml: system.step1.homography: expected true or false, not 'maybe'"),
+      std::string::npos)
+      << st.message();
   st = t.Read(YAML::Load("system: {stepone: 3}"), "c.yaml");
-  EXPECT_NE(st.message().find("c.yaml: unknown option 'system.stepone'"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("c.yaml: unknown option 'system.stepone'"), std::string::npos)
+      << st.message();
   st = t.Read(YAML::Load("system: {sft: {solver: fast}}"), "c.yaml");
-  EXPECT_NE(st.message().find("'fast' is not one of ceres|banded"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("'fast' is not one of ceres|banded"), std::string::npos)
+      << st.message();
   st = t.Read(YAML::Load("system: {max_points: [1, 2]}"), "c.yaml");
   EXPECT_FALSE(st.ok());
   EXPECT_TRUE(t.Read(YAML::Load("system.max_points: 123"), "flat.yaml").ok()) << "flat keys";
@@ -92,7 +104,8 @@ struct Argv {
 
 TEST(CommandLine, FlagsOverrideTheConfigAndChecksNameTheFlag) {
   testing::TempDir dir;
-  testing::WriteAll(dir / "c.yaml", "config:\n  system:\n    max_points: 250\n    loss: {min_inliers: 9}\n");
+  testing::WriteAll(dir / "c.yaml",
+                    "config:\n  system:\n    max_points: 250\n    loss: {min_inliers: 9}\n");
   SystemOptions o;
   std::string out;
   CommandLine cl("demo", "demo", "a test");
@@ -100,8 +113,8 @@ TEST(CommandLine, FlagsOverrideTheConfigAndChecksNameTheFlag) {
   cl.Flag("max-points", "system.max_points");
   cl.Flag("min-inliers", "system.loss.min_inliers");
   cl.Plain("out", &out, "folder");
-  Argv a({"demo", "--config", dir / "c.yaml", "--max-points", "300", "--set", "system.mask_margin=2",
-          "--out", "o"});
+  Argv a({"demo", "--config", dir / "c.yaml", "--max-points", "300", "--set",
+          "system.mask_margin=2", "--out", "o"});
   ASSERT_EQ(cl.Parse(a.argc(), a.argv()), -1);
   EXPECT_EQ(o.max_points, 300) << "the flag wins";
   EXPECT_EQ(o.loss.min_inliers, 9) << "from the config";

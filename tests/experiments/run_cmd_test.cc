@@ -26,7 +26,6 @@ using testing::Result;
 using testing::RunSdslam;
 using testing::TempDir;
 
-
 // frames.csv without its timing column (ms_total, the last one).
 std::string FramesWithoutTiming(const std::string& path) {
   std::istringstream in(ReadAll(path));
@@ -39,8 +38,9 @@ class RunCommandTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
-    const Result r = RunSdslam("simulate --scene mandala --level 1 --frames 70 --width 320 --height 240 --quiet --out " +
-                               seq());
+    const Result r = RunSdslam(
+        "simulate --scene mandala --level 1 --frames 70 --width 320 --height 240 --quiet --out " +
+        seq());
     ASSERT_EQ(r.code, 0) << r.output;
   }
   static void TearDownTestSuite() { delete dir_; }
@@ -52,39 +52,49 @@ class RunCommandTest : public ::testing::Test {
 // run.yaml holds every option: given back as --config it reproduces the run, byte for byte
 // (but for the timing columns), and an option changed on the command line changes it.
 TEST_F(RunCommandTest, RunYamlAsConfigReproducesTheRun) {
-  Result r = RunSdslam("run --sequence " + seq() + " --frames 40 --sequential --quiet --w-bend 25 "
-                       "--keyframes fixed --set system.sft.huber_px=2.5 --out " + path("cfg_a"));
+  Result r = RunSdslam("run --sequence " + seq() +
+                       " --frames 40 --sequential --quiet --w-bend 25 "
+                       "--keyframes fixed --set system.sft.huber_px=2.5 --out " +
+                       path("cfg_a"));
   ASSERT_EQ(r.code, 0) << r.output;
   r = RunSdslam("run --config " + path("cfg_a/run.yaml") + " --quiet --out " + path("cfg_b"));
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* f : {"trajectory.txt", "points.csv", "map/template_000_rest.ply", "map/template_000_last.ply"})
+  for (const char* f :
+       {"trajectory.txt", "points.csv", "map/template_000_rest.ply", "map/template_000_last.ply"})
     EXPECT_EQ(ReadAll(path("cfg_a/") + f), ReadAll(path("cfg_b/") + f)) << f;
-  EXPECT_EQ(FramesWithoutTiming(path("cfg_a/frames.csv")), FramesWithoutTiming(path("cfg_b/frames.csv")));
+  EXPECT_EQ(FramesWithoutTiming(path("cfg_a/frames.csv")),
+            FramesWithoutTiming(path("cfg_b/frames.csv")));
   const std::string yaml = ReadAll(path("cfg_b/run.yaml"));
   EXPECT_NE(yaml.find("huber_px: 2.5"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("keyframe_policy: fixed"), std::string::npos) << yaml;
   // The config's options, one overridden: a different run.
-  r = RunSdslam("run --config " + path("cfg_a/run.yaml") + " --w-bend 20 --quiet --out " + path("cfg_c"));
+  r = RunSdslam("run --config " + path("cfg_a/run.yaml") + " --w-bend 20 --quiet --out " +
+                path("cfg_c"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(ReadAll(path("cfg_a/points.csv")), ReadAll(path("cfg_c/points.csv")));
   // A config with an unknown or malformed option names the file and the key.
   testing::WriteAll(path("bad.yaml"), "system:\n  sft:\n    huber: 3\n");
-  r = RunSdslam("run --config " + path("bad.yaml") + " --sequence " + seq() + " --out " + path("x"));
+  r = RunSdslam("run --config " + path("bad.yaml") + " --sequence " + seq() + " --out " +
+                path("x"));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("bad.yaml: unknown option 'system.sft.huber'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.yaml: unknown option 'system.sft.huber'"), std::string::npos)
+      << r.output;
   testing::WriteAll(path("bad2.yaml"), "config:\n  system:\n    max_points: many\n");
-  r = RunSdslam("run --config " + path("bad2.yaml") + " --sequence " + seq() + " --out " + path("x"));
+  r = RunSdslam("run --config " + path("bad2.yaml") + " --sequence " + seq() + " --out " +
+                path("x"));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("system.max_points: expected an integer, not 'many'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("system.max_points: expected an integer, not 'many'"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(path("x")));
 }
 
 TEST_F(RunCommandTest, DefaultRunIsAccurate) {
-  Result r = RunSdslam("run --sequence " + seq() + " --sequential --quiet --out " + path("default"));
+  Result r =
+      RunSdslam("run --sequence " + seq() + " --sequential --quiet --out " + path("default"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("tracked"), std::string::npos) << r.output;
-  for (const char* f : {"run.yaml", "trajectory.txt", "frames.csv", "points.csv", "timing.csv", "mapping.log",
-                        "map/template_000_rest.ply", "map/template_000_last.ply"})
+  for (const char* f : {"run.yaml", "trajectory.txt", "frames.csv", "points.csv", "timing.csv",
+                        "mapping.log", "map/template_000_rest.ply", "map/template_000_last.ply"})
     EXPECT_TRUE(fs::is_regular_file(path("default/") + f)) << f;
   r = RunSdslam("evaluate --quiet --run " + path("default") + " --sequence " + seq());
   ASSERT_EQ(r.code, 0) << r.output;
@@ -104,13 +114,15 @@ TEST_F(RunCommandTest, SequentialIsDeterministicAndParallelIsClose) {
   const std::string common = "run --sequence " + seq() + " --keyframes fixed --quiet --out ";
   Result r = RunSdslam(common + path("a") + " --sequential");
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(ReadAll(path("a/mapping.log")).find("template by nrsfm"), std::string::npos) << ReadAll(path("a/mapping.log"));
+  EXPECT_NE(ReadAll(path("a/mapping.log")).find("template by nrsfm"), std::string::npos)
+      << ReadAll(path("a/mapping.log"));
   r = RunSdslam(common + path("b") + " --sequential");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(ReadAll(path("a/points.csv")), ReadAll(path("b/points.csv")));
   EXPECT_EQ(ReadAll(path("a/trajectory.txt")), ReadAll(path("b/trajectory.txt")));
   EXPECT_EQ(FramesWithoutTiming(path("a/frames.csv")), FramesWithoutTiming(path("b/frames.csv")));
-  for (const char* f : {"map/template_000_rest.ply", "map/template_001_rest.ply", "map/template_002_last.ply"})
+  for (const char* f :
+       {"map/template_000_rest.ply", "map/template_001_rest.ply", "map/template_002_last.ply"})
     EXPECT_EQ(ReadAll(path("a/") + f), ReadAll(path("b/") + f)) << f;
 
   r = RunSdslam(common + path("par"));
@@ -133,7 +145,8 @@ TEST_F(RunCommandTest, SequentialIsDeterministicAndParallelIsClose) {
 TEST_F(RunCommandTest, ImageFolderAndVideoInputs) {
   // The sequence's images as a user's folder, and as an MJPEG video.
   fs::create_directories(path("imgs"));
-  cv::VideoWriter video(path("v.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, cv::Size(320, 240));
+  cv::VideoWriter video(path("v.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30,
+                        cv::Size(320, 240));
   ASSERT_TRUE(video.isOpened());
   for (int i = 0; i < 45; ++i) {
     char name[32];
@@ -172,15 +185,18 @@ TEST_F(RunCommandTest, BlackStretchIsLostNotACrash) {
   const std::string frames = ReadAll(path("black_run/frames.csv"));
   EXPECT_NE(frames.find("\n35,"), std::string::npos);
   const size_t row = frames.find("\n35,");
-  EXPECT_NE(frames.substr(row, frames.find('\n', row + 1) - row).find("LOST"), std::string::npos) << frames;
+  EXPECT_NE(frames.substr(row, frames.find('\n', row + 1) - row).find("LOST"), std::string::npos)
+      << frames;
   // No point is reported while the image is black.
   EXPECT_EQ(ReadAll(path("black_run/points.csv")).find("\n36,"), std::string::npos);
 }
 
 TEST_F(RunCommandTest, GroundTruthMasksKeepPointsOffTheTools) {
-  Result r = RunSdslam("simulate --scene heart --frames 30 --width 320 --height 240 --quiet --out " + path("heart"));
+  Result r = RunSdslam(
+      "simulate --scene heart --frames 30 --width 320 --height 240 --quiet --out " + path("heart"));
   ASSERT_EQ(r.code, 0) << r.output;
-  r = RunSdslam("run --sequence " + path("heart") + " --gt-masks --sequential --quiet --out " + path("heart_run"));
+  r = RunSdslam("run --sequence " + path("heart") + " --gt-masks --sequential --quiet --out " +
+                path("heart_run"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(ReadAll(path("heart_run/run.yaml")).find("gt_masks: true"), std::string::npos);
   // No reported point lies on a tool pixel of its frame.
@@ -204,27 +220,30 @@ TEST_F(RunCommandTest, GroundTruthMasksKeepPointsOffTheTools) {
       loaded = frame;
     }
     ++points;
-    on_tool += mask.at<uint8_t>(static_cast<int>(std::lround(v)), static_cast<int>(std::lround(u))) != 0;
+    on_tool +=
+        mask.at<uint8_t>(static_cast<int>(std::lround(v)), static_cast<int>(std::lround(u))) != 0;
   }
   EXPECT_GT(points, 1000);
   EXPECT_GT(masked_pixels, 0) << "the tool must be in view for this test to mean anything";
   EXPECT_EQ(on_tool, 0);
-  r = RunSdslam("run --images " + path("heart/images") + " --calib " + path("heart/calib.yaml") + " --gt-masks --out " +
-                path("x"));
+  r = RunSdslam("run --images " + path("heart/images") + " --calib " + path("heart/calib.yaml") +
+                " --gt-masks --out " + path("x"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--gt-masks needs --sequence"), std::string::npos) << r.output;
 }
 
 TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
-  Result r = RunSdslam("simulate --scene exploration --frames 120 --width 320 --height 240 --quiet --out " +
-                       path("expl"));
+  Result r = RunSdslam(
+      "simulate --scene exploration --frames 120 --width 320 --height 240 --quiet --out " +
+      path("expl"));
   ASSERT_EQ(r.code, 0) << r.output;
   const std::string yaml = ReadAll(path("expl/sequence.yaml"));
   const size_t at = yaml.find("lost_frames: [");
   ASSERT_NE(at, std::string::npos);
   int first = 0, end = 0;
   ASSERT_EQ(std::sscanf(yaml.c_str() + at, "lost_frames: [%d, %d]", &first, &end), 2);
-  r = RunSdslam("run --sequence " + path("expl") + " --sequential --quiet --out " + path("expl_run"));
+  r = RunSdslam("run --sequence " + path("expl") + " --sequential --quiet --out " +
+                path("expl_run"));
   ASSERT_EQ(r.code, 0) << r.output;
   // The covered frames show a smooth dark image whose gradients low-texture patches would
   // happily match: none of them may be tracked or report a point. The first 10 are LOST; then
@@ -247,7 +266,8 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
   EXPECT_EQ(lost_in_cover + waiting_in_cover, end - first);
   EXPECT_GT(ok_after, (120 - end) / 2) << "the view returns over seen tissue near the last pose";
   const std::string points = ReadAll(path("expl_run/points.csv"));
-  for (int f = first; f < end; ++f) EXPECT_EQ(points.find("\n" + std::to_string(f) + ","), std::string::npos) << f;
+  for (int f = first; f < end; ++f)
+    EXPECT_EQ(points.find("\n" + std::to_string(f) + ","), std::string::npos) << f;
   if (end - first > 10) {
     const std::string run_yaml = ReadAll(path("expl_run/run.yaml"));
     const size_t k = run_yaml.find("reinitialisations: ");
@@ -271,7 +291,8 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
 
 TEST_F(RunCommandTest, BadInputGivesClearErrors) {
   fs::create_directories(path("empty"));
-  Result r = RunSdslam("run --images " + path("empty") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
+  Result r = RunSdslam("run --images " + path("empty") + " --calib " + seq() +
+                       "/calib.yaml --out " + path("x"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("no images"), std::string::npos) << r.output;
 
@@ -283,25 +304,30 @@ TEST_F(RunCommandTest, BadInputGivesClearErrors) {
   testing::WriteAll(path("nofx.yaml"), calib);
   fs::create_directories(path("one"));
   fs::copy_file(seq() + "/images/000000.png", path("one/000000.png"));
-  r = RunSdslam("run --images " + path("one") + " --calib " + path("nofx.yaml") + " --out " + path("x"));
+  r = RunSdslam("run --images " + path("one") + " --calib " + path("nofx.yaml") + " --out " +
+                path("x"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("Camera.fx"), std::string::npos) << r.output;
 
   // A video that cannot be opened.
   testing::WriteAll(path("bad.avi"), "this is not a video");
-  r = RunSdslam("run --video " + path("bad.avi") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
+  r = RunSdslam("run --video " + path("bad.avi") + " --calib " + seq() + "/calib.yaml --out " +
+                path("x"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("cannot open the video"), std::string::npos) << r.output;
-  r = RunSdslam("run --video " + path("missing.avi") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
+  r = RunSdslam("run --video " + path("missing.avi") + " --calib " + seq() + "/calib.yaml --out " +
+                path("x"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("no such video"), std::string::npos) << r.output;
 
   // Frames of the wrong size.
   fs::create_directories(path("big"));
   cv::imwrite(path("big/000000.png"), cv::Mat::zeros(480, 640, CV_8UC3));
-  r = RunSdslam("run --images " + path("big") + " --calib " + seq() + "/calib.yaml --out " + path("x"));
+  r = RunSdslam("run --images " + path("big") + " --calib " + seq() + "/calib.yaml --out " +
+                path("x"));
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.output.find("640x480 but the calibration says 320x240"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("640x480 but the calibration says 320x240"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("big/000000.png"), std::string::npos) << r.output;
 
   // Usage errors.

@@ -48,7 +48,8 @@ TEST(SftCommand, BadOptionsFailClearly) {
   EXPECT_NE(r.output.find("grid 2 out of range"), std::string::npos) << r.output;
   r = RunSdslam("sft --sequence x --out y --bending wobbly");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("'wobbly' is not one of length|vector|none"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'wobbly' is not one of length|vector|none"), std::string::npos)
+      << r.output;
   r = RunSdslam("sft --sequence x --out y --thresholds 5,a");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--thresholds"), std::string::npos) << r.output;

@@ -25,7 +25,8 @@ TEST(CalibIo, RoundTripsAndReadsOrbSlamStyleFiles) {
   // A DefSLAM-style settings file with extra keys and no distortion keys.
   WriteAll(dir / "user.yaml",
            "%YAML:1.0\nCamera.fx: 400.5\nCamera.fy: 401\nCamera.cx: 320\nCamera.cy: 240\n"
-           "Camera.width: 640\nCamera.height: 480\nORBextractor.nFeatures: 1000\nViewer.KeyFrameSize: 0.05\n");
+           "Camera.width: 640\nCamera.height: 480\nORBextractor.nFeatures: "
+           "1000\nViewer.KeyFrameSize: 0.05\n");
   ASSERT_TRUE(ReadCalib(dir / "user.yaml", &r).ok());
   EXPECT_DOUBLE_EQ(r.fx, 400.5);
   EXPECT_DOUBLE_EQ(r.k2, 0);
@@ -34,7 +35,9 @@ TEST(CalibIo, RoundTripsAndReadsOrbSlamStyleFiles) {
 
 TEST(CalibIo, ErrorsNameTheFileAndTheKey) {
   TempDir dir;
-  WriteAll(dir / "nofx.yaml", "%YAML:1.0\nCamera.fy: 401\nCamera.cx: 320\nCamera.cy: 240\nCamera.width: 640\nCamera.height: 480\n");
+  WriteAll(dir / "nofx.yaml",
+           "%YAML:1.0\nCamera.fy: 401\nCamera.cx: 320\nCamera.cy: 240\nCamera.width: "
+           "640\nCamera.height: 480\n");
   Camera r;
   Status st = ReadCalib(dir / "nofx.yaml", &r);
   ASSERT_FALSE(st.ok());
@@ -50,12 +53,16 @@ TEST(CalibIo, ErrorsNameTheFileAndTheKey) {
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("broken.yaml"), std::string::npos);
 
-  WriteAll(dir / "text.yaml", "%YAML:1.0\nCamera.fx: abc\nCamera.fy: 401\nCamera.cx: 320\nCamera.cy: 240\nCamera.width: 640\nCamera.height: 480\n");
+  WriteAll(dir / "text.yaml",
+           "%YAML:1.0\nCamera.fx: abc\nCamera.fy: 401\nCamera.cx: 320\nCamera.cy: "
+           "240\nCamera.width: 640\nCamera.height: 480\n");
   st = ReadCalib(dir / "text.yaml", &r);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("Camera.fx"), std::string::npos);
 
-  WriteAll(dir / "zero.yaml", "%YAML:1.0\nCamera.fx: 0\nCamera.fy: 401\nCamera.cx: 320\nCamera.cy: 240\nCamera.width: 640\nCamera.height: 480\n");
+  WriteAll(dir / "zero.yaml",
+           "%YAML:1.0\nCamera.fx: 0\nCamera.fy: 401\nCamera.cx: 320\nCamera.cy: 240\nCamera.width: "
+           "640\nCamera.height: 480\n");
   st = ReadCalib(dir / "zero.yaml", &r);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("focal"), std::string::npos);

@@ -5,13 +5,13 @@
 
 #include <limits>
 
+#include "core/random.h"
 #include "io/atomic_file.h"
 #include "io/ply_io.h"
 #include "io/text_io.h"
 #include "io/tracks_io.h"
 #include "io/tum_io.h"
 #include "io/yaml_writer.h"
-#include "core/random.h"
 #include "tests/test_util.h"
 
 namespace sdslam {
@@ -28,7 +28,8 @@ TEST(TumIo, RoundTripsPosesToNanometres) {
   std::vector<Rigid3d> poses;
   for (int i = 0; i < 20; ++i) {
     Eigen::Quaterniond q(rng.Gaussian(), rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
-    poses.push_back(Rigid3d(q.normalized(), Eigen::Vector3d(rng.Gaussian(), rng.Gaussian(), rng.Gaussian())));
+    poses.push_back(
+        Rigid3d(q.normalized(), Eigen::Vector3d(rng.Gaussian(), rng.Gaussian(), rng.Gaussian())));
     text += FormatTumLine(i / 30.0, poses.back());
   }
   WriteAll(dir / "poses.txt", text);
@@ -88,7 +89,8 @@ TEST(TracksIo, RoundTripsAndRejectsBadFiles) {
 
 TEST(PlyIo, RoundTripsAMeshWithTextureCoordinates) {
   TempDir dir;
-  const TriangleMesh m = MakeGridMesh(4, 3, [](double u, double v) { return Eigen::Vector3d(u, v, 0.5 * u * v); });
+  const TriangleMesh m =
+      MakeGridMesh(4, 3, [](double u, double v) { return Eigen::Vector3d(u, v, 0.5 * u * v); });
   ASSERT_TRUE(WritePly(dir / "m.ply", m).ok());
   TriangleMesh r;
   ASSERT_TRUE(ReadPly(dir / "m.ply", &r).ok());

@@ -1,7 +1,7 @@
 #include "sim/renderer.h"
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 namespace sdslam {
 namespace {
@@ -61,7 +61,8 @@ TEST_F(RendererTest, DepthIsTheExactZOfTheSurfaceAtEachPixel) {
   const Quad q = PixelQuad(cam_, -5, -5, 165, 125, 0.4, 0.9);
   RenderOutput out;
   r_.Render({q.Item()}, CameraLight(), 0, &out);
-  const Eigen::Vector3d a(q.pos[0], q.pos[1], q.pos[2]), b(q.pos[3], q.pos[4], q.pos[5]), c(q.pos[6], q.pos[7], q.pos[8]);
+  const Eigen::Vector3d a(q.pos[0], q.pos[1], q.pos[2]), b(q.pos[3], q.pos[4], q.pos[5]),
+      c(q.pos[6], q.pos[7], q.pos[8]);
   const Eigen::Vector3d n = (b - a).cross(c - a);
   double worst = 0;
   for (int y = 0; y < cam_.height; ++y)

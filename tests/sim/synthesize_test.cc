@@ -35,8 +35,8 @@ double Bilinear(const cv::Mat& d, const Eigen::Vector2d& uv, bool* ok) {
   *ok = x0 >= 0 && y0 >= 0 && x0 + 1 < d.cols && y0 + 1 < d.rows;
   if (!*ok) return 0;
   const double a = uv.x() - x0, b = uv.y() - y0;
-  const float p00 = d.at<float>(y0, x0), p01 = d.at<float>(y0, x0 + 1), p10 = d.at<float>(y0 + 1, x0),
-              p11 = d.at<float>(y0 + 1, x0 + 1);
+  const float p00 = d.at<float>(y0, x0), p01 = d.at<float>(y0, x0 + 1),
+              p10 = d.at<float>(y0 + 1, x0), p11 = d.at<float>(y0 + 1, x0 + 1);
   const float lo = std::min({p00, p01, p10, p11}), hi = std::max({p00, p01, p10, p11});
   *ok = lo > 0 && hi <= 1.02f * lo;  // skip depth edges
   return (1 - a) * (1 - b) * p00 + a * (1 - b) * p01 + (1 - a) * b * p10 + a * b * p11;
@@ -109,10 +109,13 @@ TEST(Synthesize, SameOptionsWriteTheSameBytesAndAnotherSeedDiffers) {
   for (const auto& e : std::filesystem::recursive_directory_iterator(dir / "a")) {
     if (!e.is_regular_file()) continue;
     const std::string rel = std::filesystem::relative(e.path(), dir / "a").string();
-    EXPECT_EQ(ReadAll(e.path().string()), ReadAll(dir / ("b/" + rel))) << rel << " differs between two identical runs";
+    EXPECT_EQ(ReadAll(e.path().string()), ReadAll(dir / ("b/" + rel)))
+        << rel << " differs between two identical runs";
     ++files;
   }
-  EXPECT_EQ(files, 8 + 6 * 3);  // yaml, calib, times, poses, tracks, lights, rest, vertices + 3 images a frame
+  EXPECT_EQ(
+      files,
+      8 + 6 * 3);  // yaml, calib, times, poses, tracks, lights, rest, vertices + 3 images a frame
   EXPECT_NE(ReadAll(dir / "a/images/000003.png"), ReadAll(dir / "c/images/000003.png"));
   EXPECT_NE(ReadAll(dir / "a/groundtruth/tracks.csv"), ReadAll(dir / "c/groundtruth/tracks.csv"));
 }
@@ -135,9 +138,11 @@ TEST(Synthesize, ToolsAppearInImagesDepthAndMasksAndHideTracks) {
     for (const TrackRow& r : f.tracks) {
       const Camera cam = sink.info.camera;
       if (!cam.InImage(r.uv)) continue;
-      const int x = static_cast<int>(std::lround(r.uv.x())), y = static_cast<int>(std::lround(r.uv.y()));
+      const int x = static_cast<int>(std::lround(r.uv.x())),
+                y = static_cast<int>(std::lround(r.uv.y()));
       if (f.mask.at<uchar>(y, x)) {
-        EXPECT_FALSE(r.visible) << "track " << r.track_id << " visible on a tool pixel, frame " << f.index;
+        EXPECT_FALSE(r.visible) << "track " << r.track_id << " visible on a tool pixel, frame "
+                                << f.index;
         if ((cam_from_world * r.p_in_world).z() > f.depth.at<float>(y, x) * 1.05) ++hidden_by_tool;
       }
     }
@@ -159,7 +164,8 @@ TEST(Synthesize, OrganBrightnessChangesAtLeastTwofoldWithTheCameraLight) {
     cv::GaussianBlur(f.image, blurred, cv::Size(5, 5), 0);
     for (const TrackRow& r : f.tracks) {
       if (!r.visible) continue;
-      const double v = blurred.at<cv::Vec3b>(static_cast<int>(std::lround(r.uv.y())), static_cast<int>(std::lround(r.uv.x())))[2];
+      const double v = blurred.at<cv::Vec3b>(static_cast<int>(std::lround(r.uv.y())),
+                                             static_cast<int>(std::lround(r.uv.x())))[2];
       auto [it, fresh] = range.try_emplace(r.track_id, v, v);
       it->second.first = std::min(it->second.first, v);
       it->second.second = std::max(it->second.second, v);

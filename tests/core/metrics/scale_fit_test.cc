@@ -1,7 +1,7 @@
 #include "core/metrics/scale_fit.h"
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "core/metrics/sim3.h"
 #include "core/random.h"
@@ -11,7 +11,8 @@ namespace {
 
 PointList RandomCloud(Rng* rng, int n) {
   PointList Q;
-  for (int i = 0; i < n; ++i) Q.push_back({rng->Uniform(-0.3, 0.3), rng->Uniform(-0.2, 0.2), rng->Uniform(0.6, 0.9)});
+  for (int i = 0; i < n; ++i)
+    Q.push_back({rng->Uniform(-0.3, 0.3), rng->Uniform(-0.2, 0.2), rng->Uniform(0.6, 0.9)});
   return Q;
 }
 
@@ -20,7 +21,8 @@ TEST(ScaleFit, AllProtocolsRecoverAnExactScale) {
   const PointList Q = RandomCloud(&rng, 100);
   PointList P;
   for (const auto& q : Q) P.push_back(q / 3.7);
-  for (const ScaleFit& f : {FitScaleRmse(P, Q), FitScaleSdDefSlam(P, Q, {}), FitScaleNrSlam(P, Q, {})}) {
+  for (const ScaleFit& f :
+       {FitScaleRmse(P, Q), FitScaleSdDefSlam(P, Q, {}), FitScaleNrSlam(P, Q, {})}) {
     ASSERT_TRUE(f.ok);
     EXPECT_NEAR(f.scale, 3.7, 1e-12);
     EXPECT_LT(f.error_m, 1e-12);
@@ -34,7 +36,7 @@ TEST(ScaleFit, ErrorsFollowEachProtocolsDefinition) {
   P[4].x() += 0.01;
   const ScaleFit sd = FitScaleSdDefSlam(P, Q, {});
   ASSERT_TRUE(sd.ok);
-  EXPECT_NEAR(sd.scale, 1.0, 1e-12);     // depth-only fit: z agree exactly
+  EXPECT_NEAR(sd.scale, 1.0, 1e-12);         // depth-only fit: z agree exactly
   EXPECT_NEAR(sd.error_m, 0.01 / 5, 1e-12);  // MEAN over all points
   const ScaleFit nr = FitScaleNrSlam(P, Q, {});
   ASSERT_TRUE(nr.ok);
@@ -45,7 +47,8 @@ TEST(ScaleFit, RobustProtocolsIgnoreGrossDepthOutliers) {
   Rng rng(2);
   const PointList Q = RandomCloud(&rng, 200);
   PointList P;
-  for (size_t i = 0; i < Q.size(); ++i) P.push_back(Q[i] * (i % 5 == 0 ? 1.5 : 1.0) / 2.0);  // 20 % pushed back
+  for (size_t i = 0; i < Q.size(); ++i)
+    P.push_back(Q[i] * (i % 5 == 0 ? 1.5 : 1.0) / 2.0);  // 20 % pushed back
   EXPECT_GT(std::abs(FitScaleRmse(P, Q).scale - 2.0), 0.1);
   EXPECT_NEAR(FitScaleSdDefSlam(P, Q, {}).scale, 2.0, 1e-9);
   EXPECT_NEAR(FitScaleNrSlam(P, Q, {}).scale, 2.0, 1e-9);
@@ -55,7 +58,9 @@ TEST(ScaleFit, RobustProtocolsIgnoreGrossDepthOutliers) {
 TEST(ScaleFit, DegenerateInputIsNotOk) {
   EXPECT_FALSE(FitScaleRmse({}, {}).ok);
   EXPECT_FALSE(FitScaleSdDefSlam({{0, 0, 1}}, {{0, 0, 1}}, {}).ok);
-  EXPECT_FALSE(FitScaleNrSlam({{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}}, {}).ok);
+  EXPECT_FALSE(FitScaleNrSlam({{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}},
+                              {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}}, {})
+                   .ok);
 }
 
 TEST(Sim3, UmeyamaRecoversASimilarity) {

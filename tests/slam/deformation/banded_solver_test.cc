@@ -24,7 +24,8 @@ TEST(BandedSolver, MatchesADenseSolveOfTheBorderedSystem) {
     Eigen::MatrixXd B(n, 6);
     for (int i = 0; i < n; ++i)
       for (int k = 0; k < 6; ++k) B(i, k) = rng.Uniform(-0.3, 0.3);
-    Eigen::Matrix<double, 6, 6> C = 10 * Eigen::Matrix<double, 6, 6>::Identity() + B.transpose() * A.inverse() * B;
+    Eigen::Matrix<double, 6, 6> C =
+        10 * Eigen::Matrix<double, 6, 6>::Identity() + B.transpose() * A.inverse() * B;
     Eigen::VectorXd a(n);
     Eigen::Matrix<double, 6, 1> c;
     for (int i = 0; i < n; ++i) a[i] = rng.Uniform(-1, 1);
@@ -52,8 +53,9 @@ TEST(BandedSolver, RejectsAMatrixThatIsNotPositiveDefinite) {
   for (int i = 0; i < 4; ++i) A.Lower(i, i) = i == 2 ? -1 : 2;
   Eigen::VectorXd x;
   Eigen::Matrix<double, 6, 1> y;
-  EXPECT_FALSE(SolveBandedWithBorder(A, Eigen::MatrixXd::Zero(4, 6), Eigen::Matrix<double, 6, 6>::Identity(),
-                                     Eigen::VectorXd::Ones(4), Eigen::Matrix<double, 6, 1>::Ones(), &x, &y));
+  EXPECT_FALSE(
+      SolveBandedWithBorder(A, Eigen::MatrixXd::Zero(4, 6), Eigen::Matrix<double, 6, 6>::Identity(),
+                            Eigen::VectorXd::Ones(4), Eigen::Matrix<double, 6, 1>::Ones(), &x, &y));
 }
 
 }  // namespace

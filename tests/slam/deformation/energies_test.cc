@@ -22,9 +22,11 @@ void ExpectJacobiansMatch(const ceres::CostFunction& cost, std::vector<std::vect
   const auto& sizes = cost.parameter_block_sizes();
   for (size_t b = 0; b < blocks.size(); ++b) {
     const int tangent = is_pose[b] ? 6 : sizes[b];
-    auto residuals = [&](const std::vector<double>& x, std::vector<double>* r, std::vector<double>* J) {
+    auto residuals = [&](const std::vector<double>& x, std::vector<double>* r,
+                         std::vector<double>* J) {
       std::vector<const double*> ptrs;
-      for (size_t c = 0; c < blocks.size(); ++c) ptrs.push_back(c == b ? x.data() : blocks[c].data());
+      for (size_t c = 0; c < blocks.size(); ++c)
+        ptrs.push_back(c == b ? x.data() : blocks[c].data());
       std::vector<std::vector<double>> jac(blocks.size());
       std::vector<double*> jptr(blocks.size(), nullptr);
       if (J) {
@@ -146,7 +148,8 @@ TEST(Energies, PoseManifoldInvariants) {
   Rng rng(6);
   PoseManifold manifold;
   for (int i = 0; i < 50; ++i) {
-    const std::vector<double> xs = PoseBlock(RandomPose(&rng, 3.0)), ys = PoseBlock(RandomPose(&rng, 3.0));
+    const std::vector<double> xs = PoseBlock(RandomPose(&rng, 3.0)),
+                              ys = PoseBlock(RandomPose(&rng, 3.0));
     const ceres::Vector x = Eigen::Map<const ceres::Vector>(xs.data(), 7);
     const ceres::Vector y = Eigen::Map<const ceres::Vector>(ys.data(), 7);
     ceres::Vector delta(6), zero = ceres::Vector::Zero(6);
@@ -169,8 +172,9 @@ TEST(Energies, PoseManifoldInvariants) {
   std::vector<double> x = PoseBlock(T), out(7);
   const double d[6] = {0, 0, 0.1, 0.01, 0.02, 0.03};
   manifold.Plus(x.data(), d, out.data());
-  const Rigid3d expected(Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ())) * T.rotation,
-                         T.translation + Eigen::Vector3d(0.01, 0.02, 0.03));
+  const Rigid3d expected(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ())) * T.rotation,
+      T.translation + Eigen::Vector3d(0.01, 0.02, 0.03));
   EXPECT_THAT(PoseFromBlock(out.data()), testing::PoseNear(expected, 1e-12, 1e-12));
 }
 

@@ -29,8 +29,8 @@ struct FlatSheet {
   std::vector<SftObservation> Observe(const Rigid3d& cam_from_world) const {
     std::vector<SftObservation> obs;
     for (size_t i = 0; i < pts.size(); ++i)
-      obs.push_back({static_cast<int>(i),
-                     cam.Project(cam_from_world * PointOnMesh(t.F, t.V_rest, pts[i]))});
+      obs.push_back(
+          {static_cast<int>(i), cam.Project(cam_from_world * PointOnMesh(t.F, t.V_rest, pts[i]))});
     return obs;
   }
 };
@@ -102,7 +102,7 @@ TEST(SftOptimizer, ASecondStartTowardRestRecoversAFarStart) {
   bad.restart_blend = 1.5;
   std::string why;
   EXPECT_FALSE(bad.Check(&why));
-  EXPECT_NE(why.find("sft.restart_blend must be in [0, 1]"), std::string::npos) << why;
+  EXPECT_NE(why.find("restart_blend must be in [0, 1]"), std::string::npos) << why;
 }
 
 TEST(SftOptimizer, TooFewObservationsIsAnExpectedFailure) {

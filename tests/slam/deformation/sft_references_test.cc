@@ -65,11 +65,13 @@ TEST(SftReferences, TheCameraOnFixedNodesIsRecovered) {
   const Sheet s;
   const MatrixX3d X = s.Bent();
   const Camera cam = MakeDefaultCamera(640, 480, 30);
-  const Rigid3d truth(Eigen::Matrix3d(Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 2, 0).normalized())),
-                      Eigen::Vector3d(0.03, -0.02, 0.1));
+  const Rigid3d truth(
+      Eigen::Matrix3d(Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 2, 0).normalized())),
+      Eigen::Vector3d(0.03, -0.02, 0.1));
   std::vector<SftObservation> obs;
   const std::vector<Eigen::Vector3d> p = s.On(X);
-  for (size_t i = 0; i < p.size(); ++i) obs.push_back({static_cast<int>(i), cam.Project(truth * p[i])});
+  for (size_t i = 0; i < p.size(); ++i)
+    obs.push_back({static_cast<int>(i), cam.Project(truth * p[i])});
   Rigid3d pose;  // from the identity
   ASSERT_TRUE(SolvePoseOnFixedNodes(s.tmpl, s.points, obs, X, cam, &pose));
   EXPECT_LT((pose.translation - truth.translation).norm(), 1e-6);

@@ -12,7 +12,8 @@ namespace {
 
 // 5 x 5 nodes over [0, 0.4]^2 at depth `z` (camera frame), 32 faces.
 TriangleMesh Plane(double z) {
-  return MakeGridMesh(5, 5, [z](double u, double v) { return Eigen::Vector3d(0.4 * u, 0.4 * v, z); });
+  return MakeGridMesh(5, 5,
+                      [z](double u, double v) { return Eigen::Vector3d(0.4 * u, 0.4 * v, z); });
 }
 
 TEST(Template, RestEdgesAndThePlaneHasNoLaplacian) {

@@ -9,7 +9,8 @@
 namespace sdslam {
 namespace {
 
-double Eval(const CubicBSplineGrid& g, const Eigen::VectorXd& c, const Eigen::Vector2d& x, int row) {
+double Eval(const CubicBSplineGrid& g, const Eigen::VectorXd& c, const Eigen::Vector2d& x,
+            int row) {
   double w[6][16];
   int idx[16];
   g.Basis(x, 2, w, idx);

@@ -45,8 +45,8 @@ std::vector<View> Views(double radius_scale) {
 // Median and 90th-percentile normal errors (degrees) over the interior points of the reference
 // view, for cylinders of radii scaled by `radius_scale` (base radii 0.25-1.5 m at 0.5 m).
 struct SheetCase {
-  std::vector<Eigen::Vector2d> x0;  // reference view, normalised
-  std::vector<double> depth0;       // true z-depth in the reference view
+  std::vector<Eigen::Vector2d> x0;              // reference view, normalised
+  std::vector<double> depth0;                   // true z-depth in the reference view
   std::vector<std::vector<Eigen::Vector2d>> x;  // every view (0 = reference), normalised
   std::vector<std::vector<double>> depth;       // true z-depth in every view
   std::vector<Eigen::Vector3d> true_normal;
@@ -177,21 +177,27 @@ namespace {
 TEST(Nrsfm, AnalyticJacobianMatchesCentralDifferences) {
   Rng rng(17);
   for (int trial = 0; trial < 300; ++trial) {
-    const Eigen::Vector2d x(rng.Uniform(-0.4, 0.4), rng.Uniform(-0.3, 0.3)), k(rng.Uniform(-3, 3), rng.Uniform(-3, 3));
-    const Eigen::Vector2d y = x + Eigen::Vector2d(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05));
+    const Eigen::Vector2d x(rng.Uniform(-0.4, 0.4), rng.Uniform(-0.3, 0.3)),
+        k(rng.Uniform(-3, 3), rng.Uniform(-3, 3));
+    const Eigen::Vector2d y =
+        x + Eigen::Vector2d(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05));
     Eigen::Matrix2d J;
-    J << 1 + rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), 1 + rng.Uniform(-0.1, 0.1);
+    J << 1 + rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1),
+        1 + rng.Uniform(-0.1, 0.1);
     const Eigen::Vector2d hxx(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5)),
-        hxy(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5)), hyy(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5));
+        hxy(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5)),
+        hyy(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5));
     Eigen::Matrix2d D;
     const Eigen::Vector2d r = IsometryResidualsJacobian(x, k, y, J, hxx, hxy, hyy, &D);
     EXPECT_LT((r - IsometryResiduals(x, k, y, J, hxx, hxy, hyy)).norm(), 1e-14);
     for (int c = 0; c < 2; ++c) {
       Eigen::Vector2d d = Eigen::Vector2d::Zero();
       d[c] = 1e-6;
-      const Eigen::Vector2d num =
-          (IsometryResiduals(x, k + d, y, J, hxx, hxy, hyy) - IsometryResiduals(x, k - d, y, J, hxx, hxy, hyy)) / 2e-6;
-      EXPECT_LT((D.col(c) - num).norm(), 1e-6 * (1 + num.norm())) << "trial " << trial << " column " << c;
+      const Eigen::Vector2d num = (IsometryResiduals(x, k + d, y, J, hxx, hxy, hyy) -
+                                   IsometryResiduals(x, k - d, y, J, hxx, hxy, hyy)) /
+                                  2e-6;
+      EXPECT_LT((D.col(c) - num).norm(), 1e-6 * (1 + num.norm()))
+          << "trial " << trial << " column " << c;
     }
   }
 }
@@ -249,7 +255,8 @@ Refined Refine(const SheetCase& c, const IsometricRefineOptions& o,
   std::vector<double> err;
   for (size_t p = 0; p < c.x0.size(); ++p)
     if (c.interior[p])
-      err.push_back(std::acos(std::clamp(NormalFromK(c.x0[p], surf.K(c.x0[p])).dot(c.true_normal[p]), -1.0, 1.0)) *
+      err.push_back(std::acos(std::clamp(
+                        NormalFromK(c.x0[p], surf.K(c.x0[p])).dot(c.true_normal[p]), -1.0, 1.0)) *
                     180 / M_PI);
   std::sort(err.begin(), err.end());
   r.median_normal_deg = err[err.size() / 2];
@@ -352,13 +359,17 @@ TEST(IsometricRefine, AnalyticJacobianMatchesCentralDifferences) {
       std::copy(s, s + 4, sm);
       sp[k] += h;
       sm[k] -= h;
-      const double numeric = (EdgeLogRatio(yi, yj, ri, rj, sp, nullptr) - EdgeLogRatio(yi, yj, ri, rj, sm, nullptr)) / (2 * h);
-      EXPECT_NEAR(J[k], numeric, 1e-6 * std::max(1.0, std::abs(numeric))) << "trial " << trial << " k " << k;
+      const double numeric =
+          (EdgeLogRatio(yi, yj, ri, rj, sp, nullptr) - EdgeLogRatio(yi, yj, ri, rj, sm, nullptr)) /
+          (2 * h);
+      EXPECT_NEAR(J[k], numeric, 1e-6 * std::max(1.0, std::abs(numeric)))
+          << "trial " << trial << " k " << k;
     }
     // A uniform scale of all four depths changes nothing (the residual is scale-free).
     double shifted[4];
     for (int k = 0; k < 4; ++k) shifted[k] = s[k] + 0.7;
-    EXPECT_NEAR(EdgeLogRatio(yi, yj, ri, rj, shifted, nullptr), EdgeLogRatio(yi, yj, ri, rj, s, nullptr), 1e-12);
+    EXPECT_NEAR(EdgeLogRatio(yi, yj, ri, rj, shifted, nullptr),
+                EdgeLogRatio(yi, yj, ri, rj, s, nullptr), 1e-12);
   }
 }
 
@@ -370,14 +381,17 @@ TEST(IsometricRefine, NearestNeighbourEdgesAreUniqueAndCoverEveryPoint) {
   std::vector<int> degree(pts.size(), 0);
   for (size_t e = 0; e < edges.size(); ++e) {
     EXPECT_LT(edges[e].first, edges[e].second);
-    if (e > 0) EXPECT_NE(edges[e], edges[e - 1]);
+    if (e > 0) {
+      EXPECT_NE(edges[e], edges[e - 1]);
+    }
     ++degree[edges[e].first];
     ++degree[edges[e].second];
   }
   for (int d : degree) EXPECT_GE(d, 6);
   // Brute force: point 0's 6 nearest are all joined to it.
   std::vector<std::pair<double, int>> d;
-  for (size_t j = 1; j < pts.size(); ++j) d.emplace_back((pts[j] - pts[0]).squaredNorm(), static_cast<int>(j));
+  for (size_t j = 1; j < pts.size(); ++j)
+    d.emplace_back((pts[j] - pts[0]).squaredNorm(), static_cast<int>(j));
   std::sort(d.begin(), d.end());
   for (int a = 0; a < 6; ++a)
     EXPECT_TRUE(std::binary_search(edges.begin(), edges.end(), std::make_pair(0, d[a].second)));

@@ -50,11 +50,13 @@ TEST(TemplateBuilder, GridAndDelaunayLieOnTheSurfaceAndEmbedEveryPoint) {
     // The Delaunay mesh drops long border triangles, so a few hull points may be missed.
     EXPECT_GE(embedded, kind == TemplateKind::kGrid ? 150 : 140);
     const MatrixX3d N = FaceNormals(m.V, m.F);
-    for (int f = 0; f < N.rows(); ++f) EXPECT_LT(N(f, 2), 0) << "faces wind toward the camera like the grid";
+    for (int f = 0; f < N.rows(); ++f)
+      EXPECT_LT(N(f, 2), 0) << "faces wind toward the camera like the grid";
   }
   TriangleMesh m;
   std::string why;
-  EXPECT_FALSE(BuildSurfaceTemplate({{0, 0}, {0.1, 0.1}, {0.2, 0.2}}, PlanePoint, TemplateBuildOptions(), &m, &why));
+  EXPECT_FALSE(BuildSurfaceTemplate({{0, 0}, {0.1, 0.1}, {0.2, 0.2}}, PlanePoint,
+                                    TemplateBuildOptions(), &m, &why));
 }
 
 TEST(TemplateBuilder, ScaleAlignmentIsExactAndRobust) {
@@ -64,7 +66,8 @@ TEST(TemplateBuilder, ScaleAlignmentIsExactAndRobust) {
   for (size_t i = 0; i < x.size(); ++i) {
     surf.push_back(PlanePoint(x[i]));
     Eigen::Vector3d m = 0.37 * surf.back();
-    if (i % 5 == 0) m += Eigen::Vector3d(rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), rng.Uniform(0.05, 0.2));
+    if (i % 5 == 0)
+      m += Eigen::Vector3d(rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), rng.Uniform(0.05, 0.2));
     map.push_back(m);
   }
   AlignmentOptions o;
@@ -81,7 +84,8 @@ TEST(TemplateBuilder, ScaleAlignmentIsExactAndRobust) {
   // Too few points, or most of them disagreeing: a failure with a reason.
   EXPECT_FALSE(AlignSurfaceToMap({surf[0], surf[1]}, {map[0], map[1]}, AlignmentOptions()).ok);
   std::vector<Eigen::Vector3d> noise;
-  for (size_t i = 0; i < x.size(); ++i) noise.push_back(Eigen::Vector3d(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(0.2, 3)));
+  for (size_t i = 0; i < x.size(); ++i)
+    noise.push_back(Eigen::Vector3d(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(0.2, 3)));
   const AlignmentResult bad = AlignSurfaceToMap(surf, noise, AlignmentOptions());
   EXPECT_FALSE(bad.ok && bad.rms < 0.01);
 }

@@ -2,8 +2,8 @@
 // known gain and bias: the exact answer is the warp of each reference point.
 #include "slam/photometric/lk_tracker.h"
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <map>
 #include <opencv2/imgproc.hpp>
 
@@ -25,7 +25,8 @@ struct Texture {
     Rng rng(seed);
     for (int i = 0; i < 40; ++i) {
       const double f = rng.Uniform(0.02, 0.15) * 2 * M_PI, a = rng.Uniform(0, 2 * M_PI);
-      waves.push_back({f * std::cos(a), f * std::sin(a), rng.Uniform(0, 2 * M_PI), 20.0 * std::sqrt(2.0 / 40)});
+      waves.push_back(
+          {f * std::cos(a), f * std::sin(a), rng.Uniform(0, 2 * M_PI), 20.0 * std::sqrt(2.0 / 40)});
     }
   }
   double At(double x, double y) const {
@@ -58,17 +59,20 @@ Eigen::Matrix3d Translation(double x, double y) {
   return M;
 }
 
-Eigen::Matrix3d Affine(double deg, double scale, double shear, double tx, double ty, const Eigen::Vector2d& c) {
+Eigen::Matrix3d Affine(double deg, double scale, double shear, double tx, double ty,
+                       const Eigen::Vector2d& c) {
   const double a = deg * M_PI / 180;
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
-  A.topLeftCorner<2, 2>() << scale * std::cos(a), -scale * std::sin(a) + shear, scale * std::sin(a), scale * std::cos(a);
+  A.topLeftCorner<2, 2>() << scale * std::cos(a), -scale * std::sin(a) + shear, scale * std::sin(a),
+      scale * std::cos(a);
   // About the image centre c, then translated.
   return Translation(c.x() + tx, c.y() + ty) * A * Translation(-c.x(), -c.y());
 }
 
 // A plane rotated about the vertical axis, seen by a camera: a true perspective warp.
 Eigen::Matrix3d PlaneRotation(double deg, const Eigen::Matrix3d& K) {
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Eigen::Vector3d t(0.02, 0.01, -0.05);  // plane at 1 m; moves a little closer
   return PlaneHomography(K, R, t, Eigen::Vector3d(0, 0, -1), 1.0);
 }
@@ -89,7 +93,8 @@ struct Errors {
   int Lost() const { return static_cast<int>(std::count(err.begin(), err.end(), 1e9)); }
 };
 
-Errors TrackAll(TrackerModel model, const Texture& tex, const Scenario& s, bool use_h_for_init = false) {
+Errors TrackAll(TrackerModel model, const Texture& tex, const Scenario& s,
+                bool use_h_for_init = false) {
   TrackerOptions o;
   o.model = model;
   o.ssim.enabled = false;
@@ -104,7 +109,8 @@ Errors TrackAll(TrackerModel model, const Texture& tex, const Scenario& s, bool 
     const Eigen::Vector2d u(rng.Uniform(60, I.cols - 60), rng.Uniform(60, I.rows - 60));
     ReferencePatch p;
     const Eigen::Vector2d t = (s.M * u.homogeneous()).hnormalized();
-    if (!(t.x() > 20 && t.y() > 20 && t.x() < I.cols - 20 && t.y() < I.rows - 20)) continue;  // stays in view
+    if (!(t.x() > 20 && t.y() > 20 && t.x() < I.cols - 20 && t.y() < I.rows - 20))
+      continue;  // stays in view
     if (!MakeReferencePatch(ref, u, o.lk.window, o.lk.levels, &p)) continue;
     patches.push_back(p);
     truth.push_back(t);
@@ -116,10 +122,12 @@ Errors TrackAll(TrackerModel model, const Texture& tex, const Scenario& s, bool 
     cv::Mat I8, J8;
     I.convertTo(I8, CV_8U);
     J.convertTo(J8, CV_8U);
-    TrackWithOpenCv(BuildOpenCvPyramid(I8, o.lk), BuildOpenCvPyramid(J8, o.lk), patches, init, cur.levels[0], o, &results);
+    TrackWithOpenCv(BuildOpenCvPyramid(I8, o.lk), BuildOpenCvPyramid(J8, o.lk), patches, init,
+                    cur.levels[0], o, &results);
   } else {
     for (size_t i = 0; i < patches.size(); ++i)
-      results.push_back(TrackPatch(patches[i], cur, init[i], model == TrackerModel::kHomography ? &s.M : nullptr, o));
+      results.push_back(TrackPatch(patches[i], cur, init[i],
+                                   model == TrackerModel::kHomography ? &s.M : nullptr, o));
   }
   for (size_t i = 0; i < results.size(); ++i) {
     e.err.push_back(results[i].tracked() ? (results[i].uv - truth[i]).norm() : 1e9);
@@ -132,12 +140,14 @@ class LkTrackerTest : public ::testing::Test {
  protected:
   Texture I_{320, 240, 5};
   const Eigen::Vector2d centre_{160, 120};
-  const std::vector<std::pair<double, double>> kIllumination = {{0.5, 40}, {2.0, -40}, {1.6, 25}, {0.6, -30}};
+  const std::vector<std::pair<double, double>> kIllumination = {
+      {0.5, 40}, {2.0, -40}, {1.6, 25}, {0.6, -30}};
 };
 
 TEST_F(LkTrackerTest, AllModelsRecoverAPureTranslation) {
   const Scenario s{Translation(3.3, -2.6), 1.0, 0.0};
-  for (TrackerModel m : {TrackerModel::kBasic, TrackerModel::kGainBias, TrackerModel::kHomography, TrackerModel::kOpenCv}) {
+  for (TrackerModel m : {TrackerModel::kBasic, TrackerModel::kGainBias, TrackerModel::kHomography,
+                         TrackerModel::kOpenCv}) {
     const Errors e = TrackAll(m, I_, s);
     EXPECT_EQ(e.Lost(), 0) << TrackerModelName(m) << " " << e.Why();
     EXPECT_LT(e.Median(), 0.05) << TrackerModelName(m);
@@ -154,7 +164,8 @@ TEST_F(LkTrackerTest, GainBiasRecoversTranslationUnderIlluminationChangesWhereBa
     EXPECT_LT(h.Median(), 0.05) << "gain " << gain << " bias " << bias;
     const Errors basic = TrackAll(TrackerModel::kBasic, I_, s);
     EXPECT_GT(basic.Median(), 0.2) << "basic should fail: gain " << gain << " bias " << bias;
-    printf("gain %.1f bias %.0f: basic %.3f gain-bias %.4f homography %.4f\n", gain, bias, basic.Median(), gb.Median(), h.Median());
+    printf("gain %.1f bias %.0f: basic %.3f gain-bias %.4f homography %.4f\n", gain, bias,
+           basic.Median(), gb.Median(), h.Median());
   }
 }
 
@@ -192,9 +203,11 @@ TEST_F(LkTrackerTest, FlatPatchesAndPointsLeavingTheImageAreReported) {
   ReferencePatch p;
   ASSERT_TRUE(MakeReferencePatch(ref, {80, 60}, o.lk.window, o.lk.levels, &p));
   EXPECT_EQ(TrackPatch(p, ref, {80, 60}, nullptr, o).status, TrackStatus::kLostLowTexture);
-  EXPECT_FALSE(MakeReferencePatch(ref, {2, 60}, o.lk.window, o.lk.levels, &p));  // patch would not fit
+  EXPECT_FALSE(
+      MakeReferencePatch(ref, {2, 60}, o.lk.window, o.lk.levels, &p));  // patch would not fit
 
-  const ImagePyramid tex = BuildPyramid(I_.Render(Eigen::Matrix3d::Identity(), 1, 0), o.lk.levels, true);
+  const ImagePyramid tex =
+      BuildPyramid(I_.Render(Eigen::Matrix3d::Identity(), 1, 0), o.lk.levels, true);
   ASSERT_TRUE(MakeReferencePatch(tex, {300, 120}, o.lk.window, o.lk.levels, &p));
   // moves out through the right border
   const ImagePyramid cur = BuildPyramid(I_.Render(Translation(25, 0), 1, 0), o.lk.levels, false);
@@ -203,7 +216,8 @@ TEST_F(LkTrackerTest, FlatPatchesAndPointsLeavingTheImageAreReported) {
 
 TEST(PlaneHomography, MapsPointsOfThePlaneLikeTheCameras) {
   const Eigen::Matrix3d K = (Eigen::Matrix3d() << 500, 0, 320, 0, 510, 240, 0, 0, 1).finished();
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1, 0.1).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1, 0.1).normalized()).toRotationMatrix();
   const Eigen::Vector3d t(0.1, -0.05, 0.2);
   const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.1, -1).normalized();  // faces the camera
   const double d = 0.8;

@@ -35,7 +35,8 @@ std::vector<float> RandomPatch(Rng* rng, int n, double mean, double spread) {
 TEST(Ssim, EqualsTheTextbookFormula) {
   Rng rng(1);
   // Hand-made 3x3 patches first.
-  const std::vector<float> a = {10, 20, 30, 40, 50, 60, 70, 80, 90}, b = {12, 18, 33, 41, 47, 65, 69, 84, 88};
+  const std::vector<float> a = {10, 20, 30, 40, 50, 60, 70, 80, 90},
+                           b = {12, 18, 33, 41, 47, 65, 69, 84, 88};
   EXPECT_NEAR(Ssim(a.data(), b.data(), 9), Textbook(a, b), 1e-12);
   for (int i = 0; i < 50; ++i) {
     const auto x = RandomPatch(&rng, 121, 100, 20), y = RandomPatch(&rng, 121, 90, 35);
@@ -66,7 +67,7 @@ TEST(Ssim, CorrectionUndoesGainAndBias) {
     s.syy += static_cast<double>(y[i]) * y[i];
     s.sxy += static_cast<double>(x[i]) * y[i];
   }
-  EXPECT_LT(SsimFromSums(s), 0.9);                        // uncorrected, the brightness differs
+  EXPECT_LT(SsimFromSums(s), 0.9);                       // uncorrected, the brightness differs
   EXPECT_NEAR(SsimCorrected(s, gain, bias), 1.0, 1e-6);  // corrected as designed
 }
 

@@ -78,7 +78,7 @@ TEST(KeyframePolicy, OptionsAreChecked) {
   EXPECT_TRUE(o.Check(&why)) << why;
   o.template_every = 3;
   EXPECT_FALSE(o.Check(&why));
-  EXPECT_NE(why.find("keyframes.template_every"), std::string::npos) << why;
+  EXPECT_NE(why.find("template_every must be >= every"), std::string::npos) << why;
   o = KeyframeOptions();
   o.min_tracked = 1;
   EXPECT_FALSE(o.Check(&why));

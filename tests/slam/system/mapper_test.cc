@@ -47,38 +47,40 @@ TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
                                Eigen::AngleAxisd(-0.04 * k, Eigen::Vector3d::UnitX()))
                                   .toRotationMatrix();
     const Eigen::Vector2d q = st[i];
-    return Eigen::Vector3d(R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) +
-                           Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5));
+    return Eigen::Vector3d(
+        R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) +
+        Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5));
   };
   for (const bool refine : {false, true}) {
-  SCOPED_TRACE(refine ? "with the isometric refinement" : "NRSfM alone");
-  MappingOptions o;
-  o.isometric_refine = refine;
-  const MappingResult r = RunMappingJob(MakeJob(200, 0.3, view), o);
-  ASSERT_TRUE(r.ok) << "method '" << TemplateSourceName(r.method) << "', message '" << r.message << "', solved " << r.nrsfm_solved << " of "
-                    << r.nrsfm_points << ", covisible " << r.covisible_used;
-  EXPECT_EQ(r.method, TemplateSource::kNrsfm) << r.message;
-  // The scale maps shape-from-normals' surface (median depth 1) to the map's units: 0.3 times
-  // the true median depth.
-  std::vector<double> z;
-  for (int i = 0; i < 200; ++i) z.push_back(view(0, i).z());
-  std::nth_element(z.begin(), z.begin() + 100, z.end());
-  EXPECT_NEAR(r.scale, 0.3 * z[100], 0.3 * z[100] * 0.02) << r.scale;
-  EXPECT_GT(r.nrsfm_solved, 150);
-  // The points embed on the template near their (scaled) true positions.
-  double sse = 0;
-  int n = 0;
-  for (size_t i = 0; i < r.ids.size(); ++i) {
-    if (r.embedding[i].face < 0) continue;
-    const Eigen::Vector3d p = PointOnMesh(r.mesh_in_world.F, r.mesh_in_world.V, r.embedding[i]);
-    sse += (p - 0.3 * view(0, static_cast<int>(i))).squaredNorm();
-    ++n;
-  }
-  ASSERT_GT(n, 190);
-  // Measured 1.06 % of the depth alone (the planarity approximation on radii down to 0.45 m),
-  // with the refinement 0.066 %.
-  EXPECT_LT(std::sqrt(sse / n), (refine ? 0.003 : 0.015) * 0.3 * 0.5)
-      << "RMS " << std::sqrt(sse / n) / (0.3 * 0.5) * 100 << " % of the depth";
+    SCOPED_TRACE(refine ? "with the isometric refinement" : "NRSfM alone");
+    MappingOptions o;
+    o.isometric_refine = refine;
+    const MappingResult r = RunMappingJob(MakeJob(200, 0.3, view), o);
+    ASSERT_TRUE(r.ok) << "method '" << TemplateSourceName(r.method) << "', message '" << r.message
+                      << "', solved " << r.nrsfm_solved << " of " << r.nrsfm_points
+                      << ", covisible " << r.covisible_used;
+    EXPECT_EQ(r.method, TemplateSource::kNrsfm) << r.message;
+    // The scale maps shape-from-normals' surface (median depth 1) to the map's units: 0.3 times
+    // the true median depth.
+    std::vector<double> z;
+    for (int i = 0; i < 200; ++i) z.push_back(view(0, i).z());
+    std::nth_element(z.begin(), z.begin() + 100, z.end());
+    EXPECT_NEAR(r.scale, 0.3 * z[100], 0.3 * z[100] * 0.02) << r.scale;
+    EXPECT_GT(r.nrsfm_solved, 150);
+    // The points embed on the template near their (scaled) true positions.
+    double sse = 0;
+    int n = 0;
+    for (size_t i = 0; i < r.ids.size(); ++i) {
+      if (r.embedding[i].face < 0) continue;
+      const Eigen::Vector3d p = PointOnMesh(r.mesh_in_world.F, r.mesh_in_world.V, r.embedding[i]);
+      sse += (p - 0.3 * view(0, static_cast<int>(i))).squaredNorm();
+      ++n;
+    }
+    ASSERT_GT(n, 190);
+    // Measured 1.06 % of the depth alone (the planarity approximation on radii down to 0.45 m),
+    // with the refinement 0.066 %.
+    EXPECT_LT(std::sqrt(sse / n), (refine ? 0.003 : 0.015) * 0.3 * 0.5)
+        << "RMS " << std::sqrt(sse / n) / (0.3 * 0.5) * 100 << " % of the depth";
   }
 }
 
@@ -86,7 +88,9 @@ TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
   Rng rng(4);
   std::vector<Eigen::Vector2d> xy;
   for (int i = 0; i < 150; ++i) xy.emplace_back(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.15, 0.15));
-  auto view = [&](int k, int i) { return Eigen::Vector3d(xy[i].x() - 0.01 * k, xy[i].y() + 0.005 * k, 0.6); };
+  auto view = [&](int k, int i) {
+    return Eigen::Vector3d(xy[i].x() - 0.01 * k, xy[i].y() + 0.005 * k, 0.6);
+  };
   MappingOptions refined;
   refined.isometric_refine = true;
   const MappingResult ri = RunMappingJob(MakeJob(150, 0.5, view), refined);
@@ -98,7 +102,8 @@ TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
   EXPECT_EQ(r.method, TemplateSource::kMapFit);
   EXPECT_NE(r.message.find("no shape information"), std::string::npos) << r.message;
   // The fallback surface is the map's own plane.
-  for (int v = 0; v < r.mesh_in_world.V.rows(); ++v) EXPECT_NEAR(r.mesh_in_world.V(v, 2), 0.3, 1e-3);
+  for (int v = 0; v < r.mesh_in_world.V.rows(); ++v)
+    EXPECT_NEAR(r.mesh_in_world.V(v, 2), 0.3, 1e-3);
   // The first template of such a start is the plane at depth 1.
   MappingJob first = MakeJob(150, 0.5, view);
   first.initial = true;
@@ -107,7 +112,8 @@ TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
   const MappingResult f = RunMappingJob(first, nrsfm_start);
   ASSERT_TRUE(f.ok);
   EXPECT_EQ(f.method, TemplateSource::kPlane);
-  for (int v = 0; v < f.mesh_in_world.V.rows(); ++v) EXPECT_NEAR(f.mesh_in_world.V(v, 2), 1.0, 1e-12);
+  for (int v = 0; v < f.mesh_in_world.V.rows(); ++v)
+    EXPECT_NEAR(f.mesh_in_world.V(v, 2), 1.0, 1e-12);
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 // runs: cmake --build build --target tsan_check); bad frames are errors, black ones LOST.
 #include <gtest/gtest.h>
 
-#include "io/sequence.h"
 #include "eval/evaluate.h"
+#include "io/sequence.h"
 #include "sim/synthesize.h"
 #include "slam/system/system.h"
 
@@ -116,9 +116,12 @@ TEST(System, BlackFramesAreLostAndBadFramesAreErrors) {
   FrameResult r;
   EXPECT_FALSE(system.Track(0, 0, cv::Mat(), cv::Mat(), &r).ok());
   const Status wrong = system.Track(0, 0, cv::Mat::zeros(100, 100, CV_8UC3), cv::Mat(), &r);
-  EXPECT_NE(wrong.message().find("100x100 but the calibration says 320x240"), std::string::npos) << wrong.message();
+  EXPECT_NE(wrong.message().find("100x100 but the calibration says 320x240"), std::string::npos)
+      << wrong.message();
   EXPECT_FALSE(system.Track(0, 0, cv::Mat::zeros(240, 320, CV_32FC1), cv::Mat(), &r).ok());
-  EXPECT_FALSE(system.Track(0, 0, cv::Mat::zeros(240, 320, CV_8UC3), cv::Mat::zeros(10, 10, CV_8UC1), &r).ok());
+  EXPECT_FALSE(
+      system.Track(0, 0, cv::Mat::zeros(240, 320, CV_8UC3), cv::Mat::zeros(10, 10, CV_8UC1), &r)
+          .ok());
   // A black first frame: no keypoints, not initialised, no crash.
   EXPECT_TRUE(system.Track(0, 0, cv::Mat::zeros(240, 320, CV_8UC3), cv::Mat(), &r).ok());
   EXPECT_EQ(r.state, TrackingState::kNotInitialized);

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/mesh.h"
 #include "core/random.h"
 
 namespace sdslam {
@@ -36,19 +37,9 @@ cv::Mat Shifted(const cv::Mat& tex, double dx) {
 
 // A 2 x 2-cell frontal plane of 0.6 x 0.4 m at depth 1, centred on the axis.
 TriangleMesh Plane() {
-  TriangleMesh m;
-  m.V.resize(9, 3);
-  for (int y = 0; y < 3; ++y)
-    for (int x = 0; x < 3; ++x) m.V.row(3 * y + x) << -0.3 + 0.3 * x, -0.2 + 0.2 * y, 1.0;
-  m.F.resize(8, 3);
-  int f = 0;
-  for (int y = 0; y < 2; ++y)
-    for (int x = 0; x < 2; ++x) {
-      const int a = 3 * y + x;
-      m.F.row(f++) << a, a + 1, a + 4;
-      m.F.row(f++) << a, a + 4, a + 3;
-    }
-  return m;
+  return MakeGridMesh(3, 3, [](double u, double v) {
+    return Eigen::Vector3d(-0.3 + 0.6 * u, -0.2 + 0.4 * v, 1.0);
+  });
 }
 
 struct Scene {
@@ -138,7 +129,9 @@ TEST(TrackingSteps, FrameCorrelationAndTheCoarseLevel) {
   EXPECT_NEAR(FrameCorrelation(a, a), 1, 1e-6);  // float images
   EXPECT_NEAR(FrameCorrelation(a, 255 - a), -1, 1e-6);
   EXPECT_EQ(FrameCorrelation(a, cv::Mat(kH, kW, CV_32F, cv::Scalar(9))), 0) << "flat and textured";
-  EXPECT_EQ(FrameCorrelation(cv::Mat(kH, kW, CV_32F, cv::Scalar(3)), cv::Mat(kH, kW, CV_32F, cv::Scalar(9))), 1);
+  EXPECT_EQ(FrameCorrelation(cv::Mat(kH, kW, CV_32F, cv::Scalar(3)),
+                             cv::Mat(kH, kW, CV_32F, cv::Scalar(9))),
+            1);
   EXPECT_EQ(FrameCorrelation(cv::Mat(), a), 1) << "no previous frame: no evidence of a change";
   const cv::Mat small = CoarseLevel(BuildPyramid(a, 5, false));
   EXPECT_LE(small.cols, 100);
