@@ -53,6 +53,7 @@ add_executable(system_tests
   slam/system/mapper_test.cc
   slam/system/deformable_map_test.cc
   slam/system/keyframe_policy_test.cc
+  slam/system/mapping_job_test.cc
   slam/system/mapping_worker_test.cc
   slam/system/tracking_steps_test.cc
 )

@@ -3,7 +3,9 @@ add_library(sdslam_system
   initializer.cc
   keyframe_policy.cc
   mapper.cc
+  mapping_job.cc
   mapping_worker.cc
+  options.cc
   system.cc
   tracking_steps.cc
 )

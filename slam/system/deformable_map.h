@@ -30,7 +30,8 @@ struct MapPoint {
   EmbeddedPoint emb;
   // Its face in the camera frame of the frame its patch was taken in, and that frame's pose:
   // the geometry the step-2 homographies (eq. 3) start from.
-  Eigen::Vector3d tri_ref[3];
+  Eigen::Vector3d tri_ref[3] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                Eigen::Vector3d::Zero()};
   Rigid3d ref_cam_from_world;
   bool alive() const { return !patch.levels.empty(); }
 };

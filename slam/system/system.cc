@@ -19,63 +19,11 @@
 #include "slam/system/initializer.h"
 #include "slam/system/keyframe_policy.h"
 #include "slam/system/mapper.h"
+#include "slam/system/mapping_job.h"
 #include "slam/system/mapping_worker.h"
 #include "slam/system/tracking_steps.h"
 
 namespace sdslam {
-
-bool FrameToFrameOptions::Check(std::string* why) const {
-  return CheckOption(
-             tracker.model == TrackerModel::kGainBias || tracker.model == TrackerModel::kBasic,
-             "tracker.model must be gain-bias or basic", why) &&
-         CheckOption(homography_levels >= 1, "homography_levels must be >= 1", why) &&
-         CheckNested(tracker, "tracker", why);
-}
-
-bool LocalMapOptions::Check(std::string* why) const {
-  return CheckOption(tracker.model == TrackerModel::kHomography ||
-                         tracker.model == TrackerModel::kGainBias ||
-                         tracker.model == TrackerModel::kBasic,
-                     "tracker.model must be homography, gain-bias or basic", why) &&
-         CheckOption(max_px > 0, "max_px must be > 0", why) &&
-         CheckOption(
-             !refine_thresholds_px.empty() && refine_iterations >= 1,
-             "refine_thresholds_px and refine_iterations need at least one round of one iteration",
-             why) &&
-         CheckOption(min_refine_found >= 1, "min_refine_found must be >= 1", why) &&
-         CheckNested(tracker, "tracker", why);
-}
-
-bool InitOptions::Check(std::string* why) const {
-  return CheckOption(keyframes >= 3, "keyframes must be >= 3", why) &&
-         CheckOption(keyframe_every >= 1, "keyframe_every must be >= 1", why);
-}
-
-bool JoinOptions::Check(std::string* why) const {
-  return CheckOption(embed_new_below >= 0, "embed_new_below must be >= 0", why) &&
-         CheckOption(support_rings >= -1, "support_rings must be >= -1", why) &&
-         CheckOption(widen_below >= 0, "widen_below must be >= 0", why);
-}
-
-bool LossOptions::Check(std::string* why) const {
-  return CheckOption(min_inliers >= 6, "min_inliers must be >= 6", why) &&
-         CheckOption(min_frame_ncc >= -1 && min_frame_ncc <= 1, "min_frame_ncc must be in [-1, 1]",
-                     why) &&
-         CheckOption(reinit_after >= 0, "reinit_after must be >= 0", why);
-}
-
-bool SystemOptions::Check(std::string* why) const {
-  return CheckNested(step1, "step1", why) && CheckNested(step2, "step2", why) &&
-         CheckOption(step2.rescue_min_points >= loss.min_inliers,
-                     "step2.rescue_min_points must be >= loss.min_inliers", why) &&
-         CheckNested(keyframes, "keyframes", why) && CheckNested(init, "init", why) &&
-         CheckNested(join, "join", why) && CheckNested(loss, "loss", why) &&
-         CheckOption(covisible_min_gap >= 0, "covisible_min_gap must be >= 0", why) &&
-         CheckOption(max_points >= 20, "max_points must be >= 20", why) &&
-         CheckOption(mask_margin >= 0, "mask_margin must be >= 0", why) &&
-         CheckNested(sft, "sft", why) && CheckNested(keypoints, "keypoints", why) &&
-         CheckNested(mapping, "mapping", why);
-}
 
 namespace {
 
@@ -234,55 +182,13 @@ struct System::Impl {
   }
 
   MappingJob MakeJob(int kf_index, bool initial) const {
-    const std::vector<KeyFrame>& keyframes = map.keyframes();
-    const KeyFrame& kf = keyframes[kf_index];
-    MappingJob job;
-    job.keyframe = kf_index;
-    job.frame = kf.frame;
-    job.initial = initial;
-    job.plane_depth = init_depth;
-    job.plane_start = generation > 0;
-    job.generation = generation;
-    job.cam_from_world = kf.cam_from_world;
-    job.camera = cam;
-    for (size_t i = 0; i < kf.ids.size(); ++i) {
-      job.ids.push_back(Index(kf.ids[i]));
-      job.x.push_back(cam.PixelToNormalized(kf.uv[i]));
-      const MapPoint& p = map.point(kf.ids[i]);
-      const bool has = !initial && p.embedded && map.embedding().slot(p.id) >= 0;
-      job.has_map.push_back(has);
-      job.map_in_cam.push_back(has ? Eigen::Vector3d(kf.cam_from_world * map.PointInWorld(p.emb))
-                                   : Eigen::Vector3d::Zero());
-    }
-    if (!initial && map.has_template()) {
-      job.map_faces = map.faces();
-      job.map_nodes_in_cam = map.NodesInCamera(kf.cam_from_world);
-    }
-    // Covisible keyframes, most recent first (for the first template: the later ones).
-    std::vector<int> order;
-    if (initial)
-      for (int j = 1; j < static_cast<int>(keyframes.size()); ++j) order.push_back(j);
-    else
-      for (int j = kf_index - 1, last = kf.frame;
-           j >= 0 && static_cast<int>(order.size()) < 2 * o.mapping.covisible_keyframes; --j)
-        if (last - keyframes[j].frame >= o.covisible_min_gap) {
-          order.push_back(j);
-          last = keyframes[j].frame;
-        }
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    for (int j : order) {
-      std::unordered_map<long, Eigen::Vector2d> at;
-      for (size_t i = 0; i < keyframes[j].ids.size(); ++i)
-        at[Index(keyframes[j].ids[i])] = keyframes[j].uv[i];
-      std::vector<Eigen::Vector2d> xs;
-      for (PointId id : kf.ids) {
-        auto it = at.find(Index(id));
-        xs.push_back(it == at.end() ? Eigen::Vector2d(nan, nan)
-                                    : cam.PixelToNormalized(it->second));
-      }
-      job.others.push_back(std::move(xs));
-    }
-    return job;
+    MappingJobContext c;
+    c.camera = cam;
+    c.generation = generation;
+    c.plane_depth = init_depth;
+    c.covisible_keyframes = o.mapping.covisible_keyframes;
+    c.covisible_min_gap = o.covisible_min_gap;
+    return MakeMappingJob(map, kf_index, initial, c);
   }
 
   void Log(const MappingResult& r) {

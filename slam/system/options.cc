@@ -1,0 +1,60 @@
+#include "slam/system/options.h"
+
+#include "core/check.h"
+
+namespace sdslam {
+
+bool FrameToFrameOptions::Check(std::string* why) const {
+  return CheckOption(
+             tracker.model == TrackerModel::kGainBias || tracker.model == TrackerModel::kBasic,
+             "tracker.model must be gain-bias or basic", why) &&
+         CheckOption(homography_levels >= 1, "homography_levels must be >= 1", why) &&
+         CheckNested(tracker, "tracker", why);
+}
+
+bool LocalMapOptions::Check(std::string* why) const {
+  return CheckOption(tracker.model == TrackerModel::kHomography ||
+                         tracker.model == TrackerModel::kGainBias ||
+                         tracker.model == TrackerModel::kBasic,
+                     "tracker.model must be homography, gain-bias or basic", why) &&
+         CheckOption(max_px > 0, "max_px must be > 0", why) &&
+         CheckOption(
+             !refine_thresholds_px.empty() && refine_iterations >= 1,
+             "refine_thresholds_px and refine_iterations need at least one round of one iteration",
+             why) &&
+         CheckOption(min_refine_found >= 1, "min_refine_found must be >= 1", why) &&
+         CheckNested(tracker, "tracker", why);
+}
+
+bool InitOptions::Check(std::string* why) const {
+  return CheckOption(keyframes >= 3, "keyframes must be >= 3", why) &&
+         CheckOption(keyframe_every >= 1, "keyframe_every must be >= 1", why);
+}
+
+bool JoinOptions::Check(std::string* why) const {
+  return CheckOption(embed_new_below >= 0, "embed_new_below must be >= 0", why) &&
+         CheckOption(support_rings >= -1, "support_rings must be >= -1", why) &&
+         CheckOption(widen_below >= 0, "widen_below must be >= 0", why);
+}
+
+bool LossOptions::Check(std::string* why) const {
+  return CheckOption(min_inliers >= 6, "min_inliers must be >= 6", why) &&
+         CheckOption(min_frame_ncc >= -1 && min_frame_ncc <= 1, "min_frame_ncc must be in [-1, 1]",
+                     why) &&
+         CheckOption(reinit_after >= 0, "reinit_after must be >= 0", why);
+}
+
+bool SystemOptions::Check(std::string* why) const {
+  return CheckNested(step1, "step1", why) && CheckNested(step2, "step2", why) &&
+         CheckOption(step2.rescue_min_points >= loss.min_inliers,
+                     "step2.rescue_min_points must be >= loss.min_inliers", why) &&
+         CheckNested(keyframes, "keyframes", why) && CheckNested(init, "init", why) &&
+         CheckNested(join, "join", why) && CheckNested(loss, "loss", why) &&
+         CheckOption(covisible_min_gap >= 0, "covisible_min_gap must be >= 0", why) &&
+         CheckOption(max_points >= 20, "max_points must be >= 20", why) &&
+         CheckOption(mask_margin >= 0, "mask_margin must be >= 0", why) &&
+         CheckNested(sft, "sft", why) && CheckNested(keypoints, "keypoints", why) &&
+         CheckNested(mapping, "mapping", why);
+}
+
+}  // namespace sdslam
