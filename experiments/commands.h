@@ -10,5 +10,6 @@ int TrackCommand(int argc, char** argv);
 int SftCommand(int argc, char** argv);
 int NrsfmCommand(int argc, char** argv);
 int RunCommand(int argc, char** argv);
+int SweepCommand(int argc, char** argv);
 
 }  // namespace sdslam

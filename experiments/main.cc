@@ -20,6 +20,10 @@ const Command kCommands[] = {
      sdslam::RunCommand},
     {"evaluate", "score a run against a sequence's ground truth (3D error, scale drift, ATE)",
      sdslam::EvaluateCommand},
+    {"sweep",
+     "a grid of generate / run / evaluate cells (scenes, levels, seeds, modes, variants) on "
+     "the local cores or Slurm",
+     sdslam::SweepCommand},
     {"track", "point-tracking bench: photometric trackers against ground-truth tracks",
      sdslam::TrackCommand},
     {"sft", "shape-from-template bench: deformable tracking of pose and mesh, scored by evaluate",

@@ -5,7 +5,11 @@ namespace sdslam {
 namespace {
 
 std::string P(const std::string& prefix, const char* name) {
-  return prefix.empty() ? name : prefix + "." + name;
+  // Appended piece by piece: `prefix + "." + name` trips GCC 12's -Wrestrict (a false positive).
+  std::string path = prefix;
+  if (!path.empty()) path.push_back('.');
+  path.append(name);
+  return path;
 }
 
 }  // namespace
@@ -162,7 +166,55 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
           "the first template: the original code's plane (false: NRSfM over the first keyframes)");
 }
 
+void AddFields(OptionTable* t, const std::string& p, KeyframeOptions* o) {
+  t->Enum(P(p, "policy"), &o->policy, KeyframePolicyName, ParseKeyframePolicy,
+          {KeyframePolicy::kAdaptive, KeyframePolicy::kFixed},
+          "adaptive (few tracked map points / much outside the template) or fixed (the original)");
+  t->Int(P(p, "every"), &o->every, "fixed: a keyframe every N frames");
+  t->Int(P(p, "template_every"), &o->template_every, "fixed: a new template every M frames");
+  t->Double(P(p, "min_tracked"), &o->min_tracked,
+            "adaptive: keyframe below this share of the last keyframe's tracked points");
+  t->Int(P(p, "max_gap"), &o->max_gap, "adaptive: a keyframe after N frames");
+  t->Double(P(p, "outside"), &o->outside,
+            "adaptive: new template when this share is outside it or out of view");
+  t->Int(P(p, "max_templates"), &o->max_templates,
+         "make at most N templates (the first included); 0: no limit");
+}
+
+void AddFields(OptionTable* t, const std::string& p, OrbOptions* o) {
+  t->Int(P(p, "features"), &o->features, "ORB features per image at most");
+  t->Double(P(p, "scale_factor"), &o->scale_factor, "ORB pyramid scale between levels");
+  t->Int(P(p, "levels"), &o->levels, "ORB pyramid levels");
+  t->Int(P(p, "fast_threshold"), &o->fast_threshold, "ORB's FAST threshold");
+  t->Int(P(p, "edge_threshold"), &o->edge_threshold, "pixels kept free at the border");
+}
+
+void AddFields(OptionTable* t, const std::string& p, OrbMatchOptions* o) {
+  t->Int(P(p, "max_distance"), &o->max_distance, "Hamming distance of a match at most");
+  t->Double(P(p, "ratio"), &o->ratio, "best below this share of the second best");
+  t->Bool(P(p, "check_orientation"), &o->check_orientation,
+          "drop matches outside the main bins of rotation change");
+}
+
+void AddFields(OptionTable* t, const std::string& p, DefslamOptions* o) {
+  AddFields(t, P(p, "orb"), &o->orb);
+  AddFields(t, P(p, "match"), &o->match);
+  t->Bool(P(p, "motion_model"), &o->motion_model,
+          "step 1: predict with the constant-velocity model (false: the last pose)");
+  t->Double(P(p, "window_px"), &o->window_px, "step 1: search window around the projection");
+  t->Double(P(p, "wide_window_px"), &o->wide_window_px, "step 1: the window when too few matched");
+  t->Int(P(p, "widen_below"), &o->widen_below, "step 1: widen the window below N matches");
+  t->Double(P(p, "local_window_px"), &o->local_window_px, "step 2: the local map's window");
+  AddFields(t, P(p, "local_match"), &o->local_match);
+  t->Int(P(p, "max_descriptors"), &o->max_descriptors, "keyframe descriptors kept per point");
+  AddFields(t, P(p, "keyframes"), &o->keyframes);
+}
+
 void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
+  t->Enum(P(p, "mode"), &o->mode, TrackingModeName, ParseTrackingMode,
+          {TrackingMode::kSd, TrackingMode::kDefslam},
+          "data association: sd (photometric, the paper) | defslam (ORB by projection)");
+  AddFields(t, P(p, "defslam"), &o->defslam);
   AddFields(t, P(p, "step1.tracker"), &o->step1.tracker);
   t->Bool(P(p, "step1.homography"), &o->step1.homography,
           "step 1 warps the patch by the last estimate's homography (eq. 3)");
@@ -181,19 +233,7 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
   AddFields(t, P(p, "sft"), &o->sft);
   AddFields(t, P(p, "keypoints"), &o->keypoints);
   AddFields(t, P(p, "mapping"), &o->mapping);
-  t->Enum(P(p, "keyframes.policy"), &o->keyframes.policy, KeyframePolicyName, ParseKeyframePolicy,
-          {KeyframePolicy::kAdaptive, KeyframePolicy::kFixed},
-          "adaptive (few tracked map points / much outside the template) or fixed (the original)");
-  t->Int(P(p, "keyframes.every"), &o->keyframes.every, "fixed: a keyframe every N frames");
-  t->Int(P(p, "keyframes.template_every"), &o->keyframes.template_every,
-         "fixed: a new template every M frames");
-  t->Double(P(p, "keyframes.min_tracked"), &o->keyframes.min_tracked,
-            "adaptive: keyframe below this share of the last keyframe's tracked points");
-  t->Int(P(p, "keyframes.max_gap"), &o->keyframes.max_gap, "adaptive: a keyframe after N frames");
-  t->Double(P(p, "keyframes.outside"), &o->keyframes.outside,
-            "adaptive: new template when this share is outside it or out of view");
-  t->Int(P(p, "keyframes.max_templates"), &o->keyframes.max_templates,
-         "make at most N templates (the first included); 0: no limit");
+  AddFields(t, P(p, "keyframes"), &o->keyframes);
   t->Int(P(p, "init.keyframes"), &o->init.keyframes, "keyframes of the initial NRSfM");
   t->Int(P(p, "init.keyframe_every"), &o->init.keyframe_every, "frames between them");
   t->Bool(P(p, "join.embed_new_points"), &o->join.embed_new_points,

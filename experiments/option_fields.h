@@ -22,6 +22,10 @@ void AddFields(OptionTable* t, const std::string& prefix, IsometricRefineOptions
 void AddFields(OptionTable* t, const std::string& prefix, TemplateBuildOptions* o);
 void AddFields(OptionTable* t, const std::string& prefix, AlignmentOptions* o);
 void AddFields(OptionTable* t, const std::string& prefix, MappingOptions* o);
+void AddFields(OptionTable* t, const std::string& prefix, KeyframeOptions* o);
+void AddFields(OptionTable* t, const std::string& prefix, OrbOptions* o);
+void AddFields(OptionTable* t, const std::string& prefix, OrbMatchOptions* o);
+void AddFields(OptionTable* t, const std::string& prefix, DefslamOptions* o);
 void AddFields(OptionTable* t, const std::string& prefix, SystemOptions* o);
 
 }  // namespace sdslam

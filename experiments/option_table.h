@@ -79,7 +79,10 @@ void OptionTable::Vector(const std::string& path, Eigen::Matrix<double, N, 1>* v
   f.list = true;
   f.get = [v] {
     std::string s;
-    for (int i = 0; i < N; ++i) s += (i ? "," : "") + FormatNumber((*v)(i));
+    for (int i = 0; i < N; ++i) {
+      if (i) s.push_back(',');
+      s.append(FormatNumber((*v)(i)));
+    }
     return s;
   };
   f.set = [v](const std::string& text, std::string* why) {
@@ -107,7 +110,10 @@ void OptionTable::Enum(const std::string& path, E* v, const char* (*name)(E),
   Field f;
   f.path = path;
   f.help = help;
-  for (size_t i = 0; i < all.size(); ++i) f.type += (i ? "|" : "") + std::string(name(all[i]));
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (i) f.type.push_back('|');
+    f.type.append(name(all[i]));
+  }
   f.get = [v, name] { return std::string(name(*v)); };
   const std::string choices = f.type;
   f.set = [v, parse, choices](const std::string& text, std::string* why) {

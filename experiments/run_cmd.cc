@@ -78,6 +78,10 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
   t.Bool("input.gt_masks", &in->gt_masks, "sequence: remove tool pixels with groundtruth/masks");
   t.Int("input.frames", &in->frames, "process at most N frames; 0 = all");
   AddFields(&t, "system", o);
+  cl->Flag(
+      "mode", "system.mode",
+      "data association: sd (the paper's photometric tracking) | defslam (the original "
+      "DefSLAM's ORB features matched by projection; same template, optimisation and mapping)");
   cl->Flag("sequence", "input.sequence");
   cl->Flag("images", "input.images");
   cl->Flag("video", "input.video");
@@ -152,6 +156,7 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
 // holds them all).
 void WriteOptionsSummary(const SystemOptions& o, YamlWriter* y) {
   y->BeginMap("options");
+  y->Value("tracking", TrackingModeName(o.mode));
   y->Value("keyframe_policy", KeyframePolicyName(o.keyframes.policy));
   y->Value("keyframe_every", o.keyframes.every);
   y->Value("template_every", o.keyframes.template_every);
@@ -300,7 +305,10 @@ int RunCommand(int argc, char** argv) {
   y.Comment("sdslam run (shared/spec/FORMATS.md v1)");
   y.Value("format_version", kFormatVersion);
   y.Value("command", JoinCommandLine(argc + 1, argv - 1));
-  y.Value("method", "sd-defslam: photometric deformable tracking + NRSfM mapping");
+  y.Value("method", o.mode == TrackingMode::kDefslam
+                        ? "defslam: ORB features matched by projection + NRSfM mapping"
+                        : "sd-defslam: photometric deformable tracking + NRSfM mapping");
+  y.Value("tracking", TrackingModeName(o.mode));
   y.Value("input", source->description());
   if (!seq_dir.empty()) y.Value("sequence", seq_dir);
   y.Value("mode", sequential ? "sequential" : "parallel");

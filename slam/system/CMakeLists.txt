@@ -8,6 +8,7 @@ add_library(sdslam_system
   options.cc
   system.cc
   tracking_steps.cc
+  orb_steps.cc
 )
 target_include_directories(sdslam_system PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_system PUBLIC sdslam_core sdslam_photometric sdslam_features sdslam_deformation

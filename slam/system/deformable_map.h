@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "core/mesh.h"
 #include "core/rigid3.h"
@@ -33,7 +34,22 @@ struct MapPoint {
   Eigen::Vector3d tri_ref[3] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                 Eigen::Vector3d::Zero()};
   Rigid3d ref_cam_from_world;
-  bool alive() const { return !patch.levels.empty(); }
+  // The DefSLAM mode's appearance instead of the patch: the descriptors of its keyframe
+  // observations, the most distinctive of them, the keypoint angle and level where last matched
+  // (the orientation and level checks) and this frame's matched feature (-1: none).
+  std::vector<cv::Mat> descriptors;
+  cv::Mat descriptor;
+  float angle = -1;
+  int octave = -1;
+  int feature = -1;
+  bool alive() const { return !patch.levels.empty() || !descriptor.empty(); }
+  // Drops what it is found by: the point can no longer be used.
+  void Retire() {
+    patch.levels.clear();
+    patch.levels.shrink_to_fit();
+    descriptors.clear();
+    descriptor.release();
+  }
 };
 
 struct KeyFrame {

@@ -1,6 +1,7 @@
 #include "slam/system/options.h"
 
 #include "core/check.h"
+#include "core/enum_names.h"
 
 namespace sdslam {
 
@@ -44,8 +45,28 @@ bool LossOptions::Check(std::string* why) const {
          CheckOption(reinit_after >= 0, "reinit_after must be >= 0", why);
 }
 
+const char* TrackingModeName(TrackingMode m) {
+  return m == TrackingMode::kDefslam ? "defslam" : "sd";
+}
+
+bool ParseTrackingMode(const std::string& s, TrackingMode* m) {
+  return ParseByName(s, {TrackingMode::kSd, TrackingMode::kDefslam}, TrackingModeName, m);
+}
+
+bool DefslamOptions::Check(std::string* why) const {
+  return CheckNested(orb, "orb", why) && CheckNested(match, "match", why) &&
+         CheckNested(local_match, "local_match", why) &&
+         CheckOption(window_px > 0, "window_px must be > 0", why) &&
+         CheckOption(wide_window_px >= window_px, "wide_window_px must be >= window_px", why) &&
+         CheckOption(widen_below >= 0, "widen_below must be >= 0", why) &&
+         CheckOption(local_window_px > 0, "local_window_px must be > 0", why) &&
+         CheckOption(max_descriptors >= 1, "max_descriptors must be >= 1", why) &&
+         CheckNested(keyframes, "keyframes", why);
+}
+
 bool SystemOptions::Check(std::string* why) const {
-  return CheckNested(step1, "step1", why) && CheckNested(step2, "step2", why) &&
+  return CheckNested(defslam, "defslam", why) && CheckNested(step1, "step1", why) &&
+         CheckNested(step2, "step2", why) &&
          CheckOption(step2.rescue_min_points >= loss.min_inliers,
                      "step2.rescue_min_points must be >= loss.min_inliers", why) &&
          CheckNested(keyframes, "keyframes", why) && CheckNested(init, "init", why) &&

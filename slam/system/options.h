@@ -7,6 +7,7 @@
 
 #include "slam/deformation/sft_optimizer.h"
 #include "slam/features/keypoints.h"
+#include "slam/features/orb_matcher.h"
 #include "slam/mapping/isometric_refine.h"
 #include "slam/mapping/nrsfm.h"
 #include "slam/mapping/shape_from_normals.h"
@@ -125,13 +126,56 @@ struct LossOptions {
   bool Check(std::string* why) const;
 };
 
+// The data association of tracked frames: sd, the paper's photometric tracking (steps 1 and
+// 2 above); defslam, the original DefSLAM's ORB features matched by projection (below),
+// everything else the same (template, deformable optimisation, mapping, loss).
+enum class TrackingMode { kSd, kDefslam };
+const char* TrackingModeName(TrackingMode m);
+bool ParseTrackingMode(const std::string& s, TrackingMode* m);
+
+// The DefSLAM baseline (docs/system.md): ORB features in every frame (masked); step 1 matches
+// the points tracked in the last frame, projected with the last estimate, in a window of
+// `window_px` (`wide_window_px` when fewer than `widen_below` matched: DefSLAM's motion-model
+// search); step 2 matches the template's other points in view, projected with step 1's
+// estimate, in `local_window_px` (its local-map search). New points at keyframes are ORB
+// features; a point's descriptor is the most distinctive of those it had at its keyframes.
+struct DefslamOptions {
+  OrbOptions orb;
+  OrbMatchOptions match;  // step 1: ratio 0.9, orientation check
+  // Step 1 predicts with the constant-velocity motion model (the last pose moved by the last
+  // frame-to-frame motion, ORB-SLAM's and DefSLAM's TrackWithMotionModel); false: the last pose.
+  bool motion_model = true;
+  double window_px = 20;
+  double wide_window_px = 25;
+  int widen_below = 20;
+  double local_window_px = 4;
+  OrbMatchOptions local_match = [] {  // step 2: ratio 0.8 (ORB-SLAM's local-map search)
+    OrbMatchOptions m;
+    m.ratio = 0.8;
+    m.check_orientation = false;
+    return m;
+  }();
+  int max_descriptors = 8;  // keyframe observations kept per point, >= 1
+  // DefSLAM's code: a keyframe every 10 frames, each with a new template.
+  KeyframeOptions keyframes = [] {
+    KeyframeOptions k;
+    k.policy = KeyframePolicy::kFixed;
+    k.every = 10;
+    k.template_every = 10;
+    return k;
+  }();
+  bool Check(std::string* why) const;
+};
+
 struct SystemOptions {
+  TrackingMode mode = TrackingMode::kSd;
+  DefslamOptions defslam;  // mode defslam: the association, and the keyframe rule used
   FrameToFrameOptions step1;
   LocalMapOptions step2;
   SftOptions sft;  // step 1's optimisation (from the previous frame); step 2 tightens its rounds
   KeypointOptions keypoints;
   MappingOptions mapping;
-  KeyframeOptions keyframes;
+  KeyframeOptions keyframes;  // mode sd
   InitOptions init;
   JoinOptions join;
   LossOptions loss;
@@ -141,6 +185,10 @@ struct SystemOptions {
   int mask_margin = 6;     // pixels of dilation of the tool mask for tracking, >= 0
   bool sequential = true;  // mapping in the tracking thread (deterministic) or in its own thread
   bool Check(std::string* why) const;
+  // The keyframe rule of the mode.
+  const KeyframeOptions& keyframe_rule() const {
+    return mode == TrackingMode::kDefslam ? defslam.keyframes : keyframes;
+  }
 };
 
 }  // namespace sdslam

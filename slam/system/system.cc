@@ -21,6 +21,7 @@
 #include "slam/system/mapper.h"
 #include "slam/system/mapping_job.h"
 #include "slam/system/mapping_worker.h"
+#include "slam/system/orb_steps.h"
 #include "slam/system/tracking_steps.h"
 
 namespace sdslam {
@@ -66,18 +67,29 @@ struct System::Impl {
   ImagePyramid pyr;
   cv::Mat previous_small;  // the previous frame
   cv::Mat last_ok_small;   // the last tracked frame
+  // The DefSLAM mode: this frame's ORB features, and those matched so far.
+  OrbFeatures orb;
+  std::vector<char> taken;
+  // ... and the last frame-to-frame motion (cam_t_from_cam_t-1), while two frames in a row
+  // were tracked: the constant-velocity prediction.
+  std::optional<Rigid3d> velocity;
+
+  bool defslam() const { return o.mode == TrackingMode::kDefslam; }
 
   TrackingImage Image() const { return {cam, pyr, mask}; }
 
   // A new patch for a tracked point from this frame (pyramid with gradients), with its face's
   // current estimate (camera frame Xc) as the geometry the homographies start from: the patch
   // and the triangle then describe the same instant.
+  // (The DefSLAM mode has no patches: only the geometry is taken.)
   void Reanchor(MapPoint* p, const ImagePyramid& pg, const MatrixX3d& Xc) {
-    ReferencePatch patch;
-    if (!MakeReferencePatch(pg, p->uv, o.step1.tracker.lk.window, o.step1.tracker.lk.levels,
-                            &patch))
-      return;
-    p->patch = std::move(patch);
+    if (!defslam()) {
+      ReferencePatch patch;
+      if (!MakeReferencePatch(pg, p->uv, o.step1.tracker.lk.window, o.step1.tracker.lk.levels,
+                              &patch))
+        return;
+      p->patch = std::move(patch);
+    }
     p->ref_cam_from_world = cam_from_world;
     for (int k = 0; k < 3; ++k) p->tri_ref[k] = Xc.row(map.faces()(p->emb.face, k)).transpose();
   }
@@ -94,8 +106,7 @@ struct System::Impl {
     for (MapPoint& p : map.points()) {
       if (p.tracked || !p.alive()) continue;
       if (!p.embedded) {
-        p.patch.levels.clear();
-        p.patch.levels.shrink_to_fit();
+        p.Retire();
       } else if (p.patch.levels.size() > 1) {
         p.patch.levels.resize(1);
       }
@@ -146,10 +157,38 @@ struct System::Impl {
           Reanchor(&p, gradients(), Xc);
         }
     }
-    if (detect) {
-      KeypointOptions ko = o.keypoints;
-      ko.max_points =
-          first ? o.max_points : std::min(ko.max_points, std::max(0, o.max_points - tracked));
+    if (defslam()) AddKeyframeDescriptors(orb, o.defslam.max_descriptors, &map);
+    auto embed_new = [&](MapPoint* p) {
+      if (embed && EmbedByRay(map.faces(), Xc, cam.PixelToNormalized(p->uv), &p->emb) &&
+          MayJoin(p->emb.face, wide)) {
+        p->embedded = true;
+        for (int k = 0; k < 3; ++k) p->tri_ref[k] = Xc.row(map.faces()(p->emb.face, k)).transpose();
+      }
+    };
+    KeypointOptions ko = o.keypoints;
+    ko.max_points =
+        first ? o.max_points : std::min(ko.max_points, std::max(0, o.max_points - tracked));
+    if (detect && defslam()) {
+      // New points are this frame's ORB features no point matched.
+      for (int i :
+           NewPointFeatures(orb, taken, existing, cam, ko.min_distance, ko.border, ko.max_points)) {
+        MapPoint p;
+        p.descriptor = orb.descriptor(i).clone();
+        p.descriptors = {p.descriptor};
+        p.angle = orb.keypoint(i).angle;
+        p.octave = orb.keypoint(i).octave;
+        p.feature = i;
+        taken[i] = 1;
+        p.ref_keyframe = kf_index;
+        p.ref_cam_from_world = cam_from_world;
+        p.tracked = true;
+        p.uv = orb.uv(i);
+        embed_new(&p);
+        const MapPoint& added = map.AddPoint(std::move(p));
+        kf.ids.push_back(added.id);
+        kf.uv.push_back(added.uv);
+      }
+    } else if (detect) {
       if (ko.max_points > 0) {
         cv::Mat gray8;
         gray.convertTo(gray8, CV_8U);
@@ -160,12 +199,7 @@ struct System::Impl {
           p.ref_cam_from_world = cam_from_world;
           p.tracked = true;
           p.uv = uv;
-          if (embed && EmbedByRay(map.faces(), Xc, cam.PixelToNormalized(uv), &p.emb) &&
-              MayJoin(p.emb.face, wide)) {
-            p.embedded = true;
-            for (int k = 0; k < 3; ++k)
-              p.tri_ref[k] = Xc.row(map.faces()(p.emb.face, k)).transpose();
-          }
+          embed_new(&p);
           const MapPoint& added = map.AddPoint(std::move(p));
           kf.ids.push_back(added.id);
           kf.uv.push_back(uv);
@@ -243,7 +277,8 @@ struct System::Impl {
     // The tracked points take their patches anew from the last frame (`gray`, the pose and
     // their `uv` all describe it), where the new template's rest shape is the estimate.
     if (reanchor && !gray.empty()) {
-      const ImagePyramid pg = BuildPyramid(gray, o.step1.tracker.lk.levels, true);
+      const ImagePyramid pg =
+          defslam() ? ImagePyramid() : BuildPyramid(gray, o.step1.tracker.lk.levels, true);
       for (MapPoint& p : map.points())
         if (p.tracked && p.embedded && p.alive()) Reanchor(&p, pg, Xc);
     }
@@ -353,7 +388,7 @@ struct System::Impl {
         Initialise(frame, out);
       return;
     }
-    const int n = TrackFrameToFrame(o.step1, Image(), cam_from_world, &map);
+    const int n = Step1Association();
     out->n_tracked = n;
     if (n < o.mapping.min_shared_points) {
       out->reason = "initialisation restarted: " + std::to_string(n) + " points survived";
@@ -375,6 +410,7 @@ struct System::Impl {
 
   // LOST: the outcome is set, every later frame starts from the last tracked one.
   void MarkLost(FrameResult* out) {
+    velocity.reset();
     out->state = TrackingState::kLost;
     ++stats.lost;
     last_lost = true;
@@ -404,6 +440,26 @@ struct System::Impl {
     return true;
   }
 
+  // Step 1's association: the photometric frame-to-frame tracking (the paper), or ORB features
+  // matched by projection (the DefSLAM mode).
+  int Step1Association() {
+    if (defslam()) {
+      const Rigid3d predicted = o.defslam.motion_model && velocity && initialized
+                                    ? *velocity * cam_from_world
+                                    : cam_from_world;
+      return MatchFrameToFrame(o.defslam, orb, Image(), predicted, &map, &taken);
+    }
+    return TrackFrameToFrame(o.step1, Image(), cam_from_world, &map);
+  }
+
+  // Step 2's: the local map searched from step 1's estimate (T1, X1).
+  LocalMapSearch Step2Association(const Rigid3d& T1, const MatrixX3d& X1, bool ok1) {
+    if (defslam()) return SearchLocalMapByProjection(o.defslam, orb, Image(), &map, T1, X1, &taken);
+    const SsimOptions& ssim1 = o.step1.tracker.ssim;
+    return SearchLocalMap(o.step2, Image(), map, T1, X1, ok1,
+                          ssim1.enabled ? std::optional<double>(ssim1.threshold) : std::nullopt);
+  }
+
   // A tracked frame: step 1 (frame-to-frame LK, optimisation), step 2 (local-map search,
   // optimisation from step 1's solution), then the new estimate, or LOST.
   void TrackingFrame(FrameResult* out) {
@@ -411,7 +467,7 @@ struct System::Impl {
     const Rigid3d previous = cam_from_world;
     const cv::Mat small = CoarseLevel(pyr);
     if (AbruptChange(small, out)) return;
-    const int n1 = TrackFrameToFrame(o.step1, Image(), cam_from_world, &map);
+    const int n1 = Step1Association();
     auto t1 = Clock::now();
     out->ms.lk = Ms(t, t1);
 
@@ -442,10 +498,7 @@ struct System::Impl {
     auto t2 = Clock::now();
     out->ms.opt1 = Ms(t1, t2);
 
-    const SsimOptions& ssim1 = o.step1.tracker.ssim;
-    LocalMapSearch search =
-        SearchLocalMap(o.step2, Image(), map, T1, X1, ok1,
-                       ssim1.enabled ? std::optional<double>(ssim1.threshold) : std::nullopt);
+    LocalMapSearch search = Step2Association(T1, X1, ok1);
     std::vector<std::pair<PointId, Eigen::Vector2d>>& found = search.found;
     out->local_map = search.in_view;
     out->found_step2 = static_cast<int>(found.size());
@@ -489,6 +542,7 @@ struct System::Impl {
     }
     last_lost = false;
     last_ok_small = small;
+    velocity = T2 * previous.Inverse();
     cam_from_world = T2;
     map.set_nodes(std::move(X2));
     out->state = TrackingState::kOk;
@@ -529,7 +583,7 @@ struct System::Impl {
     // How much of the template the camera sees: its nodes that project into the image.
     const MatrixX3d& X = map.nodes();
     c.nodes = static_cast<int>(X.rows());
-    if (o.keyframes.policy == KeyframePolicy::kAdaptive)
+    if (o.keyframe_rule().policy == KeyframePolicy::kAdaptive)
       for (int v = 0; v < X.rows(); ++v) {
         const Eigen::Vector3d pc = cam_from_world * Eigen::Vector3d(X.row(v));
         c.nodes_in_view += pc.z() > 0 && cam.InImage(cam.Project(pc));
@@ -538,7 +592,7 @@ struct System::Impl {
   }
 
   void MaybeKeyFrame(int frame, FrameResult* out) {
-    const KeyframeDecision d = DecideKeyframe(o.keyframes, Counts(frame));
+    const KeyframeDecision d = DecideKeyframe(o.keyframe_rule(), Counts(frame));
     if (!d.keyframe) return;
     const int kf = AddKeyFrame(frame, true);
     out->keyframe = true;
@@ -570,6 +624,12 @@ struct System::Impl {
     } else {
       const int s = 2 * o.mask_margin + 1;
       cv::dilate(tool_mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(s, s)));
+    }
+    if (defslam()) {
+      cv::Mat gray8;
+      gray.convertTo(gray8, CV_8U);
+      orb = OrbFeatures::Extract(gray8, mask, o.defslam.orb);
+      taken.assign(orb.size(), 0);
     }
   }
 };

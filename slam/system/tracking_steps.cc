@@ -64,6 +64,23 @@ int TrackFrameToFrame(const FrameToFrameOptions& o, const TrackingImage& image,
   return n;
 }
 
+bool ProjectLocalMapPoint(const Camera& cam, const MatrixX3i& F, const MapPoint& p,
+                          const Rigid3d& cam_from_world, const MatrixX3d& nodes, int margin,
+                          Eigen::Vector2d* uv, Eigen::Vector3d tri[3]) {
+  for (int k = 0; k < 3; ++k)
+    tri[k] = cam_from_world * Eigen::Vector3d(nodes.row(F(p.emb.face, k)));
+  const Eigen::Vector3d pc =
+      p.emb.bary[0] * tri[0] + p.emb.bary[1] * tri[1] + p.emb.bary[2] * tri[2];
+  if (!(pc.z() > 0)) return false;
+  *uv = cam.Project(pc);
+  if (!cam.InImage(*uv, margin)) return false;
+  // Facing the camera as it did in the reference keyframe.
+  const double s_ref =
+      (p.tri_ref[1] - p.tri_ref[0]).cross(p.tri_ref[2] - p.tri_ref[0]).dot(p.tri_ref[0]);
+  const double s_cur = (tri[1] - tri[0]).cross(tri[2] - tri[0]).dot(tri[0]);
+  return s_ref * s_cur > 0;
+}
+
 LocalMapSearch SearchLocalMap(const LocalMapOptions& o, const TrackingImage& image,
                               const DeformableMap& map, const Rigid3d& cam_from_world,
                               const MatrixX3d& nodes, bool step1_ok,
@@ -76,18 +93,8 @@ LocalMapSearch SearchLocalMap(const LocalMapOptions& o, const TrackingImage& ima
   for (int e = 0; e < emb.size(); ++e) {
     const MapPoint& p = map.point(emb.id(e));
     Eigen::Vector3d tri[3];
-    for (int k = 0; k < 3; ++k)
-      tri[k] = cam_from_world * Eigen::Vector3d(nodes.row(F(p.emb.face, k)));
-    const Eigen::Vector3d pc =
-        p.emb.bary[0] * tri[0] + p.emb.bary[1] * tri[1] + p.emb.bary[2] * tri[2];
-    if (!(pc.z() > 0)) continue;
-    const Eigen::Vector2d uvp = cam.Project(pc);
-    if (!cam.InImage(uvp, half)) continue;
-    // Facing the camera as it did in the reference keyframe.
-    const double s_ref =
-        (p.tri_ref[1] - p.tri_ref[0]).cross(p.tri_ref[2] - p.tri_ref[0]).dot(p.tri_ref[0]);
-    const double s_cur = (tri[1] - tri[0]).cross(tri[2] - tri[0]).dot(tri[0]);
-    if (s_ref * s_cur <= 0) continue;
+    Eigen::Vector2d uvp;
+    if (!ProjectLocalMapPoint(cam, F, p, cam_from_world, nodes, half, &uvp, tri)) continue;
     ++s.in_view;
     if (p.tracked || image.Masked(uvp)) continue;
     Eigen::Matrix3d H;

@@ -40,6 +40,13 @@ struct LocalMapSearch {
   std::vector<std::pair<PointId, Eigen::Vector2d>> found;  // re-found untracked points, pixels
 };
 
+// Where the template point `p` projects with (cam_from_world, nodes): false unless in front of
+// the camera, `margin` pixels inside the image and facing the camera as in its reference
+// keyframe (the local map). `tri`: its face in the camera frame.
+bool ProjectLocalMapPoint(const Camera& camera, const MatrixX3i& faces, const MapPoint& p,
+                          const Rigid3d& cam_from_world, const MatrixX3d& nodes, int margin,
+                          Eigen::Vector2d* uv, Eigen::Vector3d tri[3]);
+
 // Step 2's search: the template's points projected with (cam_from_world, nodes); the untracked
 // ones in view re-found by the local-map tracker from their reference patches. When step 1
 // failed (`step1_ok` false), a re-found point must also pass the frame-to-frame SSIM threshold

@@ -11,19 +11,27 @@
 namespace sdslam {
 namespace {
 
+MemorySequence* Generate(int level, int frames) {
+  auto* s = new MemorySequence();
+  SceneOptions o;
+  o.scene = "mandala";
+  o.level = level;
+  o.frames = frames;
+  o.width = 320;
+  o.height = 240;
+  o.seed = 2;
+  EXPECT_TRUE(SynthesizeSequence(o, s, nullptr, nullptr).ok());
+  return s;
+}
+
 const MemorySequence& Small() {
-  static MemorySequence* seq = [] {
-    auto* s = new MemorySequence();
-    SceneOptions o;
-    o.scene = "mandala";
-    o.level = 0;
-    o.frames = 45;
-    o.width = 320;
-    o.height = 240;
-    o.seed = 2;
-    EXPECT_TRUE(SynthesizeSequence(o, s, nullptr, nullptr).ok());
-    return s;
-  }();
+  static MemorySequence* seq = Generate(0, 45);
+  return *seq;
+}
+
+// Level 1, 60 frames: the DefSLAM mode's test.
+const MemorySequence& Deforming() {
+  static MemorySequence* seq = Generate(1, 60);
   return *seq;
 }
 
@@ -32,12 +40,8 @@ struct Outcome {
   SystemStats stats;
 };
 
-Outcome RunAll(bool sequential, int black_from = -1, int black_to = -1) {
-  const MemorySequence& seq = Small();
-  SystemOptions o;
-  o.sequential = sequential;
-  o.init.keyframe_every = 5;
-  o.mapping.initial_plane = false;  // the NRSfM start (the command line's default is the plane)
+Outcome RunSequence(const MemorySequence& seq, const SystemOptions& o, int black_from = -1,
+                    int black_to = -1) {
   System system(seq.info.camera, o);
   Outcome out;
   for (const FrameSample& f : seq.frames) {
@@ -52,9 +56,16 @@ Outcome RunAll(bool sequential, int black_from = -1, int black_to = -1) {
   return out;
 }
 
+Outcome RunAll(bool sequential, int black_from = -1, int black_to = -1) {
+  SystemOptions o;
+  o.sequential = sequential;
+  o.init.keyframe_every = 5;
+  o.mapping.initial_plane = false;  // the NRSfM start (the command line's default is the plane)
+  return RunSequence(Small(), o, black_from, black_to);
+}
+
 // Mean per-frame RMS error (mm) after the per-frame scale, against the exact vertices.
-double MeanErrorMm(const Outcome& o) {
-  const MemorySequence& seq = Small();
+double MeanErrorMm(const Outcome& o, const MemorySequence& seq = Small()) {
   double sum = 0;
   int n = 0;
   for (const FrameResult& r : o.frames) {
@@ -102,6 +113,40 @@ TEST(System, SequentialIsDeterministicAndThreadedIsClose) {
   // build, whose different floating-point code takes a different mapping path).
   EXPECT_LT(ea, 45) << "sequential";
   EXPECT_LT(ep, 1.5 * ea + 5) << "threaded";
+}
+
+// The DefSLAM baseline: ORB matched by projection, a keyframe and a template every 10 frames,
+// the same optimisation and mapping. It tracks a gently deforming mandala with a 3D error of
+// the photometric mode's order. (The matcher's own tests, with exact answers, are
+// tests/slam/features/orb_matcher_test.cc.)
+TEST(System, DefslamModeTracksByOrbMatching) {
+  SystemOptions o;
+  o.mode = TrackingMode::kDefslam;
+  const Outcome d = RunSequence(Deforming(), o);
+  int ok = 0;
+  double matched = 0;
+  for (const FrameResult& r : d.frames) {
+    ok += r.state == TrackingState::kOk;
+    if (r.frame > 0) matched += r.matched_fraction;
+  }
+  EXPECT_EQ(ok, 60) << "every frame (the plane start tracks the first)";
+  EXPECT_EQ(d.stats.keyframes, 6) << "frames 0, 10, ..., 50";
+  EXPECT_GE(d.stats.templates, 5) << "a template at (almost) every keyframe";
+  EXPECT_GT(matched / 59, 0.5) << "mean matched fraction of the local map";
+  const double err = MeanErrorMm(d, Deforming());
+  o.mode = TrackingMode::kSd;
+  const double err_sd = MeanErrorMm(RunSequence(Deforming(), o), Deforming());
+  std::printf("  mean error: defslam %.2f mm, sd %.2f mm\n", err, err_sd);
+  // Measured 16.9 / 12.1 mm (`sdslam evaluate` rmse_mm on the same sequence).
+  EXPECT_LT(err, 30);
+  // The association matters: a window smaller than the motion between frames loses the map.
+  o.mode = TrackingMode::kDefslam;
+  o.defslam.window_px = o.defslam.wide_window_px = 0.5;
+  o.defslam.local_window_px = 0.5;
+  const Outcome b = RunSequence(Deforming(), o);
+  int ok_narrow = 0;
+  for (const FrameResult& r : b.frames) ok_narrow += r.state == TrackingState::kOk;
+  EXPECT_LT(ok_narrow, 30);
 }
 
 TEST(System, BlackFramesAreLostAndBadFramesAreErrors) {

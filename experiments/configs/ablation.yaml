@@ -1,0 +1,33 @@
+# What each part of the paper's tracking is worth, on mandala levels 2 and 4 (SD mode),
+# 3 seeds, 300 frames.
+name: ablation
+description: step-1 tracker, SSIM, step 2, camera prior, template grid, sequential vs parallel
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [2, 4]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: default
+  - name: step1_gain_bias            # eq. 2, translation only, instead of the warped homography
+    set: {system.step1.homography: false}
+  - name: step1_basic                # eq. 1, no photometric model
+    set: {system.step1.homography: false, system.step1.tracker.model: basic}
+  - name: no_ssim
+    set: {system.step1.tracker.ssim.enabled: false, system.step2.tracker.ssim.enabled: false}
+  - name: no_step2                   # the local-map search never re-finds a point
+    set: {system.step2.max_px: 0.000001}
+  - name: no_camera_prior
+    set: {system.sft.camera_prior: "0,0,0,0,0,0"}
+  - name: grid10
+    set: {system.mapping.templ.grid: 10}
+  - name: parallel                   # mapping in its own thread
+    set: {system.sequential: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G

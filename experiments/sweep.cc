@@ -1,0 +1,639 @@
+#include "experiments/sweep.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+
+extern char** environ;
+
+namespace sdslam {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Status ConfigError(const std::string& file, const std::string& key, const std::string& what) {
+  return Status::Error(file + ": " + key + ": " + what);
+}
+
+// A scalar as text, or a sequence of scalars joined by commas (list options).
+bool ValueText(const YAML::Node& n, std::string* text) {
+  if (n.IsScalar()) {
+    *text = n.Scalar();
+    return true;
+  }
+  if (!n.IsSequence()) return false;
+  text->clear();
+  for (size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) return false;
+    if (i) text->push_back(',');
+    text->append(n[i].Scalar());
+  }
+  return true;
+}
+
+Status ReadOverrides(const YAML::Node& n, const std::string& file, const std::string& key,
+                     Overrides* out) {
+  if (!n) return Status::Ok();
+  if (!n.IsMap()) return ConfigError(file, key, "expected a map of option paths to values");
+  for (const auto& kv : n) {
+    const std::string path = kv.first.as<std::string>();
+    std::string text;
+    if (!ValueText(kv.second, &text))
+      return ConfigError(file, key + "." + path, "expected a value or a list of values");
+    out->emplace_back(path, text);
+  }
+  return Status::Ok();
+}
+
+template <typename T>
+Status ReadList(const YAML::Node& root, const char* key, const std::string& file,
+                std::vector<T>* out) {
+  const YAML::Node n = root[key];
+  if (!n) return Status::Ok();
+  std::vector<T> v;
+  try {
+    if (n.IsScalar()) {
+      v.push_back(n.as<T>());
+    } else if (n.IsSequence()) {
+      for (const auto& e : n) v.push_back(e.as<T>());
+    } else {
+      return ConfigError(file, key, "expected a value or a list");
+    }
+  } catch (const YAML::Exception&) {
+    return ConfigError(file, key, "a value of the wrong type");
+  }
+  if (v.empty()) return ConfigError(file, key, "empty list");
+  *out = std::move(v);
+  return Status::Ok();
+}
+
+bool IsRunPath(const std::string& path) {
+  return path.rfind("system.", 0) == 0 || path.rfind("input.", 0) == 0;
+}
+
+// Concatenation by appends (chains of `+` trip GCC 12's -Wrestrict, a false positive).
+std::string Cat(std::initializer_list<std::string> parts) {
+  std::string s;
+  for (const std::string& p : parts) s.append(p);
+  return s;
+}
+
+std::string LevelText(int level) { return level < 0 ? "default" : std::to_string(level); }
+
+// A short stable hash (FNV-1a) for names of sequences with overrides.
+std::string Hash8(const std::string& s) {
+  uint32_t h = 2166136261u;
+  for (unsigned char c : s) h = (h ^ c) * 16777619u;
+  char buf[9];
+  std::snprintf(buf, sizeof buf, "%08x", h);
+  return buf;
+}
+
+// Runs argv (argv[0] a path) with stdout and stderr appended to `log`; returns the exit code,
+// or 128 + the signal that ended it.
+int Spawn(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return 127;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return 127;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return 127;
+}
+
+// The last line of `path` that names a problem (what a failed command said).
+std::string LastErrorLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last, error;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    last = line;
+    if (line.find("sdslam ") == 0 || line.find("error") != std::string::npos ||
+        line.find("rror:") != std::string::npos)
+      error = line;
+  }
+  return error.empty() ? last : error;
+}
+
+std::string Quote(const std::vector<std::string>& args) {
+  std::string s;
+  for (const std::string& a : args) {
+    if (!s.empty()) s += ' ';
+    s += a.find_first_of(" '\"$") == std::string::npos ? a : "'" + a + "'";
+  }
+  return s;
+}
+
+// Holds an exclusive lock on a file while alive (the sequence being generated).
+class FileLock {
+ public:
+  explicit FileLock(const std::string& path) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd_ >= 0)
+      while (flock(fd_, LOCK_EX) < 0 && errno == EINTR) {
+      }
+  }
+  ~FileLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool ok() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double x = q * (v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(x));
+  const size_t j = std::min(v.size() - 1, i + 1);
+  return v[i] + (x - i) * (v[j] - v[i]);
+}
+
+// Columns of a CSV file by header name; rows as text.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Column(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur.push_back(c);
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+bool ReadCsv(const std::string& path, Csv* csv) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (csv->header.empty())
+      csv->header = SplitCsvLine(line);
+    else
+      csv->rows.push_back(SplitCsvLine(line));
+  }
+  return !csv->header.empty();
+}
+
+double ToDouble(const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  return end && *end == '\0' && !s.empty() ? v : NAN;
+}
+
+// The per-frame figures of a finished run: latency over the tracked frames (after the first
+// initialisation), mean matched and inlier fractions over frames with a local map, and the
+// run's result block.
+void AddRunFigures(const std::string& run_dir, nlohmann::ordered_json* row) {
+  Csv frames, timing;
+  if (ReadCsv(run_dir + "/frames.csv", &frames)) {
+    const int st = frames.Column("state"), ms = frames.Column("ms_total");
+    std::vector<double> t;
+    for (const auto& r : frames.rows)
+      if (st >= 0 && ms >= 0 && r.size() > static_cast<size_t>(std::max(st, ms)) &&
+          r[st] != "NOT_INITIALIZED")
+        t.push_back(ToDouble(r[ms]));
+    (*row)["ms_per_frame_median"] = Percentile(t, 0.5);
+    (*row)["ms_per_frame_p95"] = Percentile(t, 0.95);
+  }
+  if (ReadCsv(run_dir + "/timing.csv", &timing)) {
+    const int lm = timing.Column("local_map"), mf = timing.Column("matched_fraction"),
+              inf = timing.Column("inlier_fraction");
+    double sm = 0, si = 0;
+    int n = 0;
+    for (const auto& r : timing.rows)
+      if (lm >= 0 && mf >= 0 && inf >= 0 && r.size() > static_cast<size_t>(inf) &&
+          ToDouble(r[lm]) > 0) {
+        sm += ToDouble(r[mf]);
+        si += ToDouble(r[inf]);
+        ++n;
+      }
+    (*row)["matched_fraction_mean"] = n ? sm / n : NAN;
+    (*row)["inlier_fraction_mean"] = n ? si / n : NAN;
+  }
+  try {
+    const YAML::Node y = YAML::LoadFile(run_dir + "/run.yaml");
+    for (const char* k : {"keyframes", "templates", "templates_nrsfm", "lost_frames",
+                          "reinitialisations", "mapping_failed"})
+      if (y["result"][k]) (*row)[std::string("run_") + k] = y["result"][k].as<double>();
+  } catch (const YAML::Exception&) {
+  }
+}
+
+}  // namespace
+
+Status ReadSweepConfig(const std::string& path, SweepConfig* c) {
+  *c = SweepConfig();
+  std::ifstream in(path);
+  if (!in) return Status::Error(path + ": cannot read the sweep config");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  c->file = path;
+  c->text = ss.str();
+  YAML::Node root;
+  try {
+    root = YAML::Load(c->text);
+  } catch (const YAML::Exception& e) {
+    return Status::Error(path + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) return Status::Error(path + ": expected a map (name, scenes, levels, ...)");
+  static const std::set<std::string> kKeys = {
+      "name",  "frames",   "width",    "height", "scenes", "levels",     "modes",
+      "seeds", "variants", "simulate", "run",    "slurm",  "description"};
+  for (const auto& kv : root)
+    if (!kKeys.count(kv.first.as<std::string>()))
+      return ConfigError(path, kv.first.as<std::string>(),
+                         "unknown key (name, frames, width, height, scenes, levels, modes, "
+                         "seeds, variants, simulate, run, slurm, description)");
+  try {
+    c->name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
+    if (root["frames"]) c->frames = root["frames"].as<int>();
+    if (root["width"]) c->width = root["width"].as<int>();
+    if (root["height"]) c->height = root["height"].as<int>();
+  } catch (const YAML::Exception&) {
+    return ConfigError(path, "name/frames/width/height", "a value of the wrong type");
+  }
+  if (c->frames < 1) return ConfigError(path, "frames", "must be >= 1");
+  if (c->width < 16 || c->height < 16) return ConfigError(path, "width/height", "must be >= 16");
+  if (Status s = ReadList(root, "scenes", path, &c->scenes); !s.ok()) return s;
+  if (c->scenes.empty()) return ConfigError(path, "scenes", "missing: at least one scene");
+  if (Status s = ReadList(root, "levels", path, &c->levels); !s.ok()) return s;
+  if (Status s = ReadList(root, "modes", path, &c->modes); !s.ok()) return s;
+  for (const std::string& m : c->modes)
+    if (m != "sd" && m != "defslam")
+      return ConfigError(path, "modes", "'" + m + "' is not sd or defslam");
+  if (Status s = ReadList(root, "seeds", path, &c->seeds); !s.ok()) return s;
+  if (Status s = ReadOverrides(root["simulate"], path, "simulate", &c->simulate); !s.ok()) return s;
+  if (Status s = ReadOverrides(root["run"], path, "run", &c->run); !s.ok()) return s;
+  for (const auto& [k, v] : c->simulate)
+    if (IsRunPath(k)) return ConfigError(path, "simulate." + k, "a run option: put it in run:");
+  for (const auto& [k, v] : c->run)
+    if (!IsRunPath(k))
+      return ConfigError(path, "run." + k, "run options start with system. or input.");
+  if (const YAML::Node v = root["variants"]) {
+    if (!v.IsSequence() || v.size() == 0)
+      return ConfigError(path, "variants", "expected a list of {name, set}");
+    c->variants.clear();
+    std::set<std::string> names;
+    for (size_t i = 0; i < v.size(); ++i) {
+      const std::string key = "variants[" + std::to_string(i) + "]";
+      if (!v[i].IsMap() || !v[i]["name"])
+        return ConfigError(path, key, "expected a map with a name");
+      SweepVariant var;
+      var.name = v[i]["name"].as<std::string>();
+      if (var.name.empty() || var.name.find_first_of("/ \t,") != std::string::npos)
+        return ConfigError(path, key + ".name", "a name without spaces, commas or slashes");
+      if (!names.insert(var.name).second)
+        return ConfigError(path, key + ".name", "'" + var.name + "' twice");
+      if (Status s = ReadOverrides(v[i]["set"], path, key + ".set", &var.set); !s.ok()) return s;
+      c->variants.push_back(std::move(var));
+    }
+  }
+  if (const YAML::Node s = root["slurm"]) {
+    if (!s.IsMap()) return ConfigError(path, "slurm", "expected a map");
+    try {
+      if (s["partition"]) c->slurm.partition = s["partition"].as<std::string>();
+      if (s["time"]) c->slurm.time = s["time"].as<std::string>();
+      if (s["mem"]) c->slurm.mem = s["mem"].as<std::string>();
+      if (s["cpus"]) c->slurm.cpus = s["cpus"].as<int>();
+      if (s["max_parallel"]) c->slurm.max_parallel = s["max_parallel"].as<int>();
+    } catch (const YAML::Exception&) {
+      return ConfigError(path, "slurm", "a value of the wrong type");
+    }
+  }
+  return Status::Ok();
+}
+
+std::vector<SweepCell> ExpandGrid(const SweepConfig& c) {
+  std::vector<SweepCell> cells;
+  for (const std::string& scene : c.scenes)
+    for (int level : c.levels)
+      for (unsigned long long seed : c.seeds)
+        for (const SweepVariant& v : c.variants)
+          for (const std::string& mode : c.modes) {
+            SweepCell cell;
+            cell.index = static_cast<int>(cells.size());
+            cell.scene = scene;
+            cell.level = level;
+            cell.seed = seed;
+            cell.mode = mode;
+            cell.variant = &v;
+            cell.simulate_args = c.simulate;
+            cell.run_args = c.run;
+            for (const auto& kv : v.set)
+              (IsRunPath(kv.first) ? cell.run_args : cell.simulate_args).push_back(kv);
+            const std::string stem =
+                Cat({scene, "_l", LevelText(level), "_s", std::to_string(seed)});
+            cell.name = Cat({stem, "_", v.name, "_", mode});
+            std::string extra;
+            for (const auto& [k, val] : cell.simulate_args) extra.append(Cat({k, "=", val, ";"}));
+            cell.sequence = Cat({stem, "_", std::to_string(c.frames), "f_", std::to_string(c.width),
+                                 "x", std::to_string(c.height)});
+            if (!extra.empty()) cell.sequence.append(Cat({"_", Hash8(extra)}));
+            cells.push_back(std::move(cell));
+          }
+  return cells;
+}
+
+std::string CellDir(const std::string& out, const SweepCell& cell) {
+  return out + "/cells/" + cell.name;
+}
+std::string RowPath(const std::string& out, const SweepCell& cell) {
+  return CellDir(out, cell) + "/row.json";
+}
+std::string SequenceDir(const std::string& out, const SweepCell& cell) {
+  return out + "/sequences/" + cell.sequence;
+}
+
+Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& cell,
+               const std::string& out, bool quiet) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string dir = CellDir(out, cell), seq = SequenceDir(out, cell);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  fs::create_directories(out + "/sequences", ec);
+  if (ec) return Status::Error(dir + ": cannot create: " + ec.message());
+  const std::string log = dir + "/cell.log";
+  {
+    std::ofstream l(log, std::ios::app);
+    l << "== cell " << cell.index << " " << cell.name << " start\n";
+  }
+  nlohmann::ordered_json row;
+  row["cell"] = cell.index;
+  row["name"] = cell.name;
+  row["scene"] = cell.scene;
+  row["level"] = cell.level;
+  row["seed"] = cell.seed;
+  row["variant"] = cell.variant->name;
+  row["mode"] = cell.mode;
+  row["frames"] = c.frames;
+  row["width"] = c.width;
+  row["height"] = c.height;
+  std::string error;
+  auto step = [&](const std::string& what, const std::vector<std::string>& args) {
+    if (!error.empty()) return;
+    {
+      std::ofstream l(log, std::ios::app);
+      l << "$ " << Quote(args) << "\n";
+    }
+    const int code = Spawn(args, log);
+    if (code != 0)
+      error = what + " failed (exit " + std::to_string(code) + "): " + LastErrorLine(log);
+  };
+  {
+    // Generated once per sequence: the first cell to need it holds the lock while it writes.
+    FileLock lock(seq + ".lock");
+    if (!lock.ok()) error = seq + ".lock: cannot open";
+    if (error.empty() && !fs::exists(seq + "/sequence.yaml")) {
+      std::vector<std::string> a = {exe,        "simulate",
+                                    "--scene",  cell.scene,
+                                    "--seed",   std::to_string(cell.seed),
+                                    "--frames", std::to_string(c.frames),
+                                    "--width",  std::to_string(c.width),
+                                    "--height", std::to_string(c.height),
+                                    "--out",    seq,
+                                    "--quiet"};
+      if (cell.level >= 0) {
+        a.push_back("--level");
+        a.push_back(std::to_string(cell.level));
+      }
+      for (const auto& [k, v] : cell.simulate_args) {
+        a.push_back("--set");
+        a.push_back(k + "=" + v);
+      }
+      step("simulate", a);
+    }
+  }
+  const std::string run = dir + "/run";
+  std::vector<std::string> a = {exe,       "run",   "--sequence", seq,      "--mode",
+                                cell.mode, "--out", run,          "--quiet"};
+  for (const auto& [k, v] : cell.run_args) {
+    a.push_back("--set");
+    a.push_back(k + "=" + v);
+  }
+  step("run", a);
+  step("evaluate", {exe, "evaluate", "--run", run, "--sequence", seq, "--quiet"});
+  if (error.empty()) {
+    try {
+      std::ifstream m(run + "/metrics.json");
+      const nlohmann::json metrics = nlohmann::json::parse(m);
+      for (const auto& [k, v] : metrics.items())
+        if (v.is_number() || v.is_null()) row[k] = v;
+      AddRunFigures(run, &row);
+    } catch (const std::exception& e) {
+      error = run + "/metrics.json: " + e.what();
+    }
+  }
+  row["status"] = error.empty() ? "ok" : "failed";
+  row["error"] = error;
+  row["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Status st = WriteFileAtomic(RowPath(out, cell), row.dump(1) + "\n");
+  if (!st.ok()) return st;
+  if (!quiet)
+    std::printf("cell %d %s: %s\n", cell.index, cell.name.c_str(),
+                error.empty() ? "ok" : error.c_str());
+  return error.empty() ? Status::Ok() : Status::Error(error);
+}
+
+namespace {
+
+std::string CsvField(const nlohmann::json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) {
+    std::string s = v.get<std::string>();
+    std::replace(s.begin(), s.end(), ',', ';');
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    return s;
+  }
+  if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) return "";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", d);
+    return buf;
+  }
+  return v.dump();
+}
+
+struct Stat {
+  std::vector<double> v;
+  std::string Text(const char* fmt) const {
+    if (v.empty()) return "-";
+    char a[32], b[32], m[32];
+    std::snprintf(m, sizeof m, fmt, Percentile(v, 0.5));
+    if (v.size() == 1) return m;
+    std::snprintf(a, sizeof a, fmt, *std::min_element(v.begin(), v.end()));
+    std::snprintf(b, sizeof b, fmt, *std::max_element(v.begin(), v.end()));
+    return std::string(m) + " [" + a + ", " + b + "]";
+  }
+};
+
+double Num(const nlohmann::json& row, const char* key) {
+  if (!row.contains(key) || !row[key].is_number()) return NAN;
+  return row[key].get<double>();
+}
+
+}  // namespace
+
+Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
+                    const std::string& out, int* done, int* failed) {
+  std::vector<nlohmann::ordered_json> rows;
+  std::vector<std::string> columns;
+  std::set<std::string> seen;
+  *done = *failed = 0;
+  for (const SweepCell& cell : cells) {
+    std::ifstream in(RowPath(out, cell));
+    if (!in) continue;
+    nlohmann::ordered_json row;
+    try {
+      row = nlohmann::ordered_json::parse(in);
+    } catch (const std::exception& e) {
+      return Status::Error(RowPath(out, cell) + ": " + e.what());
+    }
+    ++*done;
+    if (row.value("status", "") != "ok") ++*failed;
+    for (const auto& [k, v] : row.items())
+      if (seen.insert(k).second) columns.push_back(k);
+    rows.push_back(std::move(row));
+  }
+  std::string csv;
+  for (size_t i = 0; i < columns.size(); ++i) csv += (i ? "," : "") + columns[i];
+  csv += "\n";
+  for (const auto& row : rows) {
+    for (size_t i = 0; i < columns.size(); ++i) {
+      if (i) csv += ",";
+      if (row.contains(columns[i])) csv += CsvField(row[columns[i]]);
+    }
+    csv += "\n";
+  }
+  if (Status s = WriteFileAtomic(out + "/results.csv", csv); !s.ok()) return s;
+
+  // summary.md: per scene, level, variant and mode, the median and range over seeds.
+  struct Group {
+    std::string scene, variant, mode;
+    int level = 0, cells = 0, ok = 0;
+    Stat rmse, drift, tracked, ate, ms;
+  };
+  std::vector<Group> groups;
+  auto group_of = [&](const nlohmann::ordered_json& r) -> Group& {
+    for (Group& g : groups)
+      if (g.scene == r["scene"] && g.level == r["level"] && g.variant == r["variant"] &&
+          g.mode == r["mode"])
+        return g;
+    Group g;
+    g.scene = r["scene"];
+    g.level = r["level"];
+    g.variant = r["variant"];
+    g.mode = r["mode"];
+    groups.push_back(g);
+    return groups.back();
+  };
+  for (const auto& r : rows) {
+    Group& g = group_of(r);
+    ++g.cells;
+    if (r.value("status", "") != "ok") continue;
+    ++g.ok;
+    auto add = [&](Stat* s, const char* k) {
+      const double v = Num(r, k);
+      if (std::isfinite(v)) s->v.push_back(v);
+    };
+    add(&g.rmse, "rmse_mm");
+    add(&g.drift, "scale_drift");
+    add(&g.tracked, "tracked_fraction");
+    add(&g.ate, "ate_rmse_mm");
+    add(&g.ms, "ms_per_frame_median");
+  }
+  std::string md = "# Sweep " + c.name + "\n\n";
+  md += "Config `" + c.file + "`: " + std::to_string(cells.size()) + " cells, " +
+        std::to_string(*done) + " done, " + std::to_string(*failed) + " failed; " +
+        std::to_string(c.frames) + " frames at " + std::to_string(c.width) + "x" +
+        std::to_string(c.height) + ". Each entry: median [min, max] over the seeds " +
+        "(docs/metrics.md for the metrics).\n\n";
+  md +=
+      "| scene | level | variant | mode | seeds ok | rmse_mm | scale_drift | tracked_fraction "
+      "| ate_rmse_mm | ms/frame |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Group& g : groups)
+    md += "| " + g.scene + " | " + LevelText(g.level) + " | " + g.variant + " | " + g.mode + " | " +
+          std::to_string(g.ok) + "/" + std::to_string(g.cells) + " | " + g.rmse.Text("%.2f") +
+          " | " + g.drift.Text("%.3f") + " | " + g.tracked.Text("%.3f") + " | " +
+          g.ate.Text("%.1f") + " | " + g.ms.Text("%.1f") + " |\n";
+  // SD against DefSLAM where both ran: the paper's claim, cell group by cell group.
+  std::string cmp;
+  for (const Group& sd : groups) {
+    if (sd.mode != "sd") continue;
+    for (const Group& df : groups) {
+      if (df.mode != "defslam" || df.scene != sd.scene || df.level != sd.level ||
+          df.variant != sd.variant || sd.rmse.v.empty() || df.rmse.v.empty())
+        continue;
+      const double r_sd = Percentile(sd.rmse.v, 0.5), r_df = Percentile(df.rmse.v, 0.5);
+      const double d_sd = Percentile(sd.drift.v, 0.5), d_df = Percentile(df.drift.v, 0.5);
+      char line[512];
+      std::snprintf(line, sizeof line,
+                    "| %s | %s | %s | %.2f | %.2f | %.2f | %.3f | %.3f | %s | %s |\n",
+                    sd.scene.c_str(), LevelText(sd.level).c_str(), sd.variant.c_str(), r_sd, r_df,
+                    r_df / r_sd, d_sd, d_df, r_sd < r_df ? "yes" : "no",
+                    std::abs(std::log(d_sd)) < std::abs(std::log(d_df)) ? "yes" : "no");
+      cmp += line;
+    }
+  }
+  if (!cmp.empty())
+    md +=
+        "\n## SD-DefSLAM against the DefSLAM baseline (medians over seeds)\n\n"
+        "| scene | level | variant | rmse_mm sd | rmse_mm defslam | defslam / sd | "
+        "scale_drift sd | scale_drift defslam | sd better rmse | sd better drift |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n" +
+        cmp;
+  std::string failures;
+  for (const auto& r : rows)
+    if (r.value("status", "") != "ok")
+      failures +=
+          "- `" + r.value("name", std::string()) + "`: " + r.value("error", std::string()) + "\n";
+  if (!failures.empty()) md += "\n## Failed cells\n\n" + failures;
+  return WriteFileAtomic(out + "/summary.md", md);
+}
+
+}  // namespace sdslam
