@@ -225,6 +225,8 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
             "a re-found point further than this from its projection is dropped, pixels");
   t->Doubles(P(p, "step2.refine_thresholds_px"), &o->step2.refine_thresholds_px,
              "step 2's optimisation rounds, pixels");
+  t->Bool(P(p, "step2.enabled"), &o->step2.enabled,
+          "step 2 re-finds the local map's untracked points (false: ablation)");
   t->Int(P(p, "step2.refine_iterations"), &o->step2.refine_iterations, "iterations per round");
   t->Int(P(p, "step2.min_refine_found"), &o->step2.min_refine_found,
          "step 2's optimisation runs when it re-found at least this many");

@@ -8,7 +8,8 @@ PKGS=(
   libcgal-dev libosmesa6-dev libgl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
-  python3-numpy python3-opencv python3-yaml
+  python3-numpy python3-opencv python3-yaml python3-matplotlib
+  slurm-wlm munge
 )
 missing=()
 for p in "${PKGS[@]}"; do

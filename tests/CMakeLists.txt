@@ -95,3 +95,10 @@ endif()
 # Every source formatted by .clang-format (skipped, and says so, where clang-format is absent).
 add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
+
+# The Slurm backend of `sdslam sweep` on a real one-node cluster (skipped, and says so, where
+# Slurm is not installed or the test is not root).
+add_test(NAME slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh
+                                  $<TARGET_FILE:sdslam> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 1200
+                                            RUN_SERIAL TRUE)

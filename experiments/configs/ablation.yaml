@@ -18,7 +18,7 @@ variants:
   - name: no_ssim
     set: {system.step1.tracker.ssim.enabled: false, system.step2.tracker.ssim.enabled: false}
   - name: no_step2                   # the local-map search never re-finds a point
-    set: {system.step2.max_px: 0.000001}
+    set: {system.step2.enabled: false}
   - name: no_camera_prior
     set: {system.sft.camera_prior: "0,0,0,0,0,0"}
   - name: grid10

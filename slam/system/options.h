@@ -72,6 +72,7 @@ struct FrameToFrameOptions {
 // Step 2 (paper III-A, docs/system.md): the template's points not tracked in step 1, projected with
 // step 1's estimate and re-found from their reference keyframes, then the optimisation again.
 struct LocalMapOptions {
+  bool enabled = true;  // false: no point is re-found (the local map is only counted; ablation)
   // Homography LK (eq. 3) on one pyramid level, a few iterations, seeded at the projection,
   // with the local-map SSIM threshold (0.75).
   TrackerOptions tracker = [] {

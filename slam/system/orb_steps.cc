@@ -67,6 +67,7 @@ LocalMapSearch SearchLocalMapByProjection(const DefslamOptions& o, const OrbFeat
   const Embedding& emb = map->embedding();
   std::vector<PointId> ids;
   std::vector<ProjectionQuery> q;
+  s.in_local_map.assign(emb.size(), 0);
   for (int e = 0; e < emb.size(); ++e) {
     const MapPoint& p = map->point(emb.id(e));
     Eigen::Vector3d tri[3];
@@ -74,6 +75,7 @@ LocalMapSearch SearchLocalMapByProjection(const DefslamOptions& o, const OrbFeat
     if (!ProjectLocalMapPoint(image.camera, map->faces(), p, cam_from_world, nodes, 0, &uv, tri))
       continue;
     ++s.in_view;
+    s.in_local_map[e] = 1;
     if (p.tracked || p.descriptor.empty() || image.Masked(uv)) continue;
     ids.push_back(p.id);
     q.push_back({uv, p.descriptor, p.angle, p.octave});

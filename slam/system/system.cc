@@ -454,7 +454,11 @@ struct System::Impl {
 
   // Step 2's: the local map searched from step 1's estimate (T1, X1).
   LocalMapSearch Step2Association(const Rigid3d& T1, const MatrixX3d& X1, bool ok1) {
-    if (defslam()) return SearchLocalMapByProjection(o.defslam, orb, Image(), &map, T1, X1, &taken);
+    if (defslam()) {
+      LocalMapSearch s = SearchLocalMapByProjection(o.defslam, orb, Image(), &map, T1, X1, &taken);
+      if (!o.step2.enabled) s.found.clear();
+      return s;
+    }
     const SsimOptions& ssim1 = o.step1.tracker.ssim;
     return SearchLocalMap(o.step2, Image(), map, T1, X1, ok1,
                           ssim1.enabled ? std::optional<double>(ssim1.threshold) : std::nullopt);
@@ -549,8 +553,16 @@ struct System::Impl {
     out->has_pose = true;
     const int n_in = KeepInliers(obs, inlier);
     out->n_inliers = n_in;
-    out->matched_fraction = search.in_view ? static_cast<double>(obs.size()) / search.in_view : 0;
-    out->inlier_fraction = search.in_view ? static_cast<double>(n_in) / search.in_view : 0;
+    // Over the local map (docs/metrics.md): its points matched in this frame, and kept.
+    int matched_local = 0, inliers_local = 0;
+    for (size_t i = 0; i < obs.size(); ++i)
+      if (search.in_local_map[obs[i].point]) {
+        ++matched_local;
+        inliers_local += inlier[i];
+      }
+    out->matched_fraction =
+        search.in_view ? static_cast<double>(matched_local) / search.in_view : 0;
+    out->inlier_fraction = search.in_view ? static_cast<double>(inliers_local) / search.in_view : 0;
     std::vector<int> faces;
     for (size_t i = 0; i < obs.size(); ++i)
       if (inlier[i]) faces.push_back(map.embedding()[obs[i].point].face);

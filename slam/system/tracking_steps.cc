@@ -90,13 +90,15 @@ LocalMapSearch SearchLocalMap(const LocalMapOptions& o, const TrackingImage& ima
   const MatrixX3i& F = map.faces();
   const Embedding& emb = map.embedding();
   const int half = o.tracker.lk.window / 2 + 2;
+  s.in_local_map.assign(emb.size(), 0);
   for (int e = 0; e < emb.size(); ++e) {
     const MapPoint& p = map.point(emb.id(e));
     Eigen::Vector3d tri[3];
     Eigen::Vector2d uvp;
     if (!ProjectLocalMapPoint(cam, F, p, cam_from_world, nodes, half, &uvp, tri)) continue;
     ++s.in_view;
-    if (p.tracked || image.Masked(uvp)) continue;
+    s.in_local_map[e] = 1;
+    if (!o.enabled || p.tracked || image.Masked(uvp)) continue;
     Eigen::Matrix3d H;
     TrackResult r;
     if (o.tracker.model == TrackerModel::kHomography) {

@@ -38,6 +38,7 @@ struct LocalMapSearch {
   int in_view = 0;  // the local map: template points in the image, facing the camera as in
                     // their reference keyframe
   std::vector<std::pair<PointId, Eigen::Vector2d>> found;  // re-found untracked points, pixels
+  std::vector<char> in_local_map;  // per embedding slot: 1 when the point is in the local map
 };
 
 // Where the template point `p` projects with (cam_from_world, nodes): false unless in front of
