@@ -107,26 +107,33 @@ std::string Hash8(const std::string& s) {
   return buf;
 }
 
-// Runs argv (argv[0] a path) with stdout and stderr appended to `log`; returns the exit code,
-// or 128 + the signal that ended it.
+// Runs args with stdout and stderr appended to `log`; returns the exit code, or 128 + the
+// signal that ended it.
 int Spawn(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return 127;
+  const int pid = StartLogged(args, log);
+  if (pid < 0) return 127;
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) return 127;
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return 127;
+}
+
+// The row's cell columns.
+nlohmann::ordered_json CellRow(const SweepConfig& c, const SweepCell& cell) {
+  nlohmann::ordered_json row;
+  row["cell"] = cell.index;
+  row["name"] = cell.name;
+  row["scene"] = cell.scene;
+  row["level"] = cell.level;
+  row["seed"] = cell.seed;
+  row["variant"] = cell.variant->name;
+  row["mode"] = cell.mode;
+  row["frames"] = c.frames;
+  row["width"] = c.width;
+  row["height"] = c.height;
+  return row;
 }
 
 // The last line of `path` that names a problem (what a failed command said).
@@ -330,6 +337,11 @@ Status ReadSweepConfig(const std::string& path, SweepConfig* c) {
       if (!names.insert(var.name).second)
         return ConfigError(path, key + ".name", "'" + var.name + "' twice");
       if (Status s = ReadOverrides(v[i]["set"], path, key + ".set", &var.set); !s.ok()) return s;
+      for (const auto& kv : v[i])
+        if (const std::string k = kv.first.as<std::string>();
+            k != "name" && k != "set" && k != "scenes")
+          return ConfigError(path, key + "." + k, "unknown key (name, set, scenes)");
+      if (Status s = ReadList(v[i], "scenes", path, &var.scenes); !s.ok()) return s;
       c->variants.push_back(std::move(var));
     }
   }
@@ -355,6 +367,9 @@ std::vector<SweepCell> ExpandGrid(const SweepConfig& c) {
       for (unsigned long long seed : c.seeds)
         for (const SweepVariant& v : c.variants)
           for (const std::string& mode : c.modes) {
+            if (!v.scenes.empty() &&
+                std::find(v.scenes.begin(), v.scenes.end(), scene) == v.scenes.end())
+              continue;
             SweepCell cell;
             cell.index = static_cast<int>(cells.size());
             cell.scene = scene;
@@ -389,6 +404,28 @@ std::string SequenceDir(const std::string& out, const SweepCell& cell) {
   return out + "/sequences/" + cell.sequence;
 }
 
+int StartLogged(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+Status WriteFailedRow(const SweepConfig& c, const SweepCell& cell, const std::string& out,
+                      const std::string& error) {
+  nlohmann::ordered_json row = CellRow(c, cell);
+  row["status"] = "failed";
+  row["error"] = error;
+  return WriteFileAtomic(RowPath(out, cell), row.dump(1) + "\n");
+}
+
 Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& cell,
                const std::string& out, bool quiet) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -402,17 +439,7 @@ Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& ce
     std::ofstream l(log, std::ios::app);
     l << "== cell " << cell.index << " " << cell.name << " start\n";
   }
-  nlohmann::ordered_json row;
-  row["cell"] = cell.index;
-  row["name"] = cell.name;
-  row["scene"] = cell.scene;
-  row["level"] = cell.level;
-  row["seed"] = cell.seed;
-  row["variant"] = cell.variant->name;
-  row["mode"] = cell.mode;
-  row["frames"] = c.frames;
-  row["width"] = c.width;
-  row["height"] = c.height;
+  nlohmann::ordered_json row = CellRow(c, cell);
   std::string error;
   auto step = [&](const std::string& what, const std::vector<std::string>& args) {
     if (!error.empty()) return;

@@ -20,6 +20,7 @@ using Overrides = std::vector<std::pair<std::string, std::string>>;
 struct SweepVariant {
   std::string name = "default";
   Overrides set;
+  std::vector<std::string> scenes;  // the scenes it applies to (empty: all)
 };
 
 struct SlurmResources {
@@ -69,6 +70,14 @@ std::string SequenceDir(const std::string& out, const SweepCell& cell);
 // cell's row carries the error. Returns the row's status: ok unless the cell failed.
 Status RunCell(const std::string& exe, const SweepConfig& config, const SweepCell& cell,
                const std::string& out, bool quiet);
+
+// Records a cell that could not write its own row (its process crashed or was killed).
+Status WriteFailedRow(const SweepConfig& config, const SweepCell& cell, const std::string& out,
+                      const std::string& error);
+
+// Starts `args` (args[0] a path) with stdout and stderr appended to `log`; the child's pid, or
+// -1 when it cannot start.
+int StartLogged(const std::vector<std::string>& args, const std::string& log);
 
 // Merges the rows present into results.csv (one line per cell, grid order, failed ones with
 // their error) and summary.md; returns the number of rows. `done`/`failed`: counts.

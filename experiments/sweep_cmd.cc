@@ -1,8 +1,6 @@
 // sdslam sweep: a grid of generate / run / evaluate cells on the local cores or as a Slurm job
 // array, resumable, with results.csv, summary.md and figures (docs/experiments.md).
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,8 +19,6 @@
 #include "experiments/commands.h"
 #include "experiments/sweep.h"
 #include "io/atomic_file.h"
-
-extern char** environ;
 
 namespace sdslam {
 
@@ -195,17 +191,8 @@ int RunLocal(const std::string& exe, const std::string& config_abs, const SweepC
       std::vector<std::string> args = {exe,      "sweep", "--config", config_abs,
                                        "--out",  out,     "--cell",   std::to_string(cell.index),
                                        "--quiet"};
-      std::vector<char*> argv;
-      for (std::string& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      posix_spawn_file_actions_t fa;
-      posix_spawn_file_actions_init(&fa);
-      posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-      posix_spawn_file_actions_adddup2(&fa, 1, 2);
-      pid_t pid = 0;
-      const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-      posix_spawn_file_actions_destroy(&fa);
-      if (rc != 0) return ReportError("sweep", "cannot start " + exe, 1);
+      const int pid = StartLogged(args, log);
+      if (pid < 0) return ReportError("sweep", "cannot start " + exe, 1);
       running[pid] = cell.index;
     }
     int status = 0;
@@ -229,14 +216,7 @@ int RunLocal(const std::string& exe, const std::string& config_abs, const SweepC
               ? "the cell's process was ended by signal " + std::to_string(WTERMSIG(status))
               : "the cell's process exited with " + std::to_string(WEXITSTATUS(status)) +
                     " without a row";
-      const std::string json = "{\n \"cell\": " + std::to_string(cell.index) + ",\n \"name\": \"" +
-                               cell.name + "\",\n \"scene\": \"" + cell.scene +
-                               "\",\n \"level\": " + std::to_string(cell.level) +
-                               ",\n \"seed\": " + std::to_string(cell.seed) +
-                               ",\n \"variant\": \"" + cell.variant->name + "\",\n \"mode\": \"" +
-                               cell.mode + "\",\n \"status\": \"failed\",\n \"error\": \"" + why +
-                               " (see " + CellDir(out, cell) + "/cell.log)\"\n}\n";
-      (void)WriteFileAtomic(RowPath(out, cell), json);
+      (void)WriteFailedRow(c, cell, out, why + " (see " + CellDir(out, cell) + "/cell.log)");
       state = "failed: " + why;
       ++failed_now;
     } else if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {

@@ -100,5 +100,4 @@ set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 # Slurm is not installed or the test is not root).
 add_test(NAME slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh
                                   $<TARGET_FILE:sdslam> ${PROJECT_SOURCE_DIR})
-set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 1200
-                                            RUN_SERIAL TRUE)
+set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 1200)

@@ -86,6 +86,17 @@ TEST(Sweep, GridOrderNamesAndSharedSequences) {
   ASSERT_EQ(noisy.run_args.size(), 1u);
   EXPECT_EQ(noisy.run_args[0].first, "system.max_points");
   for (size_t i = 0; i < cells.size(); ++i) EXPECT_EQ(cells[i].index, static_cast<int>(i));
+  // A variant limited to some scenes.
+  ASSERT_TRUE(ReadSweepConfig(Write(d, "h.yaml",
+                                    "scenes: [organ, heart]\nvariants:\n  - name: default\n"
+                                    "  - name: masked\n    scenes: [heart]\n"
+                                    "    set: {input.gt_masks: true}\n"),
+                              &c)
+                  .ok());
+  const std::vector<SweepCell> h = ExpandGrid(c);
+  ASSERT_EQ(h.size(), 3u);
+  EXPECT_EQ(h[2].name, "heart_ldefault_s1_masked_sd");
+  EXPECT_EQ(h[2].sequence, h[1].sequence) << "a run option: the same sequence";
 }
 
 TEST(Sweep, ConfigErrorsNameTheFileAndTheKey) {

@@ -134,10 +134,8 @@ TEST(System, DefslamModeTracksByOrbMatching) {
   EXPECT_GE(d.stats.templates, 5) << "a template at (almost) every keyframe";
   EXPECT_GT(matched / 59, 0.5) << "mean matched fraction of the local map";
   const double err = MeanErrorMm(d, Deforming());
-  o.mode = TrackingMode::kSd;
-  const double err_sd = MeanErrorMm(RunSequence(Deforming(), o), Deforming());
-  std::printf("  mean error: defslam %.2f mm, sd %.2f mm\n", err, err_sd);
-  // Measured 16.9 / 12.1 mm (`sdslam evaluate` rmse_mm on the same sequence).
+  std::printf("  mean error: defslam %.2f mm\n", err);
+  // Measured 16.9 mm (`sdslam evaluate` rmse_mm on the same sequence; the sd mode: 12.1).
   EXPECT_LT(err, 30);
   // The association matters: a window smaller than the motion between frames loses the map.
   o.mode = TrackingMode::kDefslam;
