@@ -638,21 +638,33 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
         continue;
       const double r_sd = Percentile(sd.rmse.v, 0.5), r_df = Percentile(df.rmse.v, 0.5);
       const double d_sd = Percentile(sd.drift.v, 0.5), d_df = Percentile(df.drift.v, 0.5);
-      char line[512];
+      const double t_sd = Percentile(sd.tracked.v, 0.5), t_df = Percentile(df.tracked.v, 0.5);
+      // The errors average the tracked frames only: with different tracked fractions they
+      // describe different frames, and the verdict would reward losing the hard ones.
+      const bool comparable = std::abs(t_sd - t_df) <= 0.05;
+      auto verdict = [&](bool sd_better) -> std::string {
+        if (!comparable) return "not comparable (tracked)";
+        return sd_better ? "yes" : "no";
+      };
+      char line[640];
       std::snprintf(line, sizeof line,
-                    "| %s | %s | %s | %.2f | %.2f | %.2f | %.3f | %.3f | %s | %s |\n",
-                    sd.scene.c_str(), LevelText(sd.level).c_str(), sd.variant.c_str(), r_sd, r_df,
-                    r_df / r_sd, d_sd, d_df, r_sd < r_df ? "yes" : "no",
-                    std::abs(std::log(d_sd)) < std::abs(std::log(d_df)) ? "yes" : "no");
+                    "| %s | %s | %s | %.2f | %.2f | %.2f | %.3f | %.3f | %.3f | %.3f | %s | %s |\n",
+                    sd.scene.c_str(), LevelText(sd.level).c_str(), sd.variant.c_str(), r_sd,
+                    r_df, r_df / r_sd, d_sd, d_df, t_sd, t_df, verdict(r_sd < r_df).c_str(),
+                    verdict(std::abs(std::log(d_sd)) < std::abs(std::log(d_df))).c_str());
       cmp += line;
     }
   }
   if (!cmp.empty())
     md +=
         "\n## SD-DefSLAM against the DefSLAM baseline (medians over seeds)\n\n"
+        "`sd better` compares the medians where both modes tracked the same share of frames "
+        "(within 0.05: the errors average tracked frames only); a scale drift is better the "
+        "closer it is to 1.\n\n"
         "| scene | level | variant | rmse_mm sd | rmse_mm defslam | defslam / sd | "
-        "scale_drift sd | scale_drift defslam | sd better rmse | sd better drift |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n" +
+        "scale_drift sd | scale_drift defslam | tracked sd | tracked defslam | sd better rmse | "
+        "sd better drift |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n" +
         cmp;
   std::string failures;
   for (const auto& r : rows)
