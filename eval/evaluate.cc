@@ -264,11 +264,15 @@ std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& 
   j.Value("run", run_dir);
   j.Value("sequence", sequence_dir);
   j.Value("protocol", ScaleProtocolName(o.protocol));
-  j.Value("rmse_mm", r.rmse_mm);
-  j.Value("mean_error_mm", r.mean_error_mm);
-  j.Value("nr_slam_rmse_mm", r.nr_slam_rmse_mm);
-  j.Value("scale_drift", r.scale_drift);
-  j.Value("scale_max_over_min", r.scale_max_over_min);
+  // No frame evaluated: no error and no drift (null), never a perfect 0.
+  auto scored = [&](double v) {
+    return r.frames_evaluated > 0 ? std::optional<double>(v) : std::nullopt;
+  };
+  j.Value("rmse_mm", scored(r.rmse_mm));
+  j.Value("mean_error_mm", scored(r.mean_error_mm));
+  j.Value("nr_slam_rmse_mm", scored(r.nr_slam_rmse_mm));
+  j.Value("scale_drift", scored(r.scale_drift));
+  j.Value("scale_max_over_min", scored(r.scale_max_over_min));
   j.Value("frames_evaluated", r.frames_evaluated);
   j.Value("frames_total", r.frames_total);
   j.Value("frames_with_points", r.frames_with_points);

@@ -66,14 +66,19 @@ int EvaluateCommand(int argc, char** argv) {
               "frames evaluated", r.frames_evaluated, r.frames_total, r.frames_with_points,
               r.frames_skipped_few_points, o.min_points);
   std::printf("  %-22s %.3f\n", "tracked_fraction", r.tracked_fraction);
-  std::printf("  %-22s %.2f   (rmse: per-frame least-squares scale, RMS 3D error)\n", "rmse_mm",
-              r.rmse_mm);
-  std::printf("  %-22s %.2f   (sd-defslam: LMedS scale, mean 3D error)\n", "mean_error_mm",
-              r.mean_error_mm);
-  std::printf("  %-22s %.2f   (nr-slam: IQR-trimmed depth scale, RMS 3D error)\n",
-              "nr_slam_rmse_mm", r.nr_slam_rmse_mm);
-  std::printf("  %-22s %.3f   (max/min scale %.3f)\n", "scale_drift", r.scale_drift,
-              r.scale_max_over_min);
+  if (r.frames_evaluated == 0) {
+    std::printf("  %-22s n/a    (no frame evaluated: nothing to score; metrics.json says null)\n",
+                "rmse_mm, scale_drift");
+  } else {
+    std::printf("  %-22s %.2f   (rmse: per-frame least-squares scale, RMS 3D error)\n", "rmse_mm",
+                r.rmse_mm);
+    std::printf("  %-22s %.2f   (sd-defslam: LMedS scale, mean 3D error)\n", "mean_error_mm",
+                r.mean_error_mm);
+    std::printf("  %-22s %.2f   (nr-slam: IQR-trimmed depth scale, RMS 3D error)\n",
+                "nr_slam_rmse_mm", r.nr_slam_rmse_mm);
+    std::printf("  %-22s %.3f   (max/min scale %.3f)\n", "scale_drift", r.scale_drift,
+                r.scale_max_over_min);
+  }
   if (r.ate_rmse_mm && r.true_path_length_mm && *r.true_path_length_mm > 0)
     std::printf("  %-22s %.2f   (Sim(3)-aligned, %d poses; %.2f %% of the %.0f mm path)\n",
                 "ate_rmse_mm", *r.ate_rmse_mm, r.ate_frames,

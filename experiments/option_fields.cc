@@ -186,6 +186,8 @@ void AddFields(OptionTable* t, const std::string& p, OrbOptions* o) {
   t->Double(P(p, "scale_factor"), &o->scale_factor, "ORB pyramid scale between levels");
   t->Int(P(p, "levels"), &o->levels, "ORB pyramid levels");
   t->Int(P(p, "fast_threshold"), &o->fast_threshold, "ORB's FAST threshold");
+  t->Int(P(p, "min_fast_threshold"), &o->min_fast_threshold,
+         "... and the lower one when fewer than half the features are found");
   t->Int(P(p, "edge_threshold"), &o->edge_threshold, "pixels kept free at the border");
 }
 

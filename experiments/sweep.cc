@@ -649,8 +649,8 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
       char line[640];
       std::snprintf(line, sizeof line,
                     "| %s | %s | %s | %.2f | %.2f | %.2f | %.3f | %.3f | %.3f | %.3f | %s | %s |\n",
-                    sd.scene.c_str(), LevelText(sd.level).c_str(), sd.variant.c_str(), r_sd,
-                    r_df, r_df / r_sd, d_sd, d_df, t_sd, t_df, verdict(r_sd < r_df).c_str(),
+                    sd.scene.c_str(), LevelText(sd.level).c_str(), sd.variant.c_str(), r_sd, r_df,
+                    r_df / r_sd, d_sd, d_df, t_sd, t_df, verdict(r_sd < r_df).c_str(),
                     verdict(std::abs(std::log(d_sd)) < std::abs(std::log(d_df))).c_str());
       cmp += line;
     }

@@ -19,6 +19,8 @@ bool OrbOptions::Check(std::string* why) const {
          CheckOption(scale_factor > 1, "scale_factor must be > 1", why) &&
          CheckOption(levels >= 1, "levels must be >= 1", why) &&
          CheckOption(fast_threshold >= 1, "fast_threshold must be >= 1", why) &&
+         CheckOption(min_fast_threshold >= 1 && min_fast_threshold <= fast_threshold,
+                     "min_fast_threshold must be in [1, fast_threshold]", why) &&
          CheckOption(edge_threshold >= 3, "edge_threshold must be >= 3", why);
 }
 
@@ -30,14 +32,18 @@ bool OrbMatchOptions::Check(std::string* why) const {
 
 OrbFeatures OrbFeatures::Extract(const cv::Mat& gray8, const cv::Mat& mask, const OrbOptions& o) {
   SDSLAM_CHECK(gray8.type() == CV_8UC1);
-  cv::Ptr<cv::ORB> orb =
-      cv::ORB::create(o.features, static_cast<float>(o.scale_factor), o.levels, o.edge_threshold, 0,
-                      2, cv::ORB::HARRIS_SCORE, 31, o.fast_threshold);
   cv::Mat allowed;
   if (!mask.empty()) allowed = mask == 0;  // ORB's mask: non-zero where features may be
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  orb->detectAndCompute(gray8, allowed, kps, desc);
+  for (int threshold : {o.fast_threshold, o.min_fast_threshold}) {
+    cv::Ptr<cv::ORB> orb =
+        cv::ORB::create(o.features, static_cast<float>(o.scale_factor), o.levels, o.edge_threshold,
+                        0, 2, cv::ORB::HARRIS_SCORE, 31, threshold);
+    kps.clear();
+    orb->detectAndCompute(gray8, allowed, kps, desc);
+    if (2 * static_cast<int>(kps.size()) >= o.features || threshold == o.min_fast_threshold) break;
+  }
   // ORB computes descriptors only where the pattern fits, which may drop keypoints.
   return OrbFeatures(std::move(kps), desc, gray8.size());
 }

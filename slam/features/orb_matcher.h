@@ -15,13 +15,16 @@
 
 namespace sdslam {
 
-// The extractor (DefSLAM's settings files: 1000 features, 8 levels, factor 1.2, FAST 20).
+// The extractor (DefSLAM's settings files: 1000 features, 8 levels, factor 1.2, FAST 20 / 7).
 struct OrbOptions {
   int features = 1000;        // per image at most, >= 1
   double scale_factor = 1.2;  // between pyramid levels, > 1
   int levels = 8;             // >= 1
   int fast_threshold = 20;    // >= 1
-  int edge_threshold = 19;    // pixels kept free at the border (ORB-SLAM's 19), >= 3
+  // ... and the lower threshold the image is searched with when the first finds fewer than
+  // half of `features` (ORB-SLAM's minThFAST 7, which it applies per cell; here per image).
+  int min_fast_threshold = 7;  // in [1, fast_threshold]
+  int edge_threshold = 19;     // pixels kept free at the border (ORB-SLAM's 19), >= 3
   bool Check(std::string* why) const;
 };
 

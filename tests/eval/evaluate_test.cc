@@ -233,6 +233,24 @@ TEST_F(EvaluateTest, FramesWithTooFewPointsAreSkippedAndCounted) {
   for (const FrameEvaluation& e : r.frames) EXPECT_EQ(e.evaluated, e.frame % 4 != 0);
 }
 
+// Every frame with 10 points: nothing is evaluated, and metrics.json says so with nulls, not a
+// perfect 0.
+TEST_F(EvaluateTest, NothingEvaluatedIsNullNotZero) {
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(seq_, MakeRun(0, 0, 1, 10), EvaluateOptions(), &r).ok());
+  EXPECT_EQ(r.frames_evaluated, 0);
+  const nlohmann::json j = nlohmann::json::parse(FormatMetricsJson(r, EvaluateOptions(), "r", "s"));
+  for (const char* k :
+       {"rmse_mm", "mean_error_mm", "nr_slam_rmse_mm", "scale_drift", "scale_max_over_min"})
+    EXPECT_TRUE(j[k].is_null()) << k << " = " << j[k];
+  EXPECT_EQ(j["frames_evaluated"], 0);
+  // With frames evaluated, they are numbers.
+  ASSERT_TRUE(EvaluateRun(seq_, MakeRun(0, 0), EvaluateOptions(), &r).ok());
+  const nlohmann::json k = nlohmann::json::parse(FormatMetricsJson(r, EvaluateOptions(), "r", "s"));
+  EXPECT_TRUE(k["rmse_mm"].is_number());
+  EXPECT_TRUE(k["scale_drift"].is_number());
+}
+
 TEST_F(EvaluateTest, TrackedFractionCountsFromInitialisation) {
   RunData run = MakeRun(0, 0);
   for (int t = 0; t < 5; ++t) run.frames[t].state = TrackingState::kNotInitialized;

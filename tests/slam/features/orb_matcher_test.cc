@@ -86,6 +86,20 @@ TEST(OrbMatcher, MaskedPixelsHaveNoFeatures) {
   for (int i = 0; i < f.size(); ++i) EXPECT_GE(f.uv(i).x(), 320) << i;
 }
 
+// A faint texture: FAST 20 finds few corners, the second pass at FAST 7 finds the rest.
+TEST(OrbMatcher, LowContrastFallsBackToTheLowerThreshold) {
+  cv::Mat faint;
+  Texture().convertTo(faint, CV_8U, 0.12, 110);
+  OrbOptions o;
+  o.min_fast_threshold = o.fast_threshold;
+  const int high = OrbFeatures::Extract(faint, cv::Mat(), o).size();
+  o.min_fast_threshold = 7;
+  const int both = OrbFeatures::Extract(faint, cv::Mat(), o).size();
+  EXPECT_LT(2 * high, o.features) << "the image must be faint for the test to mean anything";
+  EXPECT_GT(both, 2 * high);
+  EXPECT_GE(2 * both, o.features);
+}
+
 TEST(OrbMatcher, DistanceAndRatioTests) {
   // Query descriptor 0x00; features at 10 bits (close), 11 bits (close too: ambiguous), 120 bits.
   const OrbFeatures f = Hand({{{100, 100}, Descriptor(0, 10)},
