@@ -15,6 +15,17 @@ option(SDSLAM_NATIVE "Compile with -march=native" OFF)
 option(SDSLAM_ASAN "Build with AddressSanitizer and UBSan" OFF)
 option(SDSLAM_TSAN "Build with ThreadSanitizer" OFF)
 option(SDSLAM_WERROR "Treat compiler warnings as errors" OFF)
+option(SDSLAM_PCH "Precompile the heavy third-party headers of each large target" ON)
+
+# Precompiled headers: Eigen, OpenCV, Ceres, GoogleTest, ... parsed once per target instead of
+# once per file (docs/development.md: the build's share of the CI time).
+set(SDSLAM_PCH_BASE <algorithm> <map> <memory> <string> <vector> <Eigen/Core> <Eigen/Geometry>
+                    <opencv2/core.hpp>)
+function(sdslam_precompile target)
+  if(SDSLAM_PCH)
+    target_precompile_headers(${target} PRIVATE ${SDSLAM_PCH_BASE} ${ARGN})
+  endif()
+endfunction()
 
 # Warnings and sanitizers through one interface target: no global flags.
 add_library(sdslam_flags INTERFACE)

@@ -14,3 +14,4 @@ target_include_directories(sdslam_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc Threads::Threads
   PRIVATE sdslam_flags)
+sdslam_precompile(sdslam_core)

@@ -27,3 +27,4 @@ target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_io sdslam_eval sdslam
 
 add_executable(sdslam main.cc)
 target_link_libraries(sdslam PRIVATE sdslam_cli sdslam_flags)
+sdslam_precompile(sdslam_cli <yaml-cpp/yaml.h> <nlohmann/json.hpp>)

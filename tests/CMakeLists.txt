@@ -101,3 +101,7 @@ set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh
                                   $<TARGET_FILE:sdslam> ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 1200)
+
+foreach(t core_tests sim_tests slam_tests system_tests e2e_tests cli_tests)
+  sdslam_precompile(${t} <gtest/gtest.h>)
+endforeach()

@@ -8,3 +8,4 @@ add_library(sdslam_deformation
 target_include_directories(sdslam_deformation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_deformation PUBLIC sdslam_core Ceres::ceres PRIVATE sdslam_flags)
 target_compile_options(sdslam_deformation PRIVATE -fopenmp-simd)
+sdslam_precompile(sdslam_deformation <ceres/ceres.h>)

@@ -9,3 +9,4 @@ add_library(sdslam_mapping
 )
 target_include_directories(sdslam_mapping PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_mapping PUBLIC sdslam_core CGAL::CGAL Ceres::ceres PRIVATE sdslam_flags)
+sdslam_precompile(sdslam_mapping <ceres/ceres.h>)
