@@ -9,8 +9,20 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace sdslam::testing {
+
+// Blurred uniform noise stretched to 0..255 (CV_8UC1): corners everywhere, for feature tests.
+inline cv::Mat BlurredNoise(int width, int height, int seed, double sigma) {
+  cv::Mat noise(height, width, CV_8UC1), img;
+  cv::setRNGSeed(seed);
+  cv::randu(noise, 0, 255);
+  cv::GaussianBlur(noise, img, cv::Size(0, 0), sigma);
+  cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
+  return img;
+}
 
 class TempDir {
  public:

@@ -4,20 +4,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "slam/features/keypoints.h"
+#include "tests/test_util.h"
 
 namespace sdslam {
 namespace {
 
 // Blurred noise: corners everywhere.
-cv::Mat Blobs() {
-  cv::Mat noise(240, 320, CV_8UC1);
-  cv::setRNGSeed(5);
-  cv::randu(noise, 0, 255);
-  cv::Mat img;
-  cv::GaussianBlur(noise, img, cv::Size(0, 0), 1.5);
-  cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
-  return img;
-}
+cv::Mat Blobs() { return testing::BlurredNoise(320, 240, 5, 1.5); }
 
 TEST(Keypoints, MaskedBorderedAndSpread) {
   const cv::Mat img = Blobs();

@@ -7,20 +7,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "slam/features/orb_matcher.h"
+#include "tests/test_util.h"
 
 namespace sdslam {
 namespace {
 
 // Blurred noise, 640 x 480: corners everywhere.
-cv::Mat Texture() {
-  cv::Mat noise(480, 640, CV_8UC1);
-  cv::setRNGSeed(11);
-  cv::randu(noise, 0, 255);
-  cv::Mat img;
-  cv::GaussianBlur(noise, img, cv::Size(0, 0), 2.0);
-  cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
-  return img;
-}
+cv::Mat Texture() { return testing::BlurredNoise(640, 480, 11, 2.0); }
 
 // `img` moved by (dx, dy) whole pixels (the scene moved right by dx, down by dy).
 cv::Mat Shifted(const cv::Mat& img, int dx, int dy) {
