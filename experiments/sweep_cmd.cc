@@ -14,6 +14,7 @@
 #include <thread>
 
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "experiments/command_line.h"
 #include "experiments/commands.h"
@@ -71,13 +72,18 @@ Status PrepareOut(const std::string& out, const SweepConfig& c, int cells) {
   return WriteFileAtomic(marker, std::string(y.c_str()) + "\n");
 }
 
-bool RowDone(const std::string& out, const SweepCell& cell, bool retry_failed) {
+// A cell's row, parsed (a discarded value when it is missing or unreadable).
+nlohmann::json ReadRow(const std::string& out, const SweepCell& cell) {
   std::ifstream in(RowPath(out, cell));
-  if (!in) return false;
+  if (!in) return nlohmann::json(nlohmann::json::value_t::discarded);
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+bool RowDone(const std::string& out, const SweepCell& cell, bool retry_failed) {
+  if (!fs::exists(RowPath(out, cell))) return false;
   if (!retry_failed) return true;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str().find("\"status\": \"ok\"") != std::string::npos;
+  const nlohmann::json row = ReadRow(out, cell);
+  return row.is_object() && row.value("status", "") == "ok";
 }
 
 // "0-3,7,9-10" for sbatch --array.
@@ -220,13 +226,9 @@ int RunLocal(const std::string& exe, const std::string& config_abs, const SweepC
       state = "failed: " + why;
       ++failed_now;
     } else if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
-      std::stringstream ss;
-      ss << row.rdbuf();
-      const std::string text = ss.str();
-      const size_t e = text.find("\"error\": \"");
-      state = "failed: " + (e == std::string::npos
-                                ? std::string("see cell.log")
-                                : text.substr(e + 10, text.find('"', e + 10) - e - 10));
+      const nlohmann::json r = ReadRow(out, cell);
+      state = "failed: " + (r.is_object() ? r.value("error", std::string("see cell.log"))
+                                          : std::string("see cell.log"));
       ++failed_now;
     }
     if (--uses[cell.sequence] == 0 && !keep_sequences) {
