@@ -42,6 +42,7 @@ add_executable(slam_tests
   slam/mapping/template_builder_test.cc
   slam/features/keypoints_test.cc
   slam/features/orb_matcher_test.cc
+  slam/features/vocabulary_test.cc
   slam/photometric/lk_tracker_test.cc
   slam/photometric/ssim_test.cc
 )

@@ -1,6 +1,8 @@
 add_library(sdslam_features
   keypoints.cc
   orb_matcher.cc
+  place_database.cc
+  vocabulary.cc
 )
 target_include_directories(sdslam_features PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sdslam_features PUBLIC sdslam_core opencv_features2d opencv_imgproc PRIVATE sdslam_flags)
+target_link_libraries(sdslam_features PUBLIC sdslam_core sdslam_io opencv_features2d opencv_imgproc PRIVATE sdslam_flags)
