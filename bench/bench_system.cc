@@ -13,6 +13,7 @@
 #include "io/sequence.h"
 #include "sim/synthesize.h"
 #include "slam/system/system.h"
+#include "tests/vocabulary_util.h"
 
 namespace sdslam {
 namespace {
@@ -47,7 +48,7 @@ void RunSystem(benchmark::State& state, bool sequential, KeyframePolicy policy) 
     SystemOptions o;
     o.sequential = sequential;
     o.keyframes.policy = policy;
-    System system(seq.info.camera, o);
+    System system(seq.info.camera, o, testing::ShippedVocabulary());
     bool initialised = false;
     for (size_t i = 0; i < seq.frames.size(); ++i) {
       FrameResult r;

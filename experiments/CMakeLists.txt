@@ -19,6 +19,8 @@ add_library(sdslam_cli STATIC
   track_cmd.cc
   track_experiment.cc
   track_surface.cc
+  vocabulary_cmd.cc
+  assets.cc
 )
 target_include_directories(sdslam_cli PUBLIC ${PROJECT_SOURCE_DIR})
 # sweep finds scripts/plot_sweep.py in the source tree.

@@ -170,6 +170,11 @@ void CommandLine::Plain(const std::string& flag, int* value, const std::string& 
   app_->add_option(Long(flag), *value, help);
 }
 
+void CommandLine::Plain(const std::string& flag, std::vector<std::string>* values,
+                        const std::string& help) {
+  app_->add_option(Long(flag), *values, help);
+}
+
 void CommandLine::PlainSwitch(const std::string& flag, bool* value, const std::string& help) {
   app_->add_flag(Long(flag), *value, help);
 }

@@ -57,6 +57,7 @@ class CommandLine {
   // Flags that are not options of the run (the output folder, --quiet).
   void Plain(const std::string& flag, std::string* value, const std::string& help);
   void Plain(const std::string& flag, int* value, const std::string& help);
+  void Plain(const std::string& flag, std::vector<std::string>* values, const std::string& help);
   void PlainSwitch(const std::string& flag, bool* value, const std::string& help);
   // A flag that must be given (on the command line or, for a table field, by --config).
   void Require(const std::string& flag);

@@ -11,5 +11,6 @@ int SftCommand(int argc, char** argv);
 int NrsfmCommand(int argc, char** argv);
 int RunCommand(int argc, char** argv);
 int SweepCommand(int argc, char** argv);
+int VocabularyCommand(int argc, char** argv);
 
 }  // namespace sdslam

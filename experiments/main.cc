@@ -24,6 +24,8 @@ const Command kCommands[] = {
      "a grid of generate / run / evaluate cells (scenes, levels, seeds, modes, variants) on "
      "the local cores or Slurm",
      sdslam::SweepCommand},
+    {"vocabulary", "train the bag-of-words vocabulary of relocalisation on sequences' frames",
+     sdslam::VocabularyCommand},
     {"track", "point-tracking bench: photometric trackers against ground-truth tracks",
      sdslam::TrackCommand},
     {"sft", "shape-from-template bench: deformable tracking of pose and mesh, scored by evaluate",

@@ -1,5 +1,7 @@
 #include "experiments/option_fields.h"
 
+#include "experiments/assets.h"
+
 namespace sdslam {
 
 namespace {
@@ -212,6 +214,30 @@ void AddFields(OptionTable* t, const std::string& p, DefslamOptions* o) {
   AddFields(t, P(p, "keyframes"), &o->keyframes);
 }
 
+void AddFields(OptionTable* t, const std::string& p, RelocalisationOptions* o) {
+  t->Bool(P(p, "enabled"), &o->enabled, "relocalise after a loss (bag of words, PnP, deformable)");
+  t->String(P(p, "vocabulary"), &o->vocabulary,
+            "bag-of-words vocabulary file; empty: assets/vocabulary/" +
+                std::string(kDefaultVocabulary));
+  AddFields(t, P(p, "orb"), &o->orb);
+  t->Int(P(p, "max_candidates"), &o->max_candidates, "keyframes tried per lost frame");
+  t->Double(P(p, "min_score_ratio"), &o->min_score_ratio,
+            "... scoring at least this share of the best");
+  t->Double(P(p, "link_px"), &o->link_px,
+            "sd mode: a keyframe's ORB feature describes the point tracked within N pixels");
+  t->Int(P(p, "max_distance"), &o->max_distance, "Hamming distance of a match at most");
+  t->Double(P(p, "ratio"), &o->ratio, "best below this share of the second best");
+  t->Int(P(p, "vocabulary_levels_up"), &o->vocabulary_levels_up,
+         "matches within the vocabulary node this many levels above the words");
+  t->Int(P(p, "min_matches"), &o->min_matches, "matches to map points a candidate needs");
+  t->Double(P(p, "pnp_threshold_px"), &o->pnp_threshold_px,
+            "PnP RANSAC inlier threshold, pixels (loosened for deformation)");
+  t->Int(P(p, "pnp_iterations"), &o->pnp_iterations, "PnP RANSAC iterations");
+  t->Int(P(p, "min_pnp_inliers"), &o->min_pnp_inliers, "PnP inliers at least");
+  t->Int(P(p, "min_inliers"), &o->min_inliers,
+         "inliers of the deformable optimisation that accept a relocalisation");
+}
+
 void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
   t->Enum(P(p, "mode"), &o->mode, TrackingModeName, ParseTrackingMode,
           {TrackingMode::kSd, TrackingMode::kDefslam},
@@ -253,6 +279,9 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
             "a frame correlating less with the previous one is an abrupt change: LOST");
   t->Int(P(p, "loss.reinit_after"), &o->loss.reinit_after,
          "after N consecutive LOST frames start a new map; 0: stay LOST");
+  t->Int(P(p, "loss.reinit_min_features"), &o->loss.reinit_min_features,
+         "with relocalisation, only LOST frames with this many ORB features count toward it");
+  AddFields(t, P(p, "relocalisation"), &o->relocalisation);
   t->Int(P(p, "covisible_min_gap"), &o->covisible_min_gap,
          "covisible keyframes of a new template at least this many frames apart");
   t->Int(P(p, "max_points"), &o->max_points, "tracked points the keyframes top up to");

@@ -10,6 +10,7 @@
 #include "io/text_io.h"
 
 #include "experiments/command_line.h"
+#include "experiments/assets.h"
 #include "experiments/commands.h"
 #include "experiments/frame_source.h"
 #include "experiments/option_fields.h"
@@ -121,6 +122,9 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
       "step-1 tracker: homography (eq. 3, the patch warped by the last estimate's geometry) | "
       "gain-bias (translation, eq. 2)");
   cl->Flag("reinit-after", "system.loss.reinit_after");
+  cl->Switch("no-relocalisation", {{"system.relocalisation.enabled", "false"}},
+             "after a loss, no relocalisation: only a new map after --reinit-after frames");
+  cl->Flag("vocabulary", "system.relocalisation.vocabulary");
   cl->Flag("max-templates", "system.keyframes.max_templates");
   cl->Switch("defer-new-points", {{"system.join.embed_new_points", "false"}},
              "new keypoints wait for the next template instead of joining the current one");
@@ -258,7 +262,13 @@ int RunCommand(int argc, char** argv) {
   st = staged.Begin(out, "run.yaml", "# sdslam run");
   if (!st.ok()) return ReportError("run", st.message(), 1);
 
-  System system(source->camera(), o);
+  std::shared_ptr<const Vocabulary> vocabulary;
+  std::string vocabulary_path;
+  if (o.relocalisation.enabled) {
+    st = LoadRelocalisationVocabulary(o.relocalisation, &vocabulary, &vocabulary_path);
+    if (!st.ok()) return ReportError("run", st.message(), 1);
+  }
+  System system(source->camera(), o, vocabulary);
   RunData run;
   std::string timing = kTimingHeader;
   std::vector<double> ms;
@@ -314,6 +324,13 @@ int RunCommand(int argc, char** argv) {
   y.Value("mode", sequential ? "sequential" : "parallel");
   y.Value("gt_masks", gt_masks);
   WriteOptionsSummary(o, &y);
+  y.BeginMap("relocalisation");
+  y.Value("enabled", o.relocalisation.enabled);
+  if (vocabulary) {
+    y.Value("vocabulary", vocabulary_path);
+    y.Value("words", vocabulary->num_words());
+  }
+  y.EndMap();
   y.BeginMap("result");
   y.Value("frames", done);
   y.Value("initialized_at_frame", s.initialized_at);
@@ -321,6 +338,11 @@ int RunCommand(int argc, char** argv) {
   y.Value("tracked_frames", tracked);
   y.Value("lost_frames", s.lost);
   y.Value("reinitialisations", s.reinitialisations);
+  y.Value("relocalisations", s.relocalisations);
+  y.Value("relocalisation_attempts", s.relocalisation_attempts);
+  y.Value("relocalisation_ms_mean", s.relocalisation_attempts
+                                        ? s.relocalisation_ms_total / s.relocalisation_attempts
+                                        : 0.0);
   y.Value("keyframes", s.keyframes);
   y.Value("templates", s.templates);
   y.Value("templates_nrsfm", s.templates_nrsfm);
@@ -345,10 +367,12 @@ int RunCommand(int argc, char** argv) {
   std::printf(
       "run: %d frames, initialised at frame %d (%s), tracked %d of %d after it (%.1f %%), %d "
       "keyframes, %d templates "
-      "(%d nrsfm, %d map-fit), %d new maps after a loss, %.1f ms per frame (median; p95 %.1f)\n",
+      "(%d nrsfm, %d map-fit), %d relocalised, %d new maps after a loss, %.1f ms per frame "
+      "(median; p95 %.1f)\n",
       done, s.initialized_at, s.init_method.empty() ? "not initialised" : s.init_method.c_str(),
       tracked, after_init, after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes,
-      s.templates, s.templates_nrsfm, s.templates_map_fit, s.reinitialisations, Percentile(ms, 0.5),
+      s.templates, s.templates_nrsfm, s.templates_map_fit, s.relocalisations, s.reinitialisations,
+      Percentile(ms, 0.5),
       Percentile(ms, 0.95));
   std::printf(
       "  wrote %s%s\n", out.c_str(),

@@ -1,5 +1,6 @@
 add_subdirectory(photometric)
 add_subdirectory(features)
+add_subdirectory(relocalization)
 add_subdirectory(deformation)
 add_subdirectory(mapping)
 add_subdirectory(system)

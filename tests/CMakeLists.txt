@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_library(sdslam_test_util INTERFACE)
 target_include_directories(sdslam_test_util INTERFACE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(sdslam_test_util INTERFACE SDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(sdslam_test_util INTERFACE GTest::gtest GTest::gmock GTest::gtest_main
   nlohmann_json::nlohmann_json yaml-cpp)
 
@@ -43,10 +44,11 @@ add_executable(slam_tests
   slam/features/keypoints_test.cc
   slam/features/orb_matcher_test.cc
   slam/features/vocabulary_test.cc
+  slam/relocalization/relocaliser_test.cc
   slam/photometric/lk_tracker_test.cc
   slam/photometric/ssim_test.cc
 )
-target_link_libraries(slam_tests PRIVATE sdslam_photometric sdslam_features sdslam_deformation sdslam_mapping sdslam_test_util sdslam_flags)
+target_link_libraries(slam_tests PRIVATE sdslam_photometric sdslam_features sdslam_relocalization sdslam_deformation sdslam_mapping sdslam_test_util sdslam_flags)
 gtest_discover_tests(slam_tests DISCOVERY_TIMEOUT 60)
 
 # The system in-process (threads): also the ThreadSanitizer target's test.

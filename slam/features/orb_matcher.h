@@ -42,6 +42,7 @@ class OrbFeatures {
   Eigen::Vector2d uv(int i) const { return {keypoints_[i].pt.x, keypoints_[i].pt.y}; }
   // The descriptor of feature i: a 1 x 32 CV_8U row (shares the data).
   cv::Mat descriptor(int i) const { return descriptors_.row(i); }
+  const cv::Mat& descriptors() const { return descriptors_; }  // size() x 32 CV_8U
   // Features within `radius` pixels of `uv`.
   std::vector<int> InWindow(const Eigen::Vector2d& uv, double radius) const;
 

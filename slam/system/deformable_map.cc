@@ -29,13 +29,74 @@ MapPoint& DeformableMap::AddPoint(MapPoint p) {
   return points_.back();
 }
 
+void DeformableMap::StashActive() {
+  if (active_ < 0) return;
+  TemplateRecord& r = templates_[active_];
+  r.nodes = nodes_;
+  r.members.clear();
+  for (MapPoint& p : points_)
+    if (p.embedded && p.alive()) {
+      TemplateRecord::Member m;
+      m.emb = p.emb;
+      for (int k = 0; k < 3; ++k) m.tri_ref[k] = p.tri_ref[k];
+      m.anchor = p.anchor;
+      r.members.emplace(Index(p.id), m);
+      p.stored = true;
+    }
+}
+
 void DeformableMap::SetTemplate(const TriangleMesh& mesh_in_world) {
-  AppendActive(&archived_);
+  StashActive();
   mesh_ = mesh_in_world;
   tmpl_ = BuildTemplate(mesh_.V, mesh_.F, LaplacianWeights::kMeanValue);
   nodes_ = tmpl_.V_rest;
   has_template_ = true;
+  TemplateRecord r;
+  r.mesh = mesh_;
+  r.tmpl = tmpl_;
+  r.nodes = nodes_;
+  templates_.push_back(std::move(r));
+  active_ = static_cast<int>(templates_.size()) - 1;
   for (MapPoint& p : points_) p.embedded = false;
+}
+
+bool DeformableMap::InTemplate(int k, PointId id, Eigen::Vector3d* p_world) const {
+  if (k < 0 || k >= num_templates()) return false;
+  if (k == active_) {
+    const int slot = embedding_.slot(id);
+    if (slot < 0) return false;
+    if (p_world) *p_world = PointInWorld(slot);
+    return true;
+  }
+  const TemplateRecord& r = templates_[k];
+  const auto it = r.members.find(Index(id));
+  if (it == r.members.end() || !point(id).alive()) return false;
+  if (p_world) *p_world = PointOnMesh(r.tmpl.F, r.nodes, it->second.emb);
+  return true;
+}
+
+void DeformableMap::ActivateTemplate(int k) {
+  if (k == active_ || k < 0 || k >= num_templates()) return;
+  StashActive();
+  const TemplateRecord& r = templates_[k];
+  mesh_ = r.mesh;
+  tmpl_ = r.tmpl;
+  nodes_ = r.nodes;
+  active_ = k;
+  for (MapPoint& p : points_) {
+    p.embedded = false;
+    const auto it = r.members.find(Index(p.id));
+    if (it == r.members.end() || !p.alive()) continue;
+    p.embedded = true;
+    p.emb = it->second.emb;
+    if (it->second.anchor == p.anchor) {
+      for (int j = 0; j < 3; ++j) p.tri_ref[j] = it->second.tri_ref[j];
+    } else {
+      for (int j = 0; j < 3; ++j)
+        p.tri_ref[j] = p.ref_cam_from_world * Eigen::Vector3d(tmpl_.V_rest.row(tmpl_.F(p.emb.face, j)));
+    }
+  }
+  RebuildEmbedding();
 }
 
 MatrixX3d DeformableMap::NodesInCamera(const Rigid3d& cam_from_world) const {
@@ -48,10 +109,13 @@ MatrixX3d DeformableMap::NodesInCamera(const Rigid3d& cam_from_world) const {
 void DeformableMap::ClearPoints() {
   points_.clear();
   keyframes_.clear();
+  for (TemplateRecord& r : templates_) r.members.clear();
 }
 
 void DeformableMap::Close() {
-  AppendActive(&archived_);
+  AppendTemplates(&archived_);
+  templates_.clear();
+  active_ = -1;
   has_template_ = false;
   points_.clear();
   keyframes_.clear();
@@ -60,20 +124,22 @@ void DeformableMap::Close() {
 
 std::vector<std::pair<std::string, TriangleMesh>> DeformableMap::Meshes() const {
   auto out = archived_;
-  AppendActive(&out);
+  AppendTemplates(&out);
   return out;
 }
 
-void DeformableMap::AppendActive(std::vector<std::pair<std::string, TriangleMesh>>* meshes) const {
-  if (!has_template_) return;
-  const int k = static_cast<int>(meshes->size() / 2);
-  char name[64];
-  std::snprintf(name, sizeof name, "template_%03d_rest", k);
-  meshes->emplace_back(name, mesh_);
-  TriangleMesh last = mesh_;
-  last.V = nodes_;
-  std::snprintf(name, sizeof name, "template_%03d_last", k);
-  meshes->emplace_back(name, last);
+void DeformableMap::AppendTemplates(
+    std::vector<std::pair<std::string, TriangleMesh>>* meshes) const {
+  for (int t = 0; t < num_templates(); ++t) {
+    const int k = static_cast<int>(meshes->size() / 2);
+    char name[64];
+    std::snprintf(name, sizeof name, "template_%03d_rest", k);
+    meshes->emplace_back(name, templates_[t].mesh);
+    TriangleMesh last = templates_[t].mesh;
+    last.V = t == active_ ? nodes_ : templates_[t].nodes;
+    std::snprintf(name, sizeof name, "template_%03d_last", k);
+    meshes->emplace_back(name, last);
+  }
 }
 
 std::vector<char> SupportedNodes(const Template& tmpl, const std::vector<int>& observed_faces,

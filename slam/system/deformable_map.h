@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,11 @@ struct MapPoint {
   float angle = -1;
   int octave = -1;
   int feature = -1;
+  // Incremented whenever the patch (and its reference geometry) is taken anew.
+  int anchor = 0;
+  // A member of an inactive template of this map (relocalisation may bring it back): kept alive
+  // while untracked outside the active template.
+  bool stored = false;
   bool alive() const { return !patch.levels.empty() || !descriptor.empty(); }
   // Drops what it is found by: the point can no longer be used.
   void Retire() {
@@ -54,6 +60,7 @@ struct MapPoint {
 
 struct KeyFrame {
   int frame = 0;
+  int template_index = -1;  // the map's template active when it was made (-1: none yet)
   Rigid3d cam_from_world;
   std::vector<PointId> ids;         // the points tracked or detected there ...
   std::vector<Eigen::Vector2d> uv;  // ... and where, pixels
@@ -80,6 +87,20 @@ class Embedding {
   std::vector<int> slot_of_;
 };
 
+// A template of this map with the points embedded in it when it was last active: what
+// relocalisation retrieves (paper III-C: the candidate keyframe's template).
+struct TemplateRecord {
+  TriangleMesh mesh;  // rest shape, world frame
+  Template tmpl;
+  MatrixX3d nodes;  // its last estimate (world frame)
+  struct Member {
+    EmbeddedPoint emb;
+    Eigen::Vector3d tri_ref[3];
+    int anchor = 0;  // the point's `anchor` when stored: tri_ref is its patch's geometry
+  };
+  std::unordered_map<long, Member> members;  // by point index; filled when it is deactivated
+};
+
 class DeformableMap {
  public:
   std::vector<MapPoint>& points() { return points_; }
@@ -99,9 +120,19 @@ class DeformableMap {
   // The current deformed nodes, world frame (#V x 3).
   const MatrixX3d& nodes() const { return nodes_; }
   void set_nodes(MatrixX3d nodes) { nodes_ = std::move(nodes); }
-  // Makes `mesh_in_world` the active template (nodes at rest); the previous one is archived.
-  // Every point leaves the template; the caller embeds them anew.
+  // Makes `mesh_in_world` the active template (nodes at rest); the previous one is kept with
+  // its members (TemplateRecord). Every point leaves the template; the caller embeds them anew.
   void SetTemplate(const TriangleMesh& mesh_in_world);
+  // The templates of this map (the active one's record holds no members until deactivated).
+  int num_templates() const { return static_cast<int>(templates_.size()); }
+  int active_template() const { return active_; }
+  const TemplateRecord& template_record(int k) const { return templates_[k]; }
+  // Whether point `id` is in template k (the active one: embedded now), and its position there
+  // (world frame, that template's last estimate).
+  bool InTemplate(int k, PointId id, Eigen::Vector3d* p_world = nullptr) const;
+  // Makes template k active again with its members as they were, their reference geometry
+  // restored (or, for a patch taken since, the template's rest shape seen from its frame).
+  void ActivateTemplate(int k);
   MatrixX3d NodesInCamera(const Rigid3d& cam_from_world) const;
   // An embedded point's current position, world frame.
   Eigen::Vector3d PointInWorld(int slot) const {
@@ -123,7 +154,8 @@ class DeformableMap {
   std::vector<std::pair<std::string, TriangleMesh>> Meshes() const;
 
  private:
-  void AppendActive(std::vector<std::pair<std::string, TriangleMesh>>* meshes) const;
+  void AppendTemplates(std::vector<std::pair<std::string, TriangleMesh>>* meshes) const;
+  void StashActive();
   std::vector<MapPoint> points_;
   std::vector<KeyFrame> keyframes_;
   bool has_template_ = false;
@@ -131,7 +163,9 @@ class DeformableMap {
   TriangleMesh mesh_;
   MatrixX3d nodes_;
   Embedding embedding_;
-  std::vector<std::pair<std::string, TriangleMesh>> archived_;
+  std::vector<TemplateRecord> templates_;  // this map's, in the order made
+  int active_ = -1;
+  std::vector<std::pair<std::string, TriangleMesh>> archived_;  // closed maps' templates
 };
 
 // Which template nodes the last tracked frame supports (paper: new points join where the

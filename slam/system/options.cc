@@ -42,7 +42,8 @@ bool LossOptions::Check(std::string* why) const {
   return CheckOption(min_inliers >= 6, "min_inliers must be >= 6", why) &&
          CheckOption(min_frame_ncc >= -1 && min_frame_ncc <= 1, "min_frame_ncc must be in [-1, 1]",
                      why) &&
-         CheckOption(reinit_after >= 0, "reinit_after must be >= 0", why);
+         CheckOption(reinit_after >= 0, "reinit_after must be >= 0", why) &&
+         CheckOption(reinit_min_features >= 0, "reinit_min_features must be >= 0", why);
 }
 
 const char* TrackingModeName(TrackingMode m) {
@@ -71,6 +72,7 @@ bool SystemOptions::Check(std::string* why) const {
                      "step2.rescue_min_points must be >= loss.min_inliers", why) &&
          CheckNested(keyframes, "keyframes", why) && CheckNested(init, "init", why) &&
          CheckNested(join, "join", why) && CheckNested(loss, "loss", why) &&
+         CheckNested(relocalisation, "relocalisation", why) &&
          CheckOption(covisible_min_gap >= 0, "covisible_min_gap must be >= 0", why) &&
          CheckOption(max_points >= 20, "max_points must be >= 20", why) &&
          CheckOption(mask_margin >= 0, "mask_margin must be >= 0", why) &&

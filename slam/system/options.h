@@ -14,6 +14,7 @@
 #include "slam/mapping/spline_warp.h"
 #include "slam/mapping/template_builder.h"
 #include "slam/photometric/options.h"
+#include "slam/relocalization/relocaliser.h"
 #include "slam/system/keyframe_policy.h"
 
 namespace sdslam {
@@ -123,7 +124,11 @@ struct LossOptions {
   double min_frame_ncc = 0.5;
   // After this many consecutive LOST frames the map is closed and tracking starts a new one
   // from the current frame (a plane at the lost map's depth, in its frame); 0: stay LOST.
+  // With relocalisation, only frames it failed on count, and only those with at least
+  // `reinit_min_features` ORB features (a covered lens has nothing to start a map from, and
+  // waiting keeps the old map for when the view comes back).
   int reinit_after = 10;
+  int reinit_min_features = 100;
   bool Check(std::string* why) const;
 };
 
@@ -180,6 +185,7 @@ struct SystemOptions {
   InitOptions init;
   JoinOptions join;
   LossOptions loss;
+  RelocalisationOptions relocalisation;  // after a loss (paper III-C)
   int covisible_min_gap =
       10;                  // covisible keyframes of a new template: at least this many frames apart
   int max_points = 400;    // tracked points the keyframes top up to, >= 20

@@ -23,6 +23,7 @@
 #include "slam/system/mapping_worker.h"
 #include "slam/system/orb_steps.h"
 #include "slam/system/tracking_steps.h"
+#include "slam/relocalization/relocaliser.h"
 
 namespace sdslam {
 
@@ -36,7 +37,11 @@ double Ms(Clock::time_point a, Clock::time_point b) {
 }  // namespace
 
 struct System::Impl {
-  Impl(const Camera& c, const SystemOptions& o) : cam(c), o(o), mapper(o.mapping, !o.sequential) {}
+  Impl(const Camera& c, const SystemOptions& o, std::shared_ptr<const Vocabulary> vocabulary)
+      : cam(c), o(o), mapper(o.mapping, !o.sequential) {
+    if (o.relocalisation.enabled)
+      reloc = std::make_unique<Relocaliser>(std::move(vocabulary), o.relocalisation);
+  }
 
   const Camera cam;
   const SystemOptions o;
@@ -73,6 +78,9 @@ struct System::Impl {
   // ... and the last frame-to-frame motion (cam_t_from_cam_t-1), while two frames in a row
   // were tracked: the constant-velocity prediction.
   std::optional<Rigid3d> velocity;
+  // Relocalisation (null when off): the keyframes' place database.
+  std::unique_ptr<Relocaliser> reloc;
+  int reloc_features = 0;  // ORB features of this frame's relocalisation attempt
 
   bool defslam() const { return o.mode == TrackingMode::kDefslam; }
 
@@ -90,6 +98,7 @@ struct System::Impl {
         return;
       p->patch = std::move(patch);
     }
+    ++p->anchor;
     p->ref_cam_from_world = cam_from_world;
     for (int k = 0; k < 3; ++k) p->tri_ref[k] = Xc.row(map.faces()(p->emb.face, k)).transpose();
   }
@@ -100,12 +109,13 @@ struct System::Impl {
       p->tri_ref[k] = p->ref_cam_from_world * Eigen::Vector3d(V.row(map.faces()(p->emb.face, k)));
   }
 
-  // Drops patches that can no longer be used: untracked points outside the template. Points of
-  // the template keep level 0 (the local-map search tracks one level).
+  // Drops patches that can no longer be used: untracked points outside the template (and, with
+  // relocalisation, outside every template of the map). Points of a template keep level 0 (the
+  // local-map search tracks one level).
   void Prune() {
     for (MapPoint& p : map.points()) {
       if (p.tracked || !p.alive()) continue;
-      if (!p.embedded) {
+      if (!p.embedded && !(reloc && p.stored)) {
         p.Retire();
       } else if (p.patch.levels.size() > 1) {
         p.patch.levels.resize(1);
@@ -121,6 +131,7 @@ struct System::Impl {
   int AddKeyFrame(int frame, bool detect, bool first = false) {
     KeyFrame kf;
     kf.frame = frame;
+    kf.template_index = map.active_template();
     kf.cam_from_world = cam_from_world;
     const int kf_index = static_cast<int>(map.keyframes().size());
     int tracked = 0, tracked_in_template = 0;
@@ -206,6 +217,7 @@ struct System::Impl {
         }
       }
     }
+    if (reloc) AddPlace(kf_index, kf);
     map.keyframes().push_back(std::move(kf));
     last_kf_frame = frame;
     ++stats.keyframes;
@@ -213,6 +225,31 @@ struct System::Impl {
     tracked_at_last_kf = 0;
     for (const MapPoint& p : map.points()) tracked_at_last_kf += p.tracked && p.embedded;
     return kf_index;
+  }
+
+  // This frame's ORB features for relocalisation (the DefSLAM mode's own, extracted already).
+  OrbFeatures RelocFeatures() const {
+    if (defslam()) return orb;
+    cv::Mat gray8;
+    gray.convertTo(gray8, CV_8U);
+    return OrbFeatures::Extract(gray8, mask, o.relocalisation.orb);
+  }
+
+  // The keyframe into the place database, its features linked to the points tracked there:
+  // the DefSLAM mode's own matches, or the closest feature to each point.
+  void AddPlace(int kf_index, const KeyFrame& kf) {
+    const OrbFeatures f = RelocFeatures();
+    std::vector<long> link(f.size(), -1);
+    if (defslam()) {
+      for (const MapPoint& p : map.points())
+        if (p.tracked && p.feature >= 0 && p.feature < f.size()) link[p.feature] = Index(p.id);
+    } else {
+      std::vector<std::pair<long, Eigen::Vector2d>> pts;
+      for (size_t i = 0; i < kf.ids.size(); ++i) pts.emplace_back(Index(kf.ids[i]), kf.uv[i]);
+      link = LinkFeaturesToPoints(f, pts, o.relocalisation.link_px,
+                                  o.relocalisation.orb.scale_factor);
+    }
+    reloc->AddKeyframe(kf_index, f, link);
   }
 
   MappingJob MakeJob(int kf_index, bool initial) const {
@@ -241,6 +278,7 @@ struct System::Impl {
   // Closes the lost map; the next frame starts a new one where the old one was last tracked.
   void Reset() {
     initialized = false;
+    if (reloc) reloc->Clear();
     id_offset += static_cast<long>(map.points().size());
     map.Close();
     support.clear();
@@ -571,6 +609,177 @@ struct System::Impl {
     NoteTracked(*out);
   }
 
+  // LOST: place recognition over the keyframes, PnP on a candidate's map points, the deformable
+  // optimisation on the template that holds most of them from that pose, then step 2 from
+  // there and the optimisation again (paper III-C). Returns whether the frame is RELOCALIZED.
+  bool Relocalise(FrameResult* out) {
+    const auto t0 = Clock::now();
+    const RelocalisationOptions& ro = o.relocalisation;
+    const OrbFeatures f = RelocFeatures();
+    reloc_features = f.size();
+    ++stats.relocalisation_attempts;
+    std::string why = "no candidate keyframe";
+    bool done = false;
+    // What the failed tracking left tracked (the next frame's step 1 starts from it), restored
+    // when relocalisation fails too.
+    std::vector<std::pair<char, Eigen::Vector2d>> left;
+    for (MapPoint& p : map.points()) {
+      left.emplace_back(p.tracked, p.uv);
+      p.tracked = false;
+    }
+    for (const RelocalisationCandidate& c : reloc->Candidates(f)) {
+      const KeyFrame& kf = map.keyframes()[c.keyframe];
+      char head[96];
+      std::snprintf(head, sizeof head, "keyframe %d (frame %d, score %.3f)", c.keyframe, kf.frame,
+                    c.score);
+      // The template holding most of the matched points (the later one on a tie).
+      int k = -1, best_votes = 0;
+      for (int t = 0; t < map.num_templates(); ++t) {
+        int votes = 0;
+        for (const auto& m : c.matches) votes += map.InTemplate(t, PointId{m.first});
+        if (votes >= best_votes && votes > 0) {
+          best_votes = votes;
+          k = t;
+        }
+      }
+      if (best_votes < ro.min_matches) {
+        why = std::string(head) + ": " + std::to_string(best_votes) + " matches to map points";
+        continue;
+      }
+      std::vector<Eigen::Vector3d> world;
+      std::vector<Eigen::Vector2d> normalized;
+      std::vector<std::pair<long, int>> used;
+      for (const auto& m : c.matches) {
+        Eigen::Vector3d pw;
+        if (!map.InTemplate(k, PointId{m.first}, &pw)) continue;
+        world.push_back(pw);
+        normalized.push_back(cam.PixelToNormalized(f.uv(m.second)));
+        used.push_back(m);
+      }
+      const PnpResult pnp = SolvePnpRansac(world, normalized, ro.pnp_threshold_px / cam.fx,
+                                           ro.pnp_iterations, ro.min_pnp_inliers);
+      if (!pnp.ok) {
+        why = std::string(head) + ": PnP failed on " + std::to_string(used.size()) + " matches";
+        continue;
+      }
+      const int before = map.active_template();
+      map.ActivateTemplate(k);
+      std::vector<SftObservation> obs;
+      std::vector<int> feature_of;  // per observation, its ORB feature (-1: step 2)
+      for (int i : pnp.inliers) {
+        const int slot = map.embedding().slot(PointId{used[i].first});
+        if (slot < 0) continue;
+        obs.push_back({slot, f.uv(used[i].second)});
+        feature_of.push_back(used[i].second);
+      }
+      Rigid3d T1 = pnp.cam_from_world;
+      MatrixX3d X1 = map.nodes();
+      std::vector<bool> inlier;
+      SftSummary s =
+          OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, T1, o.sft, &T1, &X1, &inlier);
+      if (!s.ok || s.inliers < ro.min_pnp_inliers) {
+        map.ActivateTemplate(before);
+        why = std::string(head) + ": the deformable optimisation kept " +
+              std::to_string(s.inliers) + " of " + std::to_string(obs.size()) + " PnP inliers";
+        continue;
+      }
+      // Step 2 from there: the template's other points, searched as in a tracked frame.
+      std::vector<SftObservation> kept;
+      std::vector<int> kept_feature;
+      if (defslam()) taken.assign(orb.size(), 0);
+      for (size_t i = 0; i < obs.size(); ++i) {
+        if (!inlier[i]) continue;
+        kept.push_back(obs[i]);
+        kept_feature.push_back(feature_of[i]);
+        MapPoint& p = map.point(map.embedding().id(obs[i].point));
+        p.tracked = true;  // not searched again by step 2
+        p.uv = obs[i].uv;
+        if (defslam()) taken[feature_of[i]] = 1;
+      }
+      obs.swap(kept);
+      feature_of.swap(kept_feature);
+      const LocalMapSearch search = Step2Association(T1, X1, true);
+      for (const auto& [id, uv] : search.found) {
+        obs.push_back({map.embedding().slot(id), uv});
+        feature_of.push_back(-1);
+      }
+      SftOptions refine = o.sft;
+      refine.outlier_thresholds_px = o.step2.refine_thresholds_px;
+      refine.iterations_per_round = o.step2.refine_iterations;
+      Rigid3d T2 = T1;
+      MatrixX3d X2 = X1;
+      s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, T1, refine, &T2, &X2,
+                        &inlier);
+      if (!s.ok || s.inliers < ro.min_inliers) {
+        for (MapPoint& p : map.points()) p.tracked = false;
+        map.ActivateTemplate(before);
+        why = std::string(head) + ": " + std::to_string(s.inliers) + " inliers of " +
+              std::to_string(obs.size()) + " after step 2 (min " + std::to_string(ro.min_inliers) +
+              ")";
+        continue;
+      }
+      cam_from_world = T2;
+      map.set_nodes(std::move(X2));
+      const int n_in = KeepInliers(obs, inlier);
+      if (defslam())
+        for (size_t i = 0; i < obs.size(); ++i)
+          if (inlier[i] && feature_of[i] >= 0) {
+            MapPoint& p = map.point(map.embedding().id(obs[i].point));
+            p.feature = feature_of[i];
+            p.angle = f.keypoint(feature_of[i]).angle;
+            p.octave = f.keypoint(feature_of[i]).octave;
+          }
+      // New patches from this frame for the points kept (most have only the level the
+      // local-map search uses), with the relocalised estimate as their geometry.
+      const ImagePyramid pg =
+          defslam() ? ImagePyramid() : BuildPyramid(gray, o.step1.tracker.lk.levels, true);
+      const MatrixX3d Xc = map.NodesInCamera(cam_from_world);
+      for (MapPoint& p : map.points())
+        if (p.tracked && p.embedded && p.alive()) Reanchor(&p, pg, Xc);
+      out->state = TrackingState::kRelocalized;
+      out->has_pose = true;
+      out->n_tracked = static_cast<int>(obs.size());
+      out->n_inliers = n_in;
+      out->local_map = search.in_view;
+      out->found_step2 = static_cast<int>(search.found.size());
+      std::vector<int> faces;
+      int inliers_local = 0;
+      for (size_t i = 0; i < obs.size(); ++i)
+        if (inlier[i]) {
+          faces.push_back(map.embedding()[obs[i].point].face);
+          inliers_local += search.in_local_map[obs[i].point];
+        }
+      out->matched_fraction = search.in_view ? std::min(1.0, double(obs.size()) / search.in_view) : 0;
+      out->inlier_fraction = search.in_view ? static_cast<double>(inliers_local) / search.in_view : 0;
+      support = SupportedNodes(map.tmpl(), faces, o.join.support_rings);
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "relocalised on %s, template %d: %zu matches, %zu PnP inliers, %d inliers", head,
+                    k, used.size(), pnp.inliers.size(), n_in);
+      out->reason = line;
+      EmitPoints(obs, inlier, out);
+      NoteTracked(*out);
+      velocity.reset();
+      last_lost = false;
+      last_ok_small = CoarseLevel(pyr);
+      ++generation;  // mapping started before the loss is for a template no longer active
+      ++stats.relocalisations;
+      --stats.lost;  // counted by the tracking that failed
+      done = true;
+      break;
+    }
+    if (!done) {
+      out->reason += "; relocalisation: " + why;
+      for (size_t i = 0; i < left.size(); ++i) {
+        map.points()[i].tracked = left[i].first;
+        map.points()[i].uv = left[i].second;
+      }
+    }
+    out->ms.relocalisation = Ms(t0, Clock::now());
+    stats.relocalisation_ms_total += out->ms.relocalisation;
+    return done;
+  }
+
   // The last tracked pose and the median depth of its points: where a new map would start.
   void NoteTracked(const FrameResult& out) {
     std::vector<double> z;
@@ -646,10 +855,13 @@ struct System::Impl {
   }
 };
 
-System::System(const Camera& camera, const SystemOptions& options) {
+System::System(const Camera& camera, const SystemOptions& options,
+               std::shared_ptr<const Vocabulary> vocabulary) {
   std::string why;
   SDSLAM_CHECK_MSG(options.Check(&why), "invalid SystemOptions: " + why);
-  impl_ = std::make_unique<Impl>(camera, options);
+  SDSLAM_CHECK_MSG(!options.relocalisation.enabled || (vocabulary && !vocabulary->empty()),
+                   "relocalisation needs a vocabulary (or relocalisation.enabled = false)");
+  impl_ = std::make_unique<Impl>(camera, options, std::move(vocabulary));
 }
 
 System::~System() = default;
@@ -692,7 +904,14 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
     m.InitFrame(index, out);
   } else {
     m.TrackingFrame(out);
-    m.lost_run = out->state == TrackingState::kLost ? m.lost_run + 1 : 0;
+    m.reloc_features = 0;
+    if (out->state == TrackingState::kLost && m.reloc && m.map.has_template()) m.Relocalise(out);
+    // With relocalisation, a frame counts toward a new map only when it had features to
+    // relocalise with (LossOptions::reinit_min_features).
+    if (out->state != TrackingState::kLost)
+      m.lost_run = 0;
+    else if (!m.reloc || m.reloc_features >= m.o.loss.reinit_min_features)
+      ++m.lost_run;
     const auto tk = Clock::now();
     if (out->state == TrackingState::kOk) m.MaybeKeyFrame(index, out);
     m.Prune();
@@ -704,7 +923,8 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
   if (out->has_pose) out->world_from_cam = m.cam_from_world.Inverse();
   out->n_map_points = m.map.embedding().size();
   ++m.stats.frames;
-  if (out->state == TrackingState::kOk) ++m.stats.tracked;
+  if (out->state == TrackingState::kOk || out->state == TrackingState::kRelocalized)
+    ++m.stats.tracked;
   out->ms.total = Ms(t0, Clock::now());
   return Status::Ok();
 }

@@ -28,6 +28,7 @@
 #include "core/rigid3.h"
 #include "core/status.h"
 #include "core/tracking_state.h"
+#include "slam/features/vocabulary.h"
 #include "slam/system/options.h"
 
 namespace sdslam {
@@ -41,6 +42,7 @@ struct StageTimes {
   double opt2 = 0;     // step 2: deformable optimisation
   double keyframe =
       0;  // keypoints, patches, embedding, mapping hand-over (sequential: the mapping too)
+  double relocalisation = 0;  // LOST frames: place recognition, PnP, optimisation
   double total = 0;
 };
 
@@ -75,6 +77,9 @@ struct SystemStats {
   int mapping_failed = 0, mapping_skipped_busy = 0;
   int initialized_at = -1;
   int reinitialisations = 0;  // maps started after a loss (reinit_after_lost)
+  int relocalisations = 0;    // RELOCALIZED frames
+  int relocalisation_attempts = 0;  // LOST frames relocalisation was tried on
+  double relocalisation_ms_total = 0;
   std::string init_method;
   double mapping_ms_total = 0, mapping_ms_max = 0;
   std::vector<std::string> mapping_log;  // one line per mapping job
@@ -82,7 +87,10 @@ struct SystemStats {
 
 class System {
  public:
-  System(const Camera& camera, const SystemOptions& options);
+  // `vocabulary`: the bag of words of relocalisation; needed when
+  // options.relocalisation.enabled.
+  System(const Camera& camera, const SystemOptions& options,
+         std::shared_ptr<const Vocabulary> vocabulary = nullptr);
   ~System();
   System(const System&) = delete;
   System& operator=(const System&) = delete;

@@ -82,6 +82,60 @@ TEST(DeformableMap, ANewTemplateArchivesTheOldOneAndUnembedsEveryPoint) {
   EXPECT_EQ(map.Meshes().size(), 4u) << "closing archives the active template once";
 }
 
+// Relocalisation's template store: an inactive template keeps its members (embedding and
+// reference geometry) and its last estimate, and activating it again restores them; a patch
+// taken since gets the template's rest shape seen from its frame.
+TEST(DeformableMap, AnInactiveTemplateKeepsItsMembersAndComesBackAsItWas) {
+  DeformableMap map;
+  map.SetTemplate(Grid3(1));
+  MapPoint a = Point(true, true, 0), b = Point(true, true, 3);
+  a.tri_ref[0] = Eigen::Vector3d(7, 7, 7);
+  map.AddPoint(a);
+  map.AddPoint(b);
+  MatrixX3d moved = map.nodes();
+  moved(4, 2) = 1.5;
+  map.set_nodes(moved);
+  map.RebuildEmbedding();
+  Eigen::Vector3d pa;
+  ASSERT_TRUE(map.InTemplate(0, PointId{0}, &pa));
+  EXPECT_TRUE(pa.isApprox(map.PointInWorld(0), 1e-12));
+  // Template 1: only a new point 2, on face 1.
+  map.SetTemplate(Grid3(2));
+  map.AddPoint(Point(true, true, 1));
+  map.RebuildEmbedding();
+  EXPECT_EQ(map.active_template(), 1);
+  EXPECT_TRUE(map.points()[0].stored);
+  EXPECT_FALSE(map.InTemplate(1, PointId{0}));
+  Eigen::Vector3d pa0;
+  ASSERT_TRUE(map.InTemplate(0, PointId{0}, &pa0)) << "a member of the inactive template";
+  EXPECT_TRUE(pa0.isApprox(pa, 1e-12)) << "at template 0's last estimate";
+  EXPECT_FALSE(map.InTemplate(0, PointId{2}));
+  // Point 1's patch is taken anew under template 1.
+  map.points()[1].anchor += 1;
+  map.points()[1].ref_cam_from_world.translation = Eigen::Vector3d(0, 0, 10);
+  map.ActivateTemplate(0);
+  EXPECT_EQ(map.active_template(), 0);
+  EXPECT_DOUBLE_EQ(map.nodes()(4, 2), 1.5) << "its last estimate, not its rest shape";
+  EXPECT_TRUE(map.points()[0].embedded);
+  EXPECT_TRUE(map.points()[1].embedded);
+  EXPECT_FALSE(map.points()[2].embedded);
+  EXPECT_EQ(map.embedding().size(), 2);
+  EXPECT_EQ(map.points()[0].tri_ref[0], Eigen::Vector3d(7, 7, 7)) << "restored as stored";
+  // Face 3 = nodes 1, 5, 4 at rest (z = 1), seen from z = -10: z = 11.
+  EXPECT_DOUBLE_EQ(map.points()[1].tri_ref[0].z(), 11) << "rest shape from the new patch's frame";
+  // Back to template 1: point 2 again, the others out.
+  map.ActivateTemplate(1);
+  EXPECT_TRUE(map.points()[2].embedded);
+  EXPECT_FALSE(map.points()[0].embedded);
+  EXPECT_EQ(map.embedding().size(), 1);
+  // The meshes keep their creation order and names.
+  const auto meshes = map.Meshes();
+  ASSERT_EQ(meshes.size(), 4u);
+  EXPECT_EQ(meshes[1].first, "template_000_last");
+  EXPECT_DOUBLE_EQ(meshes[1].second.V(4, 2), 1.5);
+  EXPECT_DOUBLE_EQ(meshes[3].second.V(4, 2), 2);
+}
+
 TEST(DeformableMap, SupportGrowsByRingsFromTheObservedFaces) {
   DeformableMap map;
   map.SetTemplate(Grid3());

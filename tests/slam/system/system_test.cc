@@ -7,6 +7,7 @@
 #include "io/sequence.h"
 #include "sim/synthesize.h"
 #include "slam/system/system.h"
+#include "tests/vocabulary_util.h"
 
 namespace sdslam {
 namespace {
@@ -42,7 +43,7 @@ struct Outcome {
 
 Outcome RunSequence(const MemorySequence& seq, const SystemOptions& o, int black_from = -1,
                     int black_to = -1) {
-  System system(seq.info.camera, o);
+  System system(seq.info.camera, o, testing::ShippedVocabulary());
   Outcome out;
   for (const FrameSample& f : seq.frames) {
     FrameResult r;
@@ -147,6 +148,106 @@ TEST(System, DefslamModeTracksByOrbMatching) {
   EXPECT_LT(ok_narrow, 30);
 }
 
+// The scaled RMS error (mm) of one frame's points against the ground truth of `source`.
+double FrameErrorMm(const FrameResult& r, const FrameSample& source, const Camera& cam) {
+  const cv::Mat mask = cv::Mat::zeros(source.image.size(), CV_8UC1);
+  std::vector<Eigen::Vector3d> P, Q;
+  for (const PointEstimate& p : r.points) {
+    Eigen::Vector3d q;
+    if (!GroundTruthPointAt(cam, source.depth, mask, p.uv, 0.02, &q)) continue;
+    P.push_back(p.p_in_cam);
+    Q.push_back(q);
+  }
+  if (P.size() < 10) return 1e9;
+  double num = 0, den = 0, sse = 0;
+  for (size_t i = 0; i < P.size(); ++i) {
+    num += P[i].dot(Q[i]);
+    den += P[i].squaredNorm();
+  }
+  for (size_t i = 0; i < P.size(); ++i) sse += (Q[i] - num / den * P[i]).squaredNorm();
+  return 1000 * std::sqrt(sse / P.size());
+}
+
+// Relocalisation (paper III-C): frames 0-39, a covered lens for 5 frames, then the camera is
+// back where it was at frame 12 (frames 12-39 again), away from the last tracked view. The
+// first frame back is RELOCALIZED by place recognition, in the old map (no new map, the same
+// point ids) and with the error of the first pass; without relocalisation it is LOST.
+TEST(System, RelocalisesInTheOldMapAfterTheViewReturnsElsewhere) {
+  const MemorySequence& seq = Small();
+  std::vector<int> order;  // the source frame of each frame fed; -1 black
+  for (int i = 0; i < 40; ++i) order.push_back(i);
+  for (int i = 0; i < 5; ++i) order.push_back(-1);
+  for (int i = 12; i < 40; ++i) order.push_back(i);
+  auto run = [&](bool relocalisation, std::vector<FrameResult>* frames, SystemStats* stats) {
+    SystemOptions o;
+    o.relocalisation.enabled = relocalisation;
+    System system(seq.info.camera, o, testing::ShippedVocabulary());
+    for (size_t k = 0; k < order.size(); ++k) {
+      const cv::Mat img = order[k] < 0 ? cv::Mat::zeros(seq.frames[0].image.size(), CV_8UC3)
+                                       : seq.frames[order[k]].image;
+      FrameResult r;
+      ASSERT_TRUE(system.Track(static_cast<int>(k), k / 30.0, img, cv::Mat(), &r).ok());
+      frames->push_back(r);
+    }
+    *stats = system.stats();
+  };
+  std::vector<FrameResult> with, without;
+  SystemStats sw, so;
+  run(true, &with, &sw);
+  run(false, &without, &so);
+  long max_id_before = -1;
+  double err_before = 0;
+  int n_before = 0;
+  for (int k = 0; k < 40; ++k) {
+    ASSERT_EQ(with[k].state, TrackingState::kOk) << k;
+    for (const PointEstimate& p : with[k].points) max_id_before = std::max(max_id_before, p.point_id);
+    if (k >= 12) {
+      err_before += FrameErrorMm(with[k], seq.frames[order[k]], seq.info.camera);
+      ++n_before;
+    }
+  }
+  err_before /= n_before;
+  int first = -1, tracked = 0;
+  double err_after = 0;
+  for (size_t k = 45; k < order.size(); ++k) {
+    const bool ok = with[k].state == TrackingState::kOk ||
+                    with[k].state == TrackingState::kRelocalized;
+    if (ok && first < 0) {
+      first = static_cast<int>(k);
+      EXPECT_EQ(with[k].state, TrackingState::kRelocalized) << with[k].reason;
+      std::printf("  frame %zu: %s\n", k, with[k].reason.c_str());
+      // The old map's points: ids from before the loss.
+      int old = 0;
+      for (const PointEstimate& p : with[k].points) old += p.point_id <= max_id_before;
+      EXPECT_GT(old, 0.9 * with[k].points.size());
+    }
+    if (ok) {
+      ++tracked;
+      err_after += FrameErrorMm(with[k], seq.frames[order[k]], seq.info.camera);
+    }
+  }
+  ASSERT_GE(first, 45);
+  EXPECT_LE(first, 47) << "relocalised within 3 frames of the view coming back";
+  EXPECT_EQ(sw.reinitialisations, 0);
+  EXPECT_GE(sw.relocalisations, 1);
+  EXPECT_GE(tracked, 0.9 * (order.size() - 45));
+  err_after /= std::max(1, tracked);
+  std::printf("  error: %.2f mm in the first pass over frames 12-39, %.2f mm after relocalising\n",
+              err_before, err_after);
+  EXPECT_LT(err_after, 1.5 * err_before + 2);
+  // Without it: no RELOCALIZED frame, and the return is lost for a while.
+  int lost_without = 0;
+  for (size_t k = 45; k < order.size(); ++k) {
+    EXPECT_NE(without[k].state, TrackingState::kRelocalized);
+    lost_without += without[k].state == TrackingState::kLost;
+  }
+  // (The view at frame 12 still overlaps frame 39's, so the local-map search from the last
+  // pose brings the second frame back; the first is lost.)
+  EXPECT_EQ(without[45].state, TrackingState::kLost) << without[45].reason;
+  EXPECT_GE(lost_without, 1);
+  EXPECT_EQ(so.relocalisations, 0);
+}
+
 TEST(System, BlackFramesAreLostAndBadFramesAreErrors) {
   const Outcome o = RunAll(true, 28, 34);
   for (const FrameResult& r : o.frames)
@@ -155,7 +256,7 @@ TEST(System, BlackFramesAreLostAndBadFramesAreErrors) {
       EXPECT_FALSE(r.reason.empty());
       EXPECT_TRUE(r.points.empty());
     }
-  System system(Small().info.camera, SystemOptions());
+  System system(Small().info.camera, SystemOptions(), testing::ShippedVocabulary());
   FrameResult r;
   EXPECT_FALSE(system.Track(0, 0, cv::Mat(), cv::Mat(), &r).ok());
   const Status wrong = system.Track(0, 0, cv::Mat::zeros(100, 100, CV_8UC3), cv::Mat(), &r);
