@@ -2,7 +2,8 @@
 // (bag-of-words transform, inverted-index scoring, descriptor matching to the best candidates'
 // points) with the shipped vocabulary, ORB extraction of a 640x480 frame, and PnP with RANSAC
 // and its refinement on 150 correspondences of which 30 % are outliers.
-//   build/bin/bench_relocalisation --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/bin/bench_relocalisation --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <random>

@@ -1,5 +1,9 @@
 #include "eval/evaluate.h"
 
+#include <filesystem>
+
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -88,6 +92,31 @@ const ScaleFit& Chosen(const FrameEvaluation& e, ScaleProtocol protocol) {
   if (protocol == ScaleProtocol::kSdDefSlam) return e.sd_defslam;
   if (protocol == ScaleProtocol::kNrSlam) return e.nr_slam;
   return e.rmse;
+}
+}  // namespace
+
+namespace {
+// sequence.yaml's camera_path.lost_frames [begin, end), when the sequence has a lost stretch.
+Status ReadLostFrames(const std::string& dir, std::optional<std::pair<int, int>>* lost) {
+  lost->reset();
+  const std::string path = dir + "/sequence.yaml";
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return Status::Ok();
+  try {
+    const YAML::Node y = YAML::LoadFile(path);
+    const YAML::Node l = y["camera_path"] ? y["camera_path"]["lost_frames"] : YAML::Node();
+    if (!l) return Status::Ok();
+    if (!l.IsSequence() || l.size() != 2)
+      return Status::Error(path + ": camera_path.lost_frames must be [begin, end]");
+    const int b = l[0].as<int>(), e = l[1].as<int>();
+    if (b < 0 || e < b)
+      return Status::Error(path + ": camera_path.lost_frames [" + std::to_string(b) + ", " +
+                           std::to_string(e) + "] is not a range of frames");
+    *lost = std::make_pair(b, e);
+  } catch (const YAML::Exception& ex) {
+    return Status::Error(path + ": " + ex.what());
+  }
+  return Status::Ok();
 }
 }  // namespace
 
@@ -186,6 +215,39 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
           (state == TrackingState::kOk || state == TrackingState::kRelocalized))
         ++tracked;
     r->tracked_fraction = static_cast<double>(tracked) / (n - r->first_initialized_frame);
+  }
+
+  // A lost stretch of the sequence: how tracking came back after it.
+  SDSLAM_RETURN_IF_ERROR(ReadLostFrames(seq.dir(), &r->lost_frames));
+  if (r->lost_frames) {
+    const auto [begin, end] = *r->lost_frames;
+    int after = 0, tracked_after = 0;
+    for (int frame = end; frame < n; ++frame) {
+      ++after;
+      const auto it = states.find(frame);
+      if (it == states.end()) continue;
+      const bool ok = it->second == TrackingState::kOk || it->second == TrackingState::kRelocalized;
+      tracked_after += ok;
+      if (ok && !r->recovered_after_frames) {
+        r->recovered_after_frames = frame - end;
+        r->recovered_state = TrackingStateName(it->second);
+      }
+    }
+    if (after > 0) r->tracked_fraction_after_return = static_cast<double>(tracked_after) / after;
+    double sum_before = 0, sum_after = 0;
+    int n_before = 0, n_after = 0;
+    for (const FrameEvaluation& e : r->frames) {
+      if (!e.evaluated) continue;
+      if (e.frame < begin) {
+        sum_before += e.rmse.error_m;
+        ++n_before;
+      } else if (e.frame >= end) {
+        sum_after += e.rmse.error_m;
+        ++n_after;
+      }
+    }
+    if (n_before) r->rmse_mm_before_loss = 1000 * sum_before / n_before;
+    if (n_after) r->rmse_mm_after_return = 1000 * sum_after / n_after;
   }
 
   // Trajectory: Sim(3) alignment of the estimated camera centres to the true ones.
@@ -289,6 +351,17 @@ std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& 
               : std::nullopt);
   j.Value("camera_surface_rmse_mm", r.camera_surface_rmse_mm);
   j.Value("camera_surface_rot_deg", r.camera_surface_rot_deg);
+  j.Value("lost_frame_begin",
+          r.lost_frames ? std::optional<double>(r.lost_frames->first) : std::nullopt);
+  j.Value("lost_frame_end",
+          r.lost_frames ? std::optional<double>(r.lost_frames->second) : std::nullopt);
+  j.Value("recovered_after_frames", r.recovered_after_frames
+                                        ? std::optional<double>(*r.recovered_after_frames)
+                                        : std::nullopt);
+  if (r.recovered_after_frames) j.Value("recovered_state", r.recovered_state);
+  j.Value("tracked_fraction_after_return", r.tracked_fraction_after_return);
+  j.Value("rmse_mm_before_loss", r.rmse_mm_before_loss);
+  j.Value("rmse_mm_after_return", r.rmse_mm_after_return);
   j.Value("min_points", o.min_points);
   j.BeginObject("parameters");
   j.Value("min_points", o.min_points);

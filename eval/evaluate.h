@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -70,6 +71,13 @@ struct EvaluationResult {
   // monocular images do not determine (a rigid motion of camera and surface together changes
   // no pixel).
   std::optional<double> camera_surface_rmse_mm, camera_surface_rot_deg;
+  // Sequences whose view is lost for a stretch (sequence.yaml camera_path.lost_frames
+  // [begin, end)): how tracking came back (docs/metrics.md).
+  std::optional<std::pair<int, int>> lost_frames;
+  std::optional<int> recovered_after_frames;  // first OK / RELOCALIZED frame >= end, minus end
+  std::string recovered_state;                // its state
+  std::optional<double> tracked_fraction_after_return;
+  std::optional<double> rmse_mm_before_loss, rmse_mm_after_return;  // as rmse_mm, per part
 };
 
 // The true camera-frame point seen at pixel uv: the ground-truth depth there (bilinear when the

@@ -216,9 +216,9 @@ void AddFields(OptionTable* t, const std::string& p, DefslamOptions* o) {
 
 void AddFields(OptionTable* t, const std::string& p, RelocalisationOptions* o) {
   t->Bool(P(p, "enabled"), &o->enabled, "relocalise after a loss (bag of words, PnP, deformable)");
-  t->String(P(p, "vocabulary"), &o->vocabulary,
-            "bag-of-words vocabulary file; empty: assets/vocabulary/" +
-                std::string(kDefaultVocabulary));
+  t->String(
+      P(p, "vocabulary"), &o->vocabulary,
+      "bag-of-words vocabulary file; empty: assets/vocabulary/" + std::string(kDefaultVocabulary));
   AddFields(t, P(p, "orb"), &o->orb);
   t->Int(P(p, "max_candidates"), &o->max_candidates, "keyframes tried per lost frame");
   t->Double(P(p, "min_score_ratio"), &o->min_score_ratio,

@@ -9,8 +9,8 @@
 #include "io/sequence.h"
 #include "io/text_io.h"
 
-#include "experiments/command_line.h"
 #include "experiments/assets.h"
+#include "experiments/command_line.h"
 #include "experiments/commands.h"
 #include "experiments/frame_source.h"
 #include "experiments/option_fields.h"
@@ -340,9 +340,8 @@ int RunCommand(int argc, char** argv) {
   y.Value("reinitialisations", s.reinitialisations);
   y.Value("relocalisations", s.relocalisations);
   y.Value("relocalisation_attempts", s.relocalisation_attempts);
-  y.Value("relocalisation_ms_mean", s.relocalisation_attempts
-                                        ? s.relocalisation_ms_total / s.relocalisation_attempts
-                                        : 0.0);
+  y.Value("relocalisation_ms_mean",
+          s.relocalisation_attempts ? s.relocalisation_ms_total / s.relocalisation_attempts : 0.0);
   y.Value("keyframes", s.keyframes);
   y.Value("templates", s.templates);
   y.Value("templates_nrsfm", s.templates_nrsfm);
@@ -372,8 +371,7 @@ int RunCommand(int argc, char** argv) {
       done, s.initialized_at, s.init_method.empty() ? "not initialised" : s.init_method.c_str(),
       tracked, after_init, after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes,
       s.templates, s.templates_nrsfm, s.templates_map_fit, s.relocalisations, s.reinitialisations,
-      Percentile(ms, 0.5),
-      Percentile(ms, 0.95));
+      Percentile(ms, 0.5), Percentile(ms, 0.95));
   std::printf(
       "  wrote %s%s\n", out.c_str(),
       seq_dir.empty()

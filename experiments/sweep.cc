@@ -265,7 +265,7 @@ void AddRunFigures(const std::string& run_dir, nlohmann::ordered_json* row) {
   try {
     const YAML::Node y = YAML::LoadFile(run_dir + "/run.yaml");
     for (const char* k : {"keyframes", "templates", "templates_nrsfm", "lost_frames",
-                          "reinitialisations", "mapping_failed"})
+                          "reinitialisations", "relocalisations", "mapping_failed"})
       if (y["result"][k]) (*row)[std::string("run_") + k] = y["result"][k].as<double>();
   } catch (const YAML::Exception&) {
   }
@@ -584,6 +584,8 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
     std::string scene, variant, mode;
     int level = 0, cells = 0, ok = 0;
     Stat rmse, drift, tracked, ate, ms;
+    // Sequences with a lost stretch (docs/metrics.md).
+    Stat recovered, tracked_after, before, after, relocalised, new_maps;
   };
   std::vector<Group> groups;
   auto group_of = [&](const nlohmann::ordered_json& r) -> Group& {
@@ -613,6 +615,13 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
     add(&g.tracked, "tracked_fraction");
     add(&g.ate, "ate_rmse_mm");
     add(&g.ms, "ms_per_frame_median");
+    add(&g.recovered, "recovered_after_frames");
+    add(&g.tracked_after, "tracked_fraction_after_return");
+    add(&g.before, "rmse_mm_before_loss");
+    add(&g.after, "rmse_mm_after_return");
+    if (!std::isfinite(Num(r, "lost_frame_end"))) continue;
+    add(&g.relocalised, "run_relocalisations");
+    add(&g.new_maps, "run_reinitialisations");
   }
   std::string md = "# Sweep " + c.name + "\n\n";
   md += "Config `" + c.file + "`: " + std::to_string(cells.size()) + " cells, " +
@@ -666,6 +675,29 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
         "sd better drift |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|\n" +
         cmp;
+  std::string loss;
+  for (const Group& g : groups)
+    if (!g.tracked_after.v.empty()) {
+      std::vector<double> ratio;
+      for (size_t i = 0; i < std::min(g.before.v.size(), g.after.v.size()); ++i)
+        ratio.push_back(g.after.v[i] / g.before.v[i]);
+      Stat r;
+      r.v = ratio;
+      loss += "| " + g.scene + " | " + LevelText(g.level) + " | " + g.variant + " | " + g.mode +
+              " | " + g.recovered.Text("%.0f") + " | " + g.tracked_after.Text("%.3f") + " | " +
+              g.before.Text("%.2f") + " | " + g.after.Text("%.2f") + " | " + r.Text("%.2f") +
+              " | " + g.relocalised.Text("%.0f") + " | " + g.new_maps.Text("%.0f") + " |\n";
+    }
+  if (!loss.empty())
+    md +=
+        "\n## After the lost stretch\n\n"
+        "Frames from the view's return to the first tracked frame, the tracked share of the "
+        "frames from the return on, rmse_mm before the loss and after the return and their "
+        "ratio, RELOCALIZED frames and new maps over the run (median [min, max] over seeds).\n\n"
+        "| scene | level | variant | mode | recovered after | tracked after return | "
+        "rmse_mm before | rmse_mm after | after / before | relocalised | new maps |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n" +
+        loss;
   std::string failures;
   for (const auto& r : rows)
     if (r.value("status", "") != "ok")

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
+#include <opencv2/imgproc.hpp>
 
 #include "experiments/command_line.h"
 #include "experiments/commands.h"
@@ -110,8 +110,9 @@ int VocabularyCommand(int argc, char** argv) {
   if (st.ok()) st = WriteFileAtomic(staged.staging_dir() + "/vocabulary.yaml", y.str());
   if (st.ok()) st = staged.Commit();
   if (!st.ok()) return ReportError("vocabulary", st.message(), 1);
-  std::printf("vocabulary: %d words (%d nodes) from %ld descriptors of %zu frames, %.1f s; wrote %s\n",
-              voc.num_words(), voc.num_nodes(), descriptors, images.size(), seconds, out.c_str());
+  std::printf(
+      "vocabulary: %d words (%d nodes) from %ld descriptors of %zu frames, %.1f s; wrote %s\n",
+      voc.num_words(), voc.num_nodes(), descriptors, images.size(), seconds, out.c_str());
   return 0;
 }
 

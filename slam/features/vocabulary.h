@@ -75,9 +75,8 @@ class Vocabulary {
     double weight = 0;  // words: idf; 0 for a word no training image had
     int word = -1;      // leaves: the word id
   };
-  void Cluster(int node, const std::vector<int>& members,
-               const std::vector<BinaryDescriptor>& all, const VocabularyOptions& o,
-               uint64_t* rng_state);
+  void Cluster(int node, const std::vector<int>& members, const std::vector<BinaryDescriptor>& all,
+               const VocabularyOptions& o, uint64_t* rng_state);
   void NumberWords();
   std::vector<Node> nodes_;
   std::vector<int> words_;  // word id -> node

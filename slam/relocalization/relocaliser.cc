@@ -168,8 +168,8 @@ PnpResult SolvePnpRansac(const std::vector<Eigen::Vector3d>& world,
   cv::Rodrigues(rvec, R);
   Eigen::Matrix3d Re;
   cv::cv2eigen(R, Re);
-  r.cam_from_world = Rigid3d(Re, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1),
-                                                 tvec.at<double>(2)));
+  r.cam_from_world =
+      Rigid3d(Re, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
   // The inliers of the refined pose, in front of the camera.
   for (size_t i = 0; i < world.size(); ++i) {
     const Eigen::Vector3d pc = r.cam_from_world * world[i];

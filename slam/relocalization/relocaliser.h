@@ -24,14 +24,14 @@ struct RelocalisationOptions {
   bool enabled = true;
   // The vocabulary file (docs/formats.md); empty: the one shipped in assets/vocabulary/.
   std::string vocabulary;
-  OrbOptions orb;  // the extractor of keyframes and lost frames (DefSLAM's settings)
-  int max_candidates = 5;       // keyframes tried per lost frame, best score first, >= 1
+  OrbOptions orb;                // the extractor of keyframes and lost frames (DefSLAM's settings)
+  int max_candidates = 5;        // keyframes tried per lost frame, best score first, >= 1
   double min_score_ratio = 0.5;  // ... those scoring at least this share of the best, [0, 1]
   // A keyframe's ORB feature describes the map point tracked there within this many pixels
   // (times the scale factor to the feature's level); the DefSLAM mode links its own matches.
   double link_px = 3;
-  int max_distance = 50;  // Hamming distance of a relocalisation match (ORB-SLAM's TH_LOW)
-  double ratio = 0.75;    // best below this share of the second best in the same node
+  int max_distance = 50;         // Hamming distance of a relocalisation match (ORB-SLAM's TH_LOW)
+  double ratio = 0.75;           // best below this share of the second best in the same node
   int vocabulary_levels_up = 2;  // matches only within the vocabulary node this far above the words
   int min_matches = 15;          // a candidate needs this many matches to its map points ...
   double pnp_threshold_px = 6;   // ... PnP inliers within this many pixels (rigid: ~2.5) ...

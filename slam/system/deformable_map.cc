@@ -93,7 +93,8 @@ void DeformableMap::ActivateTemplate(int k) {
       for (int j = 0; j < 3; ++j) p.tri_ref[j] = it->second.tri_ref[j];
     } else {
       for (int j = 0; j < 3; ++j)
-        p.tri_ref[j] = p.ref_cam_from_world * Eigen::Vector3d(tmpl_.V_rest.row(tmpl_.F(p.emb.face, j)));
+        p.tri_ref[j] =
+            p.ref_cam_from_world * Eigen::Vector3d(tmpl_.V_rest.row(tmpl_.F(p.emb.face, j)));
     }
   }
   RebuildEmbedding();

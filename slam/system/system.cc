@@ -15,6 +15,7 @@
 #include "slam/deformation/template.h"
 #include "slam/features/keypoints.h"
 #include "slam/photometric/lk_tracker.h"
+#include "slam/relocalization/relocaliser.h"
 #include "slam/system/deformable_map.h"
 #include "slam/system/initializer.h"
 #include "slam/system/keyframe_policy.h"
@@ -23,7 +24,6 @@
 #include "slam/system/mapping_worker.h"
 #include "slam/system/orb_steps.h"
 #include "slam/system/tracking_steps.h"
-#include "slam/relocalization/relocaliser.h"
 
 namespace sdslam {
 
@@ -246,8 +246,8 @@ struct System::Impl {
     } else {
       std::vector<std::pair<long, Eigen::Vector2d>> pts;
       for (size_t i = 0; i < kf.ids.size(); ++i) pts.emplace_back(Index(kf.ids[i]), kf.uv[i]);
-      link = LinkFeaturesToPoints(f, pts, o.relocalisation.link_px,
-                                  o.relocalisation.orb.scale_factor);
+      link =
+          LinkFeaturesToPoints(f, pts, o.relocalisation.link_px, o.relocalisation.orb.scale_factor);
     }
     reloc->AddKeyframe(kf_index, f, link);
   }
@@ -675,8 +675,8 @@ struct System::Impl {
       Rigid3d T1 = pnp.cam_from_world;
       MatrixX3d X1 = map.nodes();
       std::vector<bool> inlier;
-      SftSummary s =
-          OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, T1, o.sft, &T1, &X1, &inlier);
+      SftSummary s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, T1, o.sft, &T1,
+                                   &X1, &inlier);
       if (!s.ok || s.inliers < ro.min_pnp_inliers) {
         map.ActivateTemplate(before);
         why = std::string(head) + ": the deformable optimisation kept " +
@@ -749,13 +749,15 @@ struct System::Impl {
           faces.push_back(map.embedding()[obs[i].point].face);
           inliers_local += search.in_local_map[obs[i].point];
         }
-      out->matched_fraction = search.in_view ? std::min(1.0, double(obs.size()) / search.in_view) : 0;
-      out->inlier_fraction = search.in_view ? static_cast<double>(inliers_local) / search.in_view : 0;
+      out->matched_fraction =
+          search.in_view ? std::min(1.0, double(obs.size()) / search.in_view) : 0;
+      out->inlier_fraction =
+          search.in_view ? static_cast<double>(inliers_local) / search.in_view : 0;
       support = SupportedNodes(map.tmpl(), faces, o.join.support_rings);
       char line[200];
       std::snprintf(line, sizeof line,
-                    "relocalised on %s, template %d: %zu matches, %zu PnP inliers, %d inliers", head,
-                    k, used.size(), pnp.inliers.size(), n_in);
+                    "relocalised on %s, template %d: %zu matches, %zu PnP inliers, %d inliers",
+                    head, k, used.size(), pnp.inliers.size(), n_in);
       out->reason = line;
       EmitPoints(obs, inlier, out);
       NoteTracked(*out);

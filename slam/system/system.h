@@ -76,8 +76,8 @@ struct SystemStats {
   int templates = 0, templates_nrsfm = 0, templates_map_fit = 0, templates_plane = 0;
   int mapping_failed = 0, mapping_skipped_busy = 0;
   int initialized_at = -1;
-  int reinitialisations = 0;  // maps started after a loss (reinit_after_lost)
-  int relocalisations = 0;    // RELOCALIZED frames
+  int reinitialisations = 0;        // maps started after a loss (reinit_after_lost)
+  int relocalisations = 0;          // RELOCALIZED frames
   int relocalisation_attempts = 0;  // LOST frames relocalisation was tried on
   double relocalisation_ms_total = 0;
   std::string init_method;

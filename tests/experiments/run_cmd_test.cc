@@ -3,6 +3,8 @@
 // image-folder and video inputs; bad input.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -242,14 +244,14 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
   ASSERT_NE(at, std::string::npos);
   int first = 0, end = 0;
   ASSERT_EQ(std::sscanf(yaml.c_str() + at, "lost_frames: [%d, %d]", &first, &end), 2);
-  r = RunSdslam("run --sequence " + path("expl") + " --sequential --quiet --out " +
-                path("expl_run"));
+  // Without relocalisation (the behaviour before it): the covered frames show a smooth dark
+  // image whose gradients low-texture patches would happily match: none of them may be
+  // tracked or report a point. The first 10 are LOST; then the lost map is closed
+  // (--reinit-after 10) and the rest wait, NOT_INITIALIZED, for an image a new map can start
+  // from; the return is tracked by a new map.
+  r = RunSdslam("run --sequence " + path("expl") +
+                " --sequential --quiet --no-relocalisation --out " + path("expl_run"));
   ASSERT_EQ(r.code, 0) << r.output;
-  // The covered frames show a smooth dark image whose gradients low-texture patches would
-  // happily match: none of them may be tracked or report a point. The first 10 are LOST; then
-  // the lost map is closed (--reinit-after 10) and the rest wait, NOT_INITIALIZED, for an
-  // image a new map can start from; the return is tracked (by a new map: relocalisation into
-  // the old one is a later issue).
   std::istringstream frames(ReadAll(path("expl_run/frames.csv")));
   std::string line;
   std::getline(frames, line);
@@ -287,6 +289,38 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
     EXPECT_GT(min_after, max_before);
   }
   EXPECT_NE(ReadAll(path("expl_run/timing.csv")).find("abrupt image change"), std::string::npos);
+
+  // With relocalisation (the default): every covered frame is LOST and none counts toward a
+  // new map (nothing to relocalise with), so the old map is still there when the view returns
+  // and tracking goes on in it; metrics.json says how soon.
+  r = RunSdslam("run --sequence " + path("expl") + " --sequential --quiet --out " +
+                path("expl_reloc"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::istringstream reloc_frames(ReadAll(path("expl_reloc/frames.csv")));
+  std::getline(reloc_frames, line);
+  int lost = 0, tracked_after = 0;
+  while (std::getline(reloc_frames, line)) {
+    const int f = std::stoi(line);
+    if (f >= first && f < end) lost += line.find(",LOST,") != std::string::npos;
+    if (f >= end)
+      tracked_after +=
+          line.find(",OK,") != std::string::npos || line.find(",RELOCALIZED,") != std::string::npos;
+  }
+  EXPECT_EQ(lost, end - first);
+  EXPECT_GT(tracked_after, (120 - end) / 2);
+  const std::string reloc_points = ReadAll(path("expl_reloc/points.csv"));
+  for (int f = first; f < end; ++f)
+    EXPECT_EQ(reloc_points.find("\n" + std::to_string(f) + ","), std::string::npos) << f;
+  r = RunSdslam("evaluate --quiet --run " + path("expl_reloc") + " --sequence " + path("expl"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(ReadAll(path("expl_reloc/metrics.json")));
+  EXPECT_EQ(m["lost_frame_begin"], first);
+  EXPECT_EQ(m["lost_frame_end"], end);
+  ASSERT_TRUE(m["recovered_after_frames"].is_number()) << m.dump();
+  EXPECT_LE(m["recovered_after_frames"].get<double>(), 10);
+  EXPECT_GT(m["tracked_fraction_after_return"].get<double>(), 0.5);
+  EXPECT_TRUE(m["rmse_mm_before_loss"].is_number());
+  EXPECT_TRUE(m["rmse_mm_after_return"].is_number());
 }
 
 TEST_F(RunCommandTest, BadInputGivesClearErrors) {

@@ -98,7 +98,8 @@ TEST(Vocabulary, WeightsAreInverseDocumentFrequencies) {
   EXPECT_NEAR(sum, 1.0, 1e-12);
   int node = 0;
   const int w1 = v.WordOf(ToBinary(c.prototypes[1].ptr<uint8_t>(0)), 0, &node);
-  const double ratio = b[0].first == w1 ? std::log(2.0) / std::log(4.0) : std::log(4.0) / std::log(2.0);
+  const double ratio =
+      b[0].first == w1 ? std::log(2.0) / std::log(4.0) : std::log(4.0) / std::log(2.0);
   EXPECT_NEAR(b[0].second / b[1].second, ratio, 1e-9);
 }
 
@@ -208,9 +209,7 @@ TEST(PlaceDatabase, RecognisesAMovedViewOfAnImageAndNotAnUnrelatedOne) {
   // margin (2x for the shift, 1.2x rotated by up to 10 degrees and scaled by 1.1; measured
   // 0.37 / 0.15 and 0.21 / 0.16 with 10^4 words).
   OrbOptions orb;
-  auto features = [&](const cv::Mat& img) {
-    return OrbFeatures::Extract(img, cv::Mat(), orb);
-  };
+  auto features = [&](const cv::Mat& img) { return OrbFeatures::Extract(img, cv::Mat(), orb); };
   auto descriptors = [&](const cv::Mat& img) {
     const OrbFeatures f = features(img);
     cv::Mat d;
@@ -218,7 +217,8 @@ TEST(PlaceDatabase, RecognisesAMovedViewOfAnImageAndNotAnUnrelatedOne) {
     return d;
   };
   std::vector<cv::Mat> training;
-  for (int s = 100; s < 140; ++s) training.push_back(descriptors(testing::BlurredNoise(640, 480, s, 2.5)));
+  for (int s = 100; s < 140; ++s)
+    training.push_back(descriptors(testing::BlurredNoise(640, 480, s, 2.5)));
   VocabularyOptions o;  // 10^4 words
   const Vocabulary v = Vocabulary::Train(training, o);
   PlaceDatabase db;
@@ -242,7 +242,8 @@ TEST(PlaceDatabase, RecognisesAMovedViewOfAnImageAndNotAnUnrelatedOne) {
     double angle, scale, margin;
   };
   for (const Case& c : {Case{0, 1, 2.0}, Case{5, 1.05, 1.2}, Case{10, 1.1, 1.2}}) {
-    const std::vector<PlaceMatch> r = db.Query(v.Transform(descriptors(moved(c.angle, c.scale))), 0);
+    const std::vector<PlaceMatch> r =
+        db.Query(v.Transform(descriptors(moved(c.angle, c.scale))), 0);
     ASSERT_GE(r.size(), 2u);
     EXPECT_EQ(r[0].entry, 5) << "rotated by " << c.angle << " degrees, scaled by " << c.scale;
     EXPECT_GT(r[0].score, c.margin * r[1].score) << c.angle << " degrees";

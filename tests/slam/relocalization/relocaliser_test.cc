@@ -17,8 +17,9 @@ namespace {
 TEST(SolvePnpRansac, RecoversAKnownPoseAndItsInliersDespiteOutliers) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
-  const Rigid3d T(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, -2, 0.5).normalized())),
-                  Eigen::Vector3d(0.04, -0.03, 0.25));
+  const Rigid3d T(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, -2, 0.5).normalized())),
+      Eigen::Vector3d(0.04, -0.03, 0.25));
   std::vector<Eigen::Vector3d> world;
   std::vector<Eigen::Vector2d> xn;
   std::vector<bool> outlier;
@@ -28,7 +29,9 @@ TEST(SolvePnpRansac, RecoversAKnownPoseAndItsInliersDespiteOutliers) {
     world.push_back(T.Inverse() * pc);
     Eigen::Vector2d x = pc.head<2>() / pc.z() + 0.3 * px * Eigen::Vector2d(u(rng), u(rng));
     const bool out = i % 3 == 0;  // a third: 20 to 60 pixels off
-    if (out) x += (20 + 40 * std::abs(u(rng))) * px * Eigen::Vector2d(u(rng) > 0 ? 1 : -1, u(rng)).normalized();
+    if (out)
+      x += (20 + 40 * std::abs(u(rng))) * px *
+           Eigen::Vector2d(u(rng) > 0 ? 1 : -1, u(rng)).normalized();
     xn.push_back(x);
     outlier.push_back(out);
   }
@@ -78,14 +81,15 @@ TEST(Relocaliser, FindsTheKeyframeOfAMovedViewAndMatchesItsPointsCorrectly) {
   Relocaliser rel(testing::ShippedVocabulary(), o);
   std::vector<OrbFeatures> kf;
   for (int k = 0; k < 20; ++k) {
-    kf.push_back(OrbFeatures::Extract(testing::BlurredNoise(640, 480, 300 + k, 2.5), cv::Mat(), o.orb));
+    kf.push_back(
+        OrbFeatures::Extract(testing::BlurredNoise(640, 480, 300 + k, 2.5), cv::Mat(), o.orb));
     std::vector<long> link(kf.back().size());
     for (int i = 0; i < kf.back().size(); ++i) link[i] = 1000L * k + i;
     rel.AddKeyframe(k, kf.back(), link);
   }
   EXPECT_EQ(rel.size(), 20);
-  const OrbFeatures q = OrbFeatures::Extract(Shift(testing::BlurredNoise(640, 480, 307, 2.5), 9, -6),
-                                             cv::Mat(), o.orb);
+  const OrbFeatures q = OrbFeatures::Extract(
+      Shift(testing::BlurredNoise(640, 480, 307, 2.5), 9, -6), cv::Mat(), o.orb);
   const std::vector<RelocalisationCandidate> c = rel.Candidates(q);
   ASSERT_FALSE(c.empty());
   EXPECT_EQ(c[0].keyframe, 7);
@@ -93,7 +97,8 @@ TEST(Relocaliser, FindsTheKeyframeOfAMovedViewAndMatchesItsPointsCorrectly) {
   int right = 0;
   for (const auto& [point, f] : c[0].matches) {
     ASSERT_EQ(point / 1000, 7);
-    const Eigen::Vector2d expected = kf[7].uv(static_cast<int>(point % 1000)) + Eigen::Vector2d(9, -6);
+    const Eigen::Vector2d expected =
+        kf[7].uv(static_cast<int>(point % 1000)) + Eigen::Vector2d(9, -6);
     right += (q.uv(f) - expected).norm() < 3;
   }
   std::printf("  %zu matches to keyframe 7, %d where the shift puts them (score %.3f; next %.3f)\n",

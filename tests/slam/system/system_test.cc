@@ -200,7 +200,8 @@ TEST(System, RelocalisesInTheOldMapAfterTheViewReturnsElsewhere) {
   int n_before = 0;
   for (int k = 0; k < 40; ++k) {
     ASSERT_EQ(with[k].state, TrackingState::kOk) << k;
-    for (const PointEstimate& p : with[k].points) max_id_before = std::max(max_id_before, p.point_id);
+    for (const PointEstimate& p : with[k].points)
+      max_id_before = std::max(max_id_before, p.point_id);
     if (k >= 12) {
       err_before += FrameErrorMm(with[k], seq.frames[order[k]], seq.info.camera);
       ++n_before;
@@ -210,8 +211,8 @@ TEST(System, RelocalisesInTheOldMapAfterTheViewReturnsElsewhere) {
   int first = -1, tracked = 0;
   double err_after = 0;
   for (size_t k = 45; k < order.size(); ++k) {
-    const bool ok = with[k].state == TrackingState::kOk ||
-                    with[k].state == TrackingState::kRelocalized;
+    const bool ok =
+        with[k].state == TrackingState::kOk || with[k].state == TrackingState::kRelocalized;
     if (ok && first < 0) {
       first = static_cast<int>(k);
       EXPECT_EQ(with[k].state, TrackingState::kRelocalized) << with[k].reason;
