@@ -12,3 +12,6 @@ target_link_libraries(bench_relocalisation PRIVATE sdslam_relocalization benchma
 target_compile_definitions(bench_relocalisation PRIVATE SDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(bench_mapping bench_mapping.cc)
 target_link_libraries(bench_mapping PRIVATE sdslam_system benchmark::benchmark sdslam_flags)
+add_executable(bench_masking bench_masking.cc)
+target_link_libraries(bench_masking PRIVATE sdslam_masking benchmark::benchmark sdslam_flags)
+target_compile_definitions(bench_masking PRIVATE SDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

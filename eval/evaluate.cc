@@ -150,6 +150,14 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
     PointList P, Q;
     for (const RunPointRow* p : pts) {
       Eigen::Vector3d q;
+      // Points on tool pixels (the ground-truth mask): counted, never scored.
+      ++r->points_total;
+      if (!mask.empty()) {
+        const int x = static_cast<int>(std::lround(p->uv.x())),
+                  y = static_cast<int>(std::lround(p->uv.y()));
+        if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uint8_t>(y, x) != 0)
+          ++r->points_on_tools;
+      }
       if (!std::isfinite(p->p_in_cam.squaredNorm())) continue;
       if (GroundTruthPointAt(seq.camera(), depth, mask, p->uv, o.depth_agreement, &q)) {
         P.push_back(p->p_in_cam);
@@ -351,6 +359,11 @@ std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& 
               : std::nullopt);
   j.Value("camera_surface_rmse_mm", r.camera_surface_rmse_mm);
   j.Value("camera_surface_rot_deg", r.camera_surface_rot_deg);
+  j.Value("points_total", r.points_total);
+  j.Value("tool_point_fraction",
+          r.points_total > 0
+              ? std::optional<double>(static_cast<double>(r.points_on_tools) / r.points_total)
+              : std::nullopt);
   j.Value("lost_frame_begin",
           r.lost_frames ? std::optional<double>(r.lost_frames->first) : std::nullopt);
   j.Value("lost_frame_end",

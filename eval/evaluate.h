@@ -73,6 +73,8 @@ struct EvaluationResult {
   std::optional<double> camera_surface_rmse_mm, camera_surface_rot_deg;
   // Sequences whose view is lost for a stretch (sequence.yaml camera_path.lost_frames
   // [begin, end)): how tracking came back (docs/metrics.md).
+  // Points the run reported (every frame), and those on tool pixels of the ground-truth masks.
+  long points_total = 0, points_on_tools = 0;
   std::optional<std::pair<int, int>> lost_frames;
   std::optional<int> recovered_after_frames;  // first OK / RELOCALIZED frame >= end, minus end
   std::string recovered_state;                // its state

@@ -21,11 +21,13 @@ add_library(sdslam_cli STATIC
   track_surface.cc
   vocabulary_cmd.cc
   assets.cc
+  masking.cc
+  segment_cmd.cc
 )
 target_include_directories(sdslam_cli PUBLIC ${PROJECT_SOURCE_DIR})
 # sweep finds scripts/plot_sweep.py in the source tree.
 target_compile_definitions(sdslam_cli PRIVATE SDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_io sdslam_eval sdslam_sim sdslam_photometric sdslam_deformation sdslam_mapping sdslam_system opencv_imgcodecs opencv_videoio yaml-cpp nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 sdslam_flags)
+target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_io sdslam_eval sdslam_sim sdslam_photometric sdslam_deformation sdslam_mapping sdslam_system sdslam_masking opencv_imgcodecs opencv_videoio yaml-cpp nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 sdslam_flags)
 
 add_executable(sdslam main.cc)
 target_link_libraries(sdslam PRIVATE sdslam_cli sdslam_flags)

@@ -12,5 +12,6 @@ int NrsfmCommand(int argc, char** argv);
 int RunCommand(int argc, char** argv);
 int SweepCommand(int argc, char** argv);
 int VocabularyCommand(int argc, char** argv);
+int SegmentCommand(int argc, char** argv);
 
 }  // namespace sdslam

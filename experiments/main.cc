@@ -24,6 +24,8 @@ const Command kCommands[] = {
      "a grid of generate / run / evaluate cells (scenes, levels, seeds, modes, variants) on "
      "the local cores or Slurm",
      sdslam::SweepCommand},
+    {"segment", "the surgical-tool segmenter on frames; masks, and IoU against ground truth",
+     sdslam::SegmentCommand},
     {"vocabulary", "train the bag-of-words vocabulary of relocalisation on sequences' frames",
      sdslam::VocabularyCommand},
     {"track", "point-tracking bench: photometric trackers against ground-truth tracks",

@@ -1,5 +1,6 @@
 // sdslam run: the SD-DefSLAM system on a sequence folder, an image folder or a video.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -13,6 +14,7 @@
 #include "experiments/command_line.h"
 #include "experiments/commands.h"
 #include "experiments/frame_source.h"
+#include "experiments/masking.h"
 #include "experiments/option_fields.h"
 #include "experiments/output_dir.h"
 #include "experiments/progress.h"
@@ -66,6 +68,7 @@ struct RunInput {
   std::string sequence, images, video, calib;
   bool gt_masks = false;
   int frames = 0;  // at most this many; 0: all
+  MaskingInput masking;
 };
 
 // The run's command line: every flag onto a field of one table (input.*, system.*), which
@@ -78,6 +81,9 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
   t.String("input.calib", &in->calib, "ORB-SLAM / DefSLAM-style calibration YAML (Camera.fx, ...)");
   t.Bool("input.gt_masks", &in->gt_masks, "sequence: remove tool pixels with groundtruth/masks");
   t.Int("input.frames", &in->frames, "process at most N frames; 0 = all");
+  AddMaskingFields(&t, "input", &in->masking);
+  cl->Flag("mask", "input.mask");
+  cl->Flag("cnn-model", "input.cnn.model");
   AddFields(&t, "system", o);
   cl->Flag(
       "mode", "system.mode",
@@ -241,8 +247,12 @@ int RunCommand(int argc, char** argv) {
                        2);
   if (in.sequence.empty() && in.calib.empty())
     return ReportError("run", "--images and --video need --calib", 2);
+  MaskingSetup masking;
+  if (Status mst = MakeMasking(in.masking, &masking); !mst.ok())
+    return ReportError("run", cl.Explain(mst.message(), "input."), 2);
+  if (masking.gt) in.gt_masks = true;
   if (in.gt_masks && in.sequence.empty())
-    return ReportError("run", "--gt-masks needs --sequence", 2);
+    return ReportError("run", "--gt-masks (--mask gt) needs --sequence", 2);
   if (in.frames < 0) return ReportError("run", "frames must be >= 0 (--frames)", 2);
   std::string why;
   if (!o.Check(&why)) return ReportError("run", cl.Explain(why, "system."), 2);
@@ -271,7 +281,7 @@ int RunCommand(int argc, char** argv) {
   System system(source->camera(), o, vocabulary);
   RunData run;
   std::string timing = kTimingHeader;
-  std::vector<double> ms;
+  std::vector<double> ms, mask_ms;
   ProgressLine progress("run", quiet);
   int done = 0, lost_streak_start = -1;
   while (max_frames == 0 || done < max_frames) {
@@ -281,7 +291,18 @@ int RunCommand(int argc, char** argv) {
     if (!st.ok()) return ReportError("run", st.message(), 1);
     if (!got) break;
     FrameResult r;
-    st = system.Track(f.index, f.timestamp, f.image, f.mask, &r);
+    // The providers' masks joined to the sequence's (when --mask gt / --gt-masks).
+    cv::Mat mask = f.mask;
+    if (!masking.providers.empty()) {
+      const auto m0 = std::chrono::steady_clock::now();
+      cv::Mat provided;
+      st = CombinedMask(masking.providers, f.image, &provided);
+      if (!st.ok()) return ReportError("run", f.name + ": " + st.message(), 1);
+      mask = mask.empty() ? provided : (mask | provided);
+      mask_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - m0).count());
+    }
+    st = system.Track(f.index, f.timestamp, f.image, mask, &r);
     if (!st.ok()) return ReportError("run", f.name + ": " + st.message(), 1);
     run.frames.push_back(FrameRow(r));
     if (r.has_pose) run.trajectory.push_back({f.timestamp, r.world_from_cam});
@@ -323,6 +344,17 @@ int RunCommand(int argc, char** argv) {
   if (!seq_dir.empty()) y.Value("sequence", seq_dir);
   y.Value("mode", sequential ? "sequential" : "parallel");
   y.Value("gt_masks", gt_masks);
+  y.BeginMap("masking");
+  {
+    std::string names;
+    for (const std::string& n : masking.names) names += (names.empty() ? "" : ",") + n;
+    if (gt_masks && names.find("gt") == std::string::npos)
+      names = names.empty() ? "gt" : "gt," + names;
+    y.Value("providers", names.empty() ? "none" : names);
+    if (!masking.cnn_model.empty()) y.Value("cnn_model", masking.cnn_model);
+    y.Value("ms_per_frame_median", Percentile(mask_ms, 0.5));
+  }
+  y.EndMap();
   WriteOptionsSummary(o, &y);
   y.BeginMap("relocalisation");
   y.Value("enabled", o.relocalisation.enabled);

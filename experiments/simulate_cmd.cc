@@ -37,6 +37,12 @@ int SimulateCommand(int argc, char** argv) {
             "image file to print on the surface instead of the procedural texture");
   cl.Int("tools", "tools", &o.tools,
          "number of surgical tools; -1 = the scene's default (heart 1, others 0)");
+  cl.Double("tool-size", "tool_style.size", &o.tool_style.size,
+            "tool shaft radius and jaws, times the scene's typical size (0.25..5)");
+  cl.Double("tool-span", "tool_style.span", &o.tool_style.span,
+            "share of the sequence each tool is in view (0.1..0.95)");
+  cl.Bool("tool-textured", "tool_style.textured", &o.tool_style.textured,
+          "dark bands and marks on the tool shafts (features trackers can lock onto)");
   cl.Double("noise", "noise_sigma", &o.noise_sigma, "sensor noise std. dev., grey levels");
   cl.Double("vignetting", "vignetting", &o.vignetting,
             "darkening at the image corners, fraction 0..0.9");

@@ -32,6 +32,10 @@ bool SceneOptions::Check(std::string* why) const {
     s << "fps " << fps << " out of range (0, 1000]";
   } else if (tools < -1 || tools > 8) {
     s << "tools " << tools << " out of range 0..8";
+  } else if (!(tool_style.size >= 0.25 && tool_style.size <= 5)) {
+    s << "tool size " << tool_style.size << " out of range 0.25..5";
+  } else if (!(tool_style.span >= 0.1 && tool_style.span <= 0.95)) {
+    s << "tool span " << tool_style.span << " out of range 0.1..0.95";
   } else if (!(noise_sigma >= 0) || noise_sigma > 50) {
     s << "noise sigma " << noise_sigma << " out of range 0..50";
   } else if (!(vignetting >= 0) || vignetting > 0.9) {
@@ -207,7 +211,7 @@ std::string BuildSequenceYaml(const SceneOptions& o, int level, int num_tracks, 
   y.Value("shininess", m.shininess);
   if (!o.texture.empty()) y.Value("texture_file", o.texture_name);
   y.EndMap();
-  DescribeTools(tools, &y);
+  DescribeTools(tools, o.tool_style, &y);
   y.BeginMap("noise");
   y.Value("sensor_sigma_grey", o.noise_sigma);
   y.Value("vignetting", o.vignetting);
@@ -253,7 +257,8 @@ Status SynthesizeSequence(const SceneOptions& o, SequenceSink* sink, const Progr
   const Camera cam = MakeDefaultCamera(o.width, o.height, o.fps);
   Rng rng(o.seed * 2654435761ull + 99);
   const int num_tools = o.tools < 0 ? info.default_tools : o.tools;
-  const std::vector<ToolPlan> tools = PlanTools(num_tools, o.frames, scene->ToolScale(), &rng);
+  const std::vector<ToolPlan> tools =
+      PlanTools(num_tools, o.frames, scene->ToolScale(), &rng, o.tool_style);
   const int num_tracks = o.num_tracks > 0 ? o.num_tracks : info.default_tracks;
   const std::vector<Track> tracks = PlanTracks(*scene, num_tracks, &rng);
   const TriangleMesh& rest = scene->rest();
@@ -285,6 +290,7 @@ Status SynthesizeSequence(const SceneOptions& o, SequenceSink* sink, const Progr
   OffscreenRenderer renderer;
   SDSLAM_RETURN_IF_ERROR(renderer.Init(cam, o.msaa, kNear, kFar));
   const int tex = renderer.AddTexture(scene->texture());
+  const int tool_tex = o.tool_style.textured ? renderer.AddTexture(ToolTexture(o.seed)) : -1;
 
   SequenceInfo seq;
   seq.camera = cam;
@@ -336,6 +342,10 @@ Status SynthesizeSequence(const SceneOptions& o, SequenceSink* sink, const Progr
         DrawItem it;
         it.positions = m->positions.data();
         it.normals = m->normals.data();
+        if (tool_tex >= 0 && m == &shaft) {
+          it.uvs = m->uvs.data();
+          it.material.texture = tool_tex;
+        }
         it.num_vertices = static_cast<int>(m->positions.size() / 3);
         it.indices = m->indices.data();
         it.num_triangles = static_cast<int>(m->indices.size() / 3);

@@ -11,6 +11,7 @@
 #include "core/status.h"
 #include "io/sequence.h"
 #include "sim/scene.h"
+#include "sim/tools.h"
 
 namespace sdslam {
 
@@ -22,6 +23,7 @@ struct SceneOptions {
   int width = 640, height = 480;  // image size, pixels, 16..4096
   double fps = 30;                // frames per second, > 0
   int tools = -1;                 // surgical tools; -1 = scene default
+  ToolStyle tool_style;           // their size, time in view, texture
   double noise_sigma = 1.0;       // sensor noise, std. dev. in grey levels (0..255 scale); 0 = off
   double vignetting = 0.25;       // darkening at the image corners, fraction 0..0.9; 0 = off
   int num_tracks = 0;             // ground-truth tracks spread over the surface; 0 = scene default

@@ -23,6 +23,8 @@ void AddQuad(ToolMesh* m, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
       m->positions.push_back(static_cast<float>(q[k]));
       m->normals.push_back(static_cast<float>(n[k]));
     }
+    m->uvs.push_back(0.02f);  // a plain corner of the texture
+    m->uvs.push_back(0.02f);
   }
   for (uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) m->indices.push_back(base + i);
 }
@@ -56,6 +58,9 @@ void AddCylinder(ToolMesh* m, double z0, double z1, double r, int sides, const R
         m->positions.push_back(static_cast<float>(q[k]));
         m->normals.push_back(static_cast<float>(nc[k]));
       }
+      // Around, and along the whole cylinder (textures are clamped, not repeated).
+      m->uvs.push_back(static_cast<float>(s) / sides);
+      m->uvs.push_back(static_cast<float>(z == z0 ? 0.0 : 1.0));
     }
   }
   for (int s = 0; s < sides; ++s) {
@@ -70,6 +75,8 @@ void AddCylinder(ToolMesh* m, double z0, double z1, double r, int sides, const R
     m->positions.push_back(static_cast<float>(q[k]));
     m->normals.push_back(static_cast<float>(nz[k]));
   }
+  m->uvs.push_back(0.02f);
+  m->uvs.push_back(0.02f);
   for (int s = 0; s <= sides; ++s) {
     const double a = 2 * kPi * s / sides;
     const Eigen::Vector3d p = T * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z1);
@@ -77,6 +84,8 @@ void AddCylinder(ToolMesh* m, double z0, double z1, double r, int sides, const R
       m->positions.push_back(static_cast<float>(p[k]));
       m->normals.push_back(static_cast<float>(nz[k]));
     }
+    m->uvs.push_back(0.02f);
+    m->uvs.push_back(0.02f);
   }
   for (int s = 0; s < sides; ++s) {
     m->indices.push_back(centre);
@@ -86,12 +95,14 @@ void AddCylinder(ToolMesh* m, double z0, double z1, double r, int sides, const R
 }
 }  // namespace
 
-std::vector<ToolPlan> PlanTools(int count, int frames, double scale_m, Rng* rng) {
+std::vector<ToolPlan> PlanTools(int count, int frames, double scale_m, Rng* rng,
+                                const ToolStyle& style) {
   std::vector<ToolPlan> tools;
   for (int k = 0; k < count; ++k) {
     ToolPlan t;
-    // Staggered windows: tool k is in view for about 60 % of the sequence, shifted.
-    const double span = 0.6, start = count > 1 ? 0.08 + 0.3 * k / (count - 1) : 0.15;
+    // Staggered windows: tool k is in view for `span` of the sequence (60 % by default),
+    // shifted (a window past the end is cut there).
+    const double span = style.span, start = count > 1 ? 0.08 + 0.3 * k / (count - 1) : 0.15;
     t.enter_frame = static_cast<int>(std::round((start + rng->Uniform(-0.03, 0.03)) * frames));
     t.leave_frame =
         std::min(frames - 1,
@@ -102,7 +113,7 @@ std::vector<ToolPlan> PlanTools(int count, int frames, double scale_m, Rng* rng)
     t.depth_fraction = rng->Uniform(0.72, 0.85);
     t.entry_offset = rng->Uniform(-0.5, 0.5);
     t.phase = rng->Uniform(0, 2 * kPi);
-    t.radius_m = scale_m * rng->Uniform(0.9, 1.1);
+    t.radius_m = style.size * scale_m * rng->Uniform(0.9, 1.1);
     t.jaw_length_m = 4 * t.radius_m;
     tools.push_back(t);
   }
@@ -173,11 +184,34 @@ bool BuildToolMesh(const ToolPlan& plan, int frame, const Camera& cam, double su
   return true;
 }
 
-void DescribeTools(const std::vector<ToolPlan>& tools, YamlWriter* y) {
+cv::Mat ToolTexture(uint64_t seed) {
+  // 64 x 1024 (around x along the shaft, its tip end at the bottom): steel grey, dark bands,
+  // a few dark marks.
+  cv::Mat t(1024, 64, CV_8UC3, cv::Scalar(150, 152, 156));
+  Rng rng(seed * 7477 + 5);
+  for (int y = 0; y < t.rows; ++y) {
+    const bool band = (y / 8) % 4 == 0;
+    for (int x = 0; x < t.cols; ++x) {
+      const int g = band ? 40 : 150 + static_cast<int>(rng.Uniform(-12, 12));
+      t.at<cv::Vec3b>(y, x) = cv::Vec3b(g, g + 2, g + 6);
+    }
+  }
+  for (int k = 0; k < 96; ++k) {
+    const int x = rng.UniformInt(0, 60), y = rng.UniformInt(0, 1018);
+    for (int dy = 0; dy < 5; ++dy)
+      for (int dx = 0; dx < 3; ++dx) t.at<cv::Vec3b>(y + dy, x + dx) = cv::Vec3b(30, 30, 32);
+  }
+  return t;
+}
+
+void DescribeTools(const std::vector<ToolPlan>& tools, const ToolStyle& style, YamlWriter* y) {
   y->BeginMap("tools");
   y->Value("count", static_cast<int>(tools.size()));
   y->Value("model",
            "metallic shaft with a joint and two opening jaws; planned in the camera frame");
+  y->Value("size", style.size);
+  y->Value("span", style.span);
+  y->Value("textured", style.textured);
   if (!tools.empty()) {
     y->BeginList("items");
     static const char* kSides[] = {"left", "right", "bottom", "top"};

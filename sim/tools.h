@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "core/camera.h"
 #include "core/random.h"
 #include "core/rigid3.h"
@@ -24,12 +26,24 @@ struct ToolPlan {
   double jaw_length_m = 0.01;   // jaw length
 };
 
+// How the tools look and move (SceneOptions; recorded in sequence.yaml).
+struct ToolStyle {
+  double size = 1;        // shaft radius and jaws times the scene's typical size, [0.25, 5]
+  double span = 0.6;      // share of the sequence each tool is in view, [0.1, 0.95]
+  bool textured = false;  // dark bands and marks on the shaft (a tool trackers can lock onto)
+};
+
 // Plans `count` tools over `frames` frames, staggered in time; `scale_m` is a typical
 // shaft radius for the scene (2.5 mm inside the body, larger for the cloth).
-std::vector<ToolPlan> PlanTools(int count, int frames, double scale_m, Rng* rng);
+std::vector<ToolPlan> PlanTools(int count, int frames, double scale_m, Rng* rng,
+                                const ToolStyle& style = ToolStyle());
+
+// The shaft's texture when ToolStyle::textured: steel grey with dark bands and marks, seeded.
+cv::Mat ToolTexture(uint64_t seed);
 
 struct ToolMesh {
   std::vector<float> positions, normals;  // camera frame
+  std::vector<float> uvs;                 // per vertex, for a textured shaft
   std::vector<uint32_t> indices;
 };
 
@@ -38,6 +52,6 @@ struct ToolMesh {
 bool BuildToolMesh(const ToolPlan& plan, int frame, const Camera& camera, double surface_distance_m,
                    ToolMesh* shaft, ToolMesh* jaws);
 
-void DescribeTools(const std::vector<ToolPlan>& tools, YamlWriter* y);
+void DescribeTools(const std::vector<ToolPlan>& tools, const ToolStyle& style, YamlWriter* y);
 
 }  // namespace sdslam

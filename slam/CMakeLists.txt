@@ -1,6 +1,7 @@
 add_subdirectory(photometric)
 add_subdirectory(features)
 add_subdirectory(relocalization)
+add_subdirectory(masking)
 add_subdirectory(deformation)
 add_subdirectory(mapping)
 add_subdirectory(system)

@@ -60,8 +60,9 @@ add_executable(system_tests
   slam/system/mapping_job_test.cc
   slam/system/mapping_worker_test.cc
   slam/system/tracking_steps_test.cc
+  slam/masking/masks_test.cc
 )
-target_link_libraries(system_tests PRIVATE sdslam_system sdslam_eval sdslam_sim sdslam_test_util sdslam_flags)
+target_link_libraries(system_tests PRIVATE sdslam_system sdslam_masking sdslam_eval sdslam_sim sdslam_test_util sdslam_flags)
 gtest_discover_tests(system_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST)
 
 # End-to-end: generated sequences in a temporary folder, scored by the evaluator.

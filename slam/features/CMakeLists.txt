@@ -5,4 +5,4 @@ add_library(sdslam_features
   vocabulary.cc
 )
 target_include_directories(sdslam_features PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sdslam_features PUBLIC sdslam_core sdslam_io opencv_features2d opencv_imgproc PRIVATE sdslam_flags)
+target_link_libraries(sdslam_features PUBLIC sdslam_core opencv_features2d opencv_imgproc PRIVATE sdslam_flags)

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "core/check.h"
-#include "io/atomic_file.h"
 
 namespace sdslam {
 
@@ -296,12 +298,31 @@ Status Vocabulary::Save(const std::string& path) const {
     Put(&s, &is_word, 1);
     Put(&s, n.centre.data(), 32);
   }
-  return WriteFileAtomic(path, s);
+  // Written completely or not at all: to "<path>.tmp", renamed onto `path`. (slam/ does not
+  // use io/, so the few lines are here.)
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f.write(s.data(), static_cast<std::streamsize>(s.size()));
+    f.close();
+    if (!f) {
+      std::remove(tmp.c_str());
+      return Status::Error(path + ": cannot write");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return Status::Error(path + ": cannot rename " + tmp + " onto it");
+  }
+  return Status::Ok();
 }
 
 Status Vocabulary::Load(const std::string& path, Vocabulary* out) {
-  std::string s;
-  SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &s));
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return Status::Error(path + ": missing or unreadable");
+  std::stringstream buffer;
+  buffer << f.rdbuf();
+  const std::string s = buffer.str();
   auto bad = [&](const std::string& what) {
     return Status::Error(path + ": not an sdslam vocabulary (" + what + ")");
   };

@@ -39,7 +39,7 @@ TEST(Tools, PlansAreStaggeredAndTheToolsCrossTheView) {
   }
   EXPECT_FALSE(BuildToolMesh(p, p.leave_frame + 1, cam, 0.07, &shaft, &jaws));
   YamlWriter y;
-  DescribeTools(plans, &y);
+  DescribeTools(plans, ToolStyle(), &y);
   EXPECT_NE(y.str().find("enter_frame"), std::string::npos) << y.str();
 }
 

@@ -9,7 +9,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "io/atomic_file.h"
 #include "slam/features/orb_matcher.h"
 #include "slam/features/place_database.h"
 #include "slam/features/vocabulary.h"
@@ -144,8 +143,8 @@ TEST(Vocabulary, SavedAndLoadedGivesTheSameVectorsAndBadFilesAreNamed) {
   for (const auto& im : images) EXPECT_EQ(back.Transform(im), v.Transform(im));
 
   // Truncated, and not a vocabulary at all: errors that name the file.
-  std::string bytes;
-  ASSERT_TRUE(ReadFileToString(path, &bytes).ok());
+  const std::string bytes = testing::ReadAll(path);
+  ASSERT_FALSE(bytes.empty());
   const std::string cut = dir.path() + "/cut.bin";
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() - 7);
   Status bad = Vocabulary::Load(cut, &back);

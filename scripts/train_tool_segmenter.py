@@ -1,0 +1,219 @@
+#!/usr/bin/python3
+"""Trains the surgical-tool segmenter of `sdslam run --mask cnn` (paper III-D).
+
+A small U-Net (three levels, 8-16-32 channels) on frames rendered by `sdslam simulate` with
+tools (heart, organ, mandala, exploration; tool size, time in view and texture varied; seeds
+1000-1023), at 160 x 120, trained with Debian's python3-torch on the CPU and exported to ONNX
+(opset 11) for OpenCV's dnn module. Held out: other seeds (2000-2003) and a photograph printed
+on the surface (matplotlib's grace_hopper.jpg); the script prints the held-out IoU and writes
+it to model.yaml with the command that made it. Seeded: the same command gives the same model.
+
+  scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import cv2
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+W, H = 160, 120
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+PHOTO = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg"
+
+# (scene, level, tools, size, span, textured): each with several seeds.
+TRAIN = [
+    ("heart", -1, 2, 1.0, 0.9, False), ("heart", -1, 2, 2.0, 0.9, True),
+    ("heart", -1, 1, 3.0, 0.8, True), ("organ", -1, 2, 1.5, 0.9, False),
+    ("organ", -1, 2, 2.5, 0.9, True), ("mandala", 1, 2, 0.5, 0.9, False),
+    ("mandala", 3, 2, 0.8, 0.9, True), ("exploration", -1, 1, 2.0, 0.9, True),
+]
+HELD_OUT = [
+    ("heart", -1, 2, 1.8, 0.9, True, None), ("organ", -1, 2, 1.2, 0.9, False, None),
+    ("mandala", 2, 2, 0.6, 0.9, True, None), ("heart", -1, 2, 1.5, 0.9, True, PHOTO),
+]
+
+
+def simulate(sdslam, out, scene, level, tools, size, span, textured, seed, frames, texture=None):
+    cmd = [sdslam, "simulate", "--scene", scene, "--level", str(level), "--tools", str(tools),
+           "--tool-size", str(size), "--tool-span", str(span), "--seed", str(seed),
+           "--frames", str(frames), "--width", "320", "--height", "240", "--tracks", "10",
+           "--quiet", "--out", out]
+    if textured:
+        cmd.append("--tool-textured")
+    if texture:
+        cmd += ["--texture", texture]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
+def load(seq, every):
+    xs, ys = [], []
+    names = sorted(os.listdir(os.path.join(seq, "images")))
+    for i, n in enumerate(names):
+        if i % every:
+            continue
+        img = cv2.imread(os.path.join(seq, "images", n), cv2.IMREAD_COLOR)
+        mask = cv2.imread(os.path.join(seq, "groundtruth", "masks", n), cv2.IMREAD_GRAYSCALE)
+        img = cv2.resize(img, (W, H), interpolation=cv2.INTER_AREA)
+        mask = cv2.resize(mask, (W, H), interpolation=cv2.INTER_AREA)
+        xs.append(cv2.cvtColor(img, cv2.COLOR_BGR2RGB))
+        ys.append((mask > 127).astype(np.float32))
+    return xs, ys
+
+
+class UNet(nn.Module):
+    def __init__(self, c=(8, 16, 32)):
+        super().__init__()
+
+        def block(i, o):
+            return nn.Sequential(nn.Conv2d(i, o, 3, padding=1), nn.BatchNorm2d(o), nn.ReLU(),
+                                 nn.Conv2d(o, o, 3, padding=1), nn.BatchNorm2d(o), nn.ReLU())
+        self.e1, self.e2, self.e3 = block(3, c[0]), block(c[0], c[1]), block(c[1], c[2])
+        self.b = block(c[2], c[2])
+        self.d3, self.d2, self.d1 = block(2 * c[2], c[1]), block(2 * c[1], c[0]), block(2 * c[0], c[0])
+        self.out = nn.Conv2d(c[0], 1, 1)
+
+    def forward(self, x):
+        e1 = self.e1(x)
+        e2 = self.e2(F.max_pool2d(e1, 2))
+        e3 = self.e3(F.max_pool2d(e2, 2))
+        b = self.b(F.max_pool2d(e3, 2))
+        d3 = self.d3(torch.cat([F.interpolate(b, scale_factor=2.0, mode="nearest"), e3], 1))
+        d2 = self.d2(torch.cat([F.interpolate(d3, scale_factor=2.0, mode="nearest"), e2], 1))
+        d1 = self.d1(torch.cat([F.interpolate(d2, scale_factor=2.0, mode="nearest"), e1], 1))
+        return self.out(d1)
+
+
+def to_tensor(xs):
+    return torch.from_numpy(np.stack(xs).astype(np.float32) / 255.0).permute(0, 3, 1, 2)
+
+
+def augment(x, y, g):
+    # Flips, brightness / contrast / colour jitter: the segmenter must not learn one palette.
+    if torch.rand(1, generator=g) < 0.5:
+        x, y = x.flip(3), y.flip(3)
+    if torch.rand(1, generator=g) < 0.5:
+        x, y = x.flip(2), y.flip(2)
+    n = x.shape[0]
+    gain = 0.6 + 0.8 * torch.rand(n, 1, 1, 1, generator=g)
+    bias = 0.2 * (torch.rand(n, 1, 1, 1, generator=g) - 0.5)
+    colour = 1 + 0.3 * (torch.rand(n, 3, 1, 1, generator=g) - 0.5)
+    return (x * gain * colour + bias).clamp(0, 1), y
+
+
+def iou(logits, y):
+    p = logits > 0
+    t = y > 0.5
+    inter = (p & t).sum().item()
+    union = (p | t).sum().item()
+    return inter / union if union else 1.0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--sdslam", default=os.path.join(ROOT, "build", "bin", "sdslam"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "assets", "models", "tool_segmenter"))
+    ap.add_argument("--frames", type=int, default=60, help="frames per training sequence")
+    ap.add_argument("--seeds", type=int, default=3, help="seeds per training configuration")
+    ap.add_argument("--epochs", type=int, default=40)
+    ap.add_argument("--seed", type=int, default=1)
+    a = ap.parse_args()
+    torch.manual_seed(a.seed)
+    torch.set_num_threads(max(1, os.cpu_count() or 1))
+    g = torch.Generator().manual_seed(a.seed)
+    t0 = time.time()
+    work = tempfile.mkdtemp(prefix="sdslam-segmenter.")
+    try:
+        xs, ys, hx, hy = [], [], [], []
+        k = 0
+        for (scene, level, tools, size, span, tex) in TRAIN:
+            for s in range(a.seeds):
+                seq = os.path.join(work, "train%d" % k)
+                simulate(a.sdslam, seq, scene, level, tools, size, span, tex, 1000 + k, a.frames)
+                x, y = load(seq, 2)
+                xs += x
+                ys += y
+                shutil.rmtree(seq)
+                k += 1
+                print("train_tool_segmenter: %d training frames (%s, seed %d)" %
+                      (len(xs), scene, 999 + k), flush=True)
+        for j, (scene, level, tools, size, span, tex, texture) in enumerate(HELD_OUT):
+            seq = os.path.join(work, "held%d" % j)
+            simulate(a.sdslam, seq, scene, level, tools, size, span, tex, 2000 + j, 40, texture)
+            x, y = load(seq, 2)
+            hx += x
+            hy += y
+        X, Y = to_tensor(xs), torch.from_numpy(np.stack(ys))[:, None]
+        HX, HY = to_tensor(hx), torch.from_numpy(np.stack(hy))[:, None]
+        net = UNet()
+        params = sum(p.numel() for p in net.parameters())
+        opt = torch.optim.Adam(net.parameters(), lr=3e-3)
+        sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, a.epochs)
+        pos = Y.mean().item()
+        pos_weight = torch.tensor([(1 - pos) / max(pos, 1e-3)]).clamp(max=10)
+        for epoch in range(a.epochs):
+            net.train()
+            perm = torch.randperm(X.shape[0], generator=g)
+            total = 0.0
+            for i in range(0, X.shape[0], 16):
+                idx = perm[i:i + 16]
+                x, y = augment(X[idx], Y[idx], g)
+                logits = net(x)
+                p = torch.sigmoid(logits)
+                dice = 1 - (2 * (p * y).sum() + 1) / (p.sum() + y.sum() + 1)
+                loss = F.binary_cross_entropy_with_logits(logits, y, pos_weight=pos_weight) + dice
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+                total += loss.item() * len(idx)
+            sched.step()
+            net.eval()
+            with torch.no_grad():
+                held = iou(net(HX), HY)
+            print("train_tool_segmenter: epoch %d/%d, loss %.4f, held-out IoU %.3f" %
+                  (epoch + 1, a.epochs, total / X.shape[0], held), flush=True)
+        net.eval()
+        with torch.no_grad():
+            per = []
+            n = 0
+            for j in range(len(HELD_OUT)):
+                m = len(hx) // len(HELD_OUT)
+                per.append(iou(net(HX[n:n + m]), HY[n:n + m]))
+                n += m
+            held = iou(net(HX), HY)
+        os.makedirs(a.out, exist_ok=True)
+        tmp = os.path.join(a.out, "model.onnx.tmp")
+        torch.onnx.export(net, torch.zeros(1, 3, H, W), tmp, opset_version=11,
+                          input_names=["image"], output_names=["logits"])
+        os.replace(tmp, os.path.join(a.out, "model.onnx"))
+        with open(os.path.join(a.out, "model.yaml.tmp"), "w") as f:
+            f.write("# sdslam tool segmenter\n")
+            f.write("command: \"%s\"\n" % " ".join(sys.argv))
+            f.write("input_width: %d\ninput_height: %d\n" % (W, H))
+            f.write("input: RGB in [0, 1], 1 x 3 x H x W; output: tool logits 1 x 1 x H x W\n")
+            f.write("architecture: U-Net, 3 levels, 8-16-32 channels, %d parameters\n" % params)
+            f.write("training_frames: %d\nepochs: %d\nseed: %d\n" % (len(xs), a.epochs, a.seed))
+            f.write("held_out_iou: %.4f\n" % held)
+            f.write("held_out_iou_per_sequence:\n")
+            for (cfg, v) in zip(HELD_OUT, per):
+                f.write("  - {scene: %s, tool_size: %s, textured: %s, texture: %s, iou: %.4f}\n" %
+                        (cfg[0], cfg[3], "true" if cfg[5] else "false",
+                         "photograph" if cfg[6] else "procedural", v))
+            f.write("seconds: %.0f\n" % (time.time() - t0))
+        os.replace(os.path.join(a.out, "model.yaml.tmp"), os.path.join(a.out, "model.yaml"))
+        print("train_tool_segmenter: %d parameters, held-out IoU %.3f (%s), %.0f s; wrote %s" %
+              (params, held, ", ".join("%.3f" % v for v in per), time.time() - t0, a.out))
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()

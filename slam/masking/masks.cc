@@ -1,0 +1,186 @@
+#include "slam/masking/masks.h"
+
+#include <fstream>
+
+#include <yaml-cpp/yaml.h>
+#include <opencv2/imgproc.hpp>
+
+#include "core/check.h"
+
+namespace sdslam {
+
+namespace {
+
+cv::Mat Gray(const cv::Mat& img) {
+  if (img.channels() == 1) return img;
+  cv::Mat g;
+  cv::cvtColor(img, g, img.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+cv::Mat Bgr(const cv::Mat& img) {
+  if (img.channels() == 3) return img;
+  cv::Mat c;
+  cv::cvtColor(img, c, img.channels() == 4 ? cv::COLOR_BGRA2BGR : cv::COLOR_GRAY2BGR);
+  return c;
+}
+
+Status CheckImage(const cv::Mat& img, const std::string& who) {
+  if (img.empty() || img.depth() != CV_8U ||
+      (img.channels() != 1 && img.channels() != 3 && img.channels() != 4))
+    return Status::Error(who + ": expected an 8-bit grey, BGR or BGRA image");
+  return Status::Ok();
+}
+
+class BorderFilter : public MaskProvider {
+ public:
+  explicit BorderFilter(const BorderFilterOptions& o) : o_(o) {}
+  std::string name() const override { return "border"; }
+  Status Compute(const cv::Mat& img, cv::Mat* mask) override {
+    SDSLAM_RETURN_IF_ERROR(CheckImage(img, name()));
+    *mask = cv::Mat(img.size(), CV_8UC1, cv::Scalar(255));
+    const int x0 = std::min(o_.left, img.cols), x1 = std::max(x0, img.cols - o_.right);
+    const int y0 = std::min(o_.top, img.rows), y1 = std::max(y0, img.rows - o_.bottom);
+    (*mask)(cv::Rect(x0, y0, x1 - x0, y1 - y0)).setTo(0);
+    if (o_.dark_threshold > 0) {
+      cv::Mat dark;
+      cv::compare(Gray(img), o_.dark_threshold, dark, cv::CMP_LT);
+      *mask |= dark;
+    }
+    return Status::Ok();
+  }
+
+ private:
+  BorderFilterOptions o_;
+};
+
+class BrightFilter : public MaskProvider {
+ public:
+  explicit BrightFilter(const BrightFilterOptions& o) : o_(o) {}
+  std::string name() const override { return "bright"; }
+  Status Compute(const cv::Mat& img, cv::Mat* mask) override {
+    SDSLAM_RETURN_IF_ERROR(CheckImage(img, name()));
+    cv::compare(Gray(img), o_.threshold, *mask, cv::CMP_GE);
+    return Status::Ok();
+  }
+
+ private:
+  BrightFilterOptions o_;
+};
+
+class CnnMask : public MaskProvider {
+ public:
+  CnnMask(ToolSegmenter s, const CnnMaskOptions& o) : s_(std::move(s)), o_(o) {}
+  std::string name() const override { return "cnn"; }
+  Status Compute(const cv::Mat& img, cv::Mat* mask) override {
+    SDSLAM_RETURN_IF_ERROR(CheckImage(img, name()));
+    const cv::Mat p = ToolProbability(&s_, img);
+    cv::compare(p, o_.threshold, *mask, cv::CMP_GT);
+    return Status::Ok();
+  }
+
+ private:
+  ToolSegmenter s_;
+  CnnMaskOptions o_;
+};
+
+}  // namespace
+
+bool BorderFilterOptions::Check(std::string* why) const {
+  return CheckOption(top >= 0 && bottom >= 0 && left >= 0 && right >= 0,
+                     "top, bottom, left and right must be >= 0", why) &&
+         CheckOption(dark_threshold >= 0 && dark_threshold <= 255,
+                     "dark_threshold must be in [0, 255]", why);
+}
+
+bool BrightFilterOptions::Check(std::string* why) const {
+  return CheckOption(threshold >= 1 && threshold <= 255, "threshold must be in [1, 255]", why);
+}
+
+bool CnnMaskOptions::Check(std::string* why) const {
+  return CheckOption(threshold > 0 && threshold < 1, "threshold must be in (0, 1)", why);
+}
+
+std::unique_ptr<MaskProvider> MakeBorderFilter(const BorderFilterOptions& o) {
+  return std::make_unique<BorderFilter>(o);
+}
+
+std::unique_ptr<MaskProvider> MakeBrightFilter(const BrightFilterOptions& o) {
+  return std::make_unique<BrightFilter>(o);
+}
+
+std::unique_ptr<MaskProvider> MakeCnnMask(ToolSegmenter segmenter, const CnnMaskOptions& o) {
+  return std::make_unique<CnnMask>(std::move(segmenter), o);
+}
+
+Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out) {
+  const std::string yaml = dir + "/model.yaml", onnx = dir + "/model.onnx";
+  ToolSegmenter s;
+  s.path = onnx;
+  try {
+    const YAML::Node y = YAML::LoadFile(yaml);
+    if (!y["input_width"] || !y["input_height"])
+      return Status::Error(yaml + ": needs input_width and input_height");
+    s.input_width = y["input_width"].as<int>();
+    s.input_height = y["input_height"].as<int>();
+  } catch (const YAML::Exception& e) {
+    return Status::Error(yaml + ": " + e.what());
+  }
+  if (s.input_width < 8 || s.input_height < 8 || s.input_width > 4096 || s.input_height > 4096)
+    return Status::Error(yaml + ": input size out of range 8..4096");
+  if (!std::ifstream(onnx).good()) return Status::Error(onnx + ": missing or unreadable");
+  try {
+    s.net = cv::dnn::readNetFromONNX(onnx);
+  } catch (const cv::Exception& e) {
+    return Status::Error(onnx + ": not a model OpenCV's dnn reads (" + e.err + ")");
+  }
+  if (s.net.empty()) return Status::Error(onnx + ": empty network");
+  s.net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  s.net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  // One forward pass on a blank input: a model of the wrong shape fails here, not mid-run.
+  try {
+    const cv::Mat blank(s.input_height, s.input_width, CV_8UC3, cv::Scalar(0, 0, 0));
+    const cv::Mat p = ToolProbability(&s, blank);
+    if (p.size() != blank.size()) return Status::Error(onnx + ": unexpected output shape");
+  } catch (const cv::Exception& e) {
+    return Status::Error(onnx + ": the network does not run on a " + std::to_string(s.input_width) +
+                         "x" + std::to_string(s.input_height) + " RGB input (" + e.err + ")");
+  }
+  *out = std::move(s);
+  return Status::Ok();
+}
+
+cv::Mat ToolProbability(ToolSegmenter* s, const cv::Mat& img) {
+  // RGB in [0, 1], the training script's input.
+  const cv::Mat blob =
+      cv::dnn::blobFromImage(Bgr(img), 1.0 / 255, cv::Size(s->input_width, s->input_height),
+                             cv::Scalar(), true, false, CV_32F);
+  s->net.setInput(blob);
+  const cv::Mat out = s->net.forward();  // 1 x 1 x H x W logits
+  if (out.dims != 4 || out.size[0] != 1 || out.size[1] != 1 || out.size[2] != s->input_height ||
+      out.size[3] != s->input_width)
+    CV_Error(cv::Error::StsBadSize, "the network's output must be 1 x 1 x H x W");
+  cv::Mat logits(s->input_height, s->input_width, CV_32F, const_cast<float*>(out.ptr<float>()));
+  cv::Mat prob;
+  cv::exp(-logits, prob);
+  prob = 1.0 / (1.0 + prob);
+  cv::Mat up;
+  cv::resize(prob, up, img.size(), 0, 0, cv::INTER_LINEAR);
+  return up;
+}
+
+Status CombinedMask(const std::vector<std::unique_ptr<MaskProvider>>& providers, const cv::Mat& bgr,
+                    cv::Mat* mask) {
+  *mask = cv::Mat();
+  for (const auto& p : providers) {
+    cv::Mat m;
+    SDSLAM_RETURN_IF_ERROR(p->Compute(bgr, &m));
+    if (mask->empty())
+      *mask = m;
+    else
+      *mask |= m;
+  }
+  return Status::Ok();
+}
+
+}  // namespace sdslam

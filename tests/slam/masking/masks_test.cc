@@ -1,0 +1,120 @@
+// The mask providers on images whose answer is known: the border band and dark pixels, the
+// bright filter's threshold, their union, bad input; and the CNN provider run through OpenCV's
+// dnn on the shipped segmenter (a drawn tool found, a tool-free texture left alone).
+#include "slam/masking/masks.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "io/sequence.h"
+#include "sim/synthesize.h"
+#include "tests/test_util.h"
+
+namespace sdslam {
+namespace {
+
+TEST(BorderFilter, MasksTheBandAndTheDarkPixels) {
+  BorderFilterOptions o;
+  o.top = 2;
+  o.bottom = 3;
+  o.left = 4;
+  o.right = 5;
+  cv::Mat img(20, 30, CV_8UC3, cv::Scalar(100, 100, 100));
+  img.at<cv::Vec3b>(10, 10) = cv::Vec3b(5, 5, 5);
+  cv::Mat m;
+  ASSERT_TRUE(MakeBorderFilter(o)->Compute(img, &m).ok());
+  ASSERT_EQ(m.type(), CV_8UC1);
+  EXPECT_EQ(cv::countNonZero(m), 20 * 30 - (20 - 5) * (30 - 9));
+  EXPECT_EQ(m.at<uint8_t>(1, 15), 255);
+  EXPECT_EQ(m.at<uint8_t>(2, 15), 0);
+  EXPECT_EQ(m.at<uint8_t>(16, 15), 0);
+  EXPECT_EQ(m.at<uint8_t>(17, 15), 255);
+  EXPECT_EQ(m.at<uint8_t>(10, 3), 255);
+  EXPECT_EQ(m.at<uint8_t>(10, 25), 255);
+  EXPECT_EQ(m.at<uint8_t>(10, 24), 0);
+  EXPECT_EQ(m.at<uint8_t>(10, 10), 0) << "dark pixels only with dark_threshold";
+  o.dark_threshold = 10;
+  ASSERT_TRUE(MakeBorderFilter(o)->Compute(img, &m).ok());
+  EXPECT_EQ(m.at<uint8_t>(10, 10), 255);
+  // Bands wider than the image: all masked, no crash.
+  o.left = o.right = 100;
+  ASSERT_TRUE(MakeBorderFilter(o)->Compute(img, &m).ok());
+  EXPECT_EQ(cv::countNonZero(m), 600);
+}
+
+TEST(BrightFilter, MasksPixelsAtOrAboveTheThresholdAndUnionsWithOthers) {
+  cv::Mat img(10, 10, CV_8UC1, cv::Scalar(100));
+  img.at<uint8_t>(3, 3) = 240;
+  img.at<uint8_t>(4, 4) = 239;
+  std::vector<std::unique_ptr<MaskProvider>> p;
+  p.push_back(MakeBrightFilter(BrightFilterOptions()));
+  cv::Mat m;
+  ASSERT_TRUE(CombinedMask(p, img, &m).ok());
+  EXPECT_EQ(cv::countNonZero(m), 1);
+  EXPECT_EQ(m.at<uint8_t>(3, 3), 255);
+  BorderFilterOptions b;
+  b.top = 1;
+  p.push_back(MakeBorderFilter(b));
+  ASSERT_TRUE(CombinedMask(p, img, &m).ok());
+  EXPECT_EQ(cv::countNonZero(m), 11);
+  EXPECT_TRUE(CombinedMask({}, img, &m).ok());
+  EXPECT_TRUE(m.empty());
+  EXPECT_FALSE(p[0]->Compute(cv::Mat(), &m).ok());
+  EXPECT_FALSE(p[0]->Compute(cv::Mat(4, 4, CV_32FC1), &m).ok());
+  BrightFilterOptions bad;
+  bad.threshold = 0;
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("threshold"), std::string::npos);
+}
+
+// The shipped segmenter through OpenCV's dnn on frames rendered with seeds it was not trained
+// on: the tools found (pixel IoU against the exact masks), a tool-free sequence left alone.
+TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
+  ToolSegmenter s;
+  const Status st =
+      LoadToolSegmenter(std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter", &s);
+  ASSERT_TRUE(st.ok()) << st.message();
+  auto render = [](int tools, uint64_t seed) {
+    SceneOptions o;
+    o.scene = "heart";
+    o.frames = 24;
+    o.width = 320;
+    o.height = 240;
+    o.seed = seed;
+    o.tools = tools;
+    o.tool_style.size = 1.6;
+    o.tool_style.span = 0.9;
+    o.tool_style.textured = true;
+    o.num_tracks = 10;
+    MemorySequence seq;
+    EXPECT_TRUE(SynthesizeSequence(o, &seq, nullptr, nullptr).ok());
+    return seq;
+  };
+  const MemorySequence with = render(2, 3001), without = render(0, 3002);
+  long tp = 0, u = 0, masked = 0, pixels = 0;
+  for (const FrameSample& f : with.frames) {
+    const cv::Mat p = ToolProbability(&s, f.image) > 0.5, t = f.mask > 0;
+    tp += cv::countNonZero(p & t);
+    u += cv::countNonZero(p | t);
+  }
+  for (const FrameSample& f : without.frames) {
+    masked += cv::countNonZero(ToolProbability(&s, f.image) > 0.5);
+    pixels += static_cast<long>(f.image.total());
+  }
+  ASSERT_GT(u, 0);
+  std::printf("  held-out heart: IoU %.3f; tool-free frames: %.4f masked\n",
+              static_cast<double>(tp) / u, static_cast<double>(masked) / pixels);
+  EXPECT_GT(static_cast<double>(tp) / u, 0.8);
+  EXPECT_LT(static_cast<double>(masked) / pixels, 0.01);
+  // Bad model folders are named.
+  ToolSegmenter bad;
+  testing::TempDir dir;
+  const Status b = LoadToolSegmenter(dir.path(), &bad);
+  EXPECT_FALSE(b.ok());
+  EXPECT_NE(b.message().find("model.yaml"), std::string::npos) << b.message();
+}
+
+}  // namespace
+}  // namespace sdslam
