@@ -586,6 +586,7 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
     Stat rmse, drift, tracked, ate, ms;
     // Sequences with a lost stretch (docs/metrics.md).
     Stat recovered, tracked_after, before, after, relocalised, new_maps;
+    Stat tool_points;  // tool_point_fraction
   };
   std::vector<Group> groups;
   auto group_of = [&](const nlohmann::ordered_json& r) -> Group& {
@@ -615,6 +616,7 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
     add(&g.tracked, "tracked_fraction");
     add(&g.ate, "ate_rmse_mm");
     add(&g.ms, "ms_per_frame_median");
+    add(&g.tool_points, "tool_point_fraction");
     add(&g.recovered, "recovered_after_frames");
     add(&g.tracked_after, "tracked_fraction_after_return");
     add(&g.before, "rmse_mm_before_loss");
@@ -698,6 +700,24 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
         "rmse_mm before | rmse_mm after | after / before | relocalised | new maps |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n" +
         loss;
+  // Where the sequences have tools: the share of the points used that lay on them.
+  std::string tools;
+  bool any_tool = false;
+  for (const Group& g : groups)
+    for (double v : g.tool_points.v) any_tool = any_tool || v > 0;
+  if (any_tool)
+    for (const Group& g : groups)
+      tools += "| " + g.scene + " | " + LevelText(g.level) + " | " + g.variant + " | " + g.mode +
+               " | " + g.rmse.Text("%.2f") + " | " + g.tool_points.Text("%.4f") + " | " +
+               g.tracked.Text("%.3f") + " |\n";
+  if (!tools.empty())
+    md +=
+        "\n## Points on tools\n\n"
+        "`tool_point_fraction`: the share of the points a run used that lay on tool pixels of "
+        "the ground-truth masks (never scored by rmse_mm).\n\n"
+        "| scene | level | variant | mode | rmse_mm | tool_point_fraction | tracked_fraction |\n"
+        "|---|---|---|---|---|---|---|\n" +
+        tools;
   std::string failures;
   for (const auto& r : rows)
     if (r.value("status", "") != "ok")

@@ -123,32 +123,50 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "assets", "models", "tool_segmenter"))
     ap.add_argument("--frames", type=int, default=60, help="frames per training sequence")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per training configuration")
-    ap.add_argument("--epochs", type=int, default=40)
+    ap.add_argument("--epochs", type=int, default=15)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--cache", default="",
+                    help="keep the rendered training frames here (reused when present)")
     a = ap.parse_args()
     torch.manual_seed(a.seed)
     torch.set_num_threads(max(1, os.cpu_count() or 1))
     g = torch.Generator().manual_seed(a.seed)
     t0 = time.time()
     work = tempfile.mkdtemp(prefix="sdslam-segmenter.")
+
+    def frames_of(name, make):
+        # Rendered once; with --cache kept as <name>.npz for the next run.
+        path = os.path.join(a.cache, name + ".npz") if a.cache else ""
+        if path and os.path.exists(path):
+            d = np.load(path)
+            return list(d["x"]), list(d["y"])
+        seq = os.path.join(work, name)
+        make(seq)
+        x, y = load(seq, 2)
+        shutil.rmtree(seq)
+        if path:
+            os.makedirs(a.cache, exist_ok=True)
+            np.savez_compressed(path, x=np.stack(x), y=np.stack(y))
+        return x, y
+
     try:
         xs, ys, hx, hy = [], [], [], []
         k = 0
         for (scene, level, tools, size, span, tex) in TRAIN:
             for s in range(a.seeds):
-                seq = os.path.join(work, "train%d" % k)
-                simulate(a.sdslam, seq, scene, level, tools, size, span, tex, 1000 + k, a.frames)
-                x, y = load(seq, 2)
+                seed = 1000 + k
+                x, y = frames_of("train_%s_%d_%d" % (scene, seed, a.frames),
+                                 lambda seq: simulate(a.sdslam, seq, scene, level, tools, size,
+                                                      span, tex, seed, a.frames))
                 xs += x
                 ys += y
-                shutil.rmtree(seq)
                 k += 1
                 print("train_tool_segmenter: %d training frames (%s, seed %d)" %
-                      (len(xs), scene, 999 + k), flush=True)
+                      (len(xs), scene, seed), flush=True)
         for j, (scene, level, tools, size, span, tex, texture) in enumerate(HELD_OUT):
-            seq = os.path.join(work, "held%d" % j)
-            simulate(a.sdslam, seq, scene, level, tools, size, span, tex, 2000 + j, 40, texture)
-            x, y = load(seq, 2)
+            x, y = frames_of("held_%s_%d" % (scene, 2000 + j),
+                             lambda seq: simulate(a.sdslam, seq, scene, level, tools, size, span,
+                                                  tex, 2000 + j, 40, texture))
             hx += x
             hy += y
         X, Y = to_tensor(xs), torch.from_numpy(np.stack(ys))[:, None]

@@ -262,6 +262,106 @@ TEST_F(EvaluateTest, TrackedFractionCountsFromInitialisation) {
   EXPECT_DOUBLE_EQ(r.tracked_fraction, 24.0 / 25.0);
 }
 
+// A sequence with no lost stretch has none of those metrics (null), and no point on a tool.
+TEST_F(EvaluateTest, NoLostStretchNoToolGiveNullAndZero) {
+  EvaluationResult r;
+  const RunData run = MakeRun(0, 0);
+  ASSERT_TRUE(EvaluateRun(seq_, run, EvaluateOptions(), &r).ok());
+  const nlohmann::json j = nlohmann::json::parse(FormatMetricsJson(r, EvaluateOptions(), "r", "s"));
+  for (const char* k : {"lost_frame_begin", "recovered_after_frames",
+                        "tracked_fraction_after_return", "rmse_mm_before_loss"})
+    EXPECT_TRUE(j[k].is_null()) << k;
+  EXPECT_EQ(j["points_total"], static_cast<long>(run.points.size()));
+  EXPECT_EQ(j["tool_point_fraction"], 0.0);
+}
+
+// The exploration scene's lost stretch: how the run came back after it, from its states and
+// its points; and points on tools counted from the exact masks.
+TEST(EvaluateLoss, RecoveryAfterTheLostStretchAndPointsOnTools) {
+  TempDir dir;
+  SceneOptions o;
+  o.scene = "exploration";
+  o.frames = 60;
+  o.width = 160;
+  o.height = 120;
+  o.tools = 1;
+  o.tool_style.size = 3;
+  o.tool_style.span = 0.9;
+  FolderSequenceWriter w(dir / "seq");
+  ASSERT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
+  SequenceReader seq;
+  ASSERT_TRUE(seq.Open(dir / "seq").ok());
+  std::vector<TrackRow> tracks;
+  std::vector<StampedPose> poses;
+  ASSERT_TRUE(seq.LoadTracks(&tracks).ok());
+  ASSERT_TRUE(seq.LoadPoses(&poses).ok());
+  const std::string yaml = testing::ReadAll(dir / "seq/sequence.yaml");
+  int begin = 0, end = 0;
+  const size_t at = yaml.find("lost_frames: [");
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(std::sscanf(yaml.c_str() + at, "lost_frames: [%d, %d]", &begin, &end), 2);
+  ASSERT_LT(end + 3, o.frames);
+  // LOST over the stretch and 2 frames after it, RELOCALIZED at end + 2, OK after; exact
+  // points before, points with millimetres of error after; a point at every 8th
+  // pixel of every frame too, which counts against the tool masks.
+  RunData run;
+  run.dir = dir / "run";
+  for (int t = 0; t < o.frames; ++t) {
+    RunFrameRow f;
+    f.frame = t;
+    f.timestamp = seq.times()[t];
+    f.state = t >= begin && t < end + 2 ? TrackingState::kLost
+              : t == end + 2            ? TrackingState::kRelocalized
+                                        : TrackingState::kOk;
+    run.frames.push_back(f);
+  }
+  long on_tools = 0, total = 0;
+  for (const TrackRow& r : tracks) {
+    if (!r.visible || (r.frame >= begin && r.frame < end + 2)) continue;
+    Eigen::Vector3d q = poses[r.frame].world_from_cam.Inverse() * r.p_in_world;
+    const double k = static_cast<double>(r.track_id);
+    if (r.frame >= end)  // about 3 mm of error per coordinate after the return
+      q += 0.003 * Eigen::Vector3d(std::sin(k), std::cos(1.3 * k), std::sin(0.7 * k + 1));
+    run.points.push_back({r.frame, r.track_id, r.uv, q});
+  }
+  for (int t = 0; t < o.frames; ++t) {
+    cv::Mat mask;
+    ASSERT_TRUE(seq.LoadMask(t, &mask).ok());
+    for (int y = 4; y < o.height; y += 8)
+      for (int x = 4; x < o.width; x += 8) {
+        run.points.push_back(
+            {t, 100000 + y * o.width + x, Eigen::Vector2d(x, y), Eigen::Vector3d(NAN, NAN, NAN)});
+        on_tools += mask.at<uint8_t>(y, x) != 0;
+      }
+  }
+  for (const RunPointRow& p : run.points) {
+    ++total;
+    if (p.point_id < 100000) {
+      cv::Mat mask;
+      ASSERT_TRUE(seq.LoadMask(p.frame, &mask).ok());
+      const int x = static_cast<int>(std::lround(p.uv.x())),
+                y = static_cast<int>(std::lround(p.uv.y()));
+      if (x >= 0 && y >= 0 && x < o.width && y < o.height) on_tools += mask.at<uint8_t>(y, x) != 0;
+    }
+  }
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(seq, run, EvaluateOptions(), &r).ok());
+  ASSERT_TRUE(r.lost_frames.has_value());
+  EXPECT_EQ(r.lost_frames->first, begin);
+  EXPECT_EQ(r.lost_frames->second, end);
+  ASSERT_TRUE(r.recovered_after_frames.has_value());
+  EXPECT_EQ(*r.recovered_after_frames, 2);
+  EXPECT_EQ(r.recovered_state, "RELOCALIZED");
+  EXPECT_DOUBLE_EQ(*r.tracked_fraction_after_return,
+                   static_cast<double>(o.frames - end - 2) / (o.frames - end));
+  ASSERT_TRUE(r.rmse_mm_before_loss && r.rmse_mm_after_return);
+  EXPECT_LT(*r.rmse_mm_before_loss, 0.05);
+  EXPECT_GT(*r.rmse_mm_after_return, 1.0) << "the depth error after the return";
+  EXPECT_EQ(r.points_total, total);
+  EXPECT_EQ(r.points_on_tools, on_tools);
+  EXPECT_GT(on_tools, 0) << "a large tool is in view";
+}
+
 TEST_F(EvaluateTest, ErrorsNameTheProblem) {
   EvaluationResult r;
   RunData run = MakeRun(0, 0);
