@@ -252,7 +252,7 @@ int RunCommand(int argc, char** argv) {
     return ReportError("run", cl.Explain(mst.message(), "input."), 2);
   if (masking.gt) in.gt_masks = true;
   if (in.gt_masks && in.sequence.empty())
-    return ReportError("run", "--gt-masks (--mask gt) needs --sequence", 2);
+    return ReportError("run", "--gt-masks needs --sequence (so does --mask gt)", 2);
   if (in.frames < 0) return ReportError("run", "frames must be >= 0 (--frames)", 2);
   std::string why;
   if (!o.Check(&why)) return ReportError("run", cl.Explain(why, "system."), 2);

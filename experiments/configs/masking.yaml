@@ -1,6 +1,6 @@
 # Masking (paper III-D) where it matters: the heart with two large, textured, specular tools
 # crossing much of the view for most of the sequence (--tool-size 1.8 --tool-span 0.9
-# --tool-textured). The SD mode without a mask, with the ground-truth masks and with the CNN
+# --tool-textured). Both modes without a mask, with the ground-truth masks and with the CNN
 # tool segmenter's (assets/models/tool_segmenter); the table's tool_point_fraction says how
 # many of the points used lay on the tools.
 name: masking
@@ -9,7 +9,7 @@ frames: 200
 width: 640
 height: 480
 scenes: [heart]
-modes: [sd]
+modes: [sd, defslam]
 seeds: [1, 2, 3]
 simulate:
   tools: 2
