@@ -558,12 +558,8 @@ struct System::Impl {
     bool ok = ok1;
     if ((static_cast<int>(found.size()) >= o.step2.min_refine_found || !ok1) &&
         static_cast<int>(obs.size()) >= min_inliers) {
-      SftOptions refine = o.sft;
-      if (ok1) {  // from step 1's solution; when step 1 failed, the full rounds from the previous
-                  // frame
-        refine.outlier_thresholds_px = o.step2.refine_thresholds_px;
-        refine.iterations_per_round = o.step2.refine_iterations;
-      }
+      // From step 1's solution; when step 1 failed, the full rounds from the previous frame.
+      const SftOptions refine = ok1 ? RefineOptions() : o.sft;
       const SftSummary s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, previous,
                                          refine, &T2, &X2, &inlier);
       ok = s.ok && s.inliers >= min_inliers;
@@ -589,8 +585,14 @@ struct System::Impl {
     map.set_nodes(std::move(X2));
     out->state = TrackingState::kOk;
     out->has_pose = true;
-    const int n_in = KeepInliers(obs, inlier);
-    out->n_inliers = n_in;
+    AcceptObservations(obs, inlier, search, out);
+  }
+
+  // A frame with a new estimate (pose and nodes set): its inliers become the tracked points,
+  // the local-map fractions, the support of new points, the output points.
+  void AcceptObservations(const std::vector<SftObservation>& obs, const std::vector<bool>& inlier,
+                          const LocalMapSearch& search, FrameResult* out) {
+    out->n_inliers = KeepInliers(obs, inlier);
     // Over the local map (docs/metrics.md): its points matched in this frame, and kept.
     int matched_local = 0, inliers_local = 0;
     for (size_t i = 0; i < obs.size(); ++i)
@@ -607,6 +609,14 @@ struct System::Impl {
     support = SupportedNodes(map.tmpl(), faces, o.join.support_rings);
     EmitPoints(obs, inlier, out);
     NoteTracked(*out);
+  }
+
+  // Step 2's optimisation rounds, from step 1's solution.
+  SftOptions RefineOptions() const {
+    SftOptions refine = o.sft;
+    refine.outlier_thresholds_px = o.step2.refine_thresholds_px;
+    refine.iterations_per_round = o.step2.refine_iterations;
+    return refine;
   }
 
   // LOST: place recognition over the keyframes, PnP on a candidate's map points, the deformable
@@ -703,13 +713,10 @@ struct System::Impl {
         obs.push_back({map.embedding().slot(id), uv});
         feature_of.push_back(-1);
       }
-      SftOptions refine = o.sft;
-      refine.outlier_thresholds_px = o.step2.refine_thresholds_px;
-      refine.iterations_per_round = o.step2.refine_iterations;
       Rigid3d T2 = T1;
       MatrixX3d X2 = X1;
-      s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, T1, refine, &T2, &X2,
-                        &inlier);
+      s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, T1, RefineOptions(), &T2,
+                        &X2, &inlier);
       if (!s.ok || s.inliers < ro.min_inliers) {
         for (MapPoint& p : map.points()) p.tracked = false;
         map.ActivateTemplate(before);
@@ -720,7 +727,12 @@ struct System::Impl {
       }
       cam_from_world = T2;
       map.set_nodes(std::move(X2));
-      const int n_in = KeepInliers(obs, inlier);
+      out->state = TrackingState::kRelocalized;
+      out->has_pose = true;
+      out->n_tracked = static_cast<int>(obs.size());
+      out->local_map = search.in_view;
+      out->found_step2 = static_cast<int>(search.found.size());
+      AcceptObservations(obs, inlier, search, out);
       if (defslam())
         for (size_t i = 0; i < obs.size(); ++i)
           if (inlier[i] && feature_of[i] >= 0) {
@@ -736,31 +748,11 @@ struct System::Impl {
       const MatrixX3d Xc = map.NodesInCamera(cam_from_world);
       for (MapPoint& p : map.points())
         if (p.tracked && p.embedded && p.alive()) Reanchor(&p, pg, Xc);
-      out->state = TrackingState::kRelocalized;
-      out->has_pose = true;
-      out->n_tracked = static_cast<int>(obs.size());
-      out->n_inliers = n_in;
-      out->local_map = search.in_view;
-      out->found_step2 = static_cast<int>(search.found.size());
-      std::vector<int> faces;
-      int inliers_local = 0;
-      for (size_t i = 0; i < obs.size(); ++i)
-        if (inlier[i]) {
-          faces.push_back(map.embedding()[obs[i].point].face);
-          inliers_local += search.in_local_map[obs[i].point];
-        }
-      out->matched_fraction =
-          search.in_view ? std::min(1.0, double(obs.size()) / search.in_view) : 0;
-      out->inlier_fraction =
-          search.in_view ? static_cast<double>(inliers_local) / search.in_view : 0;
-      support = SupportedNodes(map.tmpl(), faces, o.join.support_rings);
       char line[200];
       std::snprintf(line, sizeof line,
                     "relocalised on %s, template %d: %zu matches, %zu PnP inliers, %d inliers",
-                    head, k, used.size(), pnp.inliers.size(), n_in);
+                    head, k, used.size(), pnp.inliers.size(), out->n_inliers);
       out->reason = line;
-      EmitPoints(obs, inlier, out);
-      NoteTracked(*out);
       velocity.reset();
       last_lost = false;
       last_ok_small = CoarseLevel(pyr);
