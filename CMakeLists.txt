@@ -15,6 +15,7 @@ option(SDSLAM_NATIVE "Compile with -march=native" OFF)
 option(SDSLAM_ASAN "Build with AddressSanitizer and UBSan" OFF)
 option(SDSLAM_TSAN "Build with ThreadSanitizer" OFF)
 option(SDSLAM_WERROR "Treat compiler warnings as errors" OFF)
+option(SDSLAM_FUZZ "Build the libFuzzer targets (clang; with ASan and UBSan)" OFF)
 option(SDSLAM_PCH "Precompile the heavy third-party headers of each large target" ON)
 
 # Precompiled headers: Eigen, OpenCV, Ceres, GoogleTest, ... parsed once per target instead of
@@ -36,8 +37,20 @@ endif()
 if(SDSLAM_NATIVE)
   target_compile_options(sdslam_flags INTERFACE -march=native)
 endif()
+if(SDSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SDSLAM_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ "
+                        "-DCMAKE_C_COMPILER=clang -DSDSLAM_FUZZ=ON (Debian: clang, libclang-rt-dev)")
+  endif()
+  target_compile_options(sdslam_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_compile_definitions(sdslam_flags INTERFACE SDSLAM_SANITIZED)
+  target_link_options(sdslam_flags INTERFACE -fsanitize=address,undefined)
+endif()
 if(SDSLAM_ASAN)
-  target_compile_options(sdslam_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -fno-sanitize-recover: undefined behaviour fails the test instead of printing and going on.
+  target_compile_options(sdslam_flags INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_compile_definitions(sdslam_flags INTERFACE SDSLAM_SANITIZED)
   target_link_options(sdslam_flags INTERFACE -fsanitize=address,undefined)
 endif()
@@ -85,6 +98,21 @@ if(SDSLAM_BUILD_TESTS AND NOT SDSLAM_TSAN)
     COMMAND ${CMAKE_COMMAND} -E env TSAN_OPTIONS=halt_on_error=1 LP_NUM_THREADS=0 ${CMAKE_BINARY_DIR}/tsan/bin/system_tests
     USES_TERMINAL
     COMMENT "ThreadSanitizer: system_tests in ${CMAKE_BINARY_DIR}/tsan")
+endif()
+# AddressSanitizer + UBSan check: a separate build with SDSLAM_ASAN=ON that runs the unit, e2e,
+# command-line and fuzz tests (cmake --build build --target asan_check; docs/testing.md).
+if(SDSLAM_BUILD_TESTS AND NOT SDSLAM_ASAN AND NOT SDSLAM_TSAN AND NOT SDSLAM_FUZZ)
+  add_custom_target(asan_check
+    COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_BINARY_DIR}/asan -DSDSLAM_ASAN=ON
+            -DSDSLAM_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR}/asan -j2
+    # Leaks are not checked: llvmpipe and OpenCV's plugins keep allocations to the end.
+    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0:halt_on_error=1
+            UBSAN_OPTIONS=print_stacktrace=1 LP_NUM_THREADS=0
+            ctest --test-dir ${CMAKE_BINARY_DIR}/asan -j2 --output-on-failure
+            -E "^(format_check|slurm_sweep)$"
+    USES_TERMINAL VERBATIM
+    COMMENT "AddressSanitizer + UBSan: the test suite in ${CMAKE_BINARY_DIR}/asan")
 endif()
 if(SDSLAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)

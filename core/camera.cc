@@ -1,20 +1,34 @@
 #include "core/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 namespace sdslam {
 
 bool Camera::Check(std::string* why) const {
+  // Plausible values only: a calibration with an absurd number would let every frame fail to
+  // initialise without a word. The margins are generous (any real camera passes).
   std::ostringstream s;
-  if (!(fx > 0) || !(fy > 0))
-    s << "focal lengths must be > 0 (fx=" << fx << ", fy=" << fy << ")";
-  else if (width <= 0 || height <= 0)
-    s << "image size must be > 0 (" << width << "x" << height << ")";
-  else if (!(fps > 0))
-    s << "fps must be > 0 (" << fps << ")";
-  else if (!std::isfinite(cx) || !std::isfinite(cy))
-    s << "principal point is not finite";
+  const double size = std::max(width, height);
+  if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide)
+    s << "image size must be within 1.." << kMaxImageSide << " (" << width << "x" << height << ")";
+  else if (!std::isfinite(fx) || !std::isfinite(fy) || !(fx > 0) || !(fy > 0))
+    s << "focal lengths must be finite and > 0 (fx=" << fx << ", fy=" << fy << ")";
+  else if (fx > 100 * size || fy > 100 * size || fx < 0.01 * size || fy < 0.01 * size)
+    s << "focal lengths must be within 0.01..100 times the image size (fx=" << fx << ", fy=" << fy
+      << ", image " << width << "x" << height << ")";
+  else if (!std::isfinite(cx) || !std::isfinite(cy) || cx < -width || cx > 2.0 * width ||
+           cy < -height || cy > 2.0 * height)
+    s << "principal point must be finite and within an image size of the image (cx=" << cx
+      << ", cy=" << cy << ", image " << width << "x" << height << ")";
+  else if (!std::isfinite(k1) || !std::isfinite(k2) || !std::isfinite(k3) || !std::isfinite(p1) ||
+           !std::isfinite(p2) || std::abs(k1) > 1e4 || std::abs(k2) > 1e4 || std::abs(k3) > 1e4 ||
+           std::abs(p1) > 1e4 || std::abs(p2) > 1e4)
+    s << "distortion coefficients must be finite and below 1e4 in magnitude (k1=" << k1
+      << ", k2=" << k2 << ", p1=" << p1 << ", p2=" << p2 << ", k3=" << k3 << ")";
+  else if (!std::isfinite(fps) || !(fps >= kMinFps) || fps > kMaxFps)
+    s << "fps must be within " << kMinFps << ".." << kMaxFps << " (" << fps << ")";
   if (s.str().empty()) return true;
   if (why) *why = s.str();
   return false;

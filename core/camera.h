@@ -9,11 +9,15 @@
 namespace sdslam {
 
 struct Camera {
+  // Bounds Check() enforces besides positivity (see camera.cc).
+  static constexpr int kMaxImageSide = 20000;
+  static constexpr double kMinFps = 1e-3, kMaxFps = 1e5;
+
   double fx = 0, fy = 0;                          // focal lengths, pixels, > 0
   double cx = 0, cy = 0;                          // principal point, pixels
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  // OpenCV distortion coefficients
   int width = 0, height = 0;                      // image size, pixels, > 0
-  double fps = 30;                                // frames per second, > 0
+  double fps = 30;                                // frames per second, kMinFps..kMaxFps
 
   bool Check(std::string* why) const;
   bool HasDistortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }

@@ -60,7 +60,7 @@ bool GroundTruthPointAt(const Camera& cam, const cv::Mat& depth, const cv::Mat& 
       z = (1 - a) * (1 - b) * d00 + a * (1 - b) * d01 + (1 - a) * b * d10 + a * b * d11;
     }
   }
-  if (!(z > 0)) return false;
+  if (!(z > 0) || !std::isfinite(z)) return false;  // no surface (0) or an invalid sample
   *q = cam.Unproject(uv, z);
   return true;
 }
@@ -95,7 +95,6 @@ const ScaleFit& Chosen(const FrameEvaluation& e, ScaleProtocol protocol) {
 }
 }  // namespace
 
-namespace {
 // sequence.yaml's camera_path.lost_frames [begin, end), when the sequence has a lost stretch.
 Status ReadLostFrames(const std::string& dir, std::optional<std::pair<int, int>>* lost) {
   lost->reset();
@@ -118,7 +117,6 @@ Status ReadLostFrames(const std::string& dir, std::optional<std::pair<int, int>>
   }
   return Status::Ok();
 }
-}  // namespace
 
 Status EvaluateRun(const SequenceReader& seq, const RunData& run, const EvaluateOptions& o,
                    EvaluationResult* r, const std::function<void(int, int)>& progress) {

@@ -94,6 +94,10 @@ FrameEvaluation EvaluateFrame(const PointList& P, const PointList& Q, const Eval
 // Reads the ground truth of the frames the run reports and scores it. Errors name what is wrong
 // (a frame the sequence does not have, a sequence without ground truth).
 // `progress` (optional) is called with (frames done, frames to do).
+// The lost stretch [begin, end) a sequence.yaml records (camera_path.lost_frames), if any;
+// errors name the file.
+Status ReadLostFrames(const std::string& sequence_dir, std::optional<std::pair<int, int>>* lost);
+
 Status EvaluateRun(const SequenceReader& sequence, const RunData& run, const EvaluateOptions& o,
                    EvaluationResult* r, const std::function<void(int, int)>& progress = nullptr);
 

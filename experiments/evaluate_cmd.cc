@@ -15,7 +15,7 @@ namespace sdslam {
 int EvaluateCommand(int argc, char** argv) {
   EvaluateOptions o;
   std::string run_dir, seq_dir;
-  bool quiet = false;
+  bool quiet = false, allow_empty = false;
   CommandLine cl(
       "evaluate", "sdslam evaluate --run RUN --sequence SEQ [options]",
       "Scores a run (trajectory.txt, frames.csv, points.csv) against a sequence's ground "
@@ -38,6 +38,8 @@ int EvaluateCommand(int argc, char** argv) {
   cl.Double("keep-fraction", "nr_slam.keep_fraction", &o.nr_slam.keep_fraction,
             "nr-slam: fraction of the best points kept");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
+  cl.PlainSwitch("allow-empty", &allow_empty,
+                 "exit 0 even when no frame could be evaluated (the scores are then null)");
   cl.Require("run");
   cl.Require("sequence");
   if (const int code = cl.Parse(argc, argv); code >= 0) return code;
@@ -92,6 +94,15 @@ int EvaluateCommand(int argc, char** argv) {
     std::printf("  %-22s %.2f   (camera vs the surface it sees, per-frame similarity; %.2f deg)\n",
                 "camera_surface_rmse_mm", *r.camera_surface_rmse_mm, *r.camera_surface_rot_deg);
   std::printf("  wrote %s/metrics.json and %s/frames_eval.csv\n", run_dir.c_str(), run_dir.c_str());
+  if (r.frames_evaluated == 0 && !allow_empty)
+    return ReportError("evaluate",
+                       "no frame of " + run_dir + " could be evaluated (" +
+                           std::to_string(r.frames_with_points) + " of " +
+                           std::to_string(r.frames_total) + " frames have points, none with " +
+                           std::to_string(o.min_points) +
+                           " usable ones): the scores are null, not zero; pass --allow-empty "
+                           "to accept that",
+                       1);
   return 0;
 }
 

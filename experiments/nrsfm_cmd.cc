@@ -6,6 +6,7 @@
 #include "experiments/command_line.h"
 #include "experiments/commands.h"
 #include "experiments/nrsfm_experiment.h"
+#include "experiments/output_dir.h"
 #include "io/atomic_file.h"
 #include "io/json_writer.h"
 #include "io/ply_io.h"
@@ -82,10 +83,14 @@ int NrsfmCommand(int argc, char** argv) {
   SequenceReader seq;
   Status st = seq.Open(seq_dir);
   if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
+  StagedOutputDir staged;
+  st = staged.Begin(out, MetricsFolderKind("nrsfm"));
+  if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
   NrsfmExperimentResult r;
   st = RunNrsfmExperiment(seq, o, &r);
   if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
   JsonWriter j;
+  j.Value("written_by", WrittenByText("nrsfm"));
   j.Value("sequence", seq_dir);
   j.Value("keyframes", keyframes);
   j.Value("correspondences", o.correspondences);
@@ -122,9 +127,9 @@ int NrsfmCommand(int argc, char** argv) {
     j.Value("refine_ms", r.refine_ms);
     j.Value("refine_start", r.refined_from_nrsfm ? "nrsfm" : "plane");
   }
-  st = MakeDirectories(out);
-  if (st.ok()) st = WriteFileAtomic(out + "/metrics.json", j.str());
-  if (st.ok() && r.ok) st = WritePly(out + "/template.ply", r.template_mesh);
+  st = WriteFileAtomic(staged.staging_dir() + "/metrics.json", j.str());
+  if (st.ok() && r.ok) st = WritePly(staged.staging_dir() + "/template.ply", r.template_mesh);
+  if (st.ok()) st = staged.Commit();
   if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
   if (!r.ok) {
     std::printf("nrsfm on %s: FAILED: %s (wrote %s/metrics.json)\n", seq_dir.c_str(),

@@ -6,13 +6,16 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "io/text_io.h"
+
 namespace sdslam {
 
 std::string FormatNumber(double v) {
   if (std::isnan(v)) return ".nan";
   if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
   char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest form: at most 24 chars
+  if (r.ec != std::errc()) return FormatDouble(v, 17);
   return std::string(buf, r.ptr);
 }
 

@@ -269,7 +269,7 @@ int RunCommand(int argc, char** argv) {
                         ? std::min(max_frames, source->num_frames())
                         : (max_frames > 0 ? max_frames : source->num_frames());
   StagedOutputDir staged;
-  st = staged.Begin(out, "run.yaml", "# sdslam run");
+  st = staged.Begin(out, RunFolderKind());
   if (!st.ok()) return ReportError("run", st.message(), 1);
 
   std::shared_ptr<const Vocabulary> vocabulary;
@@ -284,6 +284,7 @@ int RunCommand(int argc, char** argv) {
   std::vector<double> ms, mask_ms;
   ProgressLine progress("run", quiet);
   int done = 0, lost_streak_start = -1;
+  std::string not_initialised_reason;  // the last frame's, while the system never initialised
   while (max_frames == 0 || done < max_frames) {
     SourceFrame f;
     bool got = false;
@@ -310,6 +311,8 @@ int RunCommand(int argc, char** argv) {
       run.points.push_back({r.frame, p.point_id, p.uv, p.p_in_cam});
     AppendTiming(&timing, r);
     if (r.state != TrackingState::kNotInitialized) ms.push_back(r.ms.total);
+    if (r.state == TrackingState::kNotInitialized && system.stats().initialized_at < 0)
+      not_initialised_reason = r.reason;
     if (r.state == TrackingState::kLost) {
       if (lost_streak_start < 0) {
         lost_streak_start = f.index;
@@ -324,6 +327,13 @@ int RunCommand(int argc, char** argv) {
   system.Finish();
   progress.Finish();
   if (done == 0) return ReportError("run", source->description() + ": no frames", 1);
+  // A video whose header announced more frames than could be decoded: say so, do not end as if
+  // the whole file had been read.
+  std::string input_warning;
+  if (source->num_frames() > 0 && done < total)
+    input_warning = source->description() + ": announced " + std::to_string(source->num_frames()) +
+                    " frames, only " + std::to_string(done) +
+                    " could be read (the rest is missing or cannot be decoded)";
   const SystemStats& s = system.stats();
   int after_init = 0, tracked = 0;
   for (const RunFrameRow& f : run.frames)
@@ -366,6 +376,8 @@ int RunCommand(int argc, char** argv) {
   y.BeginMap("result");
   y.Value("frames", done);
   y.Value("initialized_at_frame", s.initialized_at);
+  if (s.initialized_at < 0) y.Value("not_initialised_because", not_initialised_reason);
+  if (!input_warning.empty()) y.Value("input_warning", input_warning);
   y.Value("initialization", s.init_method.empty() ? "none" : s.init_method);
   y.Value("tracked_frames", tracked);
   y.Value("lost_frames", s.lost);
@@ -404,6 +416,10 @@ int RunCommand(int argc, char** argv) {
       tracked, after_init, after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes,
       s.templates, s.templates_nrsfm, s.templates_map_fit, s.relocalisations, s.reinitialisations,
       Percentile(ms, 0.5), Percentile(ms, 0.95));
+  if (s.initialized_at < 0)
+    std::fprintf(stderr, "run: warning: the system never initialised (last frame: %s)\n",
+                 not_initialised_reason.c_str());
+  if (!input_warning.empty()) std::fprintf(stderr, "run: warning: %s\n", input_warning.c_str());
   std::printf(
       "  wrote %s%s\n", out.c_str(),
       seq_dir.empty()

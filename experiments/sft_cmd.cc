@@ -144,7 +144,7 @@ int SftCommand(int argc, char** argv) {
   y.EndMap();
   y.Node("config", cl.table().ToYaml());
   StagedOutputDir staged;
-  st = staged.Begin(out, "run.yaml", "# sdslam run");
+  st = staged.Begin(out, RunFolderKind());
   if (st.ok())
     st = WriteRunFolder(staged.staging_dir(), r.run, y.str(),
                         {{"template_rest", r.rest}, {"template_final", r.final_mesh}});

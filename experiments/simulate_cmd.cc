@@ -87,7 +87,7 @@ int SimulateCommand(int argc, char** argv) {
   // Write into a sibling staging folder, then swap it in: the sequence appears complete or not at
   // all.
   StagedOutputDir staged;
-  Status st = staged.Begin(out, "sequence.yaml", "# sdslam synthetic sequence");
+  Status st = staged.Begin(out, SequenceFolderKind());
   if (!st.ok()) return ReportError("simulate", st.message(), 1);
   FolderSequenceWriter writer(staged.staging_dir());
   ProgressLine progress("simulate " + o.scene, quiet);

@@ -453,8 +453,9 @@ Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& ce
   };
   {
     // Generated once per sequence: the first cell to need it holds the lock while it writes.
-    FileLock lock(seq + ".lock");
-    if (!lock.ok()) error = seq + ".lock: cannot open";
+    // (Not "<seq>.lock": that is simulate's own lock on its output folder.)
+    FileLock lock(seq + ".generate-lock");
+    if (!lock.ok()) error = seq + ".generate-lock: cannot open";
     if (error.empty() && !fs::exists(seq + "/sequence.yaml")) {
       std::vector<std::string> a = {exe,        "simulate",
                                     "--scene",  cell.scene,
@@ -483,7 +484,9 @@ Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& ce
     a.push_back(k + "=" + v);
   }
   step("run", a);
-  step("evaluate", {exe, "evaluate", "--run", run, "--sequence", seq, "--quiet"});
+  // --allow-empty: a run that evaluates no frame is a result of the cell (null scores, its
+  // tracked_fraction), not a failure of the sweep.
+  step("evaluate", {exe, "evaluate", "--run", run, "--sequence", seq, "--quiet", "--allow-empty"});
   if (error.empty()) {
     try {
       std::ifstream m(run + "/metrics.json");

@@ -234,7 +234,7 @@ int RunLocal(const std::string& exe, const std::string& config_abs, const SweepC
     if (--uses[cell.sequence] == 0 && !keep_sequences) {
       std::error_code ec;
       fs::remove_all(SequenceDir(out, cell), ec);
-      fs::remove(SequenceDir(out, cell) + ".lock", ec);
+      fs::remove(SequenceDir(out, cell) + ".generate-lock", ec);
     }
     int done = 0, failed = 0;
     (void)CollectSweep(c, cells, out, &done, &failed);

@@ -4,6 +4,7 @@
 
 #include "experiments/command_line.h"
 #include "experiments/commands.h"
+#include "experiments/output_dir.h"
 #include "experiments/progress.h"
 #include "experiments/track_experiment.h"
 #include "io/atomic_file.h"
@@ -57,7 +58,8 @@ int TrackCommand(int argc, char** argv) {
   SequenceReader seq;
   Status st = seq.Open(seq_dir);
   if (!st.ok()) return fail(st);
-  st = MakeDirectories(out);
+  StagedOutputDir staged;
+  st = staged.Begin(out, MetricsFolderKind("track"));
   if (!st.ok()) return fail(st);
   TrackExperimentResult r;
   ProgressLine progress("track " + model, quiet);
@@ -67,6 +69,7 @@ int TrackCommand(int argc, char** argv) {
 
   const PointTrackingMetrics& m = r.metrics;
   JsonWriter j;
+  j.Value("written_by", WrittenByText("track"));
   j.Value("sequence", seq_dir);
   j.Value("tracker", model);
   j.Value("frames", r.frames);
@@ -98,8 +101,9 @@ int TrackCommand(int argc, char** argv) {
   j.Value("ssim_threshold", o.tracker.ssim.threshold);
   j.Value("reseed_every", o.reseed_every);
   j.EndObject();
-  st = WriteFileAtomic(out + "/tracks.csv", r.tracks_csv);
-  if (st.ok()) st = WriteFileAtomic(out + "/metrics.json", j.str());
+  st = WriteFileAtomic(staged.staging_dir() + "/tracks.csv", r.tracks_csv);
+  if (st.ok()) st = WriteFileAtomic(staged.staging_dir() + "/metrics.json", j.str());
+  if (st.ok()) st = staged.Commit();
   if (!st.ok()) return fail(st);
   std::printf("track %s on %s: %d frames, %d track instances\n", model.c_str(), seq_dir.c_str(),
               r.frames, m.instances);

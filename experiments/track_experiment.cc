@@ -17,11 +17,8 @@ namespace sdslam {
 
 bool TrackExperimentOptions::Check(std::string* why) const {
   if (!CheckNested(tracker, "tracker", why)) return false;
-  if (reseed_every < 0) {
-    if (why) *why = "reseed-every must be >= 0";
-    return false;
-  }
-  return true;
+  return CheckOption(reseed_every >= 0, "reseed_every must be >= 0", why) &&
+         CheckOption(max_frames >= 0, "max_frames must be >= 0 (0: all frames)", why);
 }
 
 namespace {

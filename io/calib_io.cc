@@ -1,5 +1,6 @@
 #include "io/calib_io.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <opencv2/core.hpp>
@@ -9,26 +10,11 @@
 
 namespace sdslam {
 
-Status ReadCalib(const std::string& path, Camera* camera) {
-  if (!std::filesystem::is_regular_file(path)) return Status::Error(path + ": no such file");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-      return Status::Error(path + ": not a readable OpenCV YAML file");
-  } catch (const cv::Exception& e) {
-    return Status::Error(path + ": malformed YAML (" + std::string(e.what()) + ")");
-  }
+namespace {
+// The keys, through `read` (which may throw cv::Exception on a malformed document).
+template <typename Read>
+Status ReadCalibKeys(const std::string& path, Read& read, Camera* camera) {
   Camera c;
-  auto read = [&](const char* key, double* value, bool required) -> Status {
-    const cv::FileNode n = fs[key];
-    if (n.empty() || n.isNone()) {
-      if (required) return Status::Error(path + ": missing required key " + key);
-      return Status::Ok();
-    }
-    if (!n.isReal() && !n.isInt()) return Status::Error(path + ": key " + key + " is not a number");
-    *value = static_cast<double>(n);
-    return Status::Ok();
-  };
   double w = 0, h = 0;
   SDSLAM_RETURN_IF_ERROR(read("Camera.fx", &c.fx, true));
   SDSLAM_RETURN_IF_ERROR(read("Camera.fy", &c.fy, true));
@@ -42,12 +28,51 @@ Status ReadCalib(const std::string& path, Camera* camera) {
   SDSLAM_RETURN_IF_ERROR(read("Camera.p2", &c.p2, false));
   SDSLAM_RETURN_IF_ERROR(read("Camera.k3", &c.k3, false));
   SDSLAM_RETURN_IF_ERROR(read("Camera.fps", &c.fps, false));
+  for (const double side : {w, h})
+    if (!(side >= 1 && side <= Camera::kMaxImageSide) || side != std::floor(side))
+      return Status::Error(path +
+                           ": Camera.width and Camera.height must be whole numbers within 1.." +
+                           std::to_string(Camera::kMaxImageSide));
   c.width = static_cast<int>(w);
   c.height = static_cast<int>(h);
   std::string why;
   if (!c.Check(&why)) return Status::Error(path + ": " + why);
   *camera = c;
   return Status::Ok();
+}
+}  // namespace
+
+Status ReadCalib(const std::string& path, Camera* camera) {
+  if (!std::filesystem::is_regular_file(path)) return Status::Error(path + ": no such file");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
+      return Status::Error(path + ": not a readable OpenCV YAML file");
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": malformed YAML (" + std::string(e.what()) + ")");
+  }
+  // OpenCV's FileNode throws on a document that is not a map (a list, a scalar): check first.
+  try {
+    if (!fs.root().isMap())
+      return Status::Error(path + ": not a map of Camera.* keys (an OpenCV YAML calibration)");
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": malformed YAML (" + std::string(e.what()) + ")");
+  }
+  auto read = [&](const char* key, double* value, bool required) -> Status {
+    const cv::FileNode n = fs[key];
+    if (n.empty() || n.isNone()) {
+      if (required) return Status::Error(path + ": missing required key " + key);
+      return Status::Ok();
+    }
+    if (!n.isReal() && !n.isInt()) return Status::Error(path + ": key " + key + " is not a number");
+    *value = static_cast<double>(n);
+    return Status::Ok();
+  };
+  try {
+    return ReadCalibKeys(path, read, camera);
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": malformed YAML (" + std::string(e.what()) + ")");
+  }
 }
 
 std::string FormatCalib(const Camera& c) {

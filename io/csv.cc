@@ -54,8 +54,13 @@ Status CsvTable::GetDouble(size_t row, int column, double* v) const {
                        "'");
 }
 
-Status CsvTable::GetInt(size_t row, int column, long* v) const {
-  if (ParseInt(rows_[row][column], v)) return Status::Ok();
+Status CsvTable::GetInt(size_t row, int column, long* v, long lo, long hi) const {
+  if (ParseInt(rows_[row][column], v)) {
+    if (*v >= lo && *v <= hi) return Status::Ok();
+    return Status::Error(path_ + ":" + std::to_string(line_of_row_[row]) + ": column '" +
+                         header_[column] + "' value " + std::to_string(*v) + " out of range " +
+                         std::to_string(lo) + ".." + std::to_string(hi));
+  }
   return Status::Error(path_ + ":" + std::to_string(line_of_row_[row]) + ": column '" +
                        header_[column] + "' is not an integer: '" +
                        std::string(rows_[row][column]) + "'");

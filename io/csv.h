@@ -2,6 +2,7 @@
 // files may carry more columns than a reader needs. Errors name the file, line and column.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,7 +21,9 @@ class CsvTable {
   std::string_view Field(size_t row, int column) const { return rows_[row][column]; }
   // Parses a field; fails naming file:line, column and value.
   Status GetDouble(size_t row, int column, double* v) const;
-  Status GetInt(size_t row, int column, long* v) const;
+  // Integers are counts and indices: within lo..hi (by default 0..INT_MAX, what an int holds).
+  Status GetInt(size_t row, int column, long* v, long lo = 0,
+                long hi = std::numeric_limits<int>::max()) const;
   const std::string& path() const { return path_; }
 
  private:

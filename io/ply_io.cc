@@ -1,5 +1,6 @@
 #include "io/ply_io.h"
 
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 
@@ -86,8 +87,9 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
       ls >> format;
     else if (word == "element") {
       std::string name;
-      long n;
-      ls >> name >> n;
+      long n = -1;
+      if (!(ls >> name >> n) || n < 0)
+        return Status::Error(path + ": malformed element line '" + line + "'");
       elements.push_back({name, n});
       if (name == "vertex") {
         nv = n;
@@ -102,6 +104,8 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
       ls >> p.type;
       if (p.type == "list") ls >> p.count_type >> p.type;
       ls >> p.name;
+      if (TypeSize(p.type) == 0 || (!p.count_type.empty() && TypeSize(p.count_type) == 0))
+        return Status::Error(path + ": unknown property type in '" + line + "'");
       current->push_back(p);
     }
   }
@@ -131,6 +135,25 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
   if (fprops.size() != 1 || fprops[0].count_type.empty())
     return Status::Error(path +
                          ": face element must have exactly one list property (vertex_indices)");
+  // The counts come from the header: check that the file can hold that much before sizing
+  // anything by them (a header claiming two billion vertices must not allocate them).
+  {
+    const size_t available = data.size() - body;
+    size_t vertex_bytes = 0, face_bytes = 0;
+    if (format == "ascii") {
+      vertex_bytes = 2 * vprops.size();  // "0 " per value at the least
+      face_bytes = 8;                    // "3 0 1 2\n"
+    } else {
+      for (const auto& p : vprops) vertex_bytes += TypeSize(p.type);
+      face_bytes = TypeSize(fprops[0].count_type) + 3 * TypeSize(fprops[0].type);
+    }
+    const double need =
+        static_cast<double>(nv) * vertex_bytes + static_cast<double>(nf) * face_bytes;
+    if (need > static_cast<double>(available))
+      return Status::Error(path + ": the header announces " + std::to_string(nv) +
+                           " vertices and " + std::to_string(nf) + " faces, but the file holds " +
+                           std::to_string(available) + " bytes of data (truncated or corrupt)");
+  }
   TriangleMesh m;
   m.V.resize(nv, 3);
   if (is >= 0 && it >= 0) m.UV.resize(nv, 2);
@@ -150,7 +173,9 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
       if (!(in >> n >> a >> b >> c) || n != 3)
         return Status::Error(path + ": face " + std::to_string(f) +
                              " is not a triangle or is malformed");
-      m.F.row(f) << a, b, c;
+      if (std::min({a, b, c}) < 0 || std::max({a, b, c}) >= nv)
+        return Status::Error(path + ": face " + std::to_string(f) + ": vertex index out of range");
+      m.F.row(f) << static_cast<int>(a), static_cast<int>(b), static_cast<int>(c);
     }
   } else {
     size_t off = body;
@@ -169,15 +194,20 @@ Status ReadPly(const std::string& path, TriangleMesh* mesh) {
     const int cs = TypeSize(fprops[0].count_type), is_ = TypeSize(fprops[0].type);
     for (long f = 0; f < nf; ++f) {
       if (data.size() < off + cs + 3 * is_) return Status::Error(path + ": truncated face data");
-      const int n = static_cast<int>(ReadBinary(data.data() + off, fprops[0].count_type));
+      const double n = ReadBinary(data.data() + off, fprops[0].count_type);
       off += cs;
       if (n != 3) return Status::Error(path + ": face " + std::to_string(f) + " is not a triangle");
-      for (int k = 0; k < 3; ++k, off += is_)
-        m.F(f, k) = static_cast<int>(ReadBinary(data.data() + off, fprops[0].type));
+      for (int k = 0; k < 3; ++k, off += is_) {
+        const double index = ReadBinary(data.data() + off, fprops[0].type);
+        if (!(index >= 0 && index < static_cast<double>(nv)))
+          return Status::Error(path + ": face " + std::to_string(f) +
+                               ": vertex index out of range");
+        m.F(f, k) = static_cast<int>(index);
+      }
     }
   }
-  if (m.F.size() && (m.F.minCoeff() < 0 || m.F.maxCoeff() >= nv))
-    return Status::Error(path + ": face index out of range");
+  if (!m.V.allFinite() || (m.UV.size() && !m.UV.allFinite()))
+    return Status::Error(path + ": a vertex coordinate is not a finite number");
   *mesh = std::move(m);
   return Status::Ok();
 }

@@ -52,6 +52,11 @@ Status ReadFramesCsv(const std::string& path, std::vector<RunFrameRow>* rows) {
     SDSLAM_RETURN_IF_ERROR(t.GetInt(i, c[6], &m));
     SDSLAM_RETURN_IF_ERROR(t.GetDouble(i, c[7], &r.ms_total));
     r.frame = static_cast<int>(frame);
+    if (!rows->empty() && r.frame <= rows->back().frame)
+      return Status::Error(path + ": row " + std::to_string(i + 1) + ": frame " +
+                           std::to_string(r.frame) + " after frame " +
+                           std::to_string(rows->back().frame) +
+                           " (one row per frame, in increasing order)");
     r.keyframe = kf != 0;
     r.n_tracked = static_cast<int>(a);
     r.n_inliers = static_cast<int>(b);

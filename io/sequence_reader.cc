@@ -82,7 +82,13 @@ Status SequenceReader::LoadTracks(std::vector<TrackRow>* rows) const {
   const std::string path = dir_ + "/groundtruth/tracks.csv";
   if (!fs::is_regular_file(path))
     return Status::Error(path + ": missing (sequence has no ground truth)");
-  return ReadTracksCsv(path, rows);
+  SDSLAM_RETURN_IF_ERROR(ReadTracksCsv(path, rows));
+  for (size_t i = 0; i < rows->size(); ++i)
+    if ((*rows)[i].frame >= num_frames())
+      return Status::Error(path + ": row " + std::to_string(i + 1) + " is for frame " +
+                           std::to_string((*rows)[i].frame) + ", but the sequence has " +
+                           std::to_string(num_frames()) + " frames");
+  return Status::Ok();
 }
 Status SequenceReader::LoadRestMesh(TriangleMesh* mesh) const {
   return ReadPly(dir_ + "/groundtruth/mesh/rest.ply", mesh);
@@ -101,6 +107,10 @@ Status SequenceReader::LoadVertices(int nv, std::vector<MatrixX3d>* per_frame) c
   for (int f = 0; f < num_frames(); ++f)
     for (int i = 0; i < nv; ++i)
       for (int k = 0; k < 3; ++k) (*per_frame)[f](i, k) = *p++;
+  for (int f = 0; f < num_frames(); ++f)
+    if (!(*per_frame)[f].allFinite())
+      return Status::Error(path + ": frame " + std::to_string(f) +
+                           " holds a vertex coordinate that is not a finite number");
   return Status::Ok();
 }
 

@@ -1,5 +1,6 @@
 #include "io/text_io.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -24,9 +25,16 @@ std::string FormatFixed(double v, int decimals) {
 }
 
 void AppendFixed(std::string* out, double v, int decimals) {
-  char buf[64];
+  // Large enough for any finite double in fixed notation (DBL_MAX has 309 integer digits) with
+  // up to 40 decimals; whatever does not fit is written in exponent form, never left unformatted.
+  char buf[360];
   if (v == 0) v = 0;  // no "-0.000"
-  auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, decimals);
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed,
+                               std::clamp(decimals, 0, 40));
+  if (r.ec != std::errc()) {
+    out->append(FormatDouble(v, 17));
+    return;
+  }
   std::string_view sv(buf, r.ptr - buf);
   if (sv.size() > 1 && sv[0] == '-' && sv.find_first_not_of("-0.") == std::string_view::npos)
     sv.remove_prefix(1);  // "-0.000000" after rounding
@@ -103,9 +111,15 @@ Status ReadTimes(const std::string& path, std::vector<double>* times) {
     const std::string_view line = Trim(lines[i]);
     if (line.empty() || line.front() == '#') continue;
     double t;
+    const std::string where = path + ":" + std::to_string(i + 1);
     if (!ParseDouble(SplitFields(line, ' ').front(), &t))
-      return Status::Error(path + ":" + std::to_string(i + 1) + ": not a timestamp: '" +
-                           std::string(line) + "'");
+      return Status::Error(where + ": not a timestamp: '" + std::string(line) + "'");
+    if (std::abs(t) > kMaxTimestamp)
+      return Status::Error(where + ": timestamp " + FormatDouble(t, 6) +
+                           " is out of range (seconds, at most 1e12 in magnitude)");
+    if (!times->empty() && !(t > times->back()))
+      return Status::Error(where + ": timestamp " + FormatDouble(t, 12) +
+                           " does not increase (previous " + FormatDouble(times->back(), 12) + ")");
     times->push_back(t);
   }
   return Status::Ok();

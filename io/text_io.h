@@ -24,7 +24,9 @@ std::string_view Trim(std::string_view s);
 bool ParseDouble(std::string_view s, double* v);
 bool ParseInt(std::string_view s, long* v);
 
-// times.txt: one timestamp per line ('#' comments allowed).
+// times.txt: one timestamp per line ('#' comments allowed), in seconds, strictly increasing and
+// at most kMaxTimestamp in magnitude.
+inline constexpr double kMaxTimestamp = 1e12;
 Status ReadTimes(const std::string& path, std::vector<double>* times);
 std::string FormatTimes(const std::vector<double>& times);
 

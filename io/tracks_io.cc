@@ -1,5 +1,7 @@
 #include "io/tracks_io.h"
 
+#include <limits>
+
 #include "io/atomic_file.h"
 #include "io/text_io.h"
 
@@ -51,6 +53,10 @@ Status ReadTracksCsv(const std::string& path, std::vector<TrackRow>* rows) {
     double v[5];
     if (!ParseInt(f[0], &frame) || !ParseInt(f[1], &id) || !ParseInt(f[4], &vis))
       return Status::Error(where + ": frame, track_id and visible must be integers");
+    constexpr long kMax = std::numeric_limits<int>::max();
+    if (frame < 0 || frame > kMax || id < 0 || id > kMax || (vis != 0 && vis != 1))
+      return Status::Error(where + ": frame and track_id must be within 0.." +
+                           std::to_string(kMax) + " and visible 0 or 1");
     const int idx[5] = {2, 3, 5, 6, 7};
     for (int k = 0; k < 5; ++k)
       if (!ParseDouble(f[idx[k]], &v[k]))

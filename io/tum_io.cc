@@ -1,5 +1,7 @@
 #include "io/tum_io.h"
 
+#include <cmath>
+
 #include "io/atomic_file.h"
 #include "io/text_io.h"
 
@@ -37,7 +39,18 @@ Status ReadTumTrajectory(const std::string& path, std::vector<StampedPose>* pose
       if (!ParseDouble(f[k], &v[k]))
         return Status::Error(where + ": not a number: '" + std::string(f[k]) + "'");
     Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-    if (q.norm() < 1e-6) return Status::Error(where + ": zero quaternion");
+    // A rotation is a unit quaternion; files round it (9 decimals here, fewer elsewhere), so
+    // the norm may be off by a little, never by much.
+    const double norm = q.norm();
+    if (!(std::abs(norm - 1) <= 1e-2))
+      return Status::Error(where + ": the quaternion's norm is " + FormatDouble(norm, 6) +
+                           ", not 1 (qx qy qz qw must be a unit quaternion)");
+    if (std::abs(v[0]) > kMaxTimestamp)
+      return Status::Error(where + ": timestamp " + FormatDouble(v[0], 6) + " is out of range");
+    if (!poses->empty() && !(v[0] > poses->back().timestamp))
+      return Status::Error(where + ": timestamp " + FormatDouble(v[0], 12) +
+                           " does not increase (previous " +
+                           FormatDouble(poses->back().timestamp, 12) + ")");
     poses->push_back({v[0], Rigid3d(q.normalized(), Eigen::Vector3d(v[1], v[2], v[3]))});
   }
   return Status::Ok();

@@ -28,8 +28,8 @@ bool SceneOptions::Check(std::string* why) const {
     s << "frames " << frames << " out of range 1..1000000";
   } else if (width < 16 || height < 16 || width > 4096 || height > 4096) {
     s << "image size " << width << "x" << height << " out of range 16..4096";
-  } else if (!(fps > 0) || fps > 1000) {
-    s << "fps " << fps << " out of range (0, 1000]";
+  } else if (!(fps >= 0.01) || fps > 1000) {
+    s << "fps " << fps << " out of range 0.01..1000";
   } else if (tools < -1 || tools > 8) {
     s << "tools " << tools << " out of range 0..8";
   } else if (!(tool_style.size >= 0.25 && tool_style.size <= 5)) {

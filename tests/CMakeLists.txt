@@ -15,6 +15,7 @@ add_executable(core_tests
   io/calib_io_test.cc
   io/io_test.cc
   io/sequence_test.cc
+  io/hostile_input_test.cc
   core/metrics/scale_fit_test.cc
 )
 target_link_libraries(core_tests PRIVATE sdslam_core sdslam_io sdslam_test_util sdslam_flags)
@@ -70,11 +71,33 @@ add_executable(e2e_tests eval/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc
 target_link_libraries(e2e_tests PRIVATE sdslam_sim sdslam_cli sdslam_test_util sdslam_flags)
 gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/option_table_test.cc experiments/frame_source_test.cc experiments/sweep_cmd_test.cc experiments/vocabulary_cmd_test.cc experiments/segment_cmd_test.cc)
+add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/option_table_test.cc experiments/frame_source_test.cc experiments/sweep_cmd_test.cc experiments/vocabulary_cmd_test.cc experiments/segment_cmd_test.cc experiments/output_dir_test.cc experiments/hostile_cli_test.cc)
 target_link_libraries(cli_tests PRIVATE sdslam_cli sdslam_test_util sdslam_flags)
 target_compile_definitions(cli_tests PRIVATE SDSLAM_BIN="$<TARGET_FILE:sdslam>")
 add_dependencies(cli_tests sdslam)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+
+# The fuzz suite (tests/fuzz/): every reader against seeded hostile variants of valid files.
+add_library(sdslam_fuzz_targets STATIC fuzz/fuzz_targets.cc)
+target_include_directories(sdslam_fuzz_targets PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(sdslam_fuzz_targets PRIVATE SDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(sdslam_fuzz_targets PUBLIC sdslam_cli sdslam_sim sdslam_eval sdslam_flags
+  yaml-cpp)
+add_executable(fuzz_tests fuzz/fuzz_test.cc)
+target_link_libraries(fuzz_tests PRIVATE sdslam_fuzz_targets sdslam_test_util sdslam_flags)
+# One ctest test for all readers: one process generates the fixture once (each target's figures
+# are in its output).
+add_test(NAME fuzz_suite COMMAND fuzz_tests)
+set_tests_properties(fuzz_suite PROPERTIES TIMEOUT 300)
+if(SDSLAM_FUZZ)
+  foreach(t calib times sequence_yaml poses tracks ply ply_binary vertices image depth frames_csv
+            points_csv trajectory vocabulary config sweep_config)
+    add_executable(fuzz_${t} fuzz/libfuzzer_main.cc)
+    target_compile_definitions(fuzz_${t} PRIVATE SDSLAM_FUZZ_TARGET="${t}")
+    target_link_libraries(fuzz_${t} PRIVATE sdslam_fuzz_targets sdslam_flags)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
 
 # The independent checker from shared/ (it shares no code with the project), when present.
 set(SDSLAM_CHECKER ${PROJECT_SOURCE_DIR}/../shared/tools/check_sequence.py)

@@ -41,8 +41,10 @@ bool LkOptions::Check(std::string* why) const {
 }
 
 bool SsimOptions::Check(std::string* why) const {
-  return CheckInRange(threshold, -1, 1, "threshold", why) &&
-         CheckInRange(local_map_threshold, -1, 1, "local_map_threshold", why);
+  // SSIM lies in [-1, 1]; a threshold below 0 would keep anti-correlated patches, which is no
+  // check at all (turn SSIM off with enabled = false instead).
+  return CheckInRange(threshold, 0, 1, "threshold", why) &&
+         CheckInRange(local_map_threshold, 0, 1, "local_map_threshold", why);
 }
 
 bool TrackerOptions::Check(std::string* why) const {

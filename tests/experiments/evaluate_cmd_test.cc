@@ -1,7 +1,10 @@
 // `sdslam evaluate` run as a user would: files written, table printed, errors named.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
 
 #include "io/atomic_file.h"
 #include "io/run_io.h"
@@ -75,6 +78,27 @@ TEST(EvaluateCommand, ScoresARunBuiltFromTheGroundTruth) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("'best' is not one of rmse|sd-defslam|nr-slam"), std::string::npos)
       << r.output;
+
+  // Nothing evaluable is not a perfect score (issue 18, defect 6): null scores and exit 1,
+  // unless --allow-empty.
+  r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + seq + " --min-points 100000");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("the scores are null, not zero"), std::string::npos) << r.output;
+  EXPECT_NE(ReadAll(run + "/metrics.json").find("\"rmse_mm\": null"), std::string::npos);
+  EXPECT_NE(ReadAll(run + "/metrics.json").find("\"scale_drift\": null"), std::string::npos);
+  r = RunSdslam("evaluate --quiet --allow-empty --run " + run + " --sequence " + seq +
+                " --min-points 100000");
+  EXPECT_EQ(r.code, 0) << r.output;
+
+  // Infinite depth in the ground truth is no surface, not an infinite error (defect 8).
+  cv::Mat depth = cv::imread(seq + "/groundtruth/depth/000002.tiff", cv::IMREAD_UNCHANGED);
+  depth.setTo(std::numeric_limits<float>::infinity());
+  ASSERT_TRUE(cv::imwrite(seq + "/groundtruth/depth/000002.tiff", depth));
+  r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + seq);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("5 / 6"), std::string::npos) << r.output;
+  const double rmse = testing::JsonNumber(ReadAll(run + "/metrics.json"), "rmse_mm");
+  EXPECT_TRUE(std::isfinite(rmse) && rmse >= 0 && rmse < 5) << rmse;
 }
 
 }  // namespace
