@@ -27,10 +27,17 @@ function(sdslam_precompile target)
     target_precompile_headers(${target} PRIVATE ${SDSLAM_PCH_BASE} ${ARGN})
   endif()
 endfunction()
+# Targets with the same flags share one precompiled header instead of building their own
+# (-Winvalid-pch below warns if the compiler ever had to ignore it).
+function(sdslam_precompile_reuse target from)
+  if(SDSLAM_PCH)
+    target_precompile_headers(${target} REUSE_FROM ${from})
+  endif()
+endfunction()
 
 # Warnings and sanitizers through one interface target: no global flags.
 add_library(sdslam_flags INTERFACE)
-target_compile_options(sdslam_flags INTERFACE -Wall -Wextra)
+target_compile_options(sdslam_flags INTERFACE -Wall -Wextra -Winvalid-pch)
 if(SDSLAM_WERROR)
   target_compile_options(sdslam_flags INTERFACE -Werror)
 endif()

@@ -498,7 +498,16 @@ Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& ce
       error = run + "/metrics.json: " + e.what();
     }
   }
-  row["status"] = error.empty() ? "ok" : "failed";
+  // A cell whose run could not be evaluated at all (it never initialised, or never kept enough
+  // points) is not an ok seed with a missing score: the summary must not take the median of
+  // the other seeds as if it were all of them.
+  std::string status = error.empty() ? "ok" : "failed";
+  if (error.empty() && row.contains("frames_evaluated") && row["frames_evaluated"].is_number() &&
+      row["frames_evaluated"].get<double>() == 0) {
+    status = "not_evaluated";
+    error = "no frame could be evaluated (the run never initialised or kept too few points)";
+  }
+  row["status"] = status;
   row["error"] = error;
   row["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Status st = WriteFileAtomic(RowPath(out, cell), row.dump(1) + "\n");
@@ -506,7 +515,7 @@ Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& ce
   if (!quiet)
     std::printf("cell %d %s: %s\n", cell.index, cell.name.c_str(),
                 error.empty() ? "ok" : error.c_str());
-  return error.empty() ? Status::Ok() : Status::Error(error);
+  return status == "failed" ? Status::Error(error) : Status::Ok();
 }
 
 namespace {
@@ -630,7 +639,7 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
   }
   std::string md = "# Sweep " + c.name + "\n\n";
   md += "Config `" + c.file + "`: " + std::to_string(cells.size()) + " cells, " +
-        std::to_string(*done) + " done, " + std::to_string(*failed) + " failed; " +
+        std::to_string(*done) + " done, " + std::to_string(*failed) + " failed or not evaluated; " +
         std::to_string(c.frames) + " frames at " + std::to_string(c.width) + "x" +
         std::to_string(c.height) + ". Each entry: median [min, max] over the seeds " +
         "(docs/metrics.md for the metrics).\n\n";
@@ -724,9 +733,9 @@ Status CollectSweep(const SweepConfig& c, const std::vector<SweepCell>& cells,
   std::string failures;
   for (const auto& r : rows)
     if (r.value("status", "") != "ok")
-      failures +=
-          "- `" + r.value("name", std::string()) + "`: " + r.value("error", std::string()) + "\n";
-  if (!failures.empty()) md += "\n## Failed cells\n\n" + failures;
+      failures += "- `" + r.value("name", std::string()) + "` (" +
+                  r.value("status", std::string()) + "): " + r.value("error", std::string()) + "\n";
+  if (!failures.empty()) md += "\n## Failed and unevaluated cells\n\n" + failures;
   return WriteFileAtomic(out + "/summary.md", md);
 }
 

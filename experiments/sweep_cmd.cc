@@ -155,14 +155,16 @@ int Finish(const SweepConfig& c, const std::vector<SweepCell>& cells, const std:
   if (!keep_sequences && done == static_cast<int>(cells.size()))
     fs::remove_all(out + "/sequences", ec);
   if (plots) MakePlots(out, quiet);
-  std::printf("sweep: %d of %zu cells done, %d failed; wrote %s/results.csv and %s/summary.md\n",
-              done, cells.size(), failed, out.c_str(), out.c_str());
+  std::printf(
+      "sweep: %d of %zu cells done, %d failed or not evaluated; wrote %s/results.csv and "
+      "%s/summary.md\n",
+      done, cells.size(), failed, out.c_str(), out.c_str());
   if (failed > 0) {
     std::ifstream md(out + "/summary.md");
     std::string line;
     bool in_failed = false;
     while (std::getline(md, line)) {
-      if (line == "## Failed cells") in_failed = true;
+      if (line == "## Failed and unevaluated cells") in_failed = true;
       if (in_failed && line.rfind("- ", 0) == 0) std::printf("  failed %s\n", line.c_str() + 2);
     }
   }

@@ -18,4 +18,4 @@ target_include_directories(sdslam_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_io
   PUBLIC sdslam_core opencv_core opencv_imgcodecs
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json sdslam_flags)
-sdslam_precompile(sdslam_io)
+sdslam_precompile_reuse(sdslam_io sdslam_core)

@@ -3,14 +3,20 @@
 
 A small U-Net (three levels, 8-16-32 channels) on frames rendered by `sdslam simulate` with
 tools (heart, organ, mandala, exploration; tool size, time in view and texture varied; seeds
-1000-1023), at 160 x 120, trained with Debian's python3-torch on the CPU and exported to ONNX
-(opset 11) for OpenCV's dnn module. Held out: other seeds (2000-2003) and a photograph printed
-on the surface (matplotlib's grace_hopper.jpg); the script prints the held-out IoU and writes
-it to model.yaml with the command that made it. Seeded: the same command gives the same model.
+1000-1047), at 128 x 96, trained with Debian's python3-torch on the CPU and exported to ONNX
+(opset 11) for OpenCV's dnn module. The surface is the scene's own procedural texture or one of
+a pool of random textures the script makes (seeded: colour noise at several scales, blobs,
+vessel-like curves, stripes, and matplotlib's sample elevation maps under random colour maps),
+and a third of the sequences have no tool at all, so that the network learns the tools and not
+the palette of three textures. Held out: other seeds (2000-2003) and a photograph printed on
+the surface (matplotlib's grace_hopper.jpg, never used in training); the script prints the
+held-out IoU and writes it to model.yaml with the command that made it. Seeded: the same
+command gives the same model.
 
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
 """
 import argparse
+import hashlib
 import os
 import shutil
 import subprocess
@@ -24,10 +30,106 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-W, H = 160, 120
+W, H = 128, 96
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 PHOTO = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg"
+
+SAMPLE_DATA = "/usr/share/matplotlib/mpl-data/sample_data"
+
+
+def make_textures(out_dir, n, seed):
+    """n random surface textures (512 x 512 PNG) in out_dir, seeded; returns their paths."""
+    from matplotlib import colormaps
+    rng = np.random.default_rng(seed)
+    maps = [np.load(os.path.join(SAMPLE_DATA, "jacksboro_fault_dem.npz"))["elevation"],
+            np.load(os.path.join(SAMPLE_DATA, "topobathy.npz"))["topo"]]
+    cmaps = ["viridis", "magma", "terrain", "copper", "pink", "bone", "gist_earth", "RdPu",
+             "Oranges", "YlOrBr", "cubehelix", "twilight", "Spectral", "coolwarm", "afmhot"]
+    S = 512
+    paths = []
+
+    def noise(scale):
+        small = rng.random((max(2, S // scale), max(2, S // scale), 3)).astype(np.float32)
+        return cv2.resize(small, (S, S), interpolation=cv2.INTER_CUBIC)
+
+    def palette(t):  # t in [0, 1] (H x W) -> colours between random anchors
+        k = rng.integers(2, 5)
+        anchors = rng.random((k, 3)).astype(np.float32)
+        x = np.clip(t, 0, 1) * (k - 1)
+        i = np.minimum(x.astype(int), k - 2)
+        f = (x - i)[..., None]
+        return anchors[i] * (1 - f) + anchors[i + 1] * f
+
+    def pink():  # colour noise with a 1/f spectrum, as natural images have
+        fy = np.fft.fftfreq(S)[:, None]
+        fx = np.fft.fftfreq(S)[None, :]
+        amp = 1.0 / np.maximum(np.hypot(fx, fy), 1.0 / S) ** float(rng.uniform(0.8, 1.3))
+        out = np.empty((S, S, 3), np.float32)
+        for c in range(3):
+            ph = np.exp(2j * np.pi * rng.random((S, S)))
+            x = np.real(np.fft.ifft2(amp * ph))
+            out[..., c] = (x - x.mean()) / (4 * x.std() + 1e-9) + 0.5
+        mix = rng.random((3, 3)).astype(np.float32)  # correlated channels
+        mix /= mix.sum(1, keepdims=True)
+        return out @ mix.T
+
+    for j in range(n):
+        kind = j % 7
+        if kind == 5:  # natural-image statistics
+            img = pink()
+            img = palette(cv2.cvtColor(np.clip(img, 0, 1), cv2.COLOR_RGB2GRAY)) * 0.5 + img * 0.5
+        elif kind == 6:  # shaded polygons, dark and bright patches (clothes, hair, glare)
+            img = np.ones((S, S, 3), np.float32) * rng.random(3).astype(np.float32)
+            for _ in range(int(rng.integers(6, 30))):
+                pts = (rng.random((int(rng.integers(3, 7)), 2)) * S).astype(np.int32)
+                v = float(rng.choice([0.03, 0.1, 0.5, 0.9, 1.0]))
+                c = tuple(float(x) for x in np.clip(v * (0.6 + 0.8 * rng.random(3)), 0, 1))
+                cv2.fillPoly(img, [pts], c)
+            img = cv2.GaussianBlur(img, (0, 0), float(rng.uniform(1, 8))) * (0.7 + 0.6 * noise(64))
+        elif kind == 0:  # colour noise at two or three scales
+            img = sum(noise(int(sc)) * w for sc, w in
+                      zip(rng.choice([4, 8, 16, 32, 64], 3, replace=False), rng.dirichlet([1, 1, 1])))
+            img = palette(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY) * 1.6 - 0.3) * 0.7 + img * 0.3
+        elif kind == 1:  # blobs on a background
+            img = np.ones((S, S, 3), np.float32) * rng.random(3).astype(np.float32)
+            for _ in range(int(rng.integers(20, 120))):
+                c = tuple(float(v) for v in rng.random(3))
+                cv2.circle(img, (int(rng.integers(0, S)), int(rng.integers(0, S))),
+                           int(rng.integers(4, 60)), c, -1)
+            img = cv2.GaussianBlur(img, (0, 0), float(rng.uniform(1, 6)))
+        elif kind == 2:  # vessel-like curves over tissue-like noise
+            img = palette(noise(16)[..., 0]) * 0.6 + 0.4 * noise(4)
+            for _ in range(int(rng.integers(5, 25))):
+                pts = np.cumsum(rng.normal(0, 25, (12, 2)), 0) + rng.integers(0, S, 2)
+                c = tuple(float(v) for v in rng.random(3))
+                cv2.polylines(img, [pts.astype(np.int32)], False, c, int(rng.integers(1, 8)),
+                              cv2.LINE_AA)
+            img = cv2.GaussianBlur(img, (0, 0), 1.0)
+        elif kind == 3:  # warped stripes or checks
+            yy, xx = np.mgrid[0:S, 0:S].astype(np.float32)
+            warp = noise(64)[..., :2] * float(rng.uniform(10, 60))
+            f = float(rng.uniform(0.02, 0.15))
+            a = np.sin((xx + warp[..., 0]) * f)
+            if rng.random() < 0.5:
+                a = a * np.sin((yy + warp[..., 1]) * f)
+            img = palette(0.5 + 0.5 * a)
+        else:  # an elevation map under a colour map
+            m = maps[j % len(maps)].astype(np.float32)
+            m = (m - m.min()) / max(1e-6, float(m.max() - m.min()))
+            m = cv2.resize(m, (S, S), interpolation=cv2.INTER_CUBIC)
+            img = colormaps[cmaps[int(rng.integers(len(cmaps)))]](m)[..., :3].astype(np.float32)
+            img = img * 0.85 + 0.15 * noise(8)
+        if rng.random() < 0.3:  # greyish surfaces too: grey alone must not mean "tool"
+            grey = cv2.cvtColor(np.clip(img, 0, 1).astype(np.float32), cv2.COLOR_RGB2GRAY)
+            a = float(rng.uniform(0.5, 0.9))
+            img = img * (1 - a) + grey[..., None] * a
+        img = np.clip(img, 0, 1)
+        path = os.path.join(out_dir, "texture_%03d.png" % j)
+        cv2.imwrite(path, (img[..., ::-1] * 255).astype(np.uint8))
+        paths.append(path)
+    return paths
+
 
 # (scene, level, tools, size, span, textured): each with several seeds.
 TRAIN = [
@@ -97,11 +199,14 @@ def to_tensor(xs):
 
 
 def augment(x, y, g):
-    # Flips, brightness / contrast / colour jitter: the segmenter must not learn one palette.
+    # Flips, channel order, brightness / contrast / colour jitter: the segmenter must not learn
+    # one palette (the tools are grey: a permutation of the channels keeps them what they are).
     if torch.rand(1, generator=g) < 0.5:
         x, y = x.flip(3), y.flip(3)
     if torch.rand(1, generator=g) < 0.5:
         x, y = x.flip(2), y.flip(2)
+    if torch.rand(1, generator=g) < 0.5:
+        x = x[:, torch.randperm(3, generator=g)]
     n = x.shape[0]
     gain = 0.6 + 0.8 * torch.rand(n, 1, 1, 1, generator=g)
     bias = 0.2 * (torch.rand(n, 1, 1, 1, generator=g) - 0.5)
@@ -123,13 +228,15 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "assets", "models", "tool_segmenter"))
     ap.add_argument("--frames", type=int, default=60, help="frames per training sequence")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per training configuration")
-    ap.add_argument("--epochs", type=int, default=15)
+    ap.add_argument("--epochs", type=int, default=25)
+    ap.add_argument("--textures", type=int, default=56, help="random surface textures made")
+    ap.add_argument("--threads", type=int, default=0, help="torch threads; 0 = all cores")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cache", default="",
                     help="keep the rendered training frames here (reused when present)")
     a = ap.parse_args()
     torch.manual_seed(a.seed)
-    torch.set_num_threads(max(1, os.cpu_count() or 1))
+    torch.set_num_threads(a.threads or max(1, os.cpu_count() or 1))
     g = torch.Generator().manual_seed(a.seed)
     t0 = time.time()
     work = tempfile.mkdtemp(prefix="sdslam-segmenter.")
@@ -151,18 +258,32 @@ def main():
 
     try:
         xs, ys, hx, hy = [], [], [], []
+        textures = make_textures(work, a.textures, a.seed)
         k = 0
+        # With tools: the scene's own texture for the first seed of each configuration, pool
+        # textures for the others; then tool-free sequences over pool textures (a third).
+        plan = []
         for (scene, level, tools, size, span, tex) in TRAIN:
             for s in range(a.seeds):
-                seed = 1000 + k
-                x, y = frames_of("train_%s_%d_%d" % (scene, seed, a.frames),
-                                 lambda seq: simulate(a.sdslam, seq, scene, level, tools, size,
-                                                      span, tex, seed, a.frames))
-                xs += x
-                ys += y
-                k += 1
-                print("train_tool_segmenter: %d training frames (%s, seed %d)" %
-                      (len(xs), scene, seed), flush=True)
+                plan.append((scene, level, tools, size, span, tex, s > 0))
+        for scene, level in [("heart", -1), ("organ", -1), ("mandala", 2), ("exploration", -1)]:
+            for s in range(a.seeds):
+                plan.append((scene, level, 0, 1.0, 0.9, False, True))
+        for (scene, level, tools, size, span, tex, pooled) in plan:
+            seed = 1000 + k
+            texture = textures[k % len(textures)] if pooled else None
+            # The cache key names the texture by its content: changing the pool re-renders.
+            tex_id = (hashlib.sha1(open(texture, "rb").read()).hexdigest()[:10]
+                      if pooled else "own")
+            name = "train_%s_%d_%d_%d_%s" % (scene, seed, tools, a.frames, tex_id)
+            x, y = frames_of(name, lambda seq: simulate(a.sdslam, seq, scene, level, tools, size,
+                                                        span, tex, seed, a.frames, texture))
+            xs += x
+            ys += y
+            k += 1
+            print("train_tool_segmenter: %d training frames (%s, seed %d, %d tools, %s)" %
+                  (len(xs), scene, seed, tools, "pool texture" if pooled else "own texture"),
+                  flush=True)
         for j, (scene, level, tools, size, span, tex, texture) in enumerate(HELD_OUT):
             x, y = frames_of("held_%s_%d" % (scene, 2000 + j),
                              lambda seq: simulate(a.sdslam, seq, scene, level, tools, size, span,
@@ -218,7 +339,9 @@ def main():
             f.write("input_width: %d\ninput_height: %d\n" % (W, H))
             f.write("input: \"RGB in [0, 1], 1 x 3 x H x W\"\noutput: \"tool logits, 1 x 1 x H x W\"\n")
             f.write("architecture: \"U-Net, 3 levels, 8-16-32 channels\"\nparameters: %d\n" % params)
-            f.write("training_frames: %d\nepochs: %d\nseed: %d\n" % (len(xs), a.epochs, a.seed))
+            f.write("training_frames: %d\ntool_free_frames: %d\nrandom_textures: %d\nepochs: %d\n"
+                    "seed: %d\n" % (len(xs), sum(1 for y in ys if y.max() == 0), len(textures),
+                                     a.epochs, a.seed))
             f.write("held_out_iou: %.4f\n" % held)
             f.write("held_out_iou_per_sequence:\n")
             for (cfg, v) in zip(HELD_OUT, per):

@@ -7,4 +7,4 @@ add_library(sdslam_sim
 )
 target_include_directories(sdslam_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_sim PUBLIC sdslam_core sdslam_io PRIVATE OSMesa::OSMesa sdslam_flags)
-sdslam_precompile(sdslam_sim)
+sdslam_precompile_reuse(sdslam_sim sdslam_core)

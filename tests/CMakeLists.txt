@@ -2,7 +2,12 @@ include(GoogleTest)
 
 add_library(sdslam_test_util INTERFACE)
 target_include_directories(sdslam_test_util INTERFACE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(sdslam_test_util INTERFACE SDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(sdslam_test_util INTERFACE SDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SDSLAM_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test_cache")
+# The sequences the test processes share (tests/sequence_cache.h), emptied at the start of every
+# ctest run.
+add_test(NAME test_cache_clear COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/test_cache)
+set_tests_properties(test_cache_clear PROPERTIES FIXTURES_SETUP test_cache)
 target_link_libraries(sdslam_test_util INTERFACE GTest::gtest GTest::gmock GTest::gtest_main
   nlohmann_json::nlohmann_json yaml-cpp)
 
@@ -69,13 +74,13 @@ gtest_discover_tests(system_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST)
 # End-to-end: generated sequences in a temporary folder, scored by the evaluator.
 add_executable(e2e_tests eval/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc)
 target_link_libraries(e2e_tests PRIVATE sdslam_sim sdslam_cli sdslam_test_util sdslam_flags)
-gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED test_cache)
 
 add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/option_table_test.cc experiments/frame_source_test.cc experiments/sweep_cmd_test.cc experiments/vocabulary_cmd_test.cc experiments/segment_cmd_test.cc experiments/output_dir_test.cc experiments/hostile_cli_test.cc)
 target_link_libraries(cli_tests PRIVATE sdslam_cli sdslam_test_util sdslam_flags)
 target_compile_definitions(cli_tests PRIVATE SDSLAM_BIN="$<TARGET_FILE:sdslam>")
 add_dependencies(cli_tests sdslam)
-gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED test_cache)
 
 # The fuzz suite (tests/fuzz/): every reader against seeded hostile variants of valid files.
 add_library(sdslam_fuzz_targets STATIC fuzz/fuzz_targets.cc)
@@ -129,6 +134,7 @@ add_test(NAME slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_
                                   $<TARGET_FILE:sdslam> ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 1200)
 
-foreach(t core_tests sim_tests slam_tests system_tests e2e_tests cli_tests)
-  sdslam_precompile(${t} <gtest/gtest.h>)
+sdslam_precompile(core_tests <gtest/gtest.h>)
+foreach(t sim_tests slam_tests system_tests e2e_tests cli_tests fuzz_tests)
+  sdslam_precompile_reuse(${t} core_tests)
 endforeach()

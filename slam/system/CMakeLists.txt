@@ -13,4 +13,4 @@ add_library(sdslam_system
 target_include_directories(sdslam_system PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_system PUBLIC sdslam_core sdslam_photometric sdslam_features sdslam_deformation
   sdslam_mapping sdslam_relocalization Threads::Threads PRIVATE sdslam_flags)
-sdslam_precompile(sdslam_system)
+sdslam_precompile_reuse(sdslam_system sdslam_core)

@@ -7,18 +7,14 @@
 #include "eval/evaluate.h"
 #include "experiments/sft_experiment.h"
 #include "sim/synthesize.h"
+#include "tests/sequence_cache.h"
 #include "tests/test_util.h"
 
 namespace sdslam {
 namespace {
 
-using testing::TempDir;
-
 class SftBench : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { dir_ = new TempDir(); }
-  static void TearDownTestSuite() { delete dir_; }
-
   // Sequences of 45 frames, cached by level; `frames` > 45 are keyed apart.
   static const SequenceReader& Mandala(int level, int frames = 45) {
     const int key = level + 100 * (frames == 45 ? 0 : frames);
@@ -29,10 +25,14 @@ class SftBench : public ::testing::Test {
     o.level = level;
     o.frames = frames;
     o.seed = 1;
-    const std::string path =
-        *dir_ / ("mandala" + std::to_string(level) + "_" + std::to_string(frames));
-    FolderSequenceWriter w(path);
-    EXPECT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
+    // Shared with the suite's other test processes (tests/sequence_cache.h).
+    const std::string path = testing::CachedSequence(
+        "sft_mandala" + std::to_string(level) + "_" + std::to_string(frames),
+        [&](const std::string& dir) {
+          FolderSequenceWriter w(dir);
+          return SynthesizeSequence(o, &w, nullptr, nullptr).ok();
+        });
+    EXPECT_FALSE(path.empty());
     EXPECT_TRUE(cache_[key].Open(path).ok());
     return cache_[key];
   }
@@ -70,10 +70,8 @@ class SftBench : public ::testing::Test {
     return o;
   }
 
-  static TempDir* dir_;
   static std::map<int, SequenceReader> cache_;
 };
-TempDir* SftBench::dir_ = nullptr;
 std::map<int, SequenceReader> SftBench::cache_;
 
 TEST_F(SftBench, ErrorGrowsWithTheLevelWithinTheBounds) {
@@ -128,7 +126,8 @@ TEST_F(SftBench, FloorsOfTheCameraAndTheGauge) {
 // Level 4 over the generator's default length (300 frames), where one start slides into a
 // tilted local minimum around frames 150-175 (11.6 mm; README): with the second start the
 // bound holds and the camera stays within ~1 % of the path against the surface it sees
-// (measured 8.3-8.5 mm and 0.97-0.99 % over four noise seeds).
+// (measured 8.3-8.5 mm and 0.97-0.99 % over four noise seeds). Not shortened: over 200 frames
+// the camera figure is 1.18 % of the shorter path, too close to the bound to be a test.
 TEST_F(SftBench, LevelFourOverTheDefaultLengthStaysWithinTheBound) {
   const Score l4 = Run(4, Defaults(), true, 300);
   EXPECT_LE(l4.rmse_mm, 10.0);

@@ -35,7 +35,9 @@ TEST(FrameSource, ImageFolderInNameOrderWithTheCalibrationsClock) {
     EXPECT_EQ(f.index, i);
     EXPECT_NEAR(f.timestamp, i / 25.0, 1e-12);
     EXPECT_EQ(f.image.at<cv::Vec3b>(0, 0)[0], 10 * i) << f.name;
-    EXPECT_NE(f.name.find("f" + std::to_string(i)), std::string::npos);
+    std::string stem = "f";  // (appended: GCC 12 warns spuriously on "f" + to_string here)
+    stem.append(std::to_string(i));
+    EXPECT_NE(f.name.find(stem), std::string::npos);
     EXPECT_TRUE(f.mask.empty());
   }
   SourceFrame f;

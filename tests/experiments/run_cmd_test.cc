@@ -16,6 +16,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "tests/experiments/run_sdslam.h"
+#include "tests/sequence_cache.h"
 #include "tests/test_util.h"
 
 namespace sdslam {
@@ -40,15 +41,22 @@ class RunCommandTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
-    const Result r = RunSdslam(
-        "simulate --scene mandala --level 1 --frames 70 --width 320 --height 240 --quiet --out " +
-        seq());
-    ASSERT_EQ(r.code, 0) << r.output;
+    // The suite's sequence, generated once for all its test processes (tests/sequence_cache.h).
+    seq_ = testing::CachedSequence("run_cmd_mandala1", SDSLAM_BIN, [](const std::string& out) {
+      const Result r = RunSdslam(
+          "simulate --scene mandala --level 1 --frames 70 --width 320 --height 240 --quiet "
+          "--out " +
+          out);
+      EXPECT_EQ(r.code, 0) << r.output;
+      return r.code == 0;
+    });
+    ASSERT_FALSE(seq_.empty());
   }
   static void TearDownTestSuite() { delete dir_; }
-  static std::string seq() { return *dir_ / "seq"; }
+  static std::string seq() { return seq_; }
   static std::string path(const std::string& name) { return *dir_ / name; }
   static inline TempDir* dir_ = nullptr;
+  static inline std::string seq_;
 };
 
 // run.yaml holds every option: given back as --config it reproduces the run, byte for byte

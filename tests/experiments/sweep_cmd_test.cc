@@ -130,7 +130,7 @@ TEST(Sweep, AFailingCellIsRecordedAndTheOthersFinish) {
   EXPECT_NE(rows[3].find("no_such_option"), std::string::npos) << rows[3];
   EXPECT_NE(r.output.find("failed `mandala_l0_s1_bad_sd`"), std::string::npos) << r.output;
   const std::string summary = ReadAll(d + "/out/summary.md");
-  EXPECT_NE(summary.find("## Failed cells"), std::string::npos);
+  EXPECT_NE(summary.find("## Failed and unevaluated cells"), std::string::npos);
   EXPECT_NE(summary.find("| mandala | 0 | default | sd | 1/1 |"), std::string::npos) << summary;
   // Every metric of the ok cells, read back: a real number, not an empty column.
   const nlohmann::json row0 = ReadJson(d + "/out/cells/mandala_l0_s1_default_sd/row.json");
@@ -152,6 +152,27 @@ TEST(Sweep, AFailingCellIsRecordedAndTheOthersFinish) {
   EXPECT_EQ(foreign.code, 1);
   EXPECT_NE(foreign.output.find("not an sdslam sweep"), std::string::npos) << foreign.output;
   EXPECT_EQ(ReadAll(d + "/foreign/thesis.tex"), "mine");
+}
+
+// A run that never initialises is a row with null scores and status not_evaluated, never a seed
+// whose missing score the summary's median leaves out silently (issue 18).
+TEST(Sweep, ACellWithNothingToEvaluateIsNotAnOkSeed) {
+  const std::string d = TempDir("empty");
+  const std::string cfg =
+      Write(d, "e.yaml",
+            "name: empty\nframes: 8\nwidth: 320\nheight: 240\nscenes: [mandala]\nlevels: [0]\n"
+            "modes: [sd]\nseeds: [1]\nvariants:\n  - name: never\n"
+            "    set: {system.mapping.min_shared_points: 100000}\n");
+  const auto r = RunSdslam("sweep --config " + cfg + " --out " + d + "/out --no-plots");
+  EXPECT_EQ(r.code, 1) << r.output;
+  const nlohmann::json row = ReadJson(d + "/out/cells/mandala_l0_s1_never_sd/row.json");
+  EXPECT_EQ(row["status"], "not_evaluated") << row.dump();
+  EXPECT_TRUE(row["rmse_mm"].is_null()) << row.dump();
+  EXPECT_EQ(row["tracked_fraction"].get<double>(), 0);
+  const std::string summary = ReadAll(d + "/out/summary.md");
+  EXPECT_NE(summary.find("| mandala | 0 | never | sd | 0/1 |"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("(not_evaluated): no frame could be evaluated"), std::string::npos)
+      << summary;
 }
 
 TEST(Sweep, KilledHalfwayAndRestartedRunsNoCellTwice) {
