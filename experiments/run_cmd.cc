@@ -210,6 +210,182 @@ void WriteOptionsSummary(const SystemOptions& o, YamlWriter* y) {
   y->EndMap();
 }
 
+// The frames, one by one through the system: what the run folder gets and the figures of
+// run.yaml's result map.
+struct RunLoop {
+  RunData run;
+  std::string timing = kTimingHeader;
+  std::vector<double> ms, mask_ms;  // per tracked frame; per masked frame
+  int done = 0;
+  std::string not_initialised_reason;  // the last frame's, while the system never initialised
+  std::string input_warning;           // the source ended before what it announced
+};
+
+Status RunFrames(FrameSource* source, const MaskingSetup& masking, int max_frames, int total,
+                 bool quiet, System* system, RunLoop* out) {
+  ProgressLine progress("run", quiet);
+  int lost_streak_start = -1;
+  while (max_frames == 0 || out->done < max_frames) {
+    SourceFrame f;
+    bool got = false;
+    SDSLAM_RETURN_IF_ERROR(source->Next(&f, &got));
+    if (!got) break;
+    FrameResult r;
+    // The providers' masks joined to the sequence's (when --mask gt / --gt-masks).
+    cv::Mat mask = f.mask;
+    if (!masking.providers.empty()) {
+      const auto m0 = std::chrono::steady_clock::now();
+      cv::Mat provided;
+      SDSLAM_RETURN_IF_ERROR(
+          CombinedMask(masking.providers, f.image, &provided).WithContext(f.name));
+      mask = mask.empty() ? provided : (mask | provided);
+      out->mask_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - m0).count());
+    }
+    SDSLAM_RETURN_IF_ERROR(
+        system->Track(f.index, f.timestamp, f.image, mask, &r).WithContext(f.name));
+    out->run.frames.push_back(FrameRow(r));
+    if (r.has_pose) out->run.trajectory.push_back({f.timestamp, r.world_from_cam});
+    for (const PointEstimate& p : r.points)
+      out->run.points.push_back({r.frame, p.point_id, p.uv, p.p_in_cam});
+    AppendTiming(&out->timing, r);
+    if (r.state != TrackingState::kNotInitialized) out->ms.push_back(r.ms.total);
+    if (r.state == TrackingState::kNotInitialized && system->stats().initialized_at < 0)
+      out->not_initialised_reason = r.reason;
+    if (r.state == TrackingState::kLost) {
+      if (lost_streak_start < 0) {
+        lost_streak_start = f.index;
+        if (!quiet) progress.Note("frame " + std::to_string(f.index) + ": LOST (" + r.reason + ")");
+      }
+    } else {
+      lost_streak_start = -1;
+    }
+    ++out->done;
+    progress.Update(out->done, total > 0 ? total : out->done);
+  }
+  system->Finish();
+  progress.Finish();
+  if (out->done == 0) return Status::Error(source->description() + ": no frames");
+  // A video whose header announced more frames than could be decoded: say so, do not end as if
+  // the whole file had been read.
+  if (source->num_frames() > 0 && out->done < total)
+    out->input_warning = source->description() + ": announced " +
+                         std::to_string(source->num_frames()) + " frames, only " +
+                         std::to_string(out->done) +
+                         " could be read (the rest is missing or cannot be decoded)";
+  return Status::Ok();
+}
+
+// Frames tracked (OK or RELOCALIZED) and frames from the first initialisation on.
+void CountTracked(const RunData& run, int* tracked, int* after_init) {
+  *tracked = *after_init = 0;
+  for (const RunFrameRow& f : run.frames)
+    if (f.state != TrackingState::kNotInitialized || *after_init > 0) {
+      ++*after_init;
+      *tracked += f.state == TrackingState::kOk || f.state == TrackingState::kRelocalized;
+    }
+}
+
+struct RunDescription {
+  std::string command, input, sequence, vocabulary_path;
+  bool gt_masks = false;
+  const MaskingSetup* masking = nullptr;
+  const Vocabulary* vocabulary = nullptr;
+  YAML::Node config;
+};
+
+std::string RunYaml(const RunDescription& d, const SystemOptions& o, const SystemStats& s,
+                    const RunLoop& loop) {
+  int tracked = 0, after_init = 0;
+  CountTracked(loop.run, &tracked, &after_init);
+  YamlWriter y;
+  y.Comment("sdslam run (shared/spec/FORMATS.md v1)");
+  y.Value("format_version", kFormatVersion);
+  y.Value("command", d.command);
+  y.Value("method", o.mode == TrackingMode::kDefslam
+                        ? "defslam: ORB features matched by projection + NRSfM mapping"
+                        : "sd-defslam: photometric deformable tracking + NRSfM mapping");
+  y.Value("tracking", TrackingModeName(o.mode));
+  y.Value("input", d.input);
+  if (!d.sequence.empty()) y.Value("sequence", d.sequence);
+  y.Value("mode", o.sequential ? "sequential" : "parallel");
+  y.Value("gt_masks", d.gt_masks);
+  y.BeginMap("masking");
+  {
+    std::string names;
+    for (const std::string& n : d.masking->names) names += (names.empty() ? "" : ",") + n;
+    if (d.gt_masks && names.find("gt") == std::string::npos)
+      names = names.empty() ? "gt" : "gt," + names;
+    y.Value("providers", names.empty() ? "none" : names);
+    if (!d.masking->cnn_model.empty()) y.Value("cnn_model", d.masking->cnn_model);
+    y.Value("ms_per_frame_median", Percentile(loop.mask_ms, 0.5));
+  }
+  y.EndMap();
+  WriteOptionsSummary(o, &y);
+  y.BeginMap("relocalisation");
+  y.Value("enabled", o.relocalisation.enabled);
+  if (d.vocabulary) {
+    y.Value("vocabulary", d.vocabulary_path);
+    y.Value("words", d.vocabulary->num_words());
+  }
+  y.EndMap();
+  y.BeginMap("result");
+  y.Value("frames", loop.done);
+  y.Value("initialized_at_frame", s.initialized_at);
+  if (s.initialized_at < 0) y.Value("not_initialised_because", loop.not_initialised_reason);
+  if (!loop.input_warning.empty()) y.Value("input_warning", loop.input_warning);
+  y.Value("initialization", s.init_method.empty() ? "none" : s.init_method);
+  y.Value("tracked_frames", tracked);
+  y.Value("lost_frames", s.lost);
+  y.Value("reinitialisations", s.reinitialisations);
+  y.Value("relocalisations", s.relocalisations);
+  y.Value("relocalisation_attempts", s.relocalisation_attempts);
+  y.Value("relocalisation_ms_mean",
+          s.relocalisation_attempts ? s.relocalisation_ms_total / s.relocalisation_attempts : 0.0);
+  y.Value("keyframes", s.keyframes);
+  y.Value("templates", s.templates);
+  y.Value("templates_nrsfm", s.templates_nrsfm);
+  y.Value("templates_map_fit", s.templates_map_fit);
+  y.Value("templates_plane", s.templates_plane);
+  y.Value("mapping_failed", s.mapping_failed);
+  y.Value("mapping_skipped_busy", s.mapping_skipped_busy);
+  y.Value("mapping_ms_mean",
+          s.mapping_log.empty() ? 0.0 : s.mapping_ms_total / s.mapping_log.size());
+  y.Value("mapping_ms_max", s.mapping_ms_max);
+  y.Value("ms_per_frame_median", Percentile(loop.ms, 0.5));
+  y.Value("ms_per_frame_p95", Percentile(loop.ms, 0.95));
+  y.EndMap();
+  // Every option, as --config reads it: `sdslam run --config RUN/run.yaml` runs this again.
+  y.Node("config", d.config);
+  return y.str();
+}
+
+// Checks the input flags against each other; 0 when they are usable, else the exit code (an
+// error already reported).
+int CheckRunInput(const CommandLine& cl, RunInput* in, MaskingSetup* masking) {
+  // An input given on the command line replaces the config's.
+  if (cl.given("sequence") || cl.given("images") || cl.given("video")) {
+    if (!cl.given("sequence")) in->sequence.clear();
+    if (!cl.given("images")) in->images.clear();
+    if (!cl.given("video")) in->video.clear();
+  }
+  const int inputs = !in->sequence.empty() + !in->images.empty() + !in->video.empty();
+  if (inputs != 1)
+    return ReportError("run", "give exactly one of --sequence, --images, --video", 2);
+  if (!in->sequence.empty() && !in->calib.empty())
+    return ReportError("run", "--calib is for --images and --video (a sequence has its calib.yaml)",
+                       2);
+  if (in->sequence.empty() && in->calib.empty())
+    return ReportError("run", "--images and --video need --calib", 2);
+  if (Status mst = MakeMasking(in->masking, masking); !mst.ok())
+    return ReportError("run", cl.Explain(mst.message(), "input."), 2);
+  if (masking->gt) in->gt_masks = true;
+  if (in->gt_masks && in->sequence.empty())
+    return ReportError("run", "--gt-masks needs --sequence (so does --mask gt)", 2);
+  if (in->frames < 0) return ReportError("run", "frames must be >= 0 (--frames)", 2);
+  return 0;
+}
+
 }  // namespace
 
 int RunCommand(int argc, char** argv) {
@@ -232,199 +408,70 @@ int RunCommand(int argc, char** argv) {
   cl.PlainSwitch("quiet", &quiet, "no progress output");
   cl.Require("out");
   if (const int code = cl.Parse(argc, argv); code >= 0) return code;
-  // An input given on the command line replaces the config's.
-  if (cl.given("sequence") || cl.given("images") || cl.given("video")) {
-    if (!cl.given("sequence")) in.sequence.clear();
-    if (!cl.given("images")) in.images.clear();
-    if (!cl.given("video")) in.video.clear();
-  }
-  const std::string& seq_dir = in.sequence;
-  const int inputs = !in.sequence.empty() + !in.images.empty() + !in.video.empty();
-  if (inputs != 1)
-    return ReportError("run", "give exactly one of --sequence, --images, --video", 2);
-  if (!in.sequence.empty() && !in.calib.empty())
-    return ReportError("run", "--calib is for --images and --video (a sequence has its calib.yaml)",
-                       2);
-  if (in.sequence.empty() && in.calib.empty())
-    return ReportError("run", "--images and --video need --calib", 2);
   MaskingSetup masking;
-  if (Status mst = MakeMasking(in.masking, &masking); !mst.ok())
-    return ReportError("run", cl.Explain(mst.message(), "input."), 2);
-  if (masking.gt) in.gt_masks = true;
-  if (in.gt_masks && in.sequence.empty())
-    return ReportError("run", "--gt-masks needs --sequence (so does --mask gt)", 2);
-  if (in.frames < 0) return ReportError("run", "frames must be >= 0 (--frames)", 2);
+  if (const int code = CheckRunInput(cl, &in, &masking); code != 0) return code;
   std::string why;
   if (!o.Check(&why)) return ReportError("run", cl.Explain(why, "system."), 2);
-  const int max_frames = in.frames;
-  const bool gt_masks = in.gt_masks;
-  const bool sequential = o.sequential;
+  auto fail = [](const Status& st) { return ReportError("run", st.message(), 1); };
 
   std::unique_ptr<FrameSource> source;
-  Status st = !seq_dir.empty()     ? OpenSequenceSource(seq_dir, gt_masks, &source)
+  Status st = !in.sequence.empty() ? OpenSequenceSource(in.sequence, in.gt_masks, &source)
               : !in.images.empty() ? OpenImageFolderSource(in.images, in.calib, &source)
                                    : OpenVideoSource(in.video, in.calib, &source);
-  if (!st.ok()) return ReportError("run", st.message(), 1);
-  const int total = max_frames > 0 && source->num_frames() > 0
-                        ? std::min(max_frames, source->num_frames())
-                        : (max_frames > 0 ? max_frames : source->num_frames());
+  if (!st.ok()) return fail(st);
+  const int total = in.frames > 0 && source->num_frames() > 0
+                        ? std::min(in.frames, source->num_frames())
+                        : (in.frames > 0 ? in.frames : source->num_frames());
   StagedOutputDir staged;
-  st = staged.Begin(out, RunFolderKind());
-  if (!st.ok()) return ReportError("run", st.message(), 1);
-
+  if (st = staged.Begin(out, RunFolderKind()); !st.ok()) return fail(st);
+  RunDescription d;
   std::shared_ptr<const Vocabulary> vocabulary;
-  std::string vocabulary_path;
   if (o.relocalisation.enabled) {
-    st = LoadRelocalisationVocabulary(o.relocalisation, &vocabulary, &vocabulary_path);
-    if (!st.ok()) return ReportError("run", st.message(), 1);
+    if (st = LoadRelocalisationVocabulary(o.relocalisation, &vocabulary, &d.vocabulary_path);
+        !st.ok())
+      return fail(st);
+    d.vocabulary = vocabulary.get();
   }
   System system(source->camera(), o, vocabulary);
-  RunData run;
-  std::string timing = kTimingHeader;
-  std::vector<double> ms, mask_ms;
-  ProgressLine progress("run", quiet);
-  int done = 0, lost_streak_start = -1;
-  std::string not_initialised_reason;  // the last frame's, while the system never initialised
-  while (max_frames == 0 || done < max_frames) {
-    SourceFrame f;
-    bool got = false;
-    st = source->Next(&f, &got);
-    if (!st.ok()) return ReportError("run", st.message(), 1);
-    if (!got) break;
-    FrameResult r;
-    // The providers' masks joined to the sequence's (when --mask gt / --gt-masks).
-    cv::Mat mask = f.mask;
-    if (!masking.providers.empty()) {
-      const auto m0 = std::chrono::steady_clock::now();
-      cv::Mat provided;
-      st = CombinedMask(masking.providers, f.image, &provided);
-      if (!st.ok()) return ReportError("run", f.name + ": " + st.message(), 1);
-      mask = mask.empty() ? provided : (mask | provided);
-      mask_ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - m0).count());
-    }
-    st = system.Track(f.index, f.timestamp, f.image, mask, &r);
-    if (!st.ok()) return ReportError("run", f.name + ": " + st.message(), 1);
-    run.frames.push_back(FrameRow(r));
-    if (r.has_pose) run.trajectory.push_back({f.timestamp, r.world_from_cam});
-    for (const PointEstimate& p : r.points)
-      run.points.push_back({r.frame, p.point_id, p.uv, p.p_in_cam});
-    AppendTiming(&timing, r);
-    if (r.state != TrackingState::kNotInitialized) ms.push_back(r.ms.total);
-    if (r.state == TrackingState::kNotInitialized && system.stats().initialized_at < 0)
-      not_initialised_reason = r.reason;
-    if (r.state == TrackingState::kLost) {
-      if (lost_streak_start < 0) {
-        lost_streak_start = f.index;
-        if (!quiet) progress.Note("frame " + std::to_string(f.index) + ": LOST (" + r.reason + ")");
-      }
-    } else {
-      lost_streak_start = -1;
-    }
-    ++done;
-    progress.Update(done, total > 0 ? total : done);
-  }
-  system.Finish();
-  progress.Finish();
-  if (done == 0) return ReportError("run", source->description() + ": no frames", 1);
-  // A video whose header announced more frames than could be decoded: say so, do not end as if
-  // the whole file had been read.
-  std::string input_warning;
-  if (source->num_frames() > 0 && done < total)
-    input_warning = source->description() + ": announced " + std::to_string(source->num_frames()) +
-                    " frames, only " + std::to_string(done) +
-                    " could be read (the rest is missing or cannot be decoded)";
-  const SystemStats& s = system.stats();
-  int after_init = 0, tracked = 0;
-  for (const RunFrameRow& f : run.frames)
-    if (f.state != TrackingState::kNotInitialized || after_init > 0) {
-      ++after_init;
-      tracked += f.state == TrackingState::kOk || f.state == TrackingState::kRelocalized;
-    }
+  RunLoop loop;
+  if (st = RunFrames(source.get(), masking, in.frames, total, quiet, &system, &loop); !st.ok())
+    return fail(st);
 
-  YamlWriter y;
-  y.Comment("sdslam run (shared/spec/FORMATS.md v1)");
-  y.Value("format_version", kFormatVersion);
-  y.Value("command", JoinCommandLine(argc + 1, argv - 1));
-  y.Value("method", o.mode == TrackingMode::kDefslam
-                        ? "defslam: ORB features matched by projection + NRSfM mapping"
-                        : "sd-defslam: photometric deformable tracking + NRSfM mapping");
-  y.Value("tracking", TrackingModeName(o.mode));
-  y.Value("input", source->description());
-  if (!seq_dir.empty()) y.Value("sequence", seq_dir);
-  y.Value("mode", sequential ? "sequential" : "parallel");
-  y.Value("gt_masks", gt_masks);
-  y.BeginMap("masking");
-  {
-    std::string names;
-    for (const std::string& n : masking.names) names += (names.empty() ? "" : ",") + n;
-    if (gt_masks && names.find("gt") == std::string::npos)
-      names = names.empty() ? "gt" : "gt," + names;
-    y.Value("providers", names.empty() ? "none" : names);
-    if (!masking.cnn_model.empty()) y.Value("cnn_model", masking.cnn_model);
-    y.Value("ms_per_frame_median", Percentile(mask_ms, 0.5));
-  }
-  y.EndMap();
-  WriteOptionsSummary(o, &y);
-  y.BeginMap("relocalisation");
-  y.Value("enabled", o.relocalisation.enabled);
-  if (vocabulary) {
-    y.Value("vocabulary", vocabulary_path);
-    y.Value("words", vocabulary->num_words());
-  }
-  y.EndMap();
-  y.BeginMap("result");
-  y.Value("frames", done);
-  y.Value("initialized_at_frame", s.initialized_at);
-  if (s.initialized_at < 0) y.Value("not_initialised_because", not_initialised_reason);
-  if (!input_warning.empty()) y.Value("input_warning", input_warning);
-  y.Value("initialization", s.init_method.empty() ? "none" : s.init_method);
-  y.Value("tracked_frames", tracked);
-  y.Value("lost_frames", s.lost);
-  y.Value("reinitialisations", s.reinitialisations);
-  y.Value("relocalisations", s.relocalisations);
-  y.Value("relocalisation_attempts", s.relocalisation_attempts);
-  y.Value("relocalisation_ms_mean",
-          s.relocalisation_attempts ? s.relocalisation_ms_total / s.relocalisation_attempts : 0.0);
-  y.Value("keyframes", s.keyframes);
-  y.Value("templates", s.templates);
-  y.Value("templates_nrsfm", s.templates_nrsfm);
-  y.Value("templates_map_fit", s.templates_map_fit);
-  y.Value("templates_plane", s.templates_plane);
-  y.Value("mapping_failed", s.mapping_failed);
-  y.Value("mapping_skipped_busy", s.mapping_skipped_busy);
-  y.Value("mapping_ms_mean",
-          s.mapping_log.empty() ? 0.0 : s.mapping_ms_total / s.mapping_log.size());
-  y.Value("mapping_ms_max", s.mapping_ms_max);
-  y.Value("ms_per_frame_median", Percentile(ms, 0.5));
-  y.Value("ms_per_frame_p95", Percentile(ms, 0.95));
-  y.EndMap();
-  // Every option, as --config reads it: `sdslam run --config RUN/run.yaml` runs this again.
-  y.Node("config", cl.table().ToYaml());
+  const SystemStats& s = system.stats();
+  d.command = JoinCommandLine(argc + 1, argv - 1);
+  d.input = source->description();
+  d.sequence = in.sequence;
+  d.gt_masks = in.gt_masks;
+  d.masking = &masking;
+  d.config = cl.table().ToYaml();
   std::string log;
   for (const std::string& line : s.mapping_log) log += line + "\n";
-  st = WriteRunFolder(staged.staging_dir(), run, y.str(), system.MapMeshes(),
-                      {{"timing.csv", timing}, {"mapping.log", log}});
+  st = WriteRunFolder(staged.staging_dir(), loop.run, RunYaml(d, o, s, loop), system.MapMeshes(),
+                      {{"timing.csv", loop.timing}, {"mapping.log", log}});
   if (st.ok()) st = staged.Commit();
-  if (!st.ok()) return ReportError("run", st.message(), 1);
+  if (!st.ok()) return fail(st);
+  int tracked = 0, after_init = 0;
+  CountTracked(loop.run, &tracked, &after_init);
   std::printf(
       "run: %d frames, initialised at frame %d (%s), tracked %d of %d after it (%.1f %%), %d "
       "keyframes, %d templates "
       "(%d nrsfm, %d map-fit), %d relocalised, %d new maps after a loss, %.1f ms per frame "
       "(median; p95 %.1f)\n",
-      done, s.initialized_at, s.init_method.empty() ? "not initialised" : s.init_method.c_str(),
-      tracked, after_init, after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes,
-      s.templates, s.templates_nrsfm, s.templates_map_fit, s.relocalisations, s.reinitialisations,
-      Percentile(ms, 0.5), Percentile(ms, 0.95));
+      loop.done, s.initialized_at,
+      s.init_method.empty() ? "not initialised" : s.init_method.c_str(), tracked, after_init,
+      after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes, s.templates, s.templates_nrsfm,
+      s.templates_map_fit, s.relocalisations, s.reinitialisations, Percentile(loop.ms, 0.5),
+      Percentile(loop.ms, 0.95));
   if (s.initialized_at < 0)
     std::fprintf(stderr, "run: warning: the system never initialised (last frame: %s)\n",
-                 not_initialised_reason.c_str());
-  if (!input_warning.empty()) std::fprintf(stderr, "run: warning: %s\n", input_warning.c_str());
-  std::printf(
-      "  wrote %s%s\n", out.c_str(),
-      seq_dir.empty()
-          ? ""
-          : (" (score it: sdslam evaluate --run " + out + " --sequence " + seq_dir + ")").c_str());
+                 loop.not_initialised_reason.c_str());
+  if (!loop.input_warning.empty())
+    std::fprintf(stderr, "run: warning: %s\n", loop.input_warning.c_str());
+  std::printf("  wrote %s%s\n", out.c_str(),
+              in.sequence.empty() ? ""
+                                  : (" (score it: sdslam evaluate --run " + out + " --sequence " +
+                                     in.sequence + ")")
+                                        .c_str());
   return 0;
 }
 
