@@ -14,6 +14,7 @@ add_library(sdslam_cli STATIC
   sft_cmd.cc
   sft_experiment.cc
   sweep.cc
+  sweep_summary.cc
   sweep_cmd.cc
   simulate_cmd.cc
   track_cmd.cc

@@ -79,6 +79,11 @@ Status WriteFailedRow(const SweepConfig& config, const SweepCell& cell, const st
 // -1 when it cannot start.
 int StartLogged(const std::vector<std::string>& args, const std::string& log);
 
+// Shared by sweep.cc and sweep_summary.cc: the q-quantile of v by linear interpolation (NaN
+// when empty), and a level as the summary writes it ("default" for -1).
+double Percentile(std::vector<double> v, double q);
+std::string LevelText(int level);
+
 // Merges the rows present into results.csv (one line per cell, grid order, failed ones with
 // their error) and summary.md; returns the number of rows. `done`/`failed`: counts.
 Status CollectSweep(const SweepConfig& config, const std::vector<SweepCell>& cells,

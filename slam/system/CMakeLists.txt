@@ -7,6 +7,9 @@ add_library(sdslam_system
   mapping_worker.cc
   options.cc
   system.cc
+  system_init.cc
+  system_relocalise.cc
+  system_tracking.cc
   tracking_steps.cc
   orb_steps.cc
 )

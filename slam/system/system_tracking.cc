@@ -1,0 +1,215 @@
+#include "slam/system/system_impl.h"
+
+namespace sdslam {
+
+void System::Impl::EmitPoints(const std::vector<SftObservation>& obs,
+                              const std::vector<bool>& inlier, FrameResult* out) const {
+  const Embedding& emb = map.embedding();
+  for (size_t i = 0; i < obs.size(); ++i)
+    if (inlier[i])
+      out->points.push_back({id_offset + Index(emb.id(obs[i].point)), obs[i].uv,
+                             cam_from_world * map.PointInWorld(obs[i].point)});
+}
+
+std::vector<SftObservation> System::Impl::ObservationsOfTracked() const {
+  std::vector<SftObservation> obs;
+  for (const MapPoint& p : map.points()) {
+    const int slot = map.embedding().slot(p.id);
+    if (p.tracked && p.embedded && slot >= 0) obs.push_back({slot, p.uv});
+  }
+  return obs;
+}
+
+// Marks the points of `obs` tracked at their observation when inliers, untracked otherwise;
+// returns the inliers.
+int System::Impl::KeepInliers(const std::vector<SftObservation>& obs,
+                              const std::vector<bool>& inlier) {
+  int n = 0;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    MapPoint& p = map.point(map.embedding().id(obs[i].point));
+    if (inlier[i]) {
+      p.tracked = true;
+      p.uv = obs[i].uv;
+      ++n;
+    } else {
+      p.tracked = false;
+    }
+  }
+  return n;
+}
+
+// LOST: the outcome is set, every later frame starts from the last tracked one.
+void System::Impl::MarkLost(FrameResult* out) {
+  velocity.reset();
+  out->state = TrackingState::kLost;
+  ++stats.lost;
+  last_lost = true;
+  support.clear();
+}
+
+// An abrupt change of the image (a cut, a covered lens, a flash), or a view that does not
+// match the last tracked frame after a loss: true and LOST, every track dropped.
+bool System::Impl::AbruptChange(const cv::Mat& small, FrameResult* out) {
+  const double ncc_previous = FrameCorrelation(previous_small, small);
+  // After a loss, the local map can only be searched from the last pose if the view looks
+  // like the last tracked frame again (anything else is relocalisation's job).
+  const double ncc_last_ok = last_lost ? FrameCorrelation(last_ok_small, small) : 1.0;
+  previous_small = small;
+  if (ncc_previous >= o.loss.min_frame_ncc && ncc_last_ok >= o.loss.min_frame_ncc) return false;
+  for (MapPoint& p : map.points()) p.tracked = false;
+  char why[160];
+  if (ncc_previous < o.loss.min_frame_ncc)
+    std::snprintf(why, sizeof why, "abrupt image change (correlation %.2f with the previous frame)",
+                  ncc_previous);
+  else
+    std::snprintf(why, sizeof why,
+                  "the view does not match the last tracked frame (correlation %.2f)", ncc_last_ok);
+  out->reason = why;
+  MarkLost(out);
+  return true;
+}
+
+// Step 1's association: the photometric frame-to-frame tracking (the paper), or ORB features
+// matched by projection (the DefSLAM mode).
+int System::Impl::Step1Association() {
+  if (defslam()) {
+    const Rigid3d predicted = o.defslam.motion_model && velocity && initialized
+                                  ? *velocity * cam_from_world
+                                  : cam_from_world;
+    return MatchFrameToFrame(o.defslam, orb, Image(), predicted, &map, &taken);
+  }
+  return TrackFrameToFrame(o.step1, Image(), cam_from_world, &map);
+}
+
+// Step 2's: the local map searched from step 1's estimate (T1, X1).
+LocalMapSearch System::Impl::Step2Association(const Rigid3d& T1, const MatrixX3d& X1, bool ok1) {
+  if (defslam()) {
+    LocalMapSearch s = SearchLocalMapByProjection(o.defslam, orb, Image(), &map, T1, X1, &taken);
+    if (!o.step2.enabled) s.found.clear();
+    return s;
+  }
+  const SsimOptions& ssim1 = o.step1.tracker.ssim;
+  return SearchLocalMap(o.step2, Image(), map, T1, X1, ok1,
+                        ssim1.enabled ? std::optional<double>(ssim1.threshold) : std::nullopt);
+}
+
+// A tracked frame: step 1 (frame-to-frame LK, optimisation), step 2 (local-map search,
+// optimisation from step 1's solution), then the new estimate, or LOST.
+void System::Impl::TrackingFrame(FrameResult* out) {
+  auto t = SystemClock::now();
+  const Rigid3d previous = cam_from_world;
+  const cv::Mat small = CoarseLevel(pyr);
+  if (AbruptChange(small, out)) return;
+  const int n1 = Step1Association();
+  auto t1 = SystemClock::now();
+  out->ms.lk = Ms(t, t1);
+
+  std::vector<SftObservation> obs = ObservationsOfTracked();
+  out->found_step1 = static_cast<int>(obs.size());
+  Rigid3d T1 = cam_from_world;
+  MatrixX3d X1 = map.nodes();
+  std::vector<bool> inlier;
+  bool ok1 = false;
+  const int min_inliers = o.loss.min_inliers;
+  if (static_cast<int>(obs.size()) >= min_inliers) {
+    const SftSummary s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, previous,
+                                       o.sft, &T1, &X1, &inlier);
+    ok1 = s.ok && s.inliers >= min_inliers;
+    if (ok1) {
+      std::vector<SftObservation> kept;
+      for (size_t i = 0; i < obs.size(); ++i)
+        if (inlier[i])
+          kept.push_back(obs[i]);
+        else
+          map.point(map.embedding().id(obs[i].point)).tracked = false;
+      obs.swap(kept);
+    } else {
+      T1 = cam_from_world;
+      X1 = map.nodes();
+    }
+  }
+  auto t2 = SystemClock::now();
+  out->ms.opt1 = Ms(t1, t2);
+
+  LocalMapSearch search = Step2Association(T1, X1, ok1);
+  std::vector<std::pair<PointId, Eigen::Vector2d>>& found = search.found;
+  out->local_map = search.in_view;
+  out->found_step2 = static_cast<int>(found.size());
+  auto t3 = SystemClock::now();
+  out->ms.search = Ms(t2, t3);
+  if (!ok1 && static_cast<int>(found.size()) < o.step2.rescue_min_points) {
+    out->reason = "step 1 tracked " + std::to_string(out->found_step1) +
+                  " map points and step 2 re-found " + std::to_string(found.size()) +
+                  " (a rescue needs " + std::to_string(o.step2.rescue_min_points) + ")";
+    found.clear();
+  }
+  for (const auto& [id, uv] : found) obs.push_back({map.embedding().slot(id), uv});
+  Rigid3d T2 = T1;
+  MatrixX3d X2 = X1;
+  bool ok = ok1;
+  if ((static_cast<int>(found.size()) >= o.step2.min_refine_found || !ok1) &&
+      static_cast<int>(obs.size()) >= min_inliers) {
+    // From step 1's solution; when step 1 failed, the full rounds from the previous frame.
+    const SftOptions refine = ok1 ? RefineOptions() : o.sft;
+    const SftSummary s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, previous,
+                                       refine, &T2, &X2, &inlier);
+    ok = s.ok && s.inliers >= min_inliers;
+    if (!ok)
+      out->reason = "deformable optimisation: " + std::to_string(s.inliers) + " inliers of " +
+                    std::to_string(obs.size()) + (s.ok ? "" : " (" + s.message + ")");
+  } else if (ok1) {
+    inlier.assign(obs.size(), true);
+  } else if (out->reason.empty()) {
+    out->reason = "only " + std::to_string(obs.size()) + " map points tracked (min " +
+                  std::to_string(min_inliers) + ")";
+  }
+  out->ms.opt2 = Ms(t3, SystemClock::now());
+  out->n_tracked = n1 + static_cast<int>(found.size());
+  if (!ok) {
+    MarkLost(out);
+    return;
+  }
+  last_lost = false;
+  last_ok_small = small;
+  velocity = T2 * previous.Inverse();
+  cam_from_world = T2;
+  map.set_nodes(std::move(X2));
+  out->state = TrackingState::kOk;
+  out->has_pose = true;
+  AcceptObservations(obs, inlier, search, out);
+}
+
+// A frame with a new estimate (pose and nodes set): its inliers become the tracked points,
+// the local-map fractions, the support of new points, the output points.
+void System::Impl::AcceptObservations(const std::vector<SftObservation>& obs,
+                                      const std::vector<bool>& inlier, const LocalMapSearch& search,
+                                      FrameResult* out) {
+  out->n_inliers = KeepInliers(obs, inlier);
+  // Over the local map (docs/metrics.md): its points matched in this frame, and kept.
+  int matched_local = 0, inliers_local = 0;
+  for (size_t i = 0; i < obs.size(); ++i)
+    if (search.in_local_map[obs[i].point]) {
+      ++matched_local;
+      inliers_local += inlier[i];
+    }
+  out->matched_fraction = search.in_view ? static_cast<double>(matched_local) / search.in_view : 0;
+  out->inlier_fraction = search.in_view ? static_cast<double>(inliers_local) / search.in_view : 0;
+  std::vector<int> faces;
+  for (size_t i = 0; i < obs.size(); ++i)
+    if (inlier[i]) faces.push_back(map.embedding()[obs[i].point].face);
+  support = SupportedNodes(map.tmpl(), faces, o.join.support_rings);
+  EmitPoints(obs, inlier, out);
+  NoteTracked(*out);
+}
+
+// The last tracked pose and the median depth of its points: where a new map would start.
+void System::Impl::NoteTracked(const FrameResult& out) {
+  std::vector<double> z;
+  for (const PointEstimate& p : out.points) z.push_back(p.p_in_cam.z());
+  if (z.empty()) return;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  if (z[z.size() / 2] > 0) last_ok_depth = z[z.size() / 2];
+  last_ok_pose = cam_from_world;
+}
+
+}  // namespace sdslam
