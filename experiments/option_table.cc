@@ -210,14 +210,18 @@ Status OptionTable::Read(const YAML::Node& map, const std::string& source,
 namespace {
 
 // The fields' paths as a tree, in the order the fields were added.
+// (Names and nodes apart: a pair holding the incomplete PathTree is not portable; a vector of
+// it is, since C++17.)
 struct PathTree {
-  std::vector<std::pair<std::string, PathTree>> children;
+  std::vector<std::string> names;
+  std::vector<PathTree> nodes;  // nodes[i] is the child called names[i]
   const OptionTable::Field* field = nullptr;
   PathTree* Child(const std::string& name) {
-    for (auto& [n, t] : children)
-      if (n == name) return &t;
-    children.emplace_back(name, PathTree());
-    return &children.back().second;
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) return &nodes[i];
+    names.push_back(name);
+    nodes.emplace_back();
+    return &nodes.back();
   }
 };
 
@@ -230,7 +234,7 @@ YAML::Node ToNode(const PathTree& t) {
     return seq;
   }
   YAML::Node map(YAML::NodeType::Map);
-  for (const auto& [name, child] : t.children) map[name] = ToNode(child);
+  for (size_t i = 0; i < t.names.size(); ++i) map[t.names[i]] = ToNode(t.nodes[i]);
   return map;
 }
 

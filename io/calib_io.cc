@@ -40,10 +40,37 @@ Status ReadCalibKeys(const std::string& path, Read& read, Camera* camera) {
   *camera = c;
   return Status::Ok();
 }
+
+// A calibration is a short YAML map. Lines that no calibration has are refused before OpenCV's
+// parser sees them: OpenCV 4.6's FileStorage loops forever on some malformed documents (the fuzz
+// suite found "%YAML:1.0\n---%YAML:1.0\n%-%-\n\n# C# ..."), so directives are allowed only on
+// the first line and a document marker only alone on its line.
+Status CheckCalibLines(const std::string& path) {
+  std::string text;
+  SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &text));
+  if (text.size() > (1 << 20)) return Status::Error(path + ": over 1 MB, not a calibration file");
+  if (text.find('\0') != std::string::npos)
+    return Status::Error(path + ": holds NUL bytes, not a YAML calibration");
+  const auto lines = SplitLines(text);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::string_view l = Trim(lines[i]);
+    const std::string where = path + ":" + std::to_string(i + 1);
+    if (!l.empty() && l.front() == '%' && i > 0)
+      return Status::Error(where + ": a YAML directive ('%...') is allowed only on the first line");
+    if (l.rfind("---", 0) == 0) {
+      const std::string_view rest = Trim(l.substr(3));
+      if (!rest.empty() && rest.front() != '#')
+        return Status::Error(where + ": '---' must stand alone on its line");
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status ReadCalib(const std::string& path, Camera* camera) {
   if (!std::filesystem::is_regular_file(path)) return Status::Error(path + ": no such file");
+  SDSLAM_RETURN_IF_ERROR(CheckCalibLines(path));
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))

@@ -141,6 +141,15 @@ TEST(HostileCalibration, AbsurdValuesAreRejectedWithTheReason) {
     EXPECT_FALSE(st.ok()) << fps;
     EXPECT_TRUE(Contains(st, "fps must be within")) << st.message();
   }
+  // A document on which OpenCV 4.6's FileStorage never returns (found by libFuzzer): refused
+  // before it reaches the parser.
+  WriteAll(dir / "calib.yaml", "%YAML:1.0\n---%YAML:1.0\n%-%-\n\n# C# Cameraam iGen");
+  {
+    Camera cam;
+    const Status st = ReadCalib(dir / "calib.yaml", &cam);
+    ASSERT_FALSE(st.ok());
+    EXPECT_TRUE(Contains(st, "calib.yaml:2: '---' must stand alone")) << st.message();
+  }
   // A real camera passes: the bounds are generous.
   Camera ok = MakeDefaultCamera(640, 480, 30);
   ok.k1 = -0.3;
