@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <string_view>
 
-#include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "io/atomic_file.h"
 #include "io/text_io.h"
@@ -11,7 +13,25 @@
 namespace sdslam {
 
 namespace {
-// The keys, through `read` (which may throw cv::Exception on a malformed document).
+// A YAML number as OpenCV writes them: decimal, exponent, .inf / .nan (the checks refuse those).
+bool ParseYamlNumber(const std::string& s, double* v) {
+  const std::string_view t = Trim(s);
+  if (t == ".inf" || t == ".Inf" || t == "+.inf") {
+    *v = std::numeric_limits<double>::infinity();
+    return true;
+  }
+  if (t == "-.inf" || t == "-.Inf") {
+    *v = -std::numeric_limits<double>::infinity();
+    return true;
+  }
+  if (t == ".nan" || t == ".NaN") {
+    *v = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  return ParseDouble(t, v);
+}
+
+// The keys, through `read`.
 template <typename Read>
 Status ReadCalibKeys(const std::string& path, Read& read, Camera* camera) {
   Camera c;
@@ -41,65 +61,43 @@ Status ReadCalibKeys(const std::string& path, Read& read, Camera* camera) {
   return Status::Ok();
 }
 
-// A calibration is a short YAML map. Lines that no calibration has are refused before OpenCV's
-// parser sees them: OpenCV 4.6's FileStorage loops forever on some malformed documents (the fuzz
-// suite found "%YAML:1.0\n---%YAML:1.0\n%-%-\n\n# C# ..."), so directives are allowed only on
-// the first line and a document marker only alone on its line.
-Status CheckCalibLines(const std::string& path) {
+}  // namespace
+
+// Parsed by yaml-cpp, not OpenCV's FileStorage: on malformed documents FileStorage 4.6 can loop
+// forever (libFuzzer found two such calibrations; tests/io/hostile_input_test.cc keeps them).
+// OpenCV's "%YAML:1.0" first line is not standard YAML and is dropped; OpenCV's `!!opencv-matrix`
+// tags on other keys are ordinary tags to yaml-cpp.
+Status ReadCalib(const std::string& path, Camera* camera) {
+  if (!std::filesystem::is_regular_file(path)) return Status::Error(path + ": no such file");
   std::string text;
   SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &text));
   if (text.size() > (1 << 20)) return Status::Error(path + ": over 1 MB, not a calibration file");
   if (text.find('\0') != std::string::npos)
     return Status::Error(path + ": holds NUL bytes, not a YAML calibration");
-  const auto lines = SplitLines(text);
-  for (size_t i = 0; i < lines.size(); ++i) {
-    const std::string_view l = Trim(lines[i]);
-    const std::string where = path + ":" + std::to_string(i + 1);
-    if (!l.empty() && l.front() == '%' && i > 0)
-      return Status::Error(where + ": a YAML directive ('%...') is allowed only on the first line");
-    if (l.rfind("---", 0) == 0) {
-      const std::string_view rest = Trim(l.substr(3));
-      if (!rest.empty() && rest.front() != '#')
-        return Status::Error(where + ": '---' must stand alone on its line");
-    }
+  if (text.rfind("%YAML:", 0) == 0) {
+    const size_t eol = text.find('\n');
+    text = eol == std::string::npos ? std::string() : "\n" + text.substr(eol + 1);
   }
-  return Status::Ok();
-}
-
-}  // namespace
-
-Status ReadCalib(const std::string& path, Camera* camera) {
-  if (!std::filesystem::is_regular_file(path)) return Status::Error(path + ": no such file");
-  SDSLAM_RETURN_IF_ERROR(CheckCalibLines(path));
-  cv::FileStorage fs;
+  YAML::Node doc;
   try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
-      return Status::Error(path + ": not a readable OpenCV YAML file");
-  } catch (const cv::Exception& e) {
-    return Status::Error(path + ": malformed YAML (" + std::string(e.what()) + ")");
+    doc = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return Status::Error(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML (" +
+                         e.msg + ")");
   }
-  // OpenCV's FileNode throws on a document that is not a map (a list, a scalar): check first.
-  try {
-    if (!fs.root().isMap())
-      return Status::Error(path + ": not a map of Camera.* keys (an OpenCV YAML calibration)");
-  } catch (const cv::Exception& e) {
-    return Status::Error(path + ": malformed YAML (" + std::string(e.what()) + ")");
-  }
+  if (!doc.IsMap())
+    return Status::Error(path + ": not a map of Camera.* keys (an OpenCV YAML calibration)");
   auto read = [&](const char* key, double* value, bool required) -> Status {
-    const cv::FileNode n = fs[key];
-    if (n.empty() || n.isNone()) {
+    const YAML::Node n = doc[key];
+    if (!n || n.IsNull()) {
       if (required) return Status::Error(path + ": missing required key " + key);
       return Status::Ok();
     }
-    if (!n.isReal() && !n.isInt()) return Status::Error(path + ": key " + key + " is not a number");
-    *value = static_cast<double>(n);
+    if (!n.IsScalar() || !ParseYamlNumber(n.Scalar(), value))
+      return Status::Error(path + ": key " + key + " is not a number");
     return Status::Ok();
   };
-  try {
-    return ReadCalibKeys(path, read, camera);
-  } catch (const cv::Exception& e) {
-    return Status::Error(path + ": malformed YAML (" + std::string(e.what()) + ")");
-  }
+  return ReadCalibKeys(path, read, camera);
 }
 
 std::string FormatCalib(const Camera& c) {

@@ -141,14 +141,19 @@ TEST(HostileCalibration, AbsurdValuesAreRejectedWithTheReason) {
     EXPECT_FALSE(st.ok()) << fps;
     EXPECT_TRUE(Contains(st, "fps must be within")) << st.message();
   }
-  // A document on which OpenCV 4.6's FileStorage never returns (found by libFuzzer): refused
-  // before it reaches the parser.
-  WriteAll(dir / "calib.yaml", "%YAML:1.0\n---%YAML:1.0\n%-%-\n\n# C# Cameraam iGen");
-  {
+  // Documents on which OpenCV 4.6's FileStorage never returns (found by libFuzzer; the reader
+  // now parses with yaml-cpp): an error naming the file, at once.
+  for (const std::string& text :
+       {std::string("%YAML:1.0\n---%YAML:1.0\n%-%-\n\n# C# Cameraam iGen"),
+        std::string("%YAML:1.0\n---\n#36\n Camera intri\x92\x8c\x96\x9c\x8c\x9e\xd1\x66\xce"
+                    "\xc5\xdf\xcf\xd1\xcf\xf6\x43%YAML:1.\n0---\n#36\n Carinsicsa.p1: 0.0\n"
+                    "Camera.p2: 0.0\nCWmeAML:1.0\n---\n#36\n Cameraame2a--\n#am.p-: 0.0\n"
+                    "CameAML:1.0\n---\nera.fx: 38.4\nps: 3-\n\n\n\n\n\n\n\n\ninsic")}) {
+    WriteAll(dir / "calib.yaml", text);
     Camera cam;
     const Status st = ReadCalib(dir / "calib.yaml", &cam);
     ASSERT_FALSE(st.ok());
-    EXPECT_TRUE(Contains(st, "calib.yaml:2: '---' must stand alone")) << st.message();
+    EXPECT_TRUE(Contains(st, dir / "calib.yaml")) << st.message();
   }
   // A real camera passes: the bounds are generous.
   Camera ok = MakeDefaultCamera(640, 480, 30);
