@@ -273,7 +273,23 @@ double Percentile(std::vector<double> v, double q) {
 
 std::string LevelText(int level) { return level < 0 ? "default" : std::to_string(level); }
 
+namespace {
+Status ReadSweepConfigUnguarded(const std::string& path, SweepConfig* c);
+}  // namespace
+
+// Any yaml-cpp conversion that the checks below did not foresee (a map where a name belongs,
+// found by the fuzz suite) is an error naming the file, never an uncaught exception.
 Status ReadSweepConfig(const std::string& path, SweepConfig* c) {
+  try {
+    return ReadSweepConfigUnguarded(path, c);
+  } catch (const YAML::Exception& e) {
+    return Status::Error(path + ":" + std::to_string(e.mark.line + 1) +
+                         ": a value of the wrong kind (" + e.msg + ")");
+  }
+}
+
+namespace {
+Status ReadSweepConfigUnguarded(const std::string& path, SweepConfig* c) {
   *c = SweepConfig();
   std::ifstream in(path);
   if (!in) return Status::Error(path + ": cannot read the sweep config");
@@ -291,11 +307,16 @@ Status ReadSweepConfig(const std::string& path, SweepConfig* c) {
   static const std::set<std::string> kKeys = {
       "name",  "frames",   "width",    "height", "scenes", "levels",     "modes",
       "seeds", "variants", "simulate", "run",    "slurm",  "description"};
-  for (const auto& kv : root)
-    if (!kKeys.count(kv.first.as<std::string>()))
-      return ConfigError(path, kv.first.as<std::string>(),
+  for (const auto& kv : root) {
+    // A key that is not a scalar ("[a]: 1") cannot be converted: an error, not an exception.
+    if (!kv.first.IsScalar())
+      return Status::Error(path + ":" + std::to_string(kv.first.Mark().line + 1) +
+                           ": a key must be a name, not a list or a map");
+    if (!kKeys.count(kv.first.Scalar()))
+      return ConfigError(path, kv.first.Scalar(),
                          "unknown key (name, frames, width, height, scenes, levels, modes, "
                          "seeds, variants, simulate, run, slurm, description)");
+  }
   try {
     c->name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
     if (root["frames"]) c->frames = root["frames"].as<int>();
@@ -359,6 +380,8 @@ Status ReadSweepConfig(const std::string& path, SweepConfig* c) {
   }
   return Status::Ok();
 }
+
+}  // namespace
 
 std::vector<SweepCell> ExpandGrid(const SweepConfig& c) {
   std::vector<SweepCell> cells;

@@ -111,6 +111,13 @@ TEST(Sweep, ConfigErrorsNameTheFileAndTheKey) {
   EXPECT_NE(s.message().find("c.yaml: scenes: missing"), std::string::npos) << s.message();
   s = ReadSweepConfig(Write(d, "e.yaml", "scenes: [mandala]\nrun: {max_points: 3}\n"), &c);
   EXPECT_NE(s.message().find("e.yaml: run.max_points"), std::string::npos) << s.message();
+  // Keys and names of the wrong kind (libFuzzer: an uncaught yaml-cpp exception, a crash).
+  s = ReadSweepConfig(Write(d, "f.yaml", "scenes: [mandala]\n?  system.sequential: true\n"), &c);
+  EXPECT_NE(s.message().find("f.yaml:2: a key must be a name"), std::string::npos) << s.message();
+  s = ReadSweepConfig(Write(d, "g.yaml", "scenes: [mandala]\nvariants:\n  - name: {a: 1}\n"), &c);
+  EXPECT_NE(s.message().find("g.yaml:"), std::string::npos) << s.message();
+  s = ReadSweepConfig(Write(d, "h.yaml", "scenes: [mandala]\nrun: {[a, b]: 1}\n"), &c);
+  EXPECT_NE(s.message().find("h.yaml:"), std::string::npos) << s.message();
   s = ReadSweepConfig(d + "/missing.yaml", &c);
   EXPECT_NE(s.message().find("missing.yaml: cannot read"), std::string::npos) << s.message();
   const auto r = RunSdslam("sweep --config " + d + "/a.yaml --out " + d + "/out");
