@@ -102,6 +102,22 @@ bool ParseInt(std::string_view s, long* v) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
+Status CheckTimestamp(const std::string& where, double t, const double* previous) {
+  // (Appended, not concatenated: GCC 12 warns spuriously on the long + chain here.)
+  std::string m = where;
+  m.append(": timestamp ");
+  if (std::abs(t) > kMaxTimestamp) {
+    m.append(FormatDouble(t, 6)).append(" is out of range (seconds, at most 1e12 in magnitude)");
+    return Status::Error(m);
+  }
+  if (previous && !(t > *previous)) {
+    m.append(FormatDouble(t, 12)).append(" does not increase (previous ");
+    m.append(FormatDouble(*previous, 12)).append(")");
+    return Status::Error(m);
+  }
+  return Status::Ok();
+}
+
 Status ReadTimes(const std::string& path, std::vector<double>* times) {
   std::string text;
   SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &text));
@@ -114,12 +130,7 @@ Status ReadTimes(const std::string& path, std::vector<double>* times) {
     const std::string where = path + ":" + std::to_string(i + 1);
     if (!ParseDouble(SplitFields(line, ' ').front(), &t))
       return Status::Error(where + ": not a timestamp: '" + std::string(line) + "'");
-    if (std::abs(t) > kMaxTimestamp)
-      return Status::Error(where + ": timestamp " + FormatDouble(t, 6) +
-                           " is out of range (seconds, at most 1e12 in magnitude)");
-    if (!times->empty() && !(t > times->back()))
-      return Status::Error(where + ": timestamp " + FormatDouble(t, 12) +
-                           " does not increase (previous " + FormatDouble(times->back(), 12) + ")");
+    SDSLAM_RETURN_IF_ERROR(CheckTimestamp(where, t, times->empty() ? nullptr : &times->back()));
     times->push_back(t);
   }
   return Status::Ok();

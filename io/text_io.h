@@ -27,6 +27,9 @@ bool ParseInt(std::string_view s, long* v);
 // times.txt: one timestamp per line ('#' comments allowed), in seconds, strictly increasing and
 // at most kMaxTimestamp in magnitude.
 inline constexpr double kMaxTimestamp = 1e12;
+// The check of one timestamp `t` after `previous` (none for the first): bounded and increasing;
+// the error starts with `where` (file:line).
+Status CheckTimestamp(const std::string& where, double t, const double* previous);
 Status ReadTimes(const std::string& path, std::vector<double>* times);
 std::string FormatTimes(const std::vector<double>& times);
 

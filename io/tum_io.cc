@@ -45,12 +45,8 @@ Status ReadTumTrajectory(const std::string& path, std::vector<StampedPose>* pose
     if (!(std::abs(norm - 1) <= 1e-2))
       return Status::Error(where + ": the quaternion's norm is " + FormatDouble(norm, 6) +
                            ", not 1 (qx qy qz qw must be a unit quaternion)");
-    if (std::abs(v[0]) > kMaxTimestamp)
-      return Status::Error(where + ": timestamp " + FormatDouble(v[0], 6) + " is out of range");
-    if (!poses->empty() && !(v[0] > poses->back().timestamp))
-      return Status::Error(where + ": timestamp " + FormatDouble(v[0], 12) +
-                           " does not increase (previous " +
-                           FormatDouble(poses->back().timestamp, 12) + ")");
+    SDSLAM_RETURN_IF_ERROR(
+        CheckTimestamp(where, v[0], poses->empty() ? nullptr : &poses->back().timestamp));
     poses->push_back({v[0], Rigid3d(q.normalized(), Eigen::Vector3d(v[1], v[2], v[3]))});
   }
   return Status::Ok();
