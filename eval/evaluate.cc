@@ -285,6 +285,7 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
       r->ate_rmse_mm = 1000 * std::sqrt(sse / est.size());
       r->ate_frames = static_cast<int>(est.size());
       r->ate_scale = s.scale;
+      r->ate_alignment = s;
       double path = 0;  // the poses are in time order (trajectory.txt is)
       for (size_t i = 1; i < truth.size(); ++i) path += (truth[i] - truth[i - 1]).norm();
       r->true_path_length_mm = 1000 * path;

@@ -13,6 +13,7 @@
 
 #include "core/camera.h"
 #include "core/metrics/scale_fit.h"
+#include "core/metrics/sim3.h"
 #include "core/status.h"
 #include "io/run_io.h"
 #include "io/sequence.h"
@@ -64,6 +65,7 @@ struct EvaluationResult {
   std::optional<double> ate_rmse_mm;  // absent with fewer than 3 matched poses
   int ate_frames = 0;
   double ate_scale = 0;
+  std::optional<Sim3> ate_alignment;  // estimated camera centres -> true ones, when ate_rmse_mm
   std::optional<double> true_path_length_mm;  // of the true camera over the matched poses
   // RMS over evaluated frames of FrameEvaluation::camera_offset_m / camera_rot_deg: where the
   // estimate puts the camera relative to the surface it reconstructed. Unlike the ATE it does

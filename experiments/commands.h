@@ -13,5 +13,6 @@ int RunCommand(int argc, char** argv);
 int SweepCommand(int argc, char** argv);
 int VocabularyCommand(int argc, char** argv);
 int SegmentCommand(int argc, char** argv);
+int ReportCommand(int argc, char** argv);
 
 }  // namespace sdslam

@@ -20,6 +20,10 @@ const Command kCommands[] = {
      sdslam::RunCommand},
     {"evaluate", "score a run against a sequence's ground truth (3D error, scale drift, ATE)",
      sdslam::EvaluateCommand},
+    {"report",
+     "an interactive HTML page of a run against its ground truth (3D, frames, plots), or of a "
+     "sweep",
+     sdslam::ReportCommand},
     {"sweep",
      "a grid of generate / run / evaluate cells (scenes, levels, seeds, modes, variants) on "
      "the local cores or Slurm",

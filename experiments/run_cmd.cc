@@ -19,6 +19,7 @@
 #include "experiments/output_dir.h"
 #include "experiments/progress.h"
 #include "experiments/run_folder.h"
+#include "io/run_detail_io.h"
 #include "io/yaml_writer.h"
 #include "slam/system/system.h"
 
@@ -215,7 +216,9 @@ void WriteOptionsSummary(const SystemOptions& o, YamlWriter* y) {
 struct RunLoop {
   RunData run;
   std::string timing = kTimingHeader;
-  std::vector<double> ms, mask_ms;  // per tracked frame; per masked frame
+  std::string associations = kAssociationsHeader;  // associations.csv
+  std::vector<RunFrameNodes> nodes;                // map/nodes.bin and map/nodes.csv
+  std::vector<double> ms, mask_ms;                 // per tracked frame; per masked frame
   int done = 0;
   std::string not_initialised_reason;  // the last frame's, while the system never initialised
   std::string input_warning;           // the source ended before what it announced
@@ -249,6 +252,10 @@ Status RunFrames(FrameSource* source, const MaskingSetup& masking, int max_frame
     for (const PointEstimate& p : r.points)
       out->run.points.push_back({r.frame, p.point_id, p.uv, p.p_in_cam});
     AppendTiming(&out->timing, r);
+    for (const Association& a : r.associations)
+      AppendAssociationRow(&out->associations, {r.frame, a.point_id, a.uv, a.step, a.inlier});
+    if (r.template_number >= 0 && r.nodes_in_cam.rows() > 0)
+      out->nodes.push_back({r.frame, r.template_number, std::move(r.nodes_in_cam)});
     if (r.state != TrackingState::kNotInitialized) out->ms.push_back(r.ms.total);
     if (r.state == TrackingState::kNotInitialized && system->stats().initialized_at < 0)
       out->not_initialised_reason = r.reason;
@@ -446,8 +453,14 @@ int RunCommand(int argc, char** argv) {
   d.config = cl.table().ToYaml();
   std::string log;
   for (const std::string& line : s.mapping_log) log += line + "\n";
+  std::string nodes_bin, nodes_index;
+  FormatNodes(loop.nodes, &nodes_bin, &nodes_index);
   st = WriteRunFolder(staged.staging_dir(), loop.run, RunYaml(d, o, s, loop), system.MapMeshes(),
-                      {{"timing.csv", loop.timing}, {"mapping.log", log}});
+                      {{"timing.csv", loop.timing},
+                       {"mapping.log", log},
+                       {"associations.csv", loop.associations},
+                       {"map/nodes.bin", nodes_bin},
+                       {"map/nodes.csv", nodes_index}});
   if (st.ok()) st = staged.Commit();
   if (!st.ok()) return fail(st);
   int tracked = 0, after_init = 0;

@@ -6,6 +6,7 @@ add_library(sdslam_io
   csv.cc
   json_writer.cc
   ply_io.cc
+  run_detail_io.cc
   run_io.cc
   sequence_reader.cc
   sequence_writer.cc

@@ -76,7 +76,7 @@ add_executable(e2e_tests eval/evaluate_test.cc e2e/sft_test.cc e2e/track_test.cc
 target_link_libraries(e2e_tests PRIVATE sdslam_sim sdslam_cli sdslam_test_util sdslam_flags)
 gtest_discover_tests(e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED test_cache)
 
-add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/option_table_test.cc experiments/frame_source_test.cc experiments/sweep_cmd_test.cc experiments/vocabulary_cmd_test.cc experiments/segment_cmd_test.cc experiments/output_dir_test.cc experiments/hostile_cli_test.cc)
+add_executable(cli_tests experiments/simulate_cmd_test.cc experiments/evaluate_cmd_test.cc experiments/sft_cmd_test.cc experiments/nrsfm_cmd_test.cc experiments/run_cmd_test.cc experiments/option_table_test.cc experiments/frame_source_test.cc experiments/sweep_cmd_test.cc experiments/vocabulary_cmd_test.cc experiments/segment_cmd_test.cc experiments/output_dir_test.cc experiments/hostile_cli_test.cc experiments/report_test.cc)
 target_link_libraries(cli_tests PRIVATE sdslam_cli sdslam_test_util sdslam_flags)
 target_compile_definitions(cli_tests PRIVATE SDSLAM_BIN="$<TARGET_FILE:sdslam>")
 add_dependencies(cli_tests sdslam)
@@ -133,6 +133,12 @@ set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh
                                   $<TARGET_FILE:sdslam> ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 1200)
+
+# `sdslam report` pages in headless Chromium (skipped, and says so, where Chromium, ChromeDriver
+# or python3-selenium is missing).
+add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.sh
+                                     $<TARGET_FILE:sdslam> ${PROJECT_SOURCE_DIR})
+set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 LABELS browser TIMEOUT 600)
 
 sdslam_precompile(core_tests <gtest/gtest.h>)
 foreach(t sim_tests slam_tests system_tests e2e_tests cli_tests fuzz_tests)

@@ -126,6 +126,11 @@ class DeformableMap {
   // The templates of this map (the active one's record holds no members until deactivated).
   int num_templates() const { return static_cast<int>(templates_.size()); }
   int active_template() const { return active_; }
+  // The active template's number over the run, as Meshes() names it (template_NNN_*); -1 when
+  // there is none.
+  int active_template_number() const {
+    return has_template_ ? static_cast<int>(archived_.size() / 2) + active_ : -1;
+  }
   const TemplateRecord& template_record(int k) const { return templates_[k]; }
   // Whether point `id` is in template k (the active one: embedded now), and its position there
   // (world frame, that template's last estimate).

@@ -294,7 +294,16 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
   if (reset)
     out->reason =
         "new map after " + std::to_string(m.o.loss.reinit_after) + " lost frames; " + out->reason;
-  if (out->has_pose) out->world_from_cam = m.cam_from_world.Inverse();
+  if (out->has_pose) {
+    out->world_from_cam = m.cam_from_world.Inverse();
+    if (m.map.has_template()) {
+      out->template_number = m.map.active_template_number();
+      const MatrixX3d& X = m.map.nodes();
+      out->nodes_in_cam.resize(X.rows(), 3);
+      for (Eigen::Index i = 0; i < X.rows(); ++i)
+        out->nodes_in_cam.row(i) = (m.cam_from_world * Eigen::Vector3d(X.row(i))).transpose();
+    }
+  }
   out->n_map_points = m.map.embedding().size();
   ++m.stats.frames;
   if (out->state == TrackingState::kOk || out->state == TrackingState::kRelocalized)

@@ -53,6 +53,16 @@ struct PointEstimate {
   Eigen::Vector3d p_in_cam = Eigen::Vector3d::Zero();  // estimate, this frame's camera frame
 };
 
+// One association a frame's tracking judged: a map point found in the image by step 1
+// (frame-to-frame, or ORB matching) or step 2 (the local-map search), kept by the deformable
+// optimisation or rejected by it (a LOST frame's are all rejected).
+struct Association {
+  long point_id = 0;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+  int step = 1;  // 1 or 2
+  bool inlier = false;
+};
+
 struct FrameResult {
   int frame = 0;
   double timestamp = 0;
@@ -69,6 +79,11 @@ struct FrameResult {
   int local_map = 0, found_step1 = 0, found_step2 = 0;
   double matched_fraction = 0, inlier_fraction = 0;  // docs/metrics.md, over the local map
   StageTimes ms;
+  std::vector<Association> associations;  // step 1's outliers and the final optimisation's
+  // With a pose: the active template's nodes at this frame's estimate (camera frame), and the
+  // template's number in the run (map/template_NNN_*.ply; -1 without a pose).
+  int template_number = -1;
+  MatrixX3d nodes_in_cam;
 };
 
 struct SystemStats {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -126,8 +127,13 @@ struct System::Impl {
   // tracked since by casting their last ray onto it.
   void ApplyTemplate(const MappingResult& r, bool reanchor);
 
+  // The inliers of `obs` as the frame's points, and every one of `obs` as its associations
+  // (those from index `first_step2` on came from step 2).
   void EmitPoints(const std::vector<SftObservation>& obs, const std::vector<bool>& inlier,
-                  FrameResult* out) const;
+                  FrameResult* out, size_t first_step2 = SIZE_MAX) const;
+  // `obs` as rejected associations of the frame.
+  void EmitRejected(const std::vector<SftObservation>& obs, size_t first_step2,
+                    FrameResult* out) const;
 
   std::vector<SftObservation> ObservationsOfTracked() const;
 

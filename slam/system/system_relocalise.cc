@@ -148,6 +148,7 @@ bool System::Impl::Relocalise(FrameResult* out) {
     out->n_tracked = static_cast<int>(obs.size());
     out->local_map = search.in_view;
     out->found_step2 = static_cast<int>(search.found.size());
+    out->associations.clear();  // the failed tracking's, replaced by relocalisation's
     AcceptObservations(obs, inlier, search, out);
     if (defslam())
       for (size_t i = 0; i < obs.size(); ++i)

@@ -3,12 +3,22 @@
 namespace sdslam {
 
 void System::Impl::EmitPoints(const std::vector<SftObservation>& obs,
-                              const std::vector<bool>& inlier, FrameResult* out) const {
+                              const std::vector<bool>& inlier, FrameResult* out,
+                              size_t first_step2) const {
   const Embedding& emb = map.embedding();
-  for (size_t i = 0; i < obs.size(); ++i)
+  for (size_t i = 0; i < obs.size(); ++i) {
+    const long id = id_offset + Index(emb.id(obs[i].point));
+    out->associations.push_back({id, obs[i].uv, i >= first_step2 ? 2 : 1, inlier[i]});
     if (inlier[i])
-      out->points.push_back({id_offset + Index(emb.id(obs[i].point)), obs[i].uv,
-                             cam_from_world * map.PointInWorld(obs[i].point)});
+      out->points.push_back({id, obs[i].uv, cam_from_world * map.PointInWorld(obs[i].point)});
+  }
+}
+
+void System::Impl::EmitRejected(const std::vector<SftObservation>& obs, size_t first_step2,
+                                FrameResult* out) const {
+  for (size_t i = 0; i < obs.size(); ++i)
+    out->associations.push_back({id_offset + Index(map.embedding().id(obs[i].point)), obs[i].uv,
+                                 i >= first_step2 ? 2 : 1, false});
 }
 
 std::vector<SftObservation> System::Impl::ObservationsOfTracked() const {
@@ -116,13 +126,16 @@ void System::Impl::TrackingFrame(FrameResult* out) {
                                        o.sft, &T1, &X1, &inlier);
     ok1 = s.ok && s.inliers >= min_inliers;
     if (ok1) {
-      std::vector<SftObservation> kept;
+      std::vector<SftObservation> kept, rejected;
       for (size_t i = 0; i < obs.size(); ++i)
-        if (inlier[i])
+        if (inlier[i]) {
           kept.push_back(obs[i]);
-        else
+        } else {
+          rejected.push_back(obs[i]);
           map.point(map.embedding().id(obs[i].point)).tracked = false;
+        }
       obs.swap(kept);
+      EmitRejected(rejected, SIZE_MAX, out);
     } else {
       T1 = cam_from_world;
       X1 = map.nodes();
@@ -143,6 +156,7 @@ void System::Impl::TrackingFrame(FrameResult* out) {
                   " (a rescue needs " + std::to_string(o.step2.rescue_min_points) + ")";
     found.clear();
   }
+  const size_t first_step2 = obs.size();
   for (const auto& [id, uv] : found) obs.push_back({map.embedding().slot(id), uv});
   Rigid3d T2 = T1;
   MatrixX3d X2 = X1;
@@ -166,6 +180,7 @@ void System::Impl::TrackingFrame(FrameResult* out) {
   out->ms.opt2 = Ms(t3, SystemClock::now());
   out->n_tracked = n1 + static_cast<int>(found.size());
   if (!ok) {
+    EmitRejected(obs, first_step2, out);
     MarkLost(out);
     return;
   }
@@ -198,7 +213,7 @@ void System::Impl::AcceptObservations(const std::vector<SftObservation>& obs,
   for (size_t i = 0; i < obs.size(); ++i)
     if (inlier[i]) faces.push_back(map.embedding()[obs[i].point].face);
   support = SupportedNodes(map.tmpl(), faces, o.join.support_rings);
-  EmitPoints(obs, inlier, out);
+  EmitPoints(obs, inlier, out, obs.size() - search.found.size());
   NoteTracked(*out);
 }
 

@@ -10,11 +10,16 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "io/ply_io.h"
+#include "io/run_detail_io.h"
+#include "io/run_io.h"
 #include "tests/experiments/run_sdslam.h"
 #include "tests/sequence_cache.h"
 #include "tests/test_util.h"
@@ -96,6 +101,46 @@ TEST_F(RunCommandTest, RunYamlAsConfigReproducesTheRun) {
   EXPECT_NE(r.output.find("system.max_points: expected an integer, not 'many'"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(path("x")));
+}
+
+// What the report reads beyond FORMATS.md agrees with the files it extends: a node set per
+// tracked frame of its template's size, and every inlier of points.csv among the associations.
+TEST_F(RunCommandTest, NodesAndAssociationsAgreeWithTheRun) {
+  const Result r = RunSdslam("run --sequence " + seq() +
+                             " --frames 40 --sequential --quiet --out " + path("detail"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  RunData run;
+  ASSERT_TRUE(ReadRun(path("detail"), &run).ok());
+  std::vector<RunFrameNodes> nodes;
+  ASSERT_TRUE(ReadNodes(path("detail/map/nodes.bin"), path("detail/map/nodes.csv"), &nodes).ok());
+  std::vector<RunAssociationRow> assoc;
+  ASSERT_TRUE(ReadAssociationsCsv(path("detail/associations.csv"), &assoc).ok());
+  int tracked = 0;
+  for (const RunFrameRow& f : run.frames) tracked += f.state == TrackingState::kOk;
+  EXPECT_EQ(static_cast<int>(nodes.size()), tracked);
+  ASSERT_FALSE(nodes.empty());
+  TriangleMesh tmpl;
+  char name[64];
+  std::snprintf(name, sizeof name, "detail/map/template_%03d_rest.ply", nodes[0].template_number);
+  ASSERT_TRUE(ReadPly(path(name), &tmpl).ok());
+  EXPECT_EQ(nodes[0].nodes.rows(), tmpl.num_vertices());
+  // The nodes are in the camera frame: in front of it.
+  for (const RunFrameNodes& f : nodes) EXPECT_GT(f.nodes.col(2).minCoeff(), 0) << f.frame;
+  std::map<int, int> inliers_of;
+  std::set<std::pair<int, long>> inlier_ids;
+  int step2 = 0;
+  for (const RunAssociationRow& a : assoc) {
+    if (a.inlier) {
+      ++inliers_of[a.frame];
+      inlier_ids.insert({a.frame, a.point_id});
+    }
+    step2 += a.step == 2;
+  }
+  for (const RunFrameRow& f : run.frames)
+    if (f.state == TrackingState::kOk) EXPECT_EQ(inliers_of[f.frame], f.n_inliers) << f.frame;
+  for (const RunPointRow& p : run.points)
+    EXPECT_TRUE(inlier_ids.count({p.frame, p.point_id})) << p.frame << " " << p.point_id;
+  EXPECT_GT(step2, 0);  // step 2 re-finds points on this sequence
 }
 
 TEST_F(RunCommandTest, DefaultRunIsAccurate) {
