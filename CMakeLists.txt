@@ -117,7 +117,7 @@ if(SDSLAM_BUILD_TESTS AND NOT SDSLAM_ASAN AND NOT SDSLAM_TSAN AND NOT SDSLAM_FUZ
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0:halt_on_error=1
             UBSAN_OPTIONS=print_stacktrace=1 LP_NUM_THREADS=0
             ctest --test-dir ${CMAKE_BINARY_DIR}/asan -j2 --output-on-failure
-            -E "^(format_check|slurm_sweep)$"
+            -E "^(format_check|slurm_sweep|report_browser)$"
     USES_TERMINAL VERBATIM
     COMMENT "AddressSanitizer + UBSan: the test suite in ${CMAKE_BINARY_DIR}/asan")
 endif()

@@ -40,3 +40,7 @@ target_link_libraries(sdslam_cli PUBLIC sdslam_core sdslam_io sdslam_eval sdslam
 add_executable(sdslam main.cc)
 target_link_libraries(sdslam PRIVATE sdslam_cli sdslam_flags)
 sdslam_precompile(sdslam_cli <yaml-cpp/yaml.h> <nlohmann/json.hpp>)
+if(NOT EXISTS "${SDSLAM_THREE_JS_DIR}/build/three.min.js")
+  message(WARNING "three.js not found in ${SDSLAM_THREE_JS_DIR}: `sdslam report` will refuse to "
+                  "write pages until Debian's libjs-three is installed (scripts/install_deps.sh)")
+endif()

@@ -19,8 +19,8 @@ struct RunReportInput {
   // be read; these override it.
   std::string images, video, calib;
   bool thumbnails = true;
-  int thumb_width = 320;  // pixels; the thumbnails keep the image's aspect
-  int jpeg_quality = 70;
+  int thumb_width = 256;  // pixels; the thumbnails keep the image's aspect
+  int jpeg_quality = 60;
   int truth_wireframe_vertices = 700;  // the true surface's wireframe, coarsened to about this
   bool quiet = false;
 };

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages sdslam needs (only those missing). Run as root or with sudo.
+# libjs-three: `sdslam report` inlines it; chromium, chromium-driver, python3-selenium: the
+# report's browser test; slurm-wlm, munge: the sweep's Slurm test.
 set -euo pipefail
 PKGS=(
   build-essential cmake pkg-config
@@ -10,6 +12,7 @@ PKGS=(
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   python3-numpy python3-opencv python3-yaml python3-matplotlib
   slurm-wlm munge
+  libjs-three chromium chromium-driver python3-selenium
 )
 missing=()
 for p in "${PKGS[@]}"; do

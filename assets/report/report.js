@@ -481,13 +481,6 @@
       if (h) div.appendChild(el('h' + Math.min(4, h[1].length + 1), {}, h[2]));
       else if (line.trim()) div.appendChild(el('p', {}, line.replace(/`/g, '')));
     });
-    if (D.figures.length) {
-      div.appendChild(el('h2', {}, 'Figures'));
-      D.figures.forEach(function (f) {
-        var img = el('img', {src: 'data:image/png;base64,' + f.png, alt: f.name, title: f.name});
-        div.appendChild(img);
-      });
-    }
     div.appendChild(el('h2', {}, 'Cells'));
     var keep = ['name', 'scene', 'level', 'seed', 'variant', 'mode', 'status', 'rmse_mm', 'scale_drift',
                 'tracked_fraction', 'ate_rmse_mm', 'ms_per_frame_median', 'error'];
@@ -515,6 +508,13 @@
       t.appendChild(tr);
     });
     div.appendChild(t);
+    if (D.figures.length) {
+      div.appendChild(el('h2', {}, 'Figures'));
+      D.figures.forEach(function (f) {
+        var img = el('img', {src: 'data:image/png;base64,' + f.png, alt: f.name, title: f.name});
+        div.appendChild(img);
+      });
+    }
     window.sdslamReport = {ready: true};
   }
 })();
