@@ -2,6 +2,9 @@
 // indices (counter-clockwise seen from the front side), UV (#V x 2) texture coordinates.
 #pragma once
 
+#include <utility>
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace sdslam {
@@ -53,5 +56,16 @@ MatrixX3d VertexNormals(const MatrixX3d& V, const MatrixX3i& F);
 // Locates the point with texture coordinate `uv` on a mesh made by MakeGridMesh(nx, ny):
 // the face index and barycentric coordinates (of F's three vertices, summing to 1).
 void LocateOnGrid(int nx, int ny, const Eigen::Vector2d& uv, int* face, Eigen::Vector3d* bary);
+
+// A coarse wireframe of a mesh by vertex clustering (Rossignac and Borrel 1993): the vertices
+// binned in cubes of k x the median edge length (k chosen for about `target` clusters), each
+// cluster drawn at its vertex nearest the cluster's centroid (`vertices`, indices into the
+// mesh), two clusters joined when a mesh edge joins them (`edges`, indices into `vertices`).
+// On a regular grid, k x k blocks of vertices.
+struct ClusteredWireframe {
+  std::vector<int> vertices;
+  std::vector<std::pair<int, int>> edges;
+};
+ClusteredWireframe ClusterWireframe(const TriangleMesh& mesh, int target);
 
 }  // namespace sdslam

@@ -21,7 +21,7 @@ struct RunReportInput {
   bool thumbnails = true;
   int thumb_width = 256;  // pixels; the thumbnails keep the image's aspect
   int jpeg_quality = 60;
-  int truth_wireframe_vertices = 700;  // the true surface's wireframe, coarsened to about this
+  int truth_wireframe_vertices = 450;  // the true surface's wireframe, coarsened to about this
   bool quiet = false;
 };
 

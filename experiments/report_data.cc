@@ -91,60 +91,6 @@ Status ReadTiming(const std::string& path, std::map<int, TimingRow>* rows) {
   return Status::Ok();
 }
 
-// The true surface as a coarse wireframe: vertex clustering (Rossignac and Borrel) of the rest
-// mesh on cells of k x the median edge, k chosen for about `target` clusters; each cluster is
-// drawn at the vertex nearest its centroid, and two clusters are joined when a mesh edge joins
-// them.
-void CoarseWireframe(const TriangleMesh& rest, int target, std::vector<int>* reps,
-                     std::vector<std::pair<int, int>>* edges) {
-  reps->clear();
-  edges->clear();
-  const int nv = rest.num_vertices();
-  if (nv == 0 || rest.num_faces() == 0) return;
-  std::vector<double> lengths;
-  for (int f = 0; f < rest.num_faces(); ++f)
-    lengths.push_back((rest.V.row(rest.F(f, 0)) - rest.V.row(rest.F(f, 1))).norm());
-  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
-  const double edge = std::max(lengths[lengths.size() / 2], 1e-9);
-  const double k = std::max(1.0, std::ceil(std::sqrt(static_cast<double>(nv) / target)));
-  const double h = k * edge * 0.999;  // cells hold k x k vertices of a regular grid
-  const Eigen::RowVector3d lo = rest.V.colwise().minCoeff();
-  std::map<std::array<long, 3>, int> cell_of;
-  std::vector<int> cluster(nv);
-  std::vector<Eigen::Vector3d> sum;
-  std::vector<int> count;
-  for (int v = 0; v < nv; ++v) {
-    std::array<long, 3> c;
-    for (int a = 0; a < 3; ++a) c[a] = static_cast<long>(std::floor((rest.V(v, a) - lo[a]) / h));
-    auto [it, added] = cell_of.emplace(c, static_cast<int>(sum.size()));
-    if (added) {
-      sum.emplace_back(Eigen::Vector3d::Zero());
-      count.push_back(0);
-    }
-    cluster[v] = it->second;
-    sum[it->second] += rest.V.row(v).transpose();
-    ++count[it->second];
-  }
-  std::vector<double> best(sum.size(), std::numeric_limits<double>::infinity());
-  reps->assign(sum.size(), -1);
-  for (int v = 0; v < nv; ++v) {
-    const int c = cluster[v];
-    const double d = (rest.V.row(v).transpose() - sum[c] / count[c]).squaredNorm();
-    if (d < best[c]) {
-      best[c] = d;
-      (*reps)[c] = v;
-    }
-  }
-  std::set<std::pair<int, int>> seen;
-  for (int f = 0; f < rest.num_faces(); ++f)
-    for (int e = 0; e < 3; ++e) {
-      int a = cluster[rest.F(f, e)], b = cluster[rest.F(f, (e + 1) % 3)];
-      if (a == b) continue;
-      if (a > b) std::swap(a, b);
-      if (seen.insert({a, b}).second) edges->push_back({a, b});
-    }
-}
-
 // The frames of the run's input for thumbnails: the sequence, or what run.yaml names.
 Status OpenThumbnailSource(const RunReportInput& in, std::unique_ptr<FrameSource>* source,
                            std::string* note) {
@@ -444,11 +390,10 @@ Status BuildRunReport(const RunReportInput& in, nlohmann::json* data) {
       SDSLAM_RETURN_IF_ERROR(seq.LoadRestMesh(&rest));
       std::vector<MatrixX3d> vertices;
       SDSLAM_RETURN_IF_ERROR(seq.LoadVertices(rest.num_vertices(), &vertices));
-      std::vector<int> reps;
-      std::vector<std::pair<int, int>> edges;
-      CoarseWireframe(rest, in.truth_wireframe_vertices, &reps, &edges);
+      const ClusteredWireframe wire = ClusterWireframe(rest, in.truth_wireframe_vertices);
+      const std::vector<int>& reps = wire.vertices;
       std::vector<uint32_t> e;
-      for (const auto& [a, b] : edges) {
+      for (const auto& [a, b] : wire.edges) {
         e.push_back(static_cast<uint32_t>(a));
         e.push_back(static_cast<uint32_t>(b));
       }

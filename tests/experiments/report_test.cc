@@ -185,6 +185,15 @@ class ReportFromTruth : public ::testing::Test {
     ASSERT_TRUE(WritePly(dir_ / "run/map/template_000_rest.ply", tri).ok());
   }
 
+  // The page's data of this run, with or without the sequence.
+  Status Build(bool with_truth, nlohmann::json* d) const {
+    RunReportInput in;
+    in.run = dir_ / "run";
+    if (with_truth) in.sequence = seq_;
+    in.quiet = true;
+    return BuildRunReport(in, d);
+  }
+
   TempDir dir_;
   std::string seq_;
   SequenceReader reader_;
@@ -196,13 +205,10 @@ class ReportFromTruth : public ::testing::Test {
 };
 
 TEST_F(ReportFromTruth, PlacesEverythingOnTheTruthWithZeroError) {
-  RunReportInput in;
-  in.run = dir_ / "run";
-  in.sequence = seq_;
-  in.quiet = true;
   nlohmann::json d;
-  const Status st = BuildRunReport(in, &d);
+  const Status st = Build(true, &d);
   ASSERT_TRUE(st.ok()) << st.message();
+  const RunReportInput in;
   const int n = reader_.num_frames();
   ASSERT_EQ(d["n"], n);
   EXPECT_TRUE(d["has_truth"]);
@@ -263,11 +269,8 @@ TEST_F(ReportFromTruth, PlacesEverythingOnTheTruthWithZeroError) {
 }
 
 TEST_F(ReportFromTruth, WithoutTheSequenceTheEstimateStaysInItsOwnFrame) {
-  RunReportInput in;
-  in.run = dir_ / "run";
-  in.quiet = true;
   nlohmann::json d;
-  ASSERT_TRUE(BuildRunReport(in, &d).ok());
+  ASSERT_TRUE(Build(false, &d).ok());
   EXPECT_FALSE(d["has_truth"]);
   EXPECT_FALSE(d.contains("truth_mesh"));
   EXPECT_TRUE(d["error_mm"]["rmse"][0].is_null());
@@ -288,12 +291,8 @@ TEST_F(ReportFromTruth, ANodeCountThatIsNotTheTemplatesIsAnError) {
   FormatNodes(nodes_, &bin, &index);
   ASSERT_TRUE(WriteFileAtomic(dir_ / "run/map/nodes.bin", bin).ok());
   ASSERT_TRUE(WriteFileAtomic(dir_ / "run/map/nodes.csv", index).ok());
-  RunReportInput in;
-  in.run = dir_ / "run";
-  in.sequence = seq_;
-  in.quiet = true;
   nlohmann::json d;
-  const Status st = BuildRunReport(in, &d);
+  const Status st = Build(true, &d);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("nodes.csv: frame 2 has 4 nodes"), std::string::npos) << st.message();
 }
