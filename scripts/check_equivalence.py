@@ -92,8 +92,11 @@ def compare_tree(a, b, where, diffs, added):
             compare_tree(x, y, f"{where}[{i}]", diffs, added)
         return
     if isinstance(a, str) and isinstance(b, str):
-        # Paths name the side that wrote them (run_old, run_new): compare them without it.
+        # Paths name the side that wrote them (run_old, run_new): compare them without it;
+        # a shipped asset is named by the build's source tree, which differs between the two
+        # clones: compare from `assets/` on.
         a, b = (re.sub(r"_(old|new)\b", "_SIDE", x) for x in (a, b))
+        a, b = (re.sub(r"^.*/(assets/)", r"\1", x) for x in (a, b))
     if not numbers_equal(a, b):
         diffs.append(f"{where}: {a!r} against {b!r}")
 
@@ -129,6 +132,13 @@ def compare_file(pa, pb, rel, diffs, added):
             compare_tree(load_yaml(pa), load_yaml(pb), rel, diffs, added)
         elif ext == ".ply":
             compare_tree(load_ply(pa), load_ply(pb), rel, diffs, added)
+        elif name == ".sdslam_manifest":
+            # The folder's entries: the new build may write more (listed as added).
+            la, lb = (set(open(p).read().split("\n")) - {""} for p in (pa, pb))
+            for e in sorted(la - lb):
+                diffs.append(f"{rel}: entry {e} missing in the new output")
+            for e in sorted(lb - la):
+                added.append(f"{rel}: entry {e}")
         elif name in ("frames.csv", "timing.csv", "mapping.log"):
             ta, tb = open(pa).read(), open(pb).read()
             if name == "frames.csv":

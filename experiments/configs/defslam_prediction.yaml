@@ -1,0 +1,24 @@
+# The DefSLAM baseline's step-1 prediction: DefSLAM's code (DefTracking::TrackWithMotionModel)
+# projects the last frame's points from the last frame's pose; ORB-SLAM's from the
+# constant-velocity prediction. Mandala levels 0-4, defslam mode, 5 seeds, both predictions.
+#   sdslam sweep --config experiments/configs/defslam_prediction.yaml --out OUT
+name: defslam_prediction
+description: the baseline's step-1 prediction, last pose (DefSLAM's code) vs constant velocity
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [defslam]
+seeds: [1, 2, 3, 4, 5]
+variants:
+  - name: constant_velocity
+    set: {system.defslam.motion_model: true}
+  - name: last_pose
+    set: {system.defslam.motion_model: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
