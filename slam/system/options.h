@@ -149,7 +149,8 @@ struct DefslamOptions {
   OrbOptions orb;
   OrbMatchOptions match;  // step 1: ratio 0.9, orientation check
   // Step 1 predicts with the constant-velocity motion model (the last pose moved by the last
-  // frame-to-frame motion, ORB-SLAM's and DefSLAM's TrackWithMotionModel); false: the last pose.
+  // frame-to-frame motion, ORB-SLAM's TrackWithMotionModel); false: the last pose, as
+  // DefSLAM's TrackWithMotionModel does (docs/experiments.md).
   bool motion_model = true;
   double window_px = 20;
   double wide_window_px = 25;

@@ -1,0 +1,17 @@
+# The DefSLAM baseline's acceptance threshold: this project's 20 inliers (both modes) against
+# DefSLAM's 10, at mandala levels 3-4, seeds 1-3 (docs/results.md).
+#   sdslam sweep --config experiments/configs/defslam_min_inliers.yaml --out OUT
+name: defslam_min_inliers
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [3, 4]
+modes: [defslam]
+seeds: [1, 2, 3]
+variants:
+  - name: min_inliers_20
+  - name: min_inliers_10
+    set: {system.loss.min_inliers: 10}
+run:
+  system.sequential: true
