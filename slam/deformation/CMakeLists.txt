@@ -1,7 +1,9 @@
 add_library(sdslam_deformation
   banded_solver.cc
   energies.cc
+  sft_banded.cc
   sft_optimizer.cc
+  sft_problem.cc
   sft_references.cc
   template.cc
 )
