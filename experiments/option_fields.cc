@@ -191,6 +191,9 @@ void AddFields(OptionTable* t, const std::string& p, OrbOptions* o) {
   t->Int(P(p, "min_fast_threshold"), &o->min_fast_threshold,
          "... and the lower one when fewer than half the features are found");
   t->Int(P(p, "edge_threshold"), &o->edge_threshold, "pixels kept free at the border");
+  t->Int(P(p, "spread_candidates"), &o->spread_candidates,
+         "> 1: detect this many times `features` and keep each level's share spread over the "
+         "image (ORB-SLAM's distribution); 1: OpenCV's strongest");
 }
 
 void AddFields(OptionTable* t, const std::string& p, OrbMatchOptions* o) {

@@ -21,7 +21,55 @@ bool OrbOptions::Check(std::string* why) const {
          CheckOption(fast_threshold >= 1, "fast_threshold must be >= 1", why) &&
          CheckOption(min_fast_threshold >= 1 && min_fast_threshold <= fast_threshold,
                      "min_fast_threshold must be in [1, fast_threshold]", why) &&
-         CheckOption(edge_threshold >= 3, "edge_threshold must be >= 3", why);
+         CheckOption(edge_threshold >= 3, "edge_threshold must be >= 3", why) &&
+         CheckInRange(spread_candidates, 1, 20, "spread_candidates", why);
+}
+
+std::vector<int> SpreadKeypoints(const std::vector<cv::KeyPoint>& kps, cv::Size size,
+                                 const OrbOptions& o) {
+  // ORB-SLAM's split of the features over the levels: n_l = N (1 - f) / (1 - f^L) f^l, f = 1/s.
+  const double f = 1.0 / o.scale_factor;
+  std::vector<int> share(o.levels);
+  int assigned = 0;
+  for (int l = 0; l < o.levels; ++l) {
+    share[l] = l + 1 == o.levels
+                   ? std::max(0, o.features - assigned)
+                   : static_cast<int>(std::round(o.features * (1 - f) /
+                                                 (1 - std::pow(f, o.levels)) * std::pow(f, l)));
+    assigned += share[l];
+  }
+  std::vector<int> keep;
+  for (int l = 0; l < o.levels; ++l) {
+    if (share[l] <= 0) continue;
+    // A grid of about share[l] square cells over the image.
+    const double side = std::sqrt(static_cast<double>(size.area()) / share[l]);
+    const int cols = std::max(1, static_cast<int>(std::ceil(size.width / side)));
+    const int rows = std::max(1, static_cast<int>(std::ceil(size.height / side)));
+    std::vector<std::vector<int>> cells(static_cast<size_t>(cols) * rows);
+    for (int i = 0; i < static_cast<int>(kps.size()); ++i) {
+      if (kps[i].octave != l) continue;
+      const int cx = std::clamp(static_cast<int>(kps[i].pt.x / side), 0, cols - 1);
+      const int cy = std::clamp(static_cast<int>(kps[i].pt.y / side), 0, rows - 1);
+      cells[cy * cols + cx].push_back(i);
+    }
+    for (auto& c : cells)
+      std::sort(c.begin(), c.end(), [&](int a, int b) {
+        return std::tie(kps[a].response, b) > std::tie(kps[b].response, a);
+      });
+    int taken = 0;
+    for (size_t round = 0; taken < share[l]; ++round) {
+      bool any = false;
+      for (const auto& c : cells)
+        if (round < c.size() && taken < share[l]) {
+          keep.push_back(c[round]);
+          ++taken;
+          any = true;
+        }
+      if (!any) break;
+    }
+  }
+  std::sort(keep.begin(), keep.end());
+  return keep;
 }
 
 bool OrbMatchOptions::Check(std::string* why) const {
@@ -36,13 +84,51 @@ OrbFeatures OrbFeatures::Extract(const cv::Mat& gray8, const cv::Mat& mask, cons
   if (!mask.empty()) allowed = mask == 0;  // ORB's mask: non-zero where features may be
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  for (int threshold : {o.fast_threshold, o.min_fast_threshold}) {
+  auto detect = [&](int n, int threshold, const cv::Mat& where, std::vector<cv::KeyPoint>* k,
+                    cv::Mat* d) {
     cv::Ptr<cv::ORB> orb =
-        cv::ORB::create(o.features, static_cast<float>(o.scale_factor), o.levels, o.edge_threshold,
-                        0, 2, cv::ORB::HARRIS_SCORE, 31, threshold);
-    kps.clear();
-    orb->detectAndCompute(gray8, allowed, kps, desc);
-    if (2 * static_cast<int>(kps.size()) >= o.features || threshold == o.min_fast_threshold) break;
+        cv::ORB::create(n, static_cast<float>(o.scale_factor), o.levels, o.edge_threshold, 0, 2,
+                        cv::ORB::HARRIS_SCORE, 31, threshold);
+    k->clear();
+    orb->detectAndCompute(gray8, where, *k, *d);
+  };
+  if (o.spread_candidates == 1) {
+    for (int threshold : {o.fast_threshold, o.min_fast_threshold}) {
+      detect(o.features, threshold, allowed, &kps, &desc);
+      if (2 * static_cast<int>(kps.size()) >= o.features || threshold == o.min_fast_threshold)
+        break;
+    }
+  } else {
+    // ORB-SLAM's extractor: FAST at the threshold, the lower one only in the 30-pixel cells
+    // where the first found nothing; then each level's share spread over the image.
+    const int candidates = o.features * o.spread_candidates;
+    detect(candidates, o.fast_threshold, allowed, &kps, &desc);
+    constexpr int kFastCell = 30;
+    cv::Mat empty =
+        allowed.empty() ? cv::Mat(gray8.size(), CV_8UC1, cv::Scalar(255)) : allowed.clone();
+    for (const cv::KeyPoint& k : kps) {
+      const int cx = static_cast<int>(k.pt.x) / kFastCell * kFastCell,
+                cy = static_cast<int>(k.pt.y) / kFastCell * kFastCell;
+      empty(cv::Rect(cx, cy, kFastCell, kFastCell) & cv::Rect(0, 0, empty.cols, empty.rows)) = 0;
+    }
+    if (o.min_fast_threshold < o.fast_threshold && cv::countNonZero(empty) > 0) {
+      std::vector<cv::KeyPoint> low;
+      cv::Mat low_desc;
+      detect(candidates, o.min_fast_threshold, empty, &low, &low_desc);
+      kps.insert(kps.end(), low.begin(), low.end());
+      if (!low_desc.empty()) desc.push_back(low_desc);
+    }
+    if (static_cast<int>(kps.size()) > o.features) {
+      const std::vector<int> keep = SpreadKeypoints(kps, gray8.size(), o);
+      std::vector<cv::KeyPoint> spread;
+      cv::Mat spread_desc(static_cast<int>(keep.size()), 32, CV_8U);
+      for (size_t k = 0; k < keep.size(); ++k) {
+        spread.push_back(kps[keep[k]]);
+        desc.row(keep[k]).copyTo(spread_desc.row(static_cast<int>(k)));
+      }
+      kps.swap(spread);
+      desc = spread_desc;
+    }
   }
   // ORB computes descriptors only where the pattern fits, which may drop keypoints.
   return OrbFeatures(std::move(kps), desc, gray8.size());

@@ -25,8 +25,21 @@ struct OrbOptions {
   // half of `features` (ORB-SLAM's minThFAST 7, which it applies per cell; here per image).
   int min_fast_threshold = 7;  // in [1, fast_threshold]
   int edge_threshold = 19;     // pixels kept free at the border (ORB-SLAM's 19), >= 3
+  // Spread the features over the image as ORB-SLAM's extractor does (its quadtree keeps the
+  // best corner of each region of each level) instead of OpenCV's strongest per level: when
+  // > 1, this many times `features` candidates are detected and each level keeps its share
+  // (ORB-SLAM's geometric split) spread over a grid of that many cells, the strongest in each
+  // cell first. 1: OpenCV's choice.
+  int spread_candidates = 1;  // in [1, 20]
   bool Check(std::string* why) const;
 };
+
+// The features to keep of `keypoints` (indices), spread as OrbOptions::spread_candidates says:
+// per pyramid level its share of `features` (ORB-SLAM's n_l proportional to scale_factor^-l),
+// chosen over a grid of about that many cells on the image, one per cell by response, then
+// round after round the next best of each cell until the share is met.
+std::vector<int> SpreadKeypoints(const std::vector<cv::KeyPoint>& keypoints, cv::Size image_size,
+                                 const OrbOptions& o);
 
 // The features of one image, with a grid over the image for window queries.
 class OrbFeatures {

@@ -79,6 +79,58 @@ TEST(OrbMatcher, MaskedPixelsHaveNoFeatures) {
   for (int i = 0; i < f.size(); ++i) EXPECT_GE(f.uv(i).x(), 320) << i;
 }
 
+// One level, 4 features over a 2 x 2 grid: ten strong corners in the top-left cell and one weak
+// one in each other cell. OpenCV's rule would keep four of the ten; the spread keeps the best of
+// the ten and the three others.
+TEST(OrbMatcher, SpreadKeepsTheBestOfEachCellFirst) {
+  std::vector<cv::KeyPoint> kps;
+  for (int i = 0; i < 10; ++i) kps.emplace_back(cv::Point2f(10.f + i, 10.f), 31.f, 0.f, 100.f + i);
+  kps.emplace_back(cv::Point2f(300.f, 10.f), 31.f, 0.f, 1.f);   // top right
+  kps.emplace_back(cv::Point2f(10.f, 200.f), 31.f, 0.f, 2.f);   // bottom left
+  kps.emplace_back(cv::Point2f(300.f, 200.f), 31.f, 0.f, 3.f);  // bottom right
+  OrbOptions o;
+  o.levels = 1;
+  o.features = 4;
+  std::vector<int> keep = SpreadKeypoints(kps, cv::Size(400, 300), o);
+  EXPECT_EQ(keep, (std::vector<int>{9, 10, 11, 12}));
+  // Asked for 6: a second round takes the next best of the crowded cell.
+  o.features = 6;
+  keep = SpreadKeypoints(kps, cv::Size(400, 300), o);
+  EXPECT_EQ(keep, (std::vector<int>{7, 8, 9, 10, 11, 12}));
+  // Levels get ORB-SLAM's geometric shares: with 2 levels and scale 2, 2/3 and 1/3.
+  for (auto& k : kps) k.octave = 1;
+  o.levels = 2;
+  o.scale_factor = 2;
+  o.features = 6;
+  keep = SpreadKeypoints(kps, cv::Size(400, 300), o);
+  EXPECT_EQ(keep.size(), 2u);  // level 1's share; level 0 has no corner
+}
+
+// A texture strong on the left and faint on the right: OpenCV's ORB keeps the strongest corners,
+// nearly all on the left; spread, the right half gets its share of the image.
+TEST(OrbMatcher, SpreadFeaturesCoverTheFaintHalf) {
+  cv::Mat img = Texture().clone();
+  cv::Mat right = img(cv::Rect(320, 0, 320, 480));
+  right.convertTo(right, CV_8U, 0.25, 96);
+  auto right_share = [&](const OrbFeatures& f) {
+    int n = 0;
+    for (int i = 0; i < f.size(); ++i) n += f.uv(i).x() >= 320;
+    return static_cast<double>(n) / f.size();
+  };
+  OrbOptions o;
+  const OrbFeatures plain = OrbFeatures::Extract(img, cv::Mat(), o);
+  o.spread_candidates = 5;
+  const OrbFeatures spread = OrbFeatures::Extract(img, cv::Mat(), o);
+  EXPECT_LE(spread.size(), o.features);
+  EXPECT_GE(spread.size(), o.features * 9 / 10);
+  EXPECT_LT(right_share(plain), 0.15)
+      << "the right half must be faint for the test to mean anything";
+  EXPECT_GT(right_share(spread), 0.3);
+  std::string why;
+  o.spread_candidates = 0;
+  EXPECT_FALSE(o.Check(&why));
+}
+
 // A faint texture: FAST 20 finds few corners, the second pass at FAST 7 finds the rest.
 TEST(OrbMatcher, LowContrastFallsBackToTheLowerThreshold) {
   cv::Mat faint;
