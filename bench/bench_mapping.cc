@@ -10,7 +10,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "core/mesh.h"
 #include "core/random.h"
+#include "slam/deformation/window_ba.h"
 #include "slam/mapping/isometric_refine.h"
 #include "slam/mapping/nrsfm.h"
 #include "slam/mapping/shape_from_normals.h"
@@ -181,12 +183,58 @@ void BM_WholeKeyframe(benchmark::State& state) {
   state.SetLabel(TemplateSourceName(r.method));
 }
 
+// The window adjustment at the system's size (MappingOptions::window, run at every keyframe):
+// the 14 x 14 template, 400 points, state.range(0) keyframes 10 frames apart, the start a
+// one-view template of a tilted plane (what the plane start is) with poses 1 cm / 0.6 deg off.
+void BM_WindowAdjustment(benchmark::State& state) {
+  const TriangleMesh truth = MakeGridMesh(14, 14, [](double u, double v) {
+    return Eigen::Vector3d(0.6 * u - 0.3, 0.45 * v - 0.225, 0.8 + 0.15 * (u - 0.5));
+  });
+  MatrixX3d start = truth.V;
+  for (int i = 0; i < start.rows(); ++i) start.row(i) *= 0.8 / start(i, 2);
+  const Template tmpl = BuildTemplate(start, truth.F, LaplacianWeights::kMeanValue);
+  Rng rng(5);
+  std::vector<EmbeddedPoint> points(400);
+  for (EmbeddedPoint& e : points) {
+    e.face = rng.UniformInt(0, static_cast<int>(truth.F.rows()) - 1);
+    double a = rng.Uniform(0, 1), b = rng.Uniform(0, 1);
+    if (a + b > 1) a = 1 - a, b = 1 - b;
+    e.bary = Eigen::Vector3d(1 - a - b, a, b);
+  }
+  std::vector<WindowBaView> views(state.range(0));
+  for (int k = 0; k < state.range(0); ++k) {
+    const Rigid3d pose(Eigen::Quaterniond(Eigen::AngleAxisd(-0.05 * k, Eigen::Vector3d::UnitY())),
+                       Eigen::Vector3d(-0.04 * k, 0.01 * k, 0));
+    views[k].cam_from_world =
+        k == 0 ? pose
+               : Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX())) *
+                             pose.rotation,
+                         pose.translation + Eigen::Vector3d(0.01, 0, 0));
+    views[k].nodes = start;
+    for (size_t p = 0; p < points.size(); ++p) {
+      views[k].points.push_back(static_cast<int>(p));
+      views[k].uv.push_back(D().cam.Project(pose * PointOnMesh(truth.F, truth.V, points[p])));
+    }
+  }
+  WindowBaOptions o;
+  o.max_rms_px_before = 1e9;  // the one-view start is pixels off in the other views
+  WindowBaResult r;
+  for (auto _ : state) r = RefineWindow(tmpl, points, views, D().cam, o);
+  if (!r.ok || !(r.rms_px_after < 0.5 * r.rms_px_before)) {
+    state.SkipWithError(("the adjustment did not reduce the reprojection: " + r.message).c_str());
+    return;
+  }
+  state.counters["rms_px_before"] = r.rms_px_before;
+  state.counters["rms_px_after"] = r.rms_px_after;
+}
+
 BENCHMARK(BM_Warps)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Nrsfm)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ShapeFromNormals)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IsometricRefine)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TemplateAndAlignment)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WholeKeyframe)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WindowAdjustment)->Arg(2)->Arg(3)->Arg(5)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sdslam

@@ -142,6 +142,27 @@ void AddFields(OptionTable* t, const std::string& p, AlignmentOptions* o) {
   t->Bool(P(p, "similarity"), &o->similarity, "a full Sim(3) instead of the scale alone");
 }
 
+void AddFields(OptionTable* t, const std::string& p, WindowBaOptions* o) {
+  t->Bool(P(p, "enabled"), &o->enabled,
+          "at every keyframe, the rest shape, poses and shapes of the last keyframes adjusted");
+  t->Int(P(p, "keyframes"), &o->keyframes, "the window: most recent keyframes of the template");
+  t->Int(P(p, "min_points"), &o->min_points, "points seen in two of them, or no adjustment");
+  t->Int(P(p, "iterations"), &o->iterations, "Levenberg-Marquardt iterations");
+  t->Double(P(p, "huber_px"), &o->huber_px, "robust threshold of the reprojection, pixels");
+  t->Double(P(p, "reprojection_weight"), &o->reprojection_weight, "per observation, pixels^2");
+  t->Double(P(p, "stretch_weight"), &o->stretch_weight, "relative edge-length change^2, per edge");
+  t->Double(P(p, "bending_weight"), &o->bending_weight, "Laplacian change^2, per interior node");
+  t->Double(P(p, "rest_weight"), &o->rest_weight, "displacement from rest^2, per node");
+  t->Double(P(p, "rest_prior_weight"), &o->rest_prior_weight,
+            "the rest shape's change by the adjustment^2, per node (damping)");
+  t->Double(P(p, "scale_weight"), &o->scale_weight,
+            "the rest shape's total edge length held (scale gauge)");
+  t->Double(P(p, "max_rms_ratio"), &o->max_rms_ratio,
+            "refused when the reprojection RMS grows by more than this factor");
+  t->Double(P(p, "max_rms_px_before"), &o->max_rms_px_before,
+            "not adjusted when the observations disagree with the estimate by more (px RMS)");
+}
+
 void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
   AddFields(t, P(p, "warp"), &o->warp);
   AddFields(t, P(p, "nrsfm"), &o->nrsfm);
@@ -166,6 +187,7 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
             "the plane start's grid beyond the keypoints' box, share per side (0..0.5)");
   t->Bool(P(p, "initial_plane"), &o->initial_plane,
           "the first template: the original code's plane (false: NRSfM over the first keyframes)");
+  AddFields(t, P(p, "window"), &o->window);
 }
 
 void AddFields(OptionTable* t, const std::string& p, KeyframeOptions* o) {

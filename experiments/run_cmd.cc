@@ -356,6 +356,7 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
   y.Value("templates_plane", s.templates_plane);
   y.Value("mapping_failed", s.mapping_failed);
   y.Value("mapping_skipped_busy", s.mapping_skipped_busy);
+  y.Value("window_adjustments", s.window_adjustments);
   y.Value("mapping_ms_mean",
           s.mapping_log.empty() ? 0.0 : s.mapping_ms_total / s.mapping_log.size());
   y.Value("mapping_ms_max", s.mapping_ms_max);

@@ -41,6 +41,7 @@ add_executable(slam_tests
   slam/deformation/sft_optimizer_test.cc
   slam/deformation/sft_references_test.cc
   slam/deformation/template_test.cc
+  slam/deformation/window_ba_test.cc
   slam/deformation/banded_solver_test.cc
   slam/mapping/bspline_grid_test.cc
   slam/mapping/views_surface_test.cc

@@ -6,6 +6,7 @@ add_library(sdslam_deformation
   sft_problem.cc
   sft_references.cc
   template.cc
+  window_ba.cc
 )
 target_include_directories(sdslam_deformation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sdslam_deformation PUBLIC sdslam_core Ceres::ceres PRIVATE sdslam_flags)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "core/status.h"
+
 namespace sdslam {
 
 void Embedding::Rebuild(const std::vector<MapPoint>& points) {
@@ -58,6 +60,14 @@ void DeformableMap::SetTemplate(const TriangleMesh& mesh_in_world) {
   templates_.push_back(std::move(r));
   active_ = static_cast<int>(templates_.size()) - 1;
   for (MapPoint& p : points_) p.embedded = false;
+}
+
+void DeformableMap::SetRestShape(const MatrixX3d& rest_in_world) {
+  SDSLAM_CHECK(has_template_ && rest_in_world.rows() == mesh_.V.rows());
+  mesh_.V = rest_in_world;
+  tmpl_ = BuildTemplate(mesh_.V, mesh_.F, LaplacianWeights::kMeanValue);
+  templates_[active_].mesh = mesh_;
+  templates_[active_].tmpl = tmpl_;
 }
 
 bool DeformableMap::InTemplate(int k, PointId id, Eigen::Vector3d* p_world) const {

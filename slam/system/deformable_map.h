@@ -64,6 +64,7 @@ struct KeyFrame {
   Rigid3d cam_from_world;
   std::vector<PointId> ids;         // the points tracked or detected there ...
   std::vector<Eigen::Vector2d> uv;  // ... and where, pixels
+  MatrixX3d nodes;  // the active template's estimate there (world frame; empty: none)
 };
 
 // The embedded points as the deformable optimiser sees them: slot s is point `id(s)`.
@@ -139,6 +140,9 @@ class DeformableMap {
   // restored (or, for a patch taken since, the template's rest shape seen from its frame).
   void ActivateTemplate(int k);
   MatrixX3d NodesInCamera(const Rigid3d& cam_from_world) const;
+  // The active template's rest shape replaced by `rest_in_world` (same faces): the points keep
+  // their embedding; the template's lengths and Laplacians are those of the new shape.
+  void SetRestShape(const MatrixX3d& rest_in_world);
   // An embedded point's current position, world frame.
   Eigen::Vector3d PointInWorld(int slot) const {
     return PointOnMesh(tmpl_.F, nodes_, embedding_[slot]);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "slam/mapping/views_surface.h"
 
@@ -73,6 +74,28 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
   return true;
 }
 
+// The job's view of the map (the keyframe's points and the template's mesh in its camera
+// frame) replaced by the window adjustment's, whose last view is this keyframe.
+void AdoptWindow(const WindowBaResult& w, MappingJob* job) {
+  const Rigid3d& T = w.cam_from_world.back();
+  const MatrixX3d& X = w.nodes.back();
+  job->cam_from_world = T;
+  if (job->map_nodes_in_cam.rows() == X.rows())
+    for (Eigen::Index v = 0; v < X.rows(); ++v)
+      job->map_nodes_in_cam.row(v) = (T * Eigen::Vector3d(X.row(v))).transpose();
+  std::unordered_map<long, int> slot_of;
+  for (size_t s = 0; s < job->window_point_ids.size(); ++s)
+    slot_of[job->window_point_ids[s]] = static_cast<int>(s);
+  for (size_t i = 0; i < job->ids.size(); ++i) {
+    if (!job->has_map[i]) continue;
+    const auto it = slot_of.find(job->ids[i]);
+    if (it == slot_of.end()) continue;
+    const Eigen::Vector3d p =
+        T * PointOnMesh(job->window_tmpl.F, X, job->window_points[it->second]);
+    if (p.z() > 0) job->map_in_cam[i] = p;
+  }
+}
+
 }  // namespace
 
 const char* TemplateSourceName(TemplateSource s) {
@@ -89,13 +112,34 @@ const char* TemplateSourceName(TemplateSource s) {
   return "none";
 }
 
-MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& o) {
+MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   MappingResult r;
-  r.keyframe = job.keyframe;
-  r.generation = job.generation;
-  r.frame = job.frame;
+  r.keyframe = window_job.keyframe;
+  r.generation = window_job.generation;
+  r.frame = window_job.frame;
+  r.template_job = window_job.make_template;
+  // The window adjustment first: a template made at this keyframe then starts from the
+  // adjusted estimate of it (the window's last view).
+  const MappingJob* jp = &window_job;
+  MappingJob adjusted;
+  if (!window_job.window_views.empty()) {
+    r.window_template = window_job.window_template;
+    r.window_keyframes = window_job.window_keyframes;
+    r.window = RefineWindow(window_job.window_tmpl, window_job.window_points,
+                            window_job.window_views, window_job.camera, o.window);
+    if (r.window.ok && window_job.make_template) {
+      adjusted = window_job;
+      AdoptWindow(r.window, &adjusted);
+      jp = &adjusted;
+    }
+  }
+  const MappingJob& job = *jp;
   r.ids = job.ids;
+  if (!job.make_template) {
+    r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
   auto ray = [](const Eigen::Vector2d& x) { return Eigen::Vector3d(x.x(), x.y(), 1); };
   std::function<Eigen::Vector3d(const Eigen::Vector2d&)> place;
   DepthSurface nrsfm_surface, fit_surface;
@@ -218,7 +262,8 @@ bool MappingOptions::Check(std::string* why) const {
                      "initial_plane_margin must be in [0, 0.5]", why) &&
          CheckNested(warp, "warp", why) && CheckNested(nrsfm, "nrsfm", why) &&
          CheckNested(sfn, "sfn", why) && CheckNested(iso, "iso", why) &&
-         CheckNested(templ, "templ", why) && CheckNested(align, "align", why);
+         CheckNested(templ, "templ", why) && CheckNested(align, "align", why) &&
+         CheckNested(window, "window", why);
 }
 
 }  // namespace sdslam

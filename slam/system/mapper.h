@@ -13,6 +13,7 @@
 #include "core/mesh.h"
 #include "core/rigid3.h"
 #include "slam/deformation/template.h"
+#include "slam/deformation/window_ba.h"
 #include "slam/system/options.h"
 
 namespace sdslam {
@@ -37,6 +38,17 @@ struct MappingJob {
   // Covisible keyframes, most recent first: per keyframe, per point, normalised coordinates
   // (NaN where the point was not observed).
   std::vector<std::vector<Eigen::Vector2d>> others;
+  // False: the job only adjusts the window (a keyframe that makes no template).
+  bool make_template = true;
+  // The window adjustment (MappingOptions::window; no views when off): the active template,
+  // the map's embedded points (by slot), and the last keyframes made under it, oldest first,
+  // this keyframe last.
+  int window_template = -1;  // the map's active template index
+  Template window_tmpl;
+  std::vector<EmbeddedPoint> window_points;
+  std::vector<long> window_point_ids;  // per slot
+  std::vector<int> window_keyframes;
+  std::vector<WindowBaView> window_views;
 };
 
 // Where a new template's surface came from.
@@ -59,6 +71,10 @@ struct MappingResult {
   int nrsfm_points = 0, nrsfm_solved = 0, covisible_used = 0;
   double scale = 1, alignment_rms = 0;  // map_from_surface scale, RMS over depth
   double ms = 0;
+  bool template_job = true;  // MappingJob::make_template
+  int window_template = -1;
+  std::vector<int> window_keyframes;
+  WindowBaResult window;  // ok: apply to the map
 };
 
 MappingResult RunMappingJob(const MappingJob& job, const MappingOptions& options);

@@ -1,9 +1,50 @@
 #include "slam/system/mapping_job.h"
 
+#include <algorithm>
 #include <limits>
 #include <unordered_map>
 
 namespace sdslam {
+
+namespace {
+
+// The window adjustment's part of the job: the last keyframes made under the active template
+// (with its estimate stored), up to and including `kf_index`, and their observations of the
+// template's points.
+void AddWindow(const DeformableMap& map, int kf_index, const MappingJobContext& c,
+               MappingJob* job) {
+  const std::vector<KeyFrame>& keyframes = map.keyframes();
+  const int active = map.active_template();
+  const Embedding& emb = map.embedding();
+  std::vector<int> window;
+  for (int j = kf_index; j >= 0 && static_cast<int>(window.size()) < c.window_keyframes; --j) {
+    const KeyFrame& kf = keyframes[j];
+    if (kf.template_index != active || kf.nodes.rows() != map.tmpl().num_nodes()) break;
+    window.push_back(j);
+  }
+  if (window.size() < 2) return;
+  std::reverse(window.begin(), window.end());
+  job->window_template = active;
+  job->window_tmpl = map.tmpl();
+  job->window_points = emb.points();
+  for (int s = 0; s < emb.size(); ++s) job->window_point_ids.push_back(Index(emb.id(s)));
+  job->window_keyframes = window;
+  for (int j : window) {
+    const KeyFrame& kf = keyframes[j];
+    WindowBaView v;
+    v.cam_from_world = kf.cam_from_world;
+    v.nodes = kf.nodes;
+    for (size_t i = 0; i < kf.ids.size(); ++i) {
+      const int slot = emb.slot(kf.ids[i]);
+      if (slot < 0) continue;
+      v.points.push_back(slot);
+      v.uv.push_back(kf.uv[i]);
+    }
+    job->window_views.push_back(std::move(v));
+  }
+}
+
+}  // namespace
 
 MappingJob MakeMappingJob(const DeformableMap& map, int kf_index, bool initial,
                           const MappingJobContext& c) {
@@ -55,6 +96,7 @@ MappingJob MakeMappingJob(const DeformableMap& map, int kf_index, bool initial,
     }
     job.others.push_back(std::move(xs));
   }
+  if (!initial && c.window_keyframes > 0 && map.has_template()) AddWindow(map, kf_index, c, &job);
   return job;
 }
 

@@ -16,6 +16,7 @@ struct MappingJobContext {
   double plane_depth = 1;       // the plane start's depth
   int covisible_keyframes = 4;  // up to twice this many covisible keyframes are offered
   int covisible_min_gap = 10;   // ... at least this many frames apart
+  int window_keyframes = 0;     // the window adjustment's keyframes (0: none)
 };
 
 // The job of keyframe `kf_index`; `initial`: the first template (no map to align to; the

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "slam/deformation/sft_optimizer.h"
+#include "slam/deformation/window_ba.h"
 #include "slam/features/keypoints.h"
 #include "slam/features/orb_matcher.h"
 #include "slam/mapping/isometric_refine.h"
@@ -56,6 +57,15 @@ struct MappingOptions {
   // The first template: NRSfM over the initial keyframes (a plane when it fails), or directly
   // the original code's fronto-parallel plane at depth 1.
   bool initial_plane = true;
+  // At every keyframe, the windowed deformable bundle adjustment of the active template's rest
+  // shape with the last keyframes' poses and shapes (slam/deformation/window_ba.h), applied to
+  // the map before the frame after it is tracked. Off by default until the tables of
+  // docs/results.md are regenerated with it (docs/results.md, accuracy over seeds).
+  WindowBaOptions window = [] {
+    WindowBaOptions w;
+    w.enabled = false;
+    return w;
+  }();
   bool Check(std::string* why) const;
 };
 

@@ -49,6 +49,7 @@ int System::Impl::AddKeyFrame(int frame, bool detect, bool first) {
   kf.frame = frame;
   kf.template_index = map.active_template();
   kf.cam_from_world = cam_from_world;
+  if (map.has_template()) kf.nodes = map.nodes();
   const int kf_index = static_cast<int>(map.keyframes().size());
   int tracked = 0, tracked_in_template = 0;
   std::vector<Eigen::Vector2d> existing;
@@ -149,6 +150,7 @@ MappingJob System::Impl::MakeJob(int kf_index, bool initial) const {
   c.plane_depth = init_depth;
   c.covisible_keyframes = o.mapping.covisible_keyframes;
   c.covisible_min_gap = o.covisible_min_gap;
+  c.window_keyframes = o.mapping.window.enabled ? o.mapping.window.keyframes : 0;
   return MakeMappingJob(map, kf_index, initial, c);
 }
 
@@ -163,6 +165,23 @@ void System::Impl::Log(const MappingResult& r) {
   stats.mapping_log.push_back(line);
   stats.mapping_ms_total += r.ms;
   stats.mapping_ms_max = std::max(stats.mapping_ms_max, r.ms);
+}
+
+void System::Impl::LogWindow(const MappingResult& r) {
+  const WindowBaResult& w = r.window;
+  char line[512];
+  if (w.ok)
+    std::snprintf(line, sizeof line,
+                  "keyframe %d (frame %d): window of %zu keyframes adjusted, %d points, %d "
+                  "observations, reprojection %.2f -> %.2f px, %.1f ms",
+                  r.keyframe, r.frame, r.window_keyframes.size(), w.points, w.observations,
+                  w.rms_px_before, w.rms_px_after, w.ms);
+  else
+    std::snprintf(line, sizeof line, "keyframe %d (frame %d): window not adjusted, %.1f ms: %s",
+                  r.keyframe, r.frame, w.ms, w.message.c_str());
+  stats.mapping_log.push_back(line);
+  stats.mapping_ms_total += w.ms;
+  stats.mapping_ms_max = std::max(stats.mapping_ms_max, w.ms);
 }
 
 KeyframeCounts System::Impl::Counts(int frame) const {
@@ -192,16 +211,45 @@ void System::Impl::MaybeKeyFrame(int frame, FrameResult* out) {
   if (!d.keyframe) return;
   const int kf = AddKeyFrame(frame, true);
   out->keyframe = true;
-  if (d.new_template) {
-    last_template_frame = frame;
-    if (!mapper.Submit(MakeJob(kf, false))) ++stats.mapping_skipped_busy;
+  if (d.new_template) last_template_frame = frame;
+  // A job for a template, or (with the window adjustment) for every keyframe.
+  if (!d.new_template && !o.mapping.window.enabled) return;
+  MappingJob job = MakeJob(kf, false);
+  job.make_template = d.new_template;
+  if (!d.new_template && job.window_views.empty()) return;
+  if (!mapper.Submit(std::move(job)) && d.new_template) ++stats.mapping_skipped_busy;
+}
+
+void System::Impl::ApplyWindow(const MappingResult& r) {
+  const WindowBaResult& w = r.window;
+  if (r.window_template != map.active_template()) return;  // the template changed since
+  std::vector<KeyFrame>& keyframes = map.keyframes();
+  const KeyFrame& last = keyframes[r.window_keyframes.back()];
+  if (last.nodes.rows() != map.tmpl().num_nodes()) return;
+  // The frames tracked since the window's last keyframe keep their motion and deformation
+  // relative to it.
+  const Rigid3d cam_from_last = cam_from_world * last.cam_from_world.Inverse();
+  MatrixX3d nodes = map.nodes() + (w.nodes.back() - last.nodes);
+  cam_from_world = cam_from_last * w.cam_from_world.back();
+  for (size_t k = 0; k < r.window_keyframes.size(); ++k) {
+    KeyFrame& kf = keyframes[r.window_keyframes[k]];
+    kf.cam_from_world = w.cam_from_world[k];
+    kf.nodes = w.nodes[k];
   }
+  map.SetRestShape(w.rest);
+  map.set_nodes(std::move(nodes));
+  ++stats.window_adjustments;
 }
 
 void System::Impl::TakeMapping(FrameResult* out) {
   std::optional<MappingResult> r = mapper.Take();
   if (!r) return;
   if (r->generation != generation) return;  // made for a map closed since
+  if (!r->window_keyframes.empty()) {
+    LogWindow(*r);
+    if (r->window.ok) ApplyWindow(*r);
+  }
+  if (!r->template_job) return;
   Log(*r);
   if (!r->ok) {
     ++stats.mapping_failed;

@@ -119,6 +119,11 @@ struct System::Impl {
   MappingJob MakeJob(int kf_index, bool initial) const;
 
   void Log(const MappingResult& r);
+  void LogWindow(const MappingResult& r);
+
+  // The window adjustment's result into the map: the rest shape, the window's keyframes, and
+  // the current estimate moved with its keyframe.
+  void ApplyWindow(const MappingResult& r);
 
   // Closes the lost map; the next frame starts a new one where the old one was last tracked.
   void Reset();

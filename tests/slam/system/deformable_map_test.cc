@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace sdslam {
 namespace {
 
@@ -134,6 +137,28 @@ TEST(DeformableMap, AnInactiveTemplateKeepsItsMembersAndComesBackAsItWas) {
   EXPECT_EQ(meshes[1].first, "template_000_last");
   EXPECT_DOUBLE_EQ(meshes[1].second.V(4, 2), 1.5);
   EXPECT_DOUBLE_EQ(meshes[3].second.V(4, 2), 2);
+}
+
+TEST(DeformableMap, ANewRestShapeKeepsTheEmbeddingAndTheArchiveFollows) {
+  DeformableMap map;
+  map.SetTemplate(Grid3());
+  map.AddPoint(Point(true, true, 3));
+  map.RebuildEmbedding();
+  // The rest shape stretched by 2 in x: lengths and the record follow, the point stays put in
+  // its face.
+  MatrixX3d rest = Grid3().V;
+  rest.col(0) *= 2;
+  map.SetRestShape(rest);
+  EXPECT_EQ(map.embedding().size(), 1);
+  EXPECT_EQ(map.embedding()[0].face, 3);
+  EXPECT_EQ(map.num_templates(), 1);
+  EXPECT_DOUBLE_EQ(map.tmpl().V_rest(1, 0), 2.0);
+  EXPECT_DOUBLE_EQ(map.template_record(0).tmpl.V_rest(1, 0), 2.0);
+  EXPECT_DOUBLE_EQ(map.template_record(0).mesh.V(2, 0), 4.0);
+  double longest = 0;
+  for (double l : map.tmpl().rest_length) longest = std::max(longest, l);
+  EXPECT_NEAR(longest, std::sqrt(5.0), 1e-12) << "a cell's diagonal, 2 x 1";
+  EXPECT_EQ(map.nodes().rows(), 9) << "the current nodes are the caller's to set";
 }
 
 TEST(DeformableMap, SupportGrowsByRingsFromTheObservedFaces) {

@@ -66,11 +66,11 @@ Outcome RunAll(bool sequential, int black_from = -1, int black_to = -1) {
 }
 
 // Mean per-frame RMS error (mm) after the per-frame scale, against the exact vertices.
-double MeanErrorMm(const Outcome& o, const MemorySequence& seq = Small()) {
+double MeanErrorMm(const Outcome& o, const MemorySequence& seq = Small(), int from = 0) {
   double sum = 0;
   int n = 0;
   for (const FrameResult& r : o.frames) {
-    if (r.points.size() < 20) continue;
+    if (r.points.size() < 20 || r.frame < from) continue;
     const FrameSample& f = seq.frames[r.frame];
     cv::Mat mask = cv::Mat::zeros(f.image.size(), CV_8UC1);
     std::vector<Eigen::Vector3d> P, Q;
@@ -114,6 +114,27 @@ TEST(System, SequentialIsDeterministicAndThreadedIsClose) {
   // build, whose different floating-point code takes a different mapping path).
   EXPECT_LT(ea, 45) << "sequential";
   EXPECT_LT(ep, 1.5 * ea + 5) << "threaded";
+}
+
+// The window adjustment on a rigid scene: the plane start is a template made from one view (its
+// layout foreshortened by the true surface's tilt), which single-frame tracking cannot correct;
+// the keyframes' parallax can.
+TEST(System, WindowAdjustmentCorrectsThePlaneStart) {
+  static MemorySequence* rigid = Generate(0, 90);
+  SystemOptions o;
+  o.sequential = true;
+  const Outcome off = RunSequence(*rigid, o);
+  o.mapping.window.enabled = true;
+  const Outcome on = RunSequence(*rigid, o);
+  for (const std::string& line : on.stats.mapping_log) std::printf("  mapping: %s\n", line.c_str());
+  // Over the last 30 frames: the correction accumulates window after window.
+  const double e_off = MeanErrorMm(off, *rigid, 60), e_on = MeanErrorMm(on, *rigid, 60);
+  std::printf("  mean error of frames 60-89: window off %.2f mm, on %.2f mm (all: %.2f, %.2f)\n",
+              e_off, e_on, MeanErrorMm(off, *rigid), MeanErrorMm(on, *rigid));
+  EXPECT_EQ(off.stats.window_adjustments, 0);
+  EXPECT_GE(on.stats.window_adjustments, 5);
+  EXPECT_EQ(on.stats.tracked, on.stats.frames);
+  EXPECT_LT(e_on, 0.85 * e_off);  // measured 0.77 (13.0 -> 10.0 mm)
 }
 
 // The DefSLAM baseline: ORB matched by projection, a keyframe and a template every 10 frames,

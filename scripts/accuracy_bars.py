@@ -1,0 +1,51 @@
+#!/usr/bin/env python3
+"""The accuracy issue's bars from a sweep's results.csv (experiments/configs/accuracy.yaml):
+per level and variant, rmse_mm median and worst over the seeds against half the paper's
+Table I, the seeds under it, scale_drift's range and the seeds within [0.8, 1.25], the worst
+tracked_fraction. Prints a markdown table.
+
+  scripts/accuracy_bars.py OUT/results.csv
+"""
+import csv
+import statistics
+import sys
+
+# Half of SD-DefSLAM's Table I (mm) at mandala levels 0-4.
+HALF_TABLE_I = {0: 11.6, 1: 10.7, 2: 8.1, 3: 20.9, 4: 24.1}
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit("usage: accuracy_bars.py RESULTS_CSV")
+    try:
+        rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+    except OSError as e:
+        sys.exit(f"{sys.argv[1]}: {e.strerror}")
+    groups = {}
+    for r in rows:
+        if r.get("scene") != "mandala":
+            continue
+        groups.setdefault((int(r["level"]), r["variant"]), []).append(r)
+    if not groups:
+        sys.exit(f"{sys.argv[1]}: no mandala rows")
+    print("| level | variant | seeds | rmse_mm median | worst | bar (half Table I) | seeds under it "
+          "| scale_drift range | seeds in [0.8, 1.25] | worst tracked |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for (level, variant), rs in sorted(groups.items()):
+        ok = [r for r in rs if r["status"] == "ok"]
+        e = [float(r["rmse_mm"]) for r in ok]
+        d = [float(r["scale_drift"]) for r in ok]
+        t = [float(r["tracked_fraction"]) for r in ok]
+        bar = HALF_TABLE_I.get(level)
+        if not e:
+            print(f"| {level} | {variant} | 0/{len(rs)} | | | | | | | |")
+            continue
+        under = sum(x <= bar for x in e) if bar else 0
+        in_range = sum(0.8 <= x <= 1.25 for x in d)
+        print(f"| {level} | {variant} | {len(ok)}/{len(rs)} | {statistics.median(e):.2f} | "
+              f"{max(e):.2f} | {bar} | {under}/{len(ok)} | [{min(d):.3f}, {max(d):.3f}] | "
+              f"{in_range}/{len(ok)} | {min(t):.3f} |")
+
+
+if __name__ == "__main__":
+    main()
