@@ -1,0 +1,24 @@
+# The accuracy issue's organ bar: the SD system on the low-texture organ, levels 1-3, 3 seeds,
+# 300 frames at 640x480, sequential; the defaults against the window adjustment of the rest
+# shape (slam/deformation/window_ba.h). The bar: rmse_mm <= 1.5 on every run and
+# camera_surface_rot_deg under 5.
+#   sdslam sweep --config experiments/configs/accuracy_organ.yaml --out OUT
+name: accuracy_organ
+description: SD mode, organ levels 1-3, 3 seeds, with and without the window adjustment
+frames: 300
+width: 640
+height: 480
+scenes: [organ]
+levels: [1, 2, 3]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: default
+  - name: window
+    set: {system.mapping.window.enabled: true}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
