@@ -48,6 +48,10 @@ int NrsfmCommand(int argc, char** argv) {
   cl.String("refine-init", "refine_init", &refine_init,
             "starts of the refinement: nrsfm (planes and the NRSfM surface, the better kept) | "
             "plane (planes only)");
+  cl.Int("refine-tilt-starts", "refine_tilt_starts", &o.steps.refine_tilt_starts,
+         "refinement: also start from planes tilted in this many directions (0: none)");
+  cl.Double("refine-tilt-deg", "refine_tilt_deg", &o.steps.refine_tilt_deg,
+            "refinement: the tilted planes' angle, degrees");
   cl.Int("iso-neighbours", "iso.neighbours", &o.steps.iso.neighbours,
          "refinement: k of the nearest-neighbour edges");
   cl.Int("iso-iterations", "iso.iterations", &o.steps.iso.iterations,
@@ -125,7 +129,9 @@ int NrsfmCommand(int argc, char** argv) {
     j.Value("refine_initial_rms", r.iso.initial_rms);
     j.Value("refine_final_rms", r.iso.final_rms);
     j.Value("refine_ms", r.refine_ms);
-    j.Value("refine_start", r.refined_from_nrsfm ? "nrsfm" : "plane");
+    j.Value("refine_start", r.refine_start == 1   ? std::string("nrsfm")
+                            : r.refine_start == 0 ? std::string("plane")
+                                                  : "tilt" + std::to_string(r.refine_start - 1));
   }
   st = WriteFileAtomic(staged.staging_dir() + "/metrics.json", j.str());
   if (st.ok() && r.ok) st = WritePly(staged.staging_dir() + "/template.ply", r.template_mesh);

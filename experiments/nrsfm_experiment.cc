@@ -27,6 +27,10 @@ bool NrsfmExperimentOptions::Check(std::string* why) const {
             "forward)");
   if (!(noise_px >= 0)) return fail("noise must be >= 0");
   if (template_grid < 2 || template_grid > 100) return fail("template grid out of range 2..100");
+  if (steps.refine_tilt_starts < 0 || steps.refine_tilt_starts > 16)
+    return fail("refine_tilt_starts must be in 0..16");
+  if (!(steps.refine_tilt_deg > 0 && steps.refine_tilt_deg < 60))
+    return fail("refine_tilt_deg must be in (0, 60)");
   return CheckNested(steps.warp, "warp", why) && CheckNested(steps.nrsfm, "nrsfm", why) &&
          CheckNested(steps.sfn, "sfn", why) && CheckNested(steps.iso, "iso", why);
 }
@@ -127,6 +131,7 @@ Status RunNrsfmExperiment(const SequenceReader& seq, const NrsfmExperimentOption
   r->solved = vs.used_points;
   r->iso = vs.iso;
   r->refined_from_nrsfm = vs.refined_from_nrsfm;
+  r->refine_start = vs.refine_start;
   r->refine_ms = vs.refine_ms;
   // The truth in the first keyframe: normals and depths.
   const size_t n = ids.size();

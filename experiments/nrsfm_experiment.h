@@ -46,7 +46,8 @@ struct NrsfmExperimentResult {
   double nrsfm_median_normal_error_deg = -1;  // of those, against the truth (-1: none)
   IsometricRefineSummary iso;                 // when refined: the start kept
   bool refined_from_nrsfm = false;
-  double refine_ms = 0;  // both starts
+  int refine_start = 0;  // the start kept: 0 planes, 1 NRSfM, 2.. a tilted plane
+  double refine_ms = 0;  // every start
   double median_normal_error_deg = 0, p90_normal_error_deg = 0;
   double depth_rmse_percent = 0;
   std::vector<double> warp_rms_px;

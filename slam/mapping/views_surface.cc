@@ -1,6 +1,24 @@
 #include "slam/mapping/views_surface.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 namespace sdslam {
+
+namespace {
+
+// p95 / p5 of a keyframe's depths: how far the surface runs in depth across the view.
+double DepthSpread(std::vector<double> d) {
+  if (d.size() < 2) return 1;
+  const size_t lo = d.size() / 20, hi = d.size() - 1 - d.size() / 20;
+  std::nth_element(d.begin(), d.begin() + lo, d.end());
+  const double a = d[lo];
+  std::nth_element(d.begin(), d.begin() + hi, d.end());
+  return a > 0 ? d[hi] / a : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
 
 bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
                       const std::vector<std::vector<Eigen::Vector2d>>& views, double fx,
@@ -58,6 +76,37 @@ bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
       depths.swap(d2);
       out->point_ok.swap(ok2);
       out->refined_from_nrsfm = true;
+      out->refine_start = 1;
+    }
+  }
+  if (o.refine_tilt_starts > 0) {
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (const auto& x : x0) c += x;
+    c /= static_cast<double>(std::max<size_t>(1, n));
+    const double t = std::tan(o.refine_tilt_deg * M_PI / 180);
+    for (int k = 0; k < o.refine_tilt_starts; ++k) {
+      const double a = 2 * M_PI * k / o.refine_tilt_starts;
+      const Eigen::Vector2d g(t * std::cos(a), t * std::sin(a));
+      // The plane through depth 1 at the centre with gradient g of its inverse depth.
+      std::vector<std::vector<double>> init(1), d2;
+      bool valid = true;
+      for (const auto& x : x0) {
+        const double inv = 1 + g.dot(x - c);
+        valid = valid && inv > 0.2;
+        init[0].push_back(1 / std::max(inv, 0.2));
+      }
+      if (!valid) continue;  // the plane would pass behind the camera inside the points
+      std::vector<bool> ok2;
+      const IsometricRefineSummary s2 = RefineIsometric(xs, init, o.iso, &d2, &ok2);
+      out->refine_ms += s2.ms;
+      if (s2.ok && (!out->iso.ok || s2.final_rms < out->iso.final_rms) &&
+          DepthSpread(d2[0]) <= o.refine_tilt_max_spread) {
+        out->iso = s2;
+        depths.swap(d2);
+        out->point_ok.swap(ok2);
+        out->refined_from_nrsfm = false;
+        out->refine_start = 2 + k;
+      }
     }
   }
   if (!out->iso.ok) {

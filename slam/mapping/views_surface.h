@@ -25,6 +25,16 @@ struct ViewsSurfaceOptions {
   // final RMS); either start alone fails on some mandala level-3 keyframe sets
   // (docs/mapping.md).
   bool refine_from_nrsfm = true;
+  // Also from planes tilted by this angle (deg) about the reference image's centre, in
+  // `refine_tilt_starts` directions evenly spread (0: none): when NRSfM solves too few points
+  // for a surface, the fronto-parallel start is the only one, and on a strongly bent surface it
+  // can end in the wrong minimum (mandala level 3, docs/mapping.md).
+  int refine_tilt_starts = 4;
+  double refine_tilt_deg = 15;
+  // A tilted start's result is kept only when its reference depths span at most this ratio
+  // (95th over 5th percentile): on a strongly tilted view with little motion between the
+  // keyframes the edges can also be kept by a degenerate, steeply receding shape.
+  double refine_tilt_max_spread = 2.5;
   IsometricRefineOptions iso;
 };
 
@@ -32,7 +42,8 @@ struct ViewsSurface {
   ViewsNrsfm nrsfm;                 // the infinitesimal-planarity step (warps, normals)
   bool refined = false;             // the surface comes from the refined depths
   bool refined_from_nrsfm = false;  // ... of the start from the NRSfM surface (else planes)
-  double refine_ms = 0;             // both starts
+  double refine_ms = 0;             // every start
+  int refine_start = 0;             // which start was kept: 0 planes, 1 NRSfM, 2.. the tilts
   IsometricRefineSummary iso;       // when the refinement ran
   std::vector<bool> point_ok;       // per reference point: the surface is built from it
   int used_points = 0;              // how many
