@@ -52,6 +52,11 @@ int NrsfmCommand(int argc, char** argv) {
          "refinement: also start from planes tilted in this many directions (0: none)");
   cl.Double("refine-tilt-deg", "refine_tilt_deg", &o.steps.refine_tilt_deg,
             "refinement: the tilted planes' angle, degrees");
+  cl.Double("refine-tilt-min-gain", "refine_tilt_min_gain", &o.steps.refine_tilt_min_gain,
+            "refinement: a tilted start is kept only when its edge RMS is this share below the "
+            "untilted starts' best");
+  cl.Double("refine-tilt-max-spread", "refine_tilt_max_spread", &o.steps.refine_tilt_max_spread,
+            "refinement: ... and its reference depths span at most this ratio (p95 / p5)");
   cl.Int("iso-neighbours", "iso.neighbours", &o.steps.iso.neighbours,
          "refinement: k of the nearest-neighbour edges");
   cl.Int("iso-iterations", "iso.iterations", &o.steps.iso.iterations,

@@ -31,6 +31,9 @@ bool NrsfmExperimentOptions::Check(std::string* why) const {
     return fail("refine_tilt_starts must be in 0..16");
   if (!(steps.refine_tilt_deg > 0 && steps.refine_tilt_deg < 60))
     return fail("refine_tilt_deg must be in (0, 60)");
+  if (!(steps.refine_tilt_min_gain >= 0 && steps.refine_tilt_min_gain < 1))
+    return fail("refine_tilt_min_gain must be in [0, 1)");
+  if (!(steps.refine_tilt_max_spread > 1)) return fail("refine_tilt_max_spread must be > 1");
   return CheckNested(steps.warp, "warp", why) && CheckNested(steps.nrsfm, "nrsfm", why) &&
          CheckNested(steps.sfn, "sfn", why) && CheckNested(steps.iso, "iso", why);
 }

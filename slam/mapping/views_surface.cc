@@ -84,6 +84,10 @@ bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
     for (const auto& x : x0) c += x;
     c /= static_cast<double>(std::max<size_t>(1, n));
     const double t = std::tan(o.refine_tilt_deg * M_PI / 180);
+    // A tilted start must fit clearly better than the untilted ones: edges agreeing a few
+    // per cent better along a soft valley of the cost say little about the shape.
+    const double bar = out->iso.ok ? (1 - o.refine_tilt_min_gain) * out->iso.final_rms
+                                   : std::numeric_limits<double>::infinity();
     for (int k = 0; k < o.refine_tilt_starts; ++k) {
       const double a = 2 * M_PI * k / o.refine_tilt_starts;
       const Eigen::Vector2d g(t * std::cos(a), t * std::sin(a));
@@ -99,7 +103,7 @@ bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
       std::vector<bool> ok2;
       const IsometricRefineSummary s2 = RefineIsometric(xs, init, o.iso, &d2, &ok2);
       out->refine_ms += s2.ms;
-      if (s2.ok && (!out->iso.ok || s2.final_rms < out->iso.final_rms) &&
+      if (s2.ok && s2.final_rms < bar && (!out->iso.ok || s2.final_rms < out->iso.final_rms) &&
           DepthSpread(d2[0]) <= o.refine_tilt_max_spread) {
         out->iso = s2;
         depths.swap(d2);

@@ -35,6 +35,10 @@ struct ViewsSurfaceOptions {
   // (95th over 5th percentile): on a strongly tilted view with little motion between the
   // keyframes the edges can also be kept by a degenerate, steeply receding shape.
   double refine_tilt_max_spread = 2.5;
+  // ... and only when its final edge RMS is below (1 - this) times the untilted starts' best
+  // (mandala seeds: the gains that fixed a wrong minimum were 3-15 %, the ones that moved a
+  // right shape along a soft valley 0.7-3 %).
+  double refine_tilt_min_gain = 0.04;
   IsometricRefineOptions iso;
 };
 
