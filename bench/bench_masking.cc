@@ -21,10 +21,8 @@ cv::Mat Frame() {
   return img;
 }
 
-void BM_CnnMask640x480(benchmark::State& state) {
+void CnnMask(benchmark::State& state, const std::string& dir) {
   ToolSegmenter s;
-  std::string dir = SDSLAM_SOURCE_DIR;
-  dir.append("/assets/models/tool_segmenter");
   const Status st = LoadToolSegmenter(dir, &s);
   if (!st.ok()) {
     state.SkipWithError(st.message().c_str());
@@ -38,7 +36,22 @@ void BM_CnnMask640x480(benchmark::State& state) {
     benchmark::DoNotOptimize(m.data);
   }
 }
+void BM_CnnMask640x480(benchmark::State& state) {
+  CnnMask(state, std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter");
+}
 BENCHMARK(BM_CnnMask640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Another segmenter folder beside the shipped one, in the same run (a noisy machine: compare
+// the two, e.g. with --benchmark_enable_random_interleaving=true): SDSLAM_BENCH_SEGMENTER=DIR.
+void BM_CnnMask640x480_Other(benchmark::State& state) {
+  const char* dir = std::getenv("SDSLAM_BENCH_SEGMENTER");
+  if (!dir || !*dir) {
+    state.SkipWithError("SDSLAM_BENCH_SEGMENTER is not set");
+    return;
+  }
+  CnnMask(state, dir);
+}
+BENCHMARK(BM_CnnMask640x480_Other)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BorderAndBright640x480(benchmark::State& state) {
   BorderFilterOptions b;

@@ -3,17 +3,20 @@
 
 A small U-Net (three levels, 8-16-32 channels) on frames rendered by `sdslam simulate` with
 tools (heart, organ, mandala, exploration; tool size, time in view and texture varied; seeds
-1000-1047), at 128 x 96, trained with Debian's python3-torch on the CPU and exported to ONNX
-(opset 11) for OpenCV's dnn module. The surface is the scene's own procedural texture or one of
-a pool of random textures the script makes (seeded: colour noise at several scales, blobs,
-vessel-like curves, stripes, and matplotlib's sample elevation maps under random colour maps),
-and a third of the sequences have no tool at all, so that the network learns the tools and not
-the palette of three textures. Held out: other seeds (2000-2003) and a photograph printed on
-the surface (matplotlib's grace_hopper.jpg, never used in training); the script prints the
-held-out IoU and writes it to model.yaml with the command that made it. Seeded: the same
-command gives the same model.
+1000-1071, 30 frames each at 320x240, every second kept), at 192 x 144, trained with Debian's
+python3-torch on the CPU and exported to ONNX (opset 11) for OpenCV's dnn module. The surface
+is the scene's own procedural texture or one of a pool of textures: random ones the script
+makes (seeded: colour noise at several scales, blobs, vessel-like curves, stripes, 1/f noise,
+shaded polygons, matplotlib's sample elevation maps under random colour maps) alternating with
+crops of the photographs Debian's python3-skimage ships (TRAIN_PHOTOS; without the package,
+made-up textures only); a third of the sequences have no tool at all, so that the network
+learns the tools and not a palette. Held out: other seeds (2000-2004), matplotlib's
+grace_hopper.jpg and skimage's coffee.png and chelsea.png printed on the surface, never used in
+training; the script prints the held-out IoU and writes it to model.yaml with the command that
+made it. Seeded: the same command gives the same model.
 
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
+      [--cache DIR] [--input-width 192 --input-height 144]
 """
 import argparse
 import hashlib
@@ -30,12 +33,52 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-W, H = 128, 96
+W, H = 192, 144
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 PHOTO = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg"
 
 SAMPLE_DATA = "/usr/share/matplotlib/mpl-data/sample_data"
+# Photographs shipped with Debian's python3-skimage (its sample data): printed on the surface
+# in training so that the network sees real images' statistics, not only made-up ones. Two of
+# them (coffee, chelsea) are held out with grace_hopper and never used in training.
+SKIMAGE_DATA = "/usr/lib/python3/dist-packages/skimage/data"
+TRAIN_PHOTOS = ["astronaut.png", "brick.png", "camera.png", "cell.png", "coins.png",
+                "grass.png", "gravel.png", "hubble_deep_field.jpg", "ihc.png", "moon.png",
+                "motorcycle_left.png", "retina.jpg", "rocket.jpg"]
+HELD_OUT_PHOTOS = ["coffee.png", "chelsea.png"]
+
+
+def make_photo_textures(out_dir, n, seed):
+    """n surface textures (512 x 512 PNG) cut from the training photographs: a random crop of
+    a third to all of the image, turned by a multiple of 90 deg, sometimes desaturated or
+    colour-shifted; seeded. Returns their paths ([] when python3-skimage is missing)."""
+    photos = [os.path.join(SKIMAGE_DATA, f) for f in TRAIN_PHOTOS
+              if os.path.exists(os.path.join(SKIMAGE_DATA, f))]
+    if not photos:
+        print("train_tool_segmenter: no photographs (install python3-skimage for them); "
+              "training on made-up textures only", flush=True)
+        return []
+    rng = np.random.default_rng(seed + 7919)
+    paths = []
+    for j in range(n):
+        img = cv2.imread(photos[j % len(photos)], cv2.IMREAD_COLOR).astype(np.float32) / 255
+        h, w = img.shape[:2]
+        side = int(min(h, w) * rng.uniform(0.35, 1.0))
+        y0, x0 = int(rng.integers(0, h - side + 1)), int(rng.integers(0, w - side + 1))
+        img = cv2.resize(img[y0:y0 + side, x0:x0 + side], (512, 512),
+                         interpolation=cv2.INTER_AREA if side > 512 else cv2.INTER_CUBIC)
+        img = np.ascontiguousarray(np.rot90(img, int(rng.integers(4))))
+        if rng.random() < 0.3:
+            grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)[..., None]
+            a = float(rng.uniform(0.5, 1.0))
+            img = img * (1 - a) + grey * a
+        elif rng.random() < 0.5:
+            img = img * (0.7 + 0.6 * rng.random(3)).astype(np.float32)
+        path = os.path.join(out_dir, "photo_%03d.png" % j)
+        cv2.imwrite(path, (np.clip(img, 0, 1) * 255).astype(np.uint8))
+        paths.append(path)
+    return paths
 
 
 def make_textures(out_dir, n, seed):
@@ -141,6 +184,7 @@ TRAIN = [
 HELD_OUT = [
     ("heart", -1, 2, 1.8, 0.9, True, None), ("organ", -1, 2, 1.2, 0.9, False, None),
     ("mandala", 2, 2, 0.6, 0.9, True, None), ("heart", -1, 2, 1.5, 0.9, True, PHOTO),
+    ("organ", -1, 2, 1.0, 0.9, False, os.path.join(SKIMAGE_DATA, HELD_OUT_PHOTOS[0])),
 ]
 
 
@@ -154,6 +198,14 @@ def simulate(sdslam, out, scene, level, tools, size, span, textured, seed, frame
     if texture:
         cmd += ["--texture", texture]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
+def set_input_size(w, h):
+    """The network's input size (multiples of 8: three poolings)."""
+    global W, H
+    if w % 8 or h % 8 or w < 16 or h < 16:
+        sys.exit("train_tool_segmenter: --input-width/--input-height must be multiples of 8, >= 16")
+    W, H = w, h
 
 
 def load(seq, every):
@@ -226,15 +278,20 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sdslam", default=os.path.join(ROOT, "build", "bin", "sdslam"))
     ap.add_argument("--out", default=os.path.join(ROOT, "assets", "models", "tool_segmenter"))
-    ap.add_argument("--frames", type=int, default=60, help="frames per training sequence")
-    ap.add_argument("--seeds", type=int, default=3, help="seeds per training configuration")
+    ap.add_argument("--frames", type=int, default=30, help="frames per training sequence")
+    ap.add_argument("--seeds", type=int, default=6, help="seeds per training configuration")
     ap.add_argument("--epochs", type=int, default=25)
-    ap.add_argument("--textures", type=int, default=56, help="random surface textures made")
+    ap.add_argument("--textures", type=int, default=40, help="random surface textures made")
+    ap.add_argument("--photo-textures", type=int, default=24,
+                    help="surface textures cut from python3-skimage's photographs")
     ap.add_argument("--threads", type=int, default=0, help="torch threads; 0 = all cores")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cache", default="",
                     help="keep the rendered training frames here (reused when present)")
+    ap.add_argument("--input-width", type=int, default=W, help="network input width")
+    ap.add_argument("--input-height", type=int, default=H, help="network input height")
     a = ap.parse_args()
+    set_input_size(a.input_width, a.input_height)
     torch.manual_seed(a.seed)
     torch.set_num_threads(a.threads or max(1, os.cpu_count() or 1))
     g = torch.Generator().manual_seed(a.seed)
@@ -258,8 +315,14 @@ def main():
 
     try:
         xs, ys, hx, hy = [], [], [], []
-        textures = make_textures(work, a.textures, a.seed)
+        made = make_textures(work, a.textures, a.seed)
+        photos = make_photo_textures(work, a.photo_textures, a.seed)
+        # The pool alternates made-up textures and photographs while both last; every pooled
+        # sequence takes the next texture of the pool.
+        textures = [t for pair in zip(made, photos) for t in pair]
+        textures += made[len(photos):] + photos[len(made):]
         k = 0
+        pooled_count = 0
         # With tools: the scene's own texture for the first seed of each configuration, pool
         # textures for the others; then tool-free sequences over pool textures (a third).
         plan = []
@@ -271,11 +334,12 @@ def main():
                 plan.append((scene, level, 0, 1.0, 0.9, False, True))
         for (scene, level, tools, size, span, tex, pooled) in plan:
             seed = 1000 + k
-            texture = textures[k % len(textures)] if pooled else None
+            texture = textures[pooled_count % len(textures)] if pooled else None
+            pooled_count += 1 if pooled else 0
             # The cache key names the texture by its content: changing the pool re-renders.
             tex_id = (hashlib.sha1(open(texture, "rb").read()).hexdigest()[:10]
                       if pooled else "own")
-            name = "train_%s_%d_%d_%d_%s" % (scene, seed, tools, a.frames, tex_id)
+            name = "train_%s_%d_%d_%d_%s_%dx%d" % (scene, seed, tools, a.frames, tex_id, W, H)
             x, y = frames_of(name, lambda seq: simulate(a.sdslam, seq, scene, level, tools, size,
                                                         span, tex, seed, a.frames, texture))
             xs += x
@@ -285,7 +349,8 @@ def main():
                   (len(xs), scene, seed, tools, "pool texture" if pooled else "own texture"),
                   flush=True)
         for j, (scene, level, tools, size, span, tex, texture) in enumerate(HELD_OUT):
-            x, y = frames_of("held_%s_%d" % (scene, 2000 + j),
+            held_tex = os.path.splitext(os.path.basename(texture))[0] if texture else "own"
+            x, y = frames_of("held_%s_%d_%s_%dx%d" % (scene, 2000 + j, held_tex, W, H),
                              lambda seq: simulate(a.sdslam, seq, scene, level, tools, size, span,
                                                   tex, 2000 + j, 40, texture))
             hx += x
@@ -339,15 +404,16 @@ def main():
             f.write("input_width: %d\ninput_height: %d\n" % (W, H))
             f.write("input: \"RGB in [0, 1], 1 x 3 x H x W\"\noutput: \"tool logits, 1 x 1 x H x W\"\n")
             f.write("architecture: \"U-Net, 3 levels, 8-16-32 channels\"\nparameters: %d\n" % params)
-            f.write("training_frames: %d\ntool_free_frames: %d\nrandom_textures: %d\nepochs: %d\n"
-                    "seed: %d\n" % (len(xs), sum(1 for y in ys if y.max() == 0), len(textures),
-                                     a.epochs, a.seed))
+            f.write("training_frames: %d\ntool_free_frames: %d\nrandom_textures: %d\n"
+                    "photo_textures: %d\ntextures_used: %d\nepochs: %d\nseed: %d\n" %
+                    (len(xs), sum(1 for y in ys if y.max() == 0), len(made), len(photos),
+                     min(pooled_count, len(textures)), a.epochs, a.seed))
             f.write("held_out_iou: %.4f\n" % held)
             f.write("held_out_iou_per_sequence:\n")
             for (cfg, v) in zip(HELD_OUT, per):
                 f.write("  - {scene: %s, tool_size: %s, textured: %s, texture: %s, iou: %.4f}\n" %
                         (cfg[0], cfg[3], "true" if cfg[5] else "false",
-                         "photograph" if cfg[6] else "procedural", v))
+                         os.path.basename(cfg[6]) if cfg[6] else "procedural", v))
             f.write("seconds: %.0f\n" % (time.time() - t0))
         os.replace(os.path.join(a.out, "model.yaml.tmp"), os.path.join(a.out, "model.yaml"))
         print("train_tool_segmenter: %d parameters, held-out IoU %.3f (%s), %.0f s; wrote %s" %

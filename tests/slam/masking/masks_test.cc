@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "io/sequence.h"
@@ -76,8 +77,9 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
   const Status st =
       LoadToolSegmenter(std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter", &s);
   ASSERT_TRUE(st.ok()) << st.message();
-  auto render = [](int tools, uint64_t seed) {
+  auto render = [](int tools, uint64_t seed, const cv::Mat& texture = cv::Mat()) {
     SceneOptions o;
+    o.texture = texture;
     o.scene = "heart";
     o.frames = 24;
     o.width = 320;
@@ -108,6 +110,26 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
               static_cast<double>(tp) / u, static_cast<double>(masked) / pixels);
   EXPECT_GT(static_cast<double>(tp) / u, 0.8);
   EXPECT_LT(static_cast<double>(masked) / pixels, 0.01);
+  // A photograph printed on the surface, never a training texture (the training script holds
+  // it out): the tools still found, the photograph's dark and bright regions mostly left alone.
+  const std::string photo = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg";
+  const cv::Mat texture = cv::imread(photo, cv::IMREAD_COLOR);
+  if (texture.empty()) {
+    std::printf("  %s not found (python3-matplotlib): the photograph case is not checked\n",
+                photo.c_str());
+  } else {
+    const MemorySequence printed = render(2, 3003, texture);
+    long ptp = 0, pu = 0;
+    for (const FrameSample& f : printed.frames) {
+      const cv::Mat p = ToolProbability(&s, f.image) > 0.5, t = f.mask > 0;
+      ptp += cv::countNonZero(p & t);
+      pu += cv::countNonZero(p | t);
+    }
+    ASSERT_GT(pu, 0);
+    std::printf("  held-out heart printed with a photograph: IoU %.3f\n",
+                static_cast<double>(ptp) / pu);
+    EXPECT_GT(static_cast<double>(ptp) / pu, 0.8);
+  }
   // Bad model folders are named.
   ToolSegmenter bad;
   testing::TempDir dir;
