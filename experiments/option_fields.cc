@@ -178,6 +178,11 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
             "NRSfM solving fewer points has failed");
   t->Double(P(p, "max_alignment_rms"), &o->max_alignment_rms,
             "reject an NRSfM surface whose alignment to the map leaves more RMS (share of depth)");
+  t->Double(P(p, "max_template_tilt_deg"), &o->max_template_tilt_deg,
+            "reject an NRSfM surface whose best-fit plane is tilted more against the map's (deg; "
+            "0: no limit)");
+  t->Double(P(p, "min_alignment_inliers"), &o->min_alignment_inliers,
+            "reject an NRSfM surface that agrees with less of the map's points (share)");
   t->Double(P(p, "map_fit_smoothness"), &o->map_fit_smoothness,
             "smoothness of the map-fit surface");
   t->Double(P(p, "map_fit_reach_px"), &o->map_fit_reach_px,
@@ -291,6 +296,10 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
   AddFields(t, P(p, "keyframes"), &o->keyframes);
   t->Int(P(p, "init.keyframes"), &o->init.keyframes, "keyframes of the initial NRSfM");
   t->Int(P(p, "init.keyframe_every"), &o->init.keyframe_every, "frames between them");
+  t->Bool(P(p, "init.choose"), &o->init.choose,
+          "nrsfm start: also replay a plane start and keep the template whose replay costs less");
+  t->Double(P(p, "init.choose_bend_penalty"), &o->init.choose_bend_penalty,
+            "init.choose: the NRSfM start's cost weighed up by 1 + this x its non-planarity");
   t->Bool(P(p, "join.embed_new_points"), &o->join.embed_new_points,
           "new keypoints join the current template (false: they wait for the next)");
   t->Int(P(p, "join.embed_new_below"), &o->join.embed_new_below,

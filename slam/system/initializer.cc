@@ -25,6 +25,11 @@ ReplaySummary ReplayInitialFrames(const InitBuffer& buffer, const Camera& camera
                                        r.cam_from_world, sft, &T, &X, &r.inlier);
     r.ok = s.ok && s.inliers >= min_inliers;
     if (r.ok) {
+      ++r.frames_ok;
+      r.cost_sum += s.final_cost;
+      r.rms_px_sum += s.rms_reprojection_px;
+      r.inliers_sum += s.inliers;
+      r.observations_sum += s.observations;
       r.cam_from_world = T;
       map->set_nodes(std::move(X));
     }

@@ -37,6 +37,15 @@ struct ReplaySummary {
   // The last frame's observations of the template and which were inliers.
   std::vector<SftObservation> observations;
   std::vector<bool> inlier;
+  // Over the replayed frames that succeeded: the optimiser's final costs, reprojection RMS
+  // over the inliers (px), inliers and observations.
+  int frames_ok = 0;
+  double cost_sum = 0, rms_px_sum = 0;
+  long inliers_sum = 0, observations_sum = 0;
+  double mean_rms_px() const { return frames_ok ? rms_px_sum / frames_ok : 0; }
+  double inlier_share() const {
+    return observations_sum ? static_cast<double>(inliers_sum) / observations_sum : 0;
+  }
 };
 
 // Replays `buffer` on the map's template from `start` (the first keyframe's pose): each frame

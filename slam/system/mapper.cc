@@ -2,6 +2,7 @@
 
 #include "core/check.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,6 +14,27 @@
 namespace sdslam {
 
 namespace {
+
+// The angle (deg) between the least-squares planes through two point sets (each's smallest
+// principal direction); 0 when either is degenerate.
+double AngleBetweenPlanes(const std::vector<Eigen::Vector3d>& a,
+                          const std::vector<Eigen::Vector3d>& b) {
+  auto normal = [](const std::vector<Eigen::Vector3d>& p, Eigen::Vector3d* n) {
+    if (p.size() < 3) return false;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& x : p) c += x;
+    c /= static_cast<double>(p.size());
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (const auto& x : p) C += (x - c) * (x - c).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+    if (es.info() != Eigen::Success || es.eigenvalues()(1) <= 0) return false;
+    *n = es.eigenvectors().col(0);
+    return true;
+  };
+  Eigen::Vector3d na, nb;
+  if (!normal(a, &na) || !normal(b, &nb)) return 0;
+  return std::acos(std::min(1.0, std::abs(na.dot(nb)))) * 180 / M_PI;
+}
 
 bool Finite(const Eigen::Vector2d& x) { return std::isfinite(x.x()) && std::isfinite(x.y()); }
 
@@ -175,11 +197,23 @@ MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& 
       std::vector<Eigen::Vector3d> surf;
       for (const auto& x : map_x) surf.push_back(nrsfm_surface.Point(x));
       const AlignmentResult a = AlignSurfaceToMap(surf, map_p, o.align);
+      if (a.ok) {
+        r.alignment_inliers = a.points > 0 ? static_cast<double>(a.inliers) / a.points : 0;
+        std::vector<Eigen::Vector3d> aligned_surf;
+        for (const auto& p : surf) aligned_surf.push_back(a.map_from_surface * p);
+        r.alignment_tilt_deg = AngleBetweenPlanes(map_p, aligned_surf);
+      }
       if (!a.ok) {
         r.message = "alignment: " + a.message;
       } else if (a.rms > o.max_alignment_rms * mean_depth) {
         r.message = "the NRSfM surface disagrees with the map (alignment RMS " +
                     std::to_string(a.rms / mean_depth * 100) + " % of depth)";
+      } else if (o.max_template_tilt_deg > 0 && r.alignment_tilt_deg > o.max_template_tilt_deg) {
+        r.message = "the NRSfM surface is tilted against the map by " +
+                    std::to_string(r.alignment_tilt_deg) + " deg";
+      } else if (r.alignment_inliers < o.min_alignment_inliers) {
+        r.message = "the NRSfM surface agrees with only " +
+                    std::to_string(100 * r.alignment_inliers) + " % of the map's points";
       } else {
         aligned = true;
         align = a.map_from_surface;
@@ -256,6 +290,10 @@ bool MappingOptions::Check(std::string* why) const {
          CheckOption(min_solved_fraction >= 0 && min_solved_fraction <= 1,
                      "min_solved_fraction must be in [0, 1]", why) &&
          CheckOption(max_alignment_rms > 0, "max_alignment_rms must be > 0", why) &&
+         CheckOption(max_template_tilt_deg >= 0 && max_template_tilt_deg <= 90,
+                     "max_template_tilt_deg must be in [0, 90]", why) &&
+         CheckOption(min_alignment_inliers >= 0 && min_alignment_inliers <= 1,
+                     "min_alignment_inliers must be in [0, 1]", why) &&
          CheckOption(map_fit_smoothness > 0, "map_fit_smoothness must be > 0", why) &&
          CheckOption(map_fit_reach_px >= 0, "map_fit_reach_px must be >= 0", why) &&
          CheckOption(initial_plane_margin >= 0 && initial_plane_margin <= 0.5,

@@ -70,6 +70,10 @@ struct MappingResult {
   std::vector<EmbeddedPoint> embedding;  // per id; face -1 when outside the mesh
   int nrsfm_points = 0, nrsfm_solved = 0, covisible_used = 0;
   double scale = 1, alignment_rms = 0;  // map_from_surface scale, RMS over depth
+  // An NRSfM surface against the map (when both were there): the share of the map's points
+  // within the alignment's gate, and the angle between the planes fitted to the map's points
+  // and to the aligned surface's at the same pixels (deg).
+  double alignment_inliers = 0, alignment_tilt_deg = 0;
   double ms = 0;
   bool template_job = true;  // MappingJob::make_template
   int window_template = -1;

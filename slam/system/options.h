@@ -46,6 +46,11 @@ struct MappingOptions {
   // A new NRSfM surface whose alignment to the map leaves an RMS above this share of the mean
   // depth is rejected: the template is then fitted to the map's own estimate instead.
   double max_alignment_rms = 0.05;
+  // ... or whose best-fit plane is tilted against the map's by more than this (deg; 0: no
+  // limit), or that agrees (within the alignment's gate) with less than this share of the
+  // map's points: the alignment's RMS is over its inliers only.
+  double max_template_tilt_deg = 0;
+  double min_alignment_inliers = 0;
   double map_fit_smoothness = 1e-4;  // smoothness of that fallback surface fit
   // The fallback fit extrapolates: its template covers only the keyframe's points within this
   // many pixels of a point the map has; the others stay tracked and wait (0: no limit).
@@ -109,6 +114,12 @@ struct LocalMapOptions {
 struct InitOptions {
   int keyframes = 5;        // keyframes for the initial NRSfM, >= 3 ...
   int keyframe_every = 10;  // ... this many frames apart (NRSfM needs the baseline), >= 1
+  // With the NRSfM start, also a plane over the same first keyframe, both replayed over the
+  // buffered frames; the one whose replay costs less is kept.
+  bool choose = false;
+  // The NRSfM start's replay cost is weighed up by (1 + this x its non-planarity: RMS off its
+  // best-fit plane over depth) before the comparison.
+  double choose_bend_penalty = 10;
   bool Check(std::string* why) const;
 };
 

@@ -158,10 +158,12 @@ void System::Impl::Log(const MappingResult& r) {
   char line[512];
   std::snprintf(
       line, sizeof line,
-      "keyframe %d (frame %d): %s%s, nrsfm %d/%d points, %d covisible, scale %.4g, %.1f ms%s%s",
+      "keyframe %d (frame %d): %s%s, nrsfm %d/%d points, %d covisible, scale %.4g, alignment "
+      "%.0f %% inliers, tilt %.1f deg, %.1f ms%s%s",
       r.keyframe, r.frame, r.ok ? "template by " : "failed",
       r.ok ? TemplateSourceName(r.method) : "", r.nrsfm_solved, r.nrsfm_points, r.covisible_used,
-      r.scale, r.ms, r.message.empty() ? "" : ": ", r.message.c_str());
+      r.scale, 100 * r.alignment_inliers, r.alignment_tilt_deg, r.ms, r.message.empty() ? "" : ": ",
+      r.message.c_str());
   stats.mapping_log.push_back(line);
   stats.mapping_ms_total += r.ms;
   stats.mapping_ms_max = std::max(stats.mapping_ms_max, r.ms);

@@ -1,6 +1,28 @@
 #include "slam/system/system_impl.h"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 namespace sdslam {
+
+namespace {
+
+// RMS distance of the template's rest nodes from their best-fit plane over the distance of
+// their centroid from the camera: 0 for a plane, a few per cent for a strongly bent surface.
+double NonPlanarity(const MatrixX3d& V, const Rigid3d& cam_from_world) {
+  if (V.rows() < 3) return 0;
+  const Eigen::RowVector3d c = V.colwise().mean();
+  const MatrixX3d D = V.rowwise() - c;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(D.transpose() * D);
+  if (es.info() != Eigen::Success) return 0;
+  const double rms = std::sqrt(std::max(0.0, es.eigenvalues()(0)) / V.rows());
+  const double depth = (cam_from_world * Eigen::Vector3d(c.transpose())).norm();
+  return depth > 0 ? rms / depth : 0;
+}
+
+}  // namespace
 
 // Closes the lost map; the next frame starts a new one where the old one was last tracked.
 void System::Impl::Reset() {
@@ -73,6 +95,8 @@ void System::Impl::RestartInitialisation(int frame, FrameResult* out) {
 }
 
 void System::Impl::Initialise(int frame, FrameResult* out) {
+  const bool choose = o.init.choose && !init_buffer.empty();
+  const DeformableMap before = choose ? map : DeformableMap();
   const MappingResult r = RunMappingJob(MakeJob(0, true), o.mapping);
   Log(r);
   if (!r.ok) {
@@ -84,8 +108,49 @@ void System::Impl::Initialise(int frame, FrameResult* out) {
   ApplyTemplate(r, false);
   stats.init_method = TemplateSourceName(r.method);
   // Replay the buffered frames to reach the current pose.
-  const ReplaySummary replay =
+  ReplaySummary replay =
       ReplayInitialFrames(init_buffer, cam, init_pose, o.sft, o.loss.min_inliers, &map);
+  if (choose && r.method == TemplateSource::kNrsfm) {
+    // The plane start over the same keyframes and frames: the template whose replay explains
+    // the tracks better is kept (docs/system.md).
+    DeformableMap with_nrsfm = std::move(map);
+    map = before;
+    MappingJob job = MakeJob(0, true);
+    job.plane_start = true;
+    const MappingResult rp = RunMappingJob(job, o.mapping);
+    if (rp.ok) {
+      ApplyTemplate(rp, false);
+      --stats.templates;
+      const ReplaySummary rep =
+          ReplayInitialFrames(init_buffer, cam, init_pose, o.sft, o.loss.min_inliers, &map);
+      // A bent start must explain the tracks better than the plane by more than its bending:
+      // over the first keyframes (little motion, little deformation yet) a wrongly bent
+      // surface can fit them about as well as the right one (docs/system.md).
+      const double bend =
+          NonPlanarity(with_nrsfm.tmpl().V_rest, with_nrsfm.keyframes()[0].cam_from_world);
+      const double nrsfm_cost = replay.cost_sum * (1 + o.init.choose_bend_penalty * bend);
+      const bool plane_better = rep.ok && (!replay.ok || rep.cost_sum < nrsfm_cost);
+      char line[320];
+      std::snprintf(line, sizeof line,
+                    "initial templates compared over %zu frames: nrsfm %d ok, cost %.4g, "
+                    "%.3f px, inliers %.3f, bending %.4f; plane %d ok, cost %.4g, %.3f px, "
+                    "inliers %.3f; kept %s",
+                    init_buffer.frames.size(), replay.frames_ok, replay.cost_sum,
+                    replay.mean_rms_px(), replay.inlier_share(), bend, rep.frames_ok, rep.cost_sum,
+                    rep.mean_rms_px(), rep.inlier_share(), plane_better ? "plane" : "nrsfm");
+      stats.mapping_log.push_back(line);
+      if (plane_better) {
+        replay = rep;
+        stats.init_method = TemplateSourceName(rp.method);
+        --stats.templates_nrsfm;
+      } else {
+        --stats.templates_plane;
+        map = std::move(with_nrsfm);
+      }
+    } else {
+      map = std::move(with_nrsfm);
+    }
+  }
   cam_from_world = replay.cam_from_world;
   initialized = true;
   if (stats.initialized_at < 0) stats.initialized_at = frame;

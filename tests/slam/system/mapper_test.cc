@@ -84,6 +84,47 @@ TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
   }
 }
 
+// The same sheet, but the map holds it turned by 10 deg about its centre: the NRSfM surface
+// (right) is tilted against the map by that much, which the job reports; with a tilt limit
+// below it the surface is refused and the template is fitted to the map instead.
+TEST(Mapper, ASurfaceTiltedAgainstTheMapIsReportedAndRefusedAboveTheLimit) {
+  Rng rng(3);
+  std::vector<Eigen::Vector2d> st;
+  for (int i = 0; i < 200; ++i) st.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12));
+  const double radii[5] = {0.6, 0.45, 0.8, 0.5, 1.2};
+  auto view = [&](int k, int i) {
+    const double r = radii[k];
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.05 * k, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(-0.04 * k, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    const Eigen::Vector2d q = st[i];
+    return Eigen::Vector3d(
+        R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) +
+        Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5));
+  };
+  MappingJob job = MakeJob(200, 1.0, view);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : job.map_in_cam) c += p / 200.0;
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (auto& p : job.map_in_cam) p = c + turn * (p - c);
+  MappingOptions o;
+  o.isometric_refine = true;
+  o.max_alignment_rms = 0.2;  // the turned map is far from the surface: the tilt limit decides
+  const MappingResult free = RunMappingJob(job, o);
+  ASSERT_TRUE(free.ok) << free.message;
+  EXPECT_EQ(free.method, TemplateSource::kNrsfm) << free.message;
+  EXPECT_NEAR(free.alignment_tilt_deg, 10, 1.5);
+  EXPECT_GT(free.alignment_inliers, 0.5);
+  o.max_template_tilt_deg = 8;
+  const MappingResult gated = RunMappingJob(job, o);
+  ASSERT_TRUE(gated.ok) << gated.message;
+  EXPECT_EQ(gated.method, TemplateSource::kMapFit);
+  EXPECT_NE(gated.message.find("tilted against the map"), std::string::npos) << gated.message;
+  o.max_template_tilt_deg = 12;
+  EXPECT_EQ(RunMappingJob(job, o).method, TemplateSource::kNrsfm);
+}
+
 TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
   Rng rng(4);
   std::vector<Eigen::Vector2d> xy;

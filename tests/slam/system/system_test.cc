@@ -137,6 +137,48 @@ TEST(System, WindowAdjustmentCorrectsThePlaneStart) {
   EXPECT_LT(e_on, 0.85 * e_off);  // measured 0.77 (13.0 -> 10.0 mm)
 }
 
+// The NRSfM start with the plane as its rival (init.choose): both templates are replayed
+// over the first keyframes' frames and the cheaper kept. On the curved organ the NRSfM
+// surface (with the isometric refinement) explains the tracks far better and is kept, and its
+// error is below the plane start's; on the flat mandala print the plane is kept.
+TEST(System, TheInitialTemplateIsChosenByItsReplay) {
+  auto generate = [](const std::string& scene, int level, uint64_t seed) {
+    auto* s = new MemorySequence();
+    SceneOptions o;
+    o.scene = scene;
+    o.level = level;
+    o.frames = 70;
+    o.width = 320;
+    o.height = 240;
+    o.seed = seed;
+    EXPECT_TRUE(SynthesizeSequence(o, s, nullptr, nullptr).ok());
+    return s;
+  };
+  static MemorySequence* organ = generate("organ", 2, 1);
+  static MemorySequence* cloth = generate("mandala", 1, 2);
+  SystemOptions plane;
+  plane.sequential = true;
+  SystemOptions choose = plane;
+  choose.mapping.initial_plane = false;
+  choose.mapping.isometric_refine = true;
+  choose.init.choose = true;
+  for (MemorySequence* seq : {organ, cloth}) {
+    const bool curved = seq == organ;
+    SCOPED_TRACE(curved ? "organ" : "mandala");
+    const Outcome a = RunSequence(*seq, plane), b = RunSequence(*seq, choose);
+    std::string compared;
+    for (const std::string& line : b.stats.mapping_log)
+      if (line.find("initial templates compared") != std::string::npos) compared = line;
+    std::printf("  %s: %s\n  mean error of frames 40-69: plane start %.2f mm, chosen %.2f mm\n",
+                curved ? "organ" : "mandala", compared.c_str(), MeanErrorMm(a, *seq, 40),
+                MeanErrorMm(b, *seq, 40));
+    ASSERT_FALSE(compared.empty());
+    EXPECT_EQ(b.stats.init_method, curved ? "nrsfm" : "plane");
+    EXPECT_EQ(b.stats.tracked, b.stats.frames - b.stats.initialized_at);
+    if (curved) EXPECT_LT(MeanErrorMm(b, *seq, 40), 0.5 * MeanErrorMm(a, *seq, 40));
+  }
+}
+
 // The DefSLAM baseline: ORB matched by projection, a keyframe and a template every 10 frames,
 // the same optimisation and mapping. It tracks a gently deforming mandala with a 3D error of
 // the photometric mode's order. (The matcher's own tests, with exact answers, are
