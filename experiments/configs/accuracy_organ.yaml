@@ -1,10 +1,12 @@
 # The accuracy issue's organ bar: the SD system on the low-texture organ, levels 1-3, 3 seeds,
 # 300 frames at 640x480, sequential; the defaults against the window adjustment of the rest
-# shape (slam/deformation/window_ba.h). The bar: rmse_mm <= 1.5 on every run and
+# shape (slam/deformation/window_ba.h) and against the chosen start (accuracy_start.yaml's
+# variant: the refined NRSfM start kept when its replay beats a plane's, later templates
+# refused above 8 deg of tilt against the map). The bar: rmse_mm <= 1.5 on every run and
 # camera_surface_rot_deg under 5.
 #   sdslam sweep --config experiments/configs/accuracy_organ.yaml --out OUT
 name: accuracy_organ
-description: SD mode, organ levels 1-3, 3 seeds, with and without the window adjustment
+description: SD mode, organ levels 1-3, 3 seeds, the defaults, the window adjustment, the chosen start
 frames: 300
 width: 640
 height: 480
@@ -16,6 +18,12 @@ variants:
   - name: default
   - name: window
     set: {system.mapping.window.enabled: true}
+  - name: chosen_start
+    set:
+      system.mapping.initial_plane: false
+      system.mapping.isometric_refine: true
+      system.init.choose: true
+      system.mapping.max_template_tilt_deg: 8
 run:
   system.sequential: true
 slurm:

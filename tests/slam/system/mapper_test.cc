@@ -36,21 +36,30 @@ MappingJob MakeJob(int n, double map_scale, ViewFn view) {
   return job;
 }
 
-TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
-  Rng rng(3);
+// 200 points on a sheet that each keyframe k sees bent to another radius (an isometry), turned
+// and shifted a little: point i in keyframe k's camera frame.
+struct BentSheet {
   std::vector<Eigen::Vector2d> st;
-  for (int i = 0; i < 200; ++i) st.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12));
-  const double radii[5] = {0.6, 0.45, 0.8, 0.5, 1.2};
-  auto view = [&](int k, int i) {
+  BentSheet() {
+    Rng rng(3);
+    for (int i = 0; i < 200; ++i)
+      st.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12));
+  }
+  Eigen::Vector3d View(int k, int i) const {
+    const double radii[5] = {0.6, 0.45, 0.8, 0.5, 1.2};
     const double r = radii[k];
     const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.05 * k, Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(-0.04 * k, Eigen::Vector3d::UnitX()))
                                   .toRotationMatrix();
     const Eigen::Vector2d q = st[i];
-    return Eigen::Vector3d(
-        R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) +
-        Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5));
-  };
+    return R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) +
+           Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5);
+  }
+};
+
+TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
+  const BentSheet sheet;
+  auto view = [&](int k, int i) { return sheet.View(k, i); };
   for (const bool refine : {false, true}) {
     SCOPED_TRACE(refine ? "with the isometric refinement" : "NRSfM alone");
     MappingOptions o;
@@ -88,20 +97,8 @@ TEST(Mapper, BentSheetGivesAnNrsfmTemplateAtTheMapScale) {
 // (right) is tilted against the map by that much, which the job reports; with a tilt limit
 // below it the surface is refused and the template is fitted to the map instead.
 TEST(Mapper, ASurfaceTiltedAgainstTheMapIsReportedAndRefusedAboveTheLimit) {
-  Rng rng(3);
-  std::vector<Eigen::Vector2d> st;
-  for (int i = 0; i < 200; ++i) st.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12));
-  const double radii[5] = {0.6, 0.45, 0.8, 0.5, 1.2};
-  auto view = [&](int k, int i) {
-    const double r = radii[k];
-    const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.05 * k, Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(-0.04 * k, Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
-    const Eigen::Vector2d q = st[i];
-    return Eigen::Vector3d(
-        R * Eigen::Vector3d(r * std::sin(q.x() / r), q.y(), r * (1 - std::cos(q.x() / r))) +
-        Eigen::Vector3d(0.01 * k, -0.005 * k, 0.5));
-  };
+  const BentSheet sheet;
+  auto view = [&](int k, int i) { return sheet.View(k, i); };
   MappingJob job = MakeJob(200, 1.0, view);
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : job.map_in_cam) c += p / 200.0;

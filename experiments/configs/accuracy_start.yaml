@@ -1,0 +1,28 @@
+# The accuracy issue's mandala measurement (as accuracy.yaml: levels 0-4, 8 seeds, 300 frames
+# at 640x480, sequential) for the chosen start: the NRSfM start with the isometric refinement,
+# replayed against a plane over the first keyframes' frames and kept only when it explains the
+# tracks better (init.choose, docs/system.md), and later NRSfM templates refused when they
+# turn the surface by more than 8 deg against the map. 40 runs; compare with accuracy.yaml's.
+#   sdslam sweep --config experiments/configs/accuracy_start.yaml --out OUT
+name: accuracy_start
+description: SD mode, mandala levels 0-4, 8 seeds, the chosen start
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: chosen_start
+    set:
+      system.mapping.initial_plane: false
+      system.mapping.isometric_refine: true
+      system.init.choose: true
+      system.mapping.max_template_tilt_deg: 8
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
