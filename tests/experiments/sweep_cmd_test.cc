@@ -99,6 +99,20 @@ TEST(Sweep, GridOrderNamesAndSharedSequences) {
   EXPECT_EQ(h[2].sequence, h[1].sequence) << "a run option: the same sequence";
 }
 
+// Every shipped config reads and checks (its option paths exist, its values are valid).
+TEST(Sweep, EveryShippedConfigReads) {
+  int n = 0;
+  for (const auto& e :
+       fs::directory_iterator(std::string(SDSLAM_SOURCE_DIR) + "/experiments/configs")) {
+    if (e.path().extension() != ".yaml") continue;
+    SweepConfig c;
+    const Status s = ReadSweepConfig(e.path().string(), &c);
+    EXPECT_TRUE(s.ok()) << e.path() << ": " << s.message();
+    ++n;
+  }
+  EXPECT_GE(n, 10);
+}
+
 TEST(Sweep, ConfigErrorsNameTheFileAndTheKey) {
   const std::string d = TempDir("errors");
   SweepConfig c;
