@@ -19,6 +19,8 @@
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
+#include "experiments/option_fields.h"
+#include "experiments/option_table.h"
 #include "io/atomic_file.h"
 
 extern char** environ;
@@ -49,6 +51,19 @@ bool ValueText(const YAML::Node& n, std::string* text) {
   return true;
 }
 
+// A `system.*` override must name a field of the system's options and hold a value of its
+// type: checked when the config is read, not when a cell's run fails on it.
+Status CheckSystemOverride(const std::string& file, const std::string& key, const std::string& path,
+                           const std::string& value) {
+  if (path.rfind("system.", 0) != 0) return Status::Ok();
+  SystemOptions scratch;
+  OptionTable t;
+  AddFields(&t, "system", &scratch);
+  if (Status s = t.Set(path, value); !s.ok())
+    return ConfigError(file, key + "." + path, s.message());
+  return Status::Ok();
+}
+
 Status ReadOverrides(const YAML::Node& n, const std::string& file, const std::string& key,
                      Overrides* out) {
   if (!n) return Status::Ok();
@@ -58,6 +73,7 @@ Status ReadOverrides(const YAML::Node& n, const std::string& file, const std::st
     std::string text;
     if (!ValueText(kv.second, &text))
       return ConfigError(file, key + "." + path, "expected a value or a list of values");
+    if (Status s = CheckSystemOverride(file, key, path, text); !s.ok()) return s;
     out->emplace_back(path, text);
   }
   return Status::Ok();

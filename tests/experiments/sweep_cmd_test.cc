@@ -53,7 +53,7 @@ std::vector<std::string> Lines(const std::string& path) {
 const char* kTiny =
     "name: tiny\nframes: 12\nwidth: 320\nheight: 240\nscenes: [mandala]\nlevels: [0]\n"
     "modes: [sd, defslam]\nseeds: [1]\nrun: {system.sequential: true}\n"
-    "variants:\n  - name: default\n  - name: bad\n    set: {system.no_such_option: 1}\n";
+    "variants:\n  - name: default\n  - name: bad\n    set: {system.max_points: -3}\n";
 
 TEST(Sweep, GridOrderNamesAndSharedSequences) {
   const std::string d = TempDir("grid");
@@ -116,6 +116,17 @@ TEST(Sweep, EveryShippedConfigReads) {
 TEST(Sweep, ConfigErrorsNameTheFileAndTheKey) {
   const std::string d = TempDir("errors");
   SweepConfig c;
+  // A system option that does not exist, or a value of the wrong type: refused when read.
+  Status bad = ReadSweepConfig(
+      Write(d, "o.yaml", "scenes: [mandala]\nvariants:\n  - name: v\n    set: {system.nope: 1}\n"),
+      &c);
+  EXPECT_NE(bad.message().find("o.yaml: variants[0].set.system.nope: unknown option"),
+            std::string::npos)
+      << bad.message();
+  bad = ReadSweepConfig(Write(d, "p.yaml", "scenes: [mandala]\nrun: {system.max_points: many}\n"),
+                        &c);
+  EXPECT_NE(bad.message().find("p.yaml: run.system.max_points"), std::string::npos)
+      << bad.message();
   Status s = ReadSweepConfig(Write(d, "a.yaml", "scenes: [mandala]\nlevles: [1]\n"), &c);
   EXPECT_NE(s.message().find("a.yaml: levles: unknown key"), std::string::npos) << s.message();
   s = ReadSweepConfig(Write(d, "b.yaml", "scenes: [mandala]\nmodes: [sd, orb]\n"), &c);
@@ -148,7 +159,7 @@ TEST(Sweep, AFailingCellIsRecordedAndTheOthersFinish) {
   ASSERT_EQ(rows.size(), 5u) << r.output;  // header + 4 cells
   EXPECT_EQ(Count(ReadAll(d + "/out/results.csv"), ",ok,"), 2);
   EXPECT_EQ(Count(ReadAll(d + "/out/results.csv"), ",failed,"), 2);
-  EXPECT_NE(rows[3].find("no_such_option"), std::string::npos) << rows[3];
+  EXPECT_NE(rows[3].find("max_points"), std::string::npos) << rows[3];
   EXPECT_NE(r.output.find("failed `mandala_l0_s1_bad_sd`"), std::string::npos) << r.output;
   const std::string summary = ReadAll(d + "/out/summary.md");
   EXPECT_NE(summary.find("## Failed and unevaluated cells"), std::string::npos);
