@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""The accuracy issue's bars from a sweep's results.csv (experiments/configs/accuracy.yaml):
-per level and variant, rmse_mm median and worst over the seeds against half the paper's
-Table I, the seeds under it, scale_drift's range and the seeds within [0.8, 1.25], the worst
-tracked_fraction. Prints a markdown table.
+"""The accuracy issue's bars from a sweep's results.csv (experiments/configs/accuracy*.yaml):
+for the mandala rows, per level and variant, rmse_mm median and worst over the seeds against
+half the paper's Table I, the seeds under it, scale_drift's range and the seeds within
+[0.8, 1.25], the worst tracked_fraction; for the organ rows, rmse_mm against 1.5 mm and
+camera_surface_rot_deg against 5 deg on every run. Prints markdown tables.
 
   scripts/accuracy_bars.py OUT/results.csv
 """
@@ -21,13 +22,18 @@ def main():
         rows = list(csv.DictReader(open(sys.argv[1], newline="")))
     except OSError as e:
         sys.exit(f"{sys.argv[1]}: {e.strerror}")
-    groups = {}
+    groups, organ = {}, {}
     for r in rows:
-        if r.get("scene") != "mandala":
-            continue
-        groups.setdefault((int(r["level"]), r["variant"]), []).append(r)
+        if r.get("scene") == "mandala":
+            groups.setdefault((int(r["level"]), r["variant"]), []).append(r)
+        elif r.get("scene") == "organ":
+            organ.setdefault((int(r["level"]), r["variant"]), []).append(r)
+    if not groups and not organ:
+        sys.exit(f"{sys.argv[1]}: no mandala or organ rows")
+    if organ:
+        print_organ(organ)
     if not groups:
-        sys.exit(f"{sys.argv[1]}: no mandala rows")
+        return
     print("| level | variant | seeds | rmse_mm median | worst | bar (half Table I) | seeds under it "
           "| scale_drift range | seeds in [0.8, 1.25] | worst tracked |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -45,6 +51,24 @@ def main():
         print(f"| {level} | {variant} | {len(ok)}/{len(rs)} | {statistics.median(e):.2f} | "
               f"{max(e):.2f} | {bar} | {under}/{len(ok)} | [{min(d):.3f}, {max(d):.3f}] | "
               f"{in_range}/{len(ok)} | {min(t):.3f} |")
+
+
+def print_organ(groups):
+    print("| level | variant | seeds | rmse_mm median | worst | runs <= 1.5 mm | "
+          "camera_surface_rot_deg worst | runs under 5 deg |")
+    print("|---|---|---|---|---|---|---|---|")
+    for (level, variant), rs in sorted(groups.items()):
+        ok = [r for r in rs if r["status"] == "ok"]
+        e = [float(r["rmse_mm"]) for r in ok]
+        rot = [float(r["camera_surface_rot_deg"]) for r in ok if r["camera_surface_rot_deg"]]
+        if not e:
+            print(f"| {level} | {variant} | 0/{len(rs)} | | | | | |")
+            continue
+        rot_worst = f"{max(rot):.1f}" if rot else ""
+        rot_under = f"{sum(x < 5 for x in rot)}/{len(rs)}" if rot else ""
+        print(f"| {level} | {variant} | {len(ok)}/{len(rs)} | {statistics.median(e):.2f} | "
+              f"{max(e):.2f} | {sum(x <= 1.5 for x in e)}/{len(rs)} | {rot_worst} | {rot_under} |")
+    print()
 
 
 if __name__ == "__main__":
