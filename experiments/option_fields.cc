@@ -169,6 +169,8 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
   AddFields(t, P(p, "sfn"), &o->sfn);
   t->Bool(P(p, "isometric_refine"), &o->isometric_refine,
           "after NRSfM, the keyframes' depths refined by edge-length preservation");
+  t->Bool(P(p, "isometric_refine_initial"), &o->isometric_refine_initial,
+          "the isometric refinement for the first template's NRSfM only");
   AddFields(t, P(p, "iso"), &o->iso);
   AddFields(t, P(p, "templ"), &o->templ);
   AddFields(t, P(p, "align"), &o->align);

@@ -71,7 +71,7 @@ bool SurfaceFromNrsfm(const MappingJob& job, const MappingOptions& o, DepthSurfa
   so.warp = o.warp;
   so.nrsfm = o.nrsfm;
   so.sfn = o.sfn;
-  so.refine = o.isometric_refine;
+  so.refine = o.isometric_refine || (job.initial && o.isometric_refine_initial);
   so.iso = o.iso;
   ViewsSurface vs;
   const bool solved = SurfaceFromViews(x0, views, job.camera.fx, so, &vs);

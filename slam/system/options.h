@@ -36,6 +36,9 @@ struct MappingOptions {
   // normals alone: on tracked correspondences it can accept a wrong surface that NRSfM alone
   // rejects (docs/results.md).
   bool isometric_refine = false;
+  // The refinement for the first template's NRSfM only (the NRSfM start), whatever
+  // isometric_refine says for the later ones.
+  bool isometric_refine_initial = false;
   IsometricRefineOptions iso;
   // 14 x 14: mandala level 4's crests (radius ~7 cm) need the finer grid (docs/system.md).
   TemplateBuildOptions templ{TemplateKind::kGrid, 14};
