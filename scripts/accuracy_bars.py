@@ -38,10 +38,7 @@ def main():
           "| scale_drift range | seeds in [0.8, 1.25] | worst tracked |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for (level, variant), rs in sorted(groups.items()):
-        ok = [r for r in rs if r["status"] == "ok"]
-        e = [float(r["rmse_mm"]) for r in ok]
-        d = [float(r["scale_drift"]) for r in ok]
-        t = [float(r["tracked_fraction"]) for r in ok]
+        ok, e, d, t = ok_values(rs, "scale_drift", "tracked_fraction")
         bar = HALF_TABLE_I.get(level)
         if not e:
             print(f"| {level} | {variant} | 0/{len(rs)} | | | | | | | |")
@@ -53,14 +50,19 @@ def main():
               f"{in_range}/{len(ok)} | {min(t):.3f} |")
 
 
+def ok_values(rs, *keys):
+    """The rows that ran, their rmse_mm and each of `keys` (empty cells left out)."""
+    ok = [r for r in rs if r["status"] == "ok"]
+    return (ok, [float(r["rmse_mm"]) for r in ok],
+            *[[float(r[k]) for r in ok if r.get(k)] for k in keys])
+
+
 def print_organ(groups):
     print("| level | variant | seeds | rmse_mm median | worst | runs <= 1.5 mm | "
           "camera_surface_rot_deg worst | runs under 5 deg |")
     print("|---|---|---|---|---|---|---|---|")
     for (level, variant), rs in sorted(groups.items()):
-        ok = [r for r in rs if r["status"] == "ok"]
-        e = [float(r["rmse_mm"]) for r in ok]
-        rot = [float(r["camera_surface_rot_deg"]) for r in ok if r["camera_surface_rot_deg"]]
+        ok, e, rot = ok_values(rs, "camera_surface_rot_deg")
         if not e:
             print(f"| {level} | {variant} | 0/{len(rs)} | | | | | |")
             continue
