@@ -1,5 +1,6 @@
 #include "slam/masking/masks.h"
 
+#include <filesystem>
 #include <fstream>
 
 #include <yaml-cpp/yaml.h>
@@ -115,6 +116,11 @@ std::unique_ptr<MaskProvider> MakeCnnMask(ToolSegmenter segmenter, const CnnMask
 
 Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out) {
   const std::string yaml = dir + "/model.yaml", onnx = dir + "/model.onnx";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    return Status::Error(dir +
+                         ": not a segmenter folder (a folder holding model.onnx and "
+                         "model.yaml, such as assets/models/tool_segmenter)");
   ToolSegmenter s;
   s.path = onnx;
   try {

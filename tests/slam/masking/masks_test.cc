@@ -136,6 +136,11 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
   const Status b = LoadToolSegmenter(dir.path(), &bad);
   EXPECT_FALSE(b.ok());
   EXPECT_NE(b.message().find("model.yaml"), std::string::npos) << b.message();
+  // The model file instead of its folder: said so.
+  const Status f = LoadToolSegmenter(
+      std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter/model.onnx", &bad);
+  EXPECT_FALSE(f.ok());
+  EXPECT_NE(f.message().find("not a segmenter folder"), std::string::npos) << f.message();
 }
 
 }  // namespace
