@@ -4,6 +4,7 @@ add_library(sdslam_core
   camera.cc
   image.cc
   mesh.cc
+  plane_fit.cc
   status.cc
   tracking_state.cc
   metrics/point_tracking.cc

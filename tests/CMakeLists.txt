@@ -16,6 +16,7 @@ add_executable(core_tests
   core/camera_test.cc
   core/image_test.cc
   core/mesh_test.cc
+  core/plane_fit_test.cc
   core/rigid3_test.cc
   io/calib_io_test.cc
   io/io_test.cc

@@ -1,8 +1,8 @@
 #include "slam/system/mapper.h"
 
 #include "core/check.h"
+#include "core/plane_fit.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,27 +14,6 @@
 namespace sdslam {
 
 namespace {
-
-// The angle (deg) between the least-squares planes through two point sets (each's smallest
-// principal direction); 0 when either is degenerate.
-double AngleBetweenPlanes(const std::vector<Eigen::Vector3d>& a,
-                          const std::vector<Eigen::Vector3d>& b) {
-  auto normal = [](const std::vector<Eigen::Vector3d>& p, Eigen::Vector3d* n) {
-    if (p.size() < 3) return false;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const auto& x : p) c += x;
-    c /= static_cast<double>(p.size());
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (const auto& x : p) C += (x - c) * (x - c).transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    if (es.info() != Eigen::Success || es.eigenvalues()(1) <= 0) return false;
-    *n = es.eigenvectors().col(0);
-    return true;
-  };
-  Eigen::Vector3d na, nb;
-  if (!normal(a, &na) || !normal(b, &nb)) return 0;
-  return std::acos(std::min(1.0, std::abs(na.dot(nb)))) * 180 / M_PI;
-}
 
 bool Finite(const Eigen::Vector2d& x) { return std::isfinite(x.x()) && std::isfinite(x.y()); }
 
@@ -201,7 +180,7 @@ MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& 
         r.alignment_inliers = a.points > 0 ? static_cast<double>(a.inliers) / a.points : 0;
         std::vector<Eigen::Vector3d> aligned_surf;
         for (const auto& p : surf) aligned_surf.push_back(a.map_from_surface * p);
-        r.alignment_tilt_deg = AngleBetweenPlanes(map_p, aligned_surf);
+        r.alignment_tilt_deg = AngleBetweenPlanes(FitPlane(map_p), FitPlane(aligned_surf));
       }
       if (!a.ok) {
         r.message = "alignment: " + a.message;

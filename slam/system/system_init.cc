@@ -1,6 +1,7 @@
 #include "slam/system/system_impl.h"
 
-#include <Eigen/Eigenvalues>
+#include "core/plane_fit.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,14 +13,11 @@ namespace {
 // RMS distance of the template's rest nodes from their best-fit plane over the distance of
 // their centroid from the camera: 0 for a plane, a few per cent for a strongly bent surface.
 double NonPlanarity(const MatrixX3d& V, const Rigid3d& cam_from_world) {
-  if (V.rows() < 3) return 0;
-  const Eigen::RowVector3d c = V.colwise().mean();
-  const MatrixX3d D = V.rowwise() - c;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(D.transpose() * D);
-  if (es.info() != Eigen::Success) return 0;
-  const double rms = std::sqrt(std::max(0.0, es.eigenvalues()(0)) / V.rows());
-  const double depth = (cam_from_world * Eigen::Vector3d(c.transpose())).norm();
-  return depth > 0 ? rms / depth : 0;
+  std::vector<Eigen::Vector3d> p(V.rows());
+  for (Eigen::Index i = 0; i < V.rows(); ++i) p[i] = V.row(i).transpose();
+  const PlaneFit f = FitPlane(p);
+  const double depth = (cam_from_world * f.centroid).norm();
+  return f.ok && depth > 0 ? f.rms / depth : 0;
 }
 
 }  // namespace

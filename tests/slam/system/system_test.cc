@@ -175,7 +175,9 @@ TEST(System, TheInitialTemplateIsChosenByItsReplay) {
     ASSERT_FALSE(compared.empty());
     EXPECT_EQ(b.stats.init_method, curved ? "nrsfm" : "plane");
     EXPECT_EQ(b.stats.tracked, b.stats.frames - b.stats.initialized_at);
-    if (curved) EXPECT_LT(MeanErrorMm(b, *seq, 40), 0.5 * MeanErrorMm(a, *seq, 40));
+    if (curved) {
+      EXPECT_LT(MeanErrorMm(b, *seq, 40), 0.5 * MeanErrorMm(a, *seq, 40));
+    }
   }
 }
 
