@@ -98,6 +98,11 @@ int NrsfmCommand(int argc, char** argv) {
   NrsfmExperimentResult r;
   st = RunNrsfmExperiment(seq, o, &r);
   if (!st.ok()) return ReportError("nrsfm", st.message(), 1);
+  // The refinement's start that was kept: plane, nrsfm, or tilt1..tiltK.
+  const std::string start_name = r.refine_start == 1 ? std::string("nrsfm")
+                                 : r.refine_start == 0
+                                     ? std::string("plane")
+                                     : "tilt" + std::to_string(r.refine_start - 1);
   JsonWriter j;
   j.Value("written_by", WrittenByText("nrsfm"));
   j.Value("sequence", seq_dir);
@@ -134,9 +139,7 @@ int NrsfmCommand(int argc, char** argv) {
     j.Value("refine_initial_rms", r.iso.initial_rms);
     j.Value("refine_final_rms", r.iso.final_rms);
     j.Value("refine_ms", r.refine_ms);
-    j.Value("refine_start", r.refine_start == 1   ? std::string("nrsfm")
-                            : r.refine_start == 0 ? std::string("plane")
-                                                  : "tilt" + std::to_string(r.refine_start - 1));
+    j.Value("refine_start", start_name);
   }
   st = WriteFileAtomic(staged.staging_dir() + "/metrics.json", j.str());
   if (st.ok() && r.ok) st = WritePly(staged.staging_dir() + "/template.ply", r.template_mesh);
@@ -158,8 +161,8 @@ int NrsfmCommand(int argc, char** argv) {
     std::printf(
         "  isometric refinement (start kept: %s): %d edges, %d iterations, edge change rms "
         "%.4f -> %.4f, %.1f ms\n",
-        r.refined_from_nrsfm ? "nrsfm" : "planes", r.iso.edges, r.iso.iterations, r.iso.initial_rms,
-        r.iso.final_rms, r.refine_ms);
+        start_name.c_str(), r.iso.edges, r.iso.iterations, r.iso.initial_rms, r.iso.final_rms,
+        r.refine_ms);
   return 0;
 }
 

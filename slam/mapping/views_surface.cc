@@ -65,19 +65,25 @@ bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
   std::vector<std::vector<double>> depths;
   out->iso = RefineIsometric(xs, {}, o.iso, &depths, &out->point_ok);  // from planes
   out->refine_ms = out->iso.ms;
-  if (o.refine_from_nrsfm && ip_surface) {
-    std::vector<std::vector<double>> init(1), d2;
-    for (const auto& x : x0) init[0].push_back(from_normals.Depth(x));
+  // The refinement from a start of the reference's depths; kept when `accept` says so of its
+  // result (which must also beat the kept one's edge RMS).
+  auto try_start = [&](const std::vector<double>& start, int index, const auto& accept) {
+    std::vector<std::vector<double>> d2;
     std::vector<bool> ok2;
-    const IsometricRefineSummary s2 = RefineIsometric(xs, init, o.iso, &d2, &ok2);
+    const IsometricRefineSummary s2 = RefineIsometric(xs, {start}, o.iso, &d2, &ok2);
     out->refine_ms += s2.ms;
-    if (s2.ok && (!out->iso.ok || s2.final_rms < out->iso.final_rms)) {
-      out->iso = s2;
-      depths.swap(d2);
-      out->point_ok.swap(ok2);
-      out->refined_from_nrsfm = true;
-      out->refine_start = 1;
-    }
+    if (!s2.ok || (out->iso.ok && s2.final_rms >= out->iso.final_rms) || !accept(s2, d2[0])) return;
+    out->iso = s2;
+    depths.swap(d2);
+    out->point_ok.swap(ok2);
+    out->refined_from_nrsfm = index == 1;
+    out->refine_start = index;
+  };
+  if (o.refine_from_nrsfm && ip_surface) {
+    std::vector<double> start;
+    for (const auto& x : x0) start.push_back(from_normals.Depth(x));
+    try_start(start, 1,
+              [](const IsometricRefineSummary&, const std::vector<double>&) { return true; });
   }
   if (o.refine_tilt_starts > 0) {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
@@ -88,29 +94,23 @@ bool SurfaceFromViews(const std::vector<Eigen::Vector2d>& x0,
     // per cent better along a soft valley of the cost say little about the shape.
     const double bar = out->iso.ok ? (1 - o.refine_tilt_min_gain) * out->iso.final_rms
                                    : std::numeric_limits<double>::infinity();
+    const auto clearly_better = [&](const IsometricRefineSummary& s2,
+                                    const std::vector<double>& reference_depths) {
+      return s2.final_rms < bar && DepthSpread(reference_depths) <= o.refine_tilt_max_spread;
+    };
     for (int k = 0; k < o.refine_tilt_starts; ++k) {
       const double a = 2 * M_PI * k / o.refine_tilt_starts;
       const Eigen::Vector2d g(t * std::cos(a), t * std::sin(a));
       // The plane through depth 1 at the centre with gradient g of its inverse depth.
-      std::vector<std::vector<double>> init(1), d2;
+      std::vector<double> start;
       bool valid = true;
       for (const auto& x : x0) {
         const double inv = 1 + g.dot(x - c);
         valid = valid && inv > 0.2;
-        init[0].push_back(1 / std::max(inv, 0.2));
+        start.push_back(1 / std::max(inv, 0.2));
       }
       if (!valid) continue;  // the plane would pass behind the camera inside the points
-      std::vector<bool> ok2;
-      const IsometricRefineSummary s2 = RefineIsometric(xs, init, o.iso, &d2, &ok2);
-      out->refine_ms += s2.ms;
-      if (s2.ok && s2.final_rms < bar && (!out->iso.ok || s2.final_rms < out->iso.final_rms) &&
-          DepthSpread(d2[0]) <= o.refine_tilt_max_spread) {
-        out->iso = s2;
-        depths.swap(d2);
-        out->point_ok.swap(ok2);
-        out->refined_from_nrsfm = false;
-        out->refine_start = 2 + k;
-      }
+      try_start(start, 2 + k, clearly_better);
     }
   }
   if (!out->iso.ok) {
