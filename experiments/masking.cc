@@ -28,7 +28,8 @@ void AddMaskingFields(OptionTable* t, const std::string& p, MaskingInput* m) {
             std::string("tool segmenter folder (model.onnx, model.yaml); empty: assets/models/") +
                 kDefaultToolSegmenter);
   t->Double(P("cnn.threshold"), &m->cnn.threshold,
-            "tool probability above which a pixel is masked");
+            "tool probability above which a pixel is masked; 0: the model's own (model.yaml "
+            "threshold, 0.5 if none)");
 }
 
 std::string ToolSegmenterDir(const std::string& dir) {

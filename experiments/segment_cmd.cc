@@ -58,7 +58,8 @@ int SegmentCommand(int argc, char** argv) {
   cl.Plain("out", &out, "output folder");
   cl.String("model", "cnn.model", &cnn.model,
             std::string("segmenter folder; empty: assets/models/") + kDefaultToolSegmenter);
-  cl.Double("threshold", "cnn.threshold", &cnn.threshold, "tool probability threshold");
+  cl.Double("threshold", "cnn.threshold", &cnn.threshold,
+            "tool probability threshold; 0: the model's own (its model.yaml)");
   cl.Int("frames", "frames", &max_frames, "at most N frames; 0 = all");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
   cl.Require("out");
@@ -72,6 +73,7 @@ int SegmentCommand(int argc, char** argv) {
   Status st = LoadToolSegmenter(ToolSegmenterDir(cnn.model), &seg);
   if (!st.ok()) return ReportError("segment", st.message(), 1);
   const std::string model_path = seg.path;
+  const double threshold = cnn.threshold > 0 ? cnn.threshold : seg.threshold;
   const auto provider = MakeCnnMask(std::move(seg), cnn);
 
   // The frames: a sequence (with its masks when it has ground truth), images, or a video.
@@ -152,7 +154,7 @@ int SegmentCommand(int argc, char** argv) {
   y.Value("command", JoinCommandLine(argc + 1, argv - 1));
   y.Value("input", !sequence.empty() ? sequence : !images.empty() ? images : video);
   y.Value("model", model_path);
-  y.Value("threshold", cnn.threshold);
+  y.Value("threshold", threshold);
   y.Value("frames", n);
   y.Value("ms_per_frame_median", median_ms);
   y.Value("predicted_fraction", static_cast<double>(predicted) / pixels);
@@ -161,6 +163,7 @@ int SegmentCommand(int argc, char** argv) {
     JsonWriter j;
     j.Value("sequence", sequence);
     j.Value("model", model_path);
+    j.Value("threshold", threshold);
     j.Value("frames", n);
     const long u = tp + fp + fn;
     // No tool in the truth and none predicted: nothing to score (null), not a perfect 1.

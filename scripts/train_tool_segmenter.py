@@ -16,7 +16,7 @@ training; the script prints the held-out IoU and writes it to model.yaml with th
 made it. Seeded: the same command gives the same model.
 
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
-      [--cache DIR] [--input-width 192 --input-height 144]
+      [--cache DIR] [--input-width 192 --input-height 144] [--channels 8,16,32]
 """
 import argparse
 import hashlib
@@ -188,10 +188,11 @@ HELD_OUT = [
 ]
 
 
-def simulate(sdslam, out, scene, level, tools, size, span, textured, seed, frames, texture=None):
+def simulate(sdslam, out, scene, level, tools, size, span, textured, seed, frames, texture=None,
+             width=320, height=240):
     cmd = [sdslam, "simulate", "--scene", scene, "--level", str(level), "--tools", str(tools),
            "--tool-size", str(size), "--tool-span", str(span), "--seed", str(seed),
-           "--frames", str(frames), "--width", "320", "--height", "240", "--tracks", "10",
+           "--frames", str(frames), "--width", str(width), "--height", str(height), "--tracks", "10",
            "--quiet", "--out", out]
     if textured:
         cmd.append("--tool-textured")
@@ -274,6 +275,61 @@ def iou(logits, y):
     return inter / union if union else 1.0
 
 
+THRESHOLDS = [round(0.3 + 0.05 * i, 2) for i in range(14)]  # 0.30 .. 0.95
+
+
+def calibrate(sdslam, onnx, textures, work):
+    """The probability threshold of `--mask cnn`, chosen on validation sequences: every TRAIN
+    configuration once more with a new seed (3000 + j), 20 frames at 640 x 480, every second
+    one used, the odd ones printed with the next texture of the training pool (never a held-out
+    one). They go through the path the C++ takes (OpenCV's dnn, RGB in [0, 1] at the network's
+    size, a sigmoid, a bilinear upsampling to the frame) and the threshold with the best mean
+    per-sequence IoU is kept: the loss weighs tool pixels up (pos_weight), so 0.5 marks a rim
+    around every tool. Returns (threshold, its mean IoU, the mean IoU at 0.5)."""
+    net = cv2.dnn.readNetFromONNX(onnx)
+    per = []  # per sequence: (intersection, union) at every threshold
+    for j, (scene, level, tools, size, span, tex) in enumerate(TRAIN):
+        seq = os.path.join(work, "validation_%d" % j)
+        texture = textures[j % len(textures)] if (j % 2 and textures) else None
+        simulate(sdslam, seq, scene, level, tools, size, span, tex, 3000 + j, 20, texture,
+                 640, 480)
+        inter = np.zeros(len(THRESHOLDS))
+        union = np.zeros(len(THRESHOLDS))
+        names = sorted(os.listdir(os.path.join(seq, "images")))
+        for n in names[::2]:
+            img = cv2.imread(os.path.join(seq, "images", n), cv2.IMREAD_COLOR)
+            gt = cv2.imread(os.path.join(seq, "groundtruth", "masks", n), cv2.IMREAD_GRAYSCALE) > 127
+            net.setInput(cv2.dnn.blobFromImage(img, 1.0 / 255, (W, H), swapRB=True, crop=False))
+            logits = net.forward()[0, 0]
+            prob = cv2.resize(1.0 / (1.0 + np.exp(-logits)), (img.shape[1], img.shape[0]),
+                              interpolation=cv2.INTER_LINEAR)
+            for k, t in enumerate(THRESHOLDS):
+                pred = prob > t
+                inter[k] += np.count_nonzero(pred & gt)
+                union[k] += np.count_nonzero(pred | gt)
+        shutil.rmtree(seq)
+        if union.max() > 0:
+            per.append(inter / np.maximum(union, 1))
+        print("train_tool_segmenter: validation %d/%d (%s, seed %d)" %
+              (j + 1, len(TRAIN), scene, 3000 + j), flush=True)
+    mean = np.mean(per, axis=0)
+    k = int(np.argmax(mean))
+    return THRESHOLDS[k], float(mean[k]), float(mean[THRESHOLDS.index(0.5)])
+
+
+def write_threshold(yaml_path, threshold, iou, iou_half):
+    """Adds (or replaces) the calibrated threshold in a model.yaml, written whole or not at all."""
+    keep = [l for l in open(yaml_path) if not l.startswith(("threshold:", "threshold_"))]
+    tmp = yaml_path + ".tmp"
+    with open(tmp, "w") as f:
+        f.writelines(keep)
+        f.write("threshold: %.2f\n" % threshold)
+        f.write("threshold_command: \"%s\"\n" % " ".join(sys.argv))
+        f.write("threshold_validation_iou: %.4f\nthreshold_validation_iou_at_0_5: %.4f\n" %
+                (iou, iou_half))
+    os.replace(tmp, yaml_path)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sdslam", default=os.path.join(ROOT, "build", "bin", "sdslam"))
@@ -290,13 +346,42 @@ def main():
                     help="keep the rendered training frames here (reused when present)")
     ap.add_argument("--input-width", type=int, default=W, help="network input width")
     ap.add_argument("--input-height", type=int, default=H, help="network input height")
+    ap.add_argument("--calibrate-only", action="store_true",
+                    help="no training: choose the threshold of the model already in --out")
+    ap.add_argument("--channels", default="8,16,32",
+                    help="the U-Net's channels at its three levels, comma-separated")
     a = ap.parse_args()
+    try:
+        channels = tuple(int(c) for c in a.channels.split(","))
+    except ValueError:
+        channels = ()
+    if len(channels) != 3 or min(channels) < 1:
+        sys.exit("train_tool_segmenter: --channels needs three positive integers, e.g. 8,16,32")
     set_input_size(a.input_width, a.input_height)
     torch.manual_seed(a.seed)
     torch.set_num_threads(a.threads or max(1, os.cpu_count() or 1))
     g = torch.Generator().manual_seed(a.seed)
     t0 = time.time()
     work = tempfile.mkdtemp(prefix="sdslam-segmenter.")
+    if a.calibrate_only:
+        try:
+            yaml_path = os.path.join(a.out, "model.yaml")
+            size = {}
+            for line in open(yaml_path):
+                key, _, value = line.partition(":")
+                if key in ("input_width", "input_height"):
+                    size[key] = int(value)
+            set_input_size(size["input_width"], size["input_height"])
+            made = make_textures(work, a.textures, a.seed)
+            photos = make_photo_textures(work, a.photo_textures, a.seed)
+            pool = [t for pair in zip(made, photos) for t in pair]
+            t, v, half = calibrate(a.sdslam, os.path.join(a.out, "model.onnx"), pool, work)
+            write_threshold(yaml_path, t, v, half)
+            print("train_tool_segmenter: threshold %.2f (validation IoU %.3f; %.3f at 0.5); "
+                  "wrote %s" % (t, v, half, yaml_path))
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+        return
 
     def frames_of(name, make):
         # Rendered once; with --cache kept as <name>.npz for the next run.
@@ -357,7 +442,7 @@ def main():
             hy += y
         X, Y = to_tensor(xs), torch.from_numpy(np.stack(ys))[:, None]
         HX, HY = to_tensor(hx), torch.from_numpy(np.stack(hy))[:, None]
-        net = UNet()
+        net = UNet(channels)
         params = sum(p.numel() for p in net.parameters())
         opt = torch.optim.Adam(net.parameters(), lr=3e-3)
         sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, a.epochs)
@@ -403,7 +488,8 @@ def main():
             f.write("command: \"%s\"\n" % " ".join(sys.argv))
             f.write("input_width: %d\ninput_height: %d\n" % (W, H))
             f.write("input: \"RGB in [0, 1], 1 x 3 x H x W\"\noutput: \"tool logits, 1 x 1 x H x W\"\n")
-            f.write("architecture: \"U-Net, 3 levels, 8-16-32 channels\"\nparameters: %d\n" % params)
+            f.write("architecture: \"U-Net, 3 levels, %s channels\"\nparameters: %d\n" %
+                    ("-".join(str(c) for c in channels), params))
             f.write("training_frames: %d\ntool_free_frames: %d\nrandom_textures: %d\n"
                     "photo_textures: %d\ntextures_used: %d\nepochs: %d\nseed: %d\n" %
                     (len(xs), sum(1 for y in ys if y.max() == 0), len(made), len(photos),
@@ -416,6 +502,10 @@ def main():
                          os.path.basename(cfg[6]) if cfg[6] else "procedural", v))
             f.write("seconds: %.0f\n" % (time.time() - t0))
         os.replace(os.path.join(a.out, "model.yaml.tmp"), os.path.join(a.out, "model.yaml"))
+        t, v, half = calibrate(a.sdslam, os.path.join(a.out, "model.onnx"), textures, work)
+        write_threshold(os.path.join(a.out, "model.yaml"), t, v, half)
+        print("train_tool_segmenter: threshold %.2f (validation IoU %.3f; %.3f at 0.5)" %
+              (t, v, half))
         print("train_tool_segmenter: %d parameters, held-out IoU %.3f (%s), %.0f s; wrote %s" %
               (params, held, ", ".join("%.3f" % v for v in per), time.time() - t0, a.out))
     finally:

@@ -76,7 +76,7 @@ class CnnMask : public MaskProvider {
   Status Compute(const cv::Mat& img, cv::Mat* mask) override {
     SDSLAM_RETURN_IF_ERROR(CheckImage(img, name()));
     const cv::Mat p = ToolProbability(&s_, img);
-    cv::compare(p, o_.threshold, *mask, cv::CMP_GT);
+    cv::compare(p, o_.threshold > 0 ? o_.threshold : s_.threshold, *mask, cv::CMP_GT);
     return Status::Ok();
   }
 
@@ -99,7 +99,8 @@ bool BrightFilterOptions::Check(std::string* why) const {
 }
 
 bool CnnMaskOptions::Check(std::string* why) const {
-  return CheckOption(threshold > 0 && threshold < 1, "threshold must be in (0, 1)", why);
+  return CheckOption(threshold >= 0 && threshold < 1,
+                     "threshold must be in (0, 1), or 0 for the model's own", why);
 }
 
 std::unique_ptr<MaskProvider> MakeBorderFilter(const BorderFilterOptions& o) {
@@ -129,6 +130,11 @@ Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out) {
       return Status::Error(yaml + ": needs input_width and input_height");
     s.input_width = y["input_width"].as<int>();
     s.input_height = y["input_height"].as<int>();
+    if (y["threshold"]) {
+      s.threshold = y["threshold"].as<double>();
+      if (!(s.threshold > 0 && s.threshold < 1))
+        return Status::Error(yaml + ": threshold must be in (0, 1)");
+    }
   } catch (const YAML::Exception& e) {
     return Status::Error(yaml + ": " + e.what());
   }

@@ -45,14 +45,17 @@ std::unique_ptr<MaskProvider> MakeBrightFilter(const BrightFilterOptions& o);
 struct CnnMaskOptions {
   // The model folder (model.onnx and model.yaml, docs/formats.md); empty: the shipped one.
   std::string model;
-  double threshold = 0.5;  // on the tool probability, (0, 1)
+  // On the tool probability, (0, 1); 0: the model's own (model.yaml `threshold`, chosen on
+  // validation frames by the training script; 0.5 when the file has none).
+  double threshold = 0;
   bool Check(std::string* why) const;
 };
 // The network and its input size, loaded from a model folder; errors name the file.
 struct ToolSegmenter {
   cv::dnn::Net net;
   int input_width = 0, input_height = 0;
-  std::string path;  // model.onnx
+  double threshold = 0.5;  // model.yaml `threshold`
+  std::string path;        // model.onnx
 };
 Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out);
 // The tool probability of every pixel of `bgr` (CV_32FC1, the frame's size).

@@ -21,3 +21,7 @@ held_out_iou_per_sequence:
   - {scene: heart, tool_size: 1.5, textured: true, texture: grace_hopper.jpg, iou: 0.9034}
   - {scene: organ, tool_size: 1.0, textured: false, texture: coffee.png, iou: 0.5659}
 seconds: 2375
+threshold: 0.85
+threshold_command: "scripts/train_tool_segmenter.py --calibrate-only --out assets/models/tool_segmenter"
+threshold_validation_iou: 0.8263
+threshold_validation_iou_at_0_5: 0.8119

@@ -3,6 +3,9 @@
 // dnn on the shipped segmenter (a drawn tool found, a tool-free texture left alone).
 #include "slam/masking/masks.h"
 
+#include <filesystem>
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -97,12 +100,12 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
   const MemorySequence with = render(2, 3001), without = render(0, 3002);
   long tp = 0, u = 0, masked = 0, pixels = 0;
   for (const FrameSample& f : with.frames) {
-    const cv::Mat p = ToolProbability(&s, f.image) > 0.5, t = f.mask > 0;
+    const cv::Mat p = ToolProbability(&s, f.image) > s.threshold, t = f.mask > 0;
     tp += cv::countNonZero(p & t);
     u += cv::countNonZero(p | t);
   }
   for (const FrameSample& f : without.frames) {
-    masked += cv::countNonZero(ToolProbability(&s, f.image) > 0.5);
+    masked += cv::countNonZero(ToolProbability(&s, f.image) > s.threshold);
     pixels += static_cast<long>(f.image.total());
   }
   ASSERT_GT(u, 0);
@@ -121,7 +124,7 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
     const MemorySequence printed = render(2, 3003, texture);
     long ptp = 0, pu = 0;
     for (const FrameSample& f : printed.frames) {
-      const cv::Mat p = ToolProbability(&s, f.image) > 0.5, t = f.mask > 0;
+      const cv::Mat p = ToolProbability(&s, f.image) > s.threshold, t = f.mask > 0;
       ptp += cv::countNonZero(p & t);
       pu += cv::countNonZero(p | t);
     }
@@ -129,6 +132,32 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
     std::printf("  held-out heart printed with a photograph: IoU %.3f\n",
                 static_cast<double>(ptp) / pu);
     EXPECT_GT(static_cast<double>(ptp) / pu, 0.8);
+  }
+  // The provider with threshold 0 uses the model's own (chosen by the training script on
+  // validation frames and written to model.yaml); an explicit one overrides it.
+  {
+    std::printf("  the model's threshold: %.2f\n", s.threshold);
+    EXPECT_GT(s.threshold, 0.5) << "the shipped model.yaml names its calibrated threshold";
+    EXPECT_LT(s.threshold, 1.0);
+    const cv::Mat& img = with.frames[12].image;
+    const cv::Mat p = ToolProbability(&s, img);
+    ToolSegmenter copy;
+    ASSERT_TRUE(
+        LoadToolSegmenter(std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter", &copy)
+            .ok());
+    CnnMaskOptions own;
+    const auto by_model = MakeCnnMask(std::move(copy), own);
+    cv::Mat m;
+    ASSERT_TRUE(by_model->Compute(img, &m).ok());
+    EXPECT_EQ(cv::countNonZero(m != (p > s.threshold)), 0);
+    ASSERT_TRUE(
+        LoadToolSegmenter(std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter", &copy)
+            .ok());
+    CnnMaskOptions low;
+    low.threshold = 0.1;
+    ASSERT_TRUE(MakeCnnMask(std::move(copy), low)->Compute(img, &m).ok());
+    EXPECT_EQ(cv::countNonZero(m != (p > 0.1)), 0);
+    EXPECT_GT(cv::countNonZero(p > 0.1), cv::countNonZero(p > s.threshold));
   }
   // Bad model folders are named.
   ToolSegmenter bad;
@@ -141,6 +170,25 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
       std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter/model.onnx", &bad);
   EXPECT_FALSE(f.ok());
   EXPECT_NE(f.message().find("not a segmenter folder"), std::string::npos) << f.message();
+  // A model.yaml whose threshold is not a probability.
+  testing::TempDir copy;
+  const std::string shipped = std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter";
+  std::filesystem::copy_file(shipped + "/model.onnx", copy.path() + "/model.onnx");
+  {
+    std::ofstream y(copy.path() + "/model.yaml");
+    y << "input_width: " << s.input_width << "\ninput_height: " << s.input_height
+      << "\nthreshold: 1.5\n";
+  }
+  const Status t = LoadToolSegmenter(copy.path(), &bad);
+  EXPECT_FALSE(t.ok());
+  EXPECT_NE(t.message().find("model.yaml: threshold must be in (0, 1)"), std::string::npos)
+      << t.message();
+  {
+    std::ofstream y(copy.path() + "/model.yaml");
+    y << "input_width: " << s.input_width << "\ninput_height: " << s.input_height << "\n";
+  }
+  ASSERT_TRUE(LoadToolSegmenter(copy.path(), &bad).ok());
+  EXPECT_EQ(bad.threshold, 0.5) << "no threshold in model.yaml: 0.5";
 }
 
 }  // namespace
