@@ -302,6 +302,11 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
           "nrsfm start: also replay a plane start and keep the template whose replay costs less");
   t->Double(P(p, "init.choose_bend_penalty"), &o->init.choose_bend_penalty,
             "init.choose: the NRSfM start's cost weighed up by 1 + this x its non-planarity");
+  t->Bool(P(p, "init.rival"), &o->init.rival,
+          "plane start: the NRSfM start built beside it over the first keyframes, replacing it "
+          "when its replay costs less (with init.choose_bend_penalty)");
+  t->Double(P(p, "init.rival_margin"), &o->init.rival_margin,
+            "init.rival: the NRSfM start's weighed cost must be below this x the plane's");
   t->Bool(P(p, "join.embed_new_points"), &o->join.embed_new_points,
           "new keypoints join the current template (false: they wait for the next)");
   t->Int(P(p, "join.embed_new_below"), &o->join.embed_new_below,

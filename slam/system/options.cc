@@ -30,7 +30,8 @@ bool LocalMapOptions::Check(std::string* why) const {
 bool InitOptions::Check(std::string* why) const {
   return CheckOption(keyframes >= 3, "keyframes must be >= 3", why) &&
          CheckOption(keyframe_every >= 1, "keyframe_every must be >= 1", why) &&
-         CheckOption(choose_bend_penalty >= 0, "choose_bend_penalty must be >= 0", why);
+         CheckOption(choose_bend_penalty >= 0, "choose_bend_penalty must be >= 0", why) &&
+         CheckOption(rival_margin > 0 && rival_margin <= 1, "rival_margin must be in (0, 1]", why);
 }
 
 bool JoinOptions::Check(std::string* why) const {

@@ -123,6 +123,14 @@ struct InitOptions {
   // The NRSfM start's replay cost is weighed up by (1 + this x its non-planarity: RMS off its
   // best-fit plane over depth) before the comparison.
   double choose_bend_penalty = 10;
+  // With the plane start (MappingOptions::initial_plane): the plane tracks from the first
+  // frame while the same comparison runs beside it, over the first keyframe's tracks of the
+  // next (keyframes - 1) x keyframe_every frames; when the NRSfM start wins there, its
+  // template (replayed to the current frame) replaces the plane's (docs/system.md).
+  bool rival = false;
+  // ... and only when its weighed cost is below this x the plane's (in (0, 1]): a start that
+  // explains the first frames only a little better than the plane is not worth the switch.
+  double rival_margin = 0.875;
   bool Check(std::string* why) const;
 };
 

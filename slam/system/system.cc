@@ -253,6 +253,11 @@ void System::Impl::TakeMapping(FrameResult* out) {
   }
   if (!r->template_job) return;
   Log(*r);
+  if (r->frame <= start_replaced_at) {
+    stats.mapping_log.push_back("keyframe " + std::to_string(r->keyframe) +
+                                ": dropped, made against the plane start replaced since");
+    return;
+  }
   if (!r->ok) {
     ++stats.mapping_failed;
     return;
@@ -338,6 +343,7 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
       ++m.lost_run;
     const auto tk = SystemClock::now();
     if (out->state == TrackingState::kOk) m.MaybeKeyFrame(index, out);
+    if (m.rival.active) m.UpdateRival(index, out);
     m.Prune();
     out->ms.keyframe = Ms(tk, SystemClock::now());
   }

@@ -56,6 +56,18 @@ struct System::Impl {
   Rigid3d cam_from_world;  // of the last tracked frame
   bool initialized = false;
   InitBuffer init_buffer;
+  // The NRSfM rival of the plane start (InitOptions::rival): the map as it was at the first
+  // keyframe (its points, no template) with the keyframes NRSfM will use, the first
+  // keyframe's points (ids below `points`) as tracked on every frame since.
+  struct RivalStart {
+    bool active = false;
+    DeformableMap snapshot;
+    InitBuffer buffer;
+    size_t points = 0;
+  } rival;
+  // The frame at which the rival replaced the plane start: template jobs made for keyframes
+  // up to it (against the plane's map) are dropped.
+  int start_replaced_at = -1;
 
   // Keyframe policy state, and the nodes the last tracked frame supports (JoinOptions; empty
   // after a loss).
@@ -129,8 +141,10 @@ struct System::Impl {
   void Reset();
 
   // Swaps in a new template: points of the keyframe by the mapping's embedding, points
-  // tracked since by casting their last ray onto it.
-  void ApplyTemplate(const MappingResult& r, bool reanchor);
+  // tracked since by casting their last ray onto it (onto `nodes`, the shape now, when given;
+  // the rest shape otherwise). `count`: in the statistics (false for trial templates).
+  void ApplyTemplate(const MappingResult& r, bool reanchor, const MatrixX3d* nodes = nullptr,
+                     bool count = true);
 
   // The inliers of `obs` as the frame's points, and every one of `obs` as its associations
   // (those from index `first_step2` on came from step 2).
@@ -151,6 +165,12 @@ struct System::Impl {
   void Initialise(int frame, FrameResult* out);
 
   void InitFrame(int frame, FrameResult* out);
+  // The rival of the plane start: the first keyframe's tracks of this frame, a keyframe every
+  // InitOptions::keyframe_every frames, and at the last one the comparison (CompareRival).
+  void UpdateRival(int frame, FrameResult* out);
+  // The NRSfM start and the plane over the rival's keyframes, both replayed over its frames;
+  // when the NRSfM one explains them better it replaces the map's template from this frame.
+  void CompareRival(int frame, FrameResult* out);
 
   // LOST: the outcome is set, every later frame starts from the last tracked one.
   void MarkLost(FrameResult* out);

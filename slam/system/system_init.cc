@@ -20,11 +20,52 @@ double NonPlanarity(const MatrixX3d& V, const Rigid3d& cam_from_world) {
   return f.ok && depth > 0 ? f.rms / depth : 0;
 }
 
+// The NRSfM start against the plane over the same frames (both replayed): the plane is kept
+// unless the NRSfM replay succeeded on as many frames and costs less once weighed up by its
+// bending (over the first keyframes, little motion and little deformation yet, a wrongly bent
+// surface fits the tracks about as well as the right one). `line` says why.
+// With `margin` < 1 the weighed NRSfM cost must also be below `margin` x the plane's.
+bool PlaneKept(const ReplaySummary& nrsfm, double bend, const ReplaySummary& plane,
+               double bend_penalty, double margin, size_t frames, std::string* line) {
+  const double nrsfm_cost = nrsfm.cost_sum * (1 + bend_penalty * bend);
+  const bool plane_kept = plane.ok && (!nrsfm.ok || nrsfm.frames_ok < plane.frames_ok ||
+                                       margin * plane.cost_sum < nrsfm_cost);
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "initial templates compared over %zu frames: nrsfm %d ok, cost %.4g, %.3f px, "
+                "inliers %.3f, bending %.4f; plane %d ok, cost %.4g, %.3f px, inliers %.3f; "
+                "kept %s",
+                frames, nrsfm.frames_ok, nrsfm.cost_sum, nrsfm.mean_rms_px(), nrsfm.inlier_share(),
+                bend, plane.frames_ok, plane.cost_sum, plane.mean_rms_px(), plane.inlier_share(),
+                plane_kept ? "plane" : "nrsfm");
+  *line = buf;
+  return plane_kept;
+}
+
+// `mesh` (world frame) scaled about the camera centre of `cam_from_world` so that the median
+// depth of its vertices is `depth`; returns the factor.
+double ScaleToDepth(const Rigid3d& cam_from_world, double depth, TriangleMesh* mesh) {
+  std::vector<double> z;
+  for (Eigen::Index v = 0; v < mesh->V.rows(); ++v)
+    z.push_back((cam_from_world * Eigen::Vector3d(mesh->V.row(v))).z());
+  if (z.empty()) return 1;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  const double median = z[z.size() / 2];
+  if (!(median > 0)) return 1;
+  const double s = depth / median;
+  const Rigid3d world_from_cam = cam_from_world.Inverse();
+  for (Eigen::Index v = 0; v < mesh->V.rows(); ++v)
+    mesh->V.row(v) =
+        (world_from_cam * (s * (cam_from_world * Eigen::Vector3d(mesh->V.row(v))))).transpose();
+  return s;
+}
+
 }  // namespace
 
 // Closes the lost map; the next frame starts a new one where the old one was last tracked.
 void System::Impl::Reset() {
   initialized = false;
+  rival = RivalStart();
   if (reloc) reloc->Clear();
   id_offset += static_cast<long>(map.points().size());
   map.Close();
@@ -39,7 +80,8 @@ void System::Impl::Reset() {
 
 // Swaps in a new template: points of the keyframe by the mapping's embedding, points
 // tracked since by casting their last ray onto it.
-void System::Impl::ApplyTemplate(const MappingResult& r, bool reanchor) {
+void System::Impl::ApplyTemplate(const MappingResult& r, bool reanchor, const MatrixX3d* nodes,
+                                 bool count) {
   map.SetTemplate(r.mesh_in_world);
   const MatrixX3d& V_rest = map.tmpl().V_rest;
   std::vector<char> done(map.points().size(), 0);
@@ -51,6 +93,7 @@ void System::Impl::ApplyTemplate(const MappingResult& r, bool reanchor) {
     p.emb = r.embedding[i];
     SetTriRef(&p, V_rest);  // the rest shape stands for the shape when the patch was taken
   }
+  if (nodes) map.set_nodes(*nodes);
   const MatrixX3d Xc = map.NodesInCamera(cam_from_world);
   for (MapPoint& p : map.points()) {
     if (done[Index(p.id)] || !p.tracked || !p.alive()) continue;
@@ -68,6 +111,7 @@ void System::Impl::ApplyTemplate(const MappingResult& r, bool reanchor) {
       if (p.tracked && p.embedded && p.alive()) Reanchor(&p, pg, Xc);
   }
   map.RebuildEmbedding();
+  if (!count) return;
   ++stats.templates;
   if (r.method == TemplateSource::kNrsfm)
     ++stats.templates_nrsfm;
@@ -117,32 +161,21 @@ void System::Impl::Initialise(int frame, FrameResult* out) {
     job.plane_start = true;
     const MappingResult rp = RunMappingJob(job, o.mapping);
     if (rp.ok) {
-      ApplyTemplate(rp, false);
-      --stats.templates;
+      ApplyTemplate(rp, false, nullptr, false);
       const ReplaySummary rep =
           ReplayInitialFrames(init_buffer, cam, init_pose, o.sft, o.loss.min_inliers, &map);
-      // A bent start must explain the tracks better than the plane by more than its bending:
-      // over the first keyframes (little motion, little deformation yet) a wrongly bent
-      // surface can fit them about as well as the right one (docs/system.md).
       const double bend =
           NonPlanarity(with_nrsfm.tmpl().V_rest, with_nrsfm.keyframes()[0].cam_from_world);
-      const double nrsfm_cost = replay.cost_sum * (1 + o.init.choose_bend_penalty * bend);
-      const bool plane_better = rep.ok && (!replay.ok || rep.cost_sum < nrsfm_cost);
-      char line[320];
-      std::snprintf(line, sizeof line,
-                    "initial templates compared over %zu frames: nrsfm %d ok, cost %.4g, "
-                    "%.3f px, inliers %.3f, bending %.4f; plane %d ok, cost %.4g, %.3f px, "
-                    "inliers %.3f; kept %s",
-                    init_buffer.frames.size(), replay.frames_ok, replay.cost_sum,
-                    replay.mean_rms_px(), replay.inlier_share(), bend, rep.frames_ok, rep.cost_sum,
-                    rep.mean_rms_px(), rep.inlier_share(), plane_better ? "plane" : "nrsfm");
+      std::string line;
+      const bool plane_kept = PlaneKept(replay, bend, rep, o.init.choose_bend_penalty, 1.0,
+                                        init_buffer.frames.size(), &line);
       stats.mapping_log.push_back(line);
-      if (plane_better) {
+      if (plane_kept) {
         replay = rep;
         stats.init_method = TemplateSourceName(rp.method);
         --stats.templates_nrsfm;
+        ++stats.templates_plane;
       } else {
-        --stats.templates_plane;
         map = std::move(with_nrsfm);
       }
     } else {
@@ -177,8 +210,16 @@ void System::Impl::InitFrame(int frame, FrameResult* out) {
     // The original code's start: a plane at depth 1 from the first keyframe on, no waiting.
     // A new map after a loss starts the same way: the camera is moving on, and waiting
     // for NRSfM's keyframes on tracks alone would lose it again.
-    if (!map.keyframes().empty() && (o.mapping.initial_plane || generation > 0))
+    if (!map.keyframes().empty() && (o.mapping.initial_plane || generation > 0)) {
+      rival = RivalStart();
+      if (o.init.rival && generation == 0) {
+        rival.active = true;
+        rival.snapshot = map;
+        rival.points = map.points().size();
+      }
       Initialise(frame, out);
+      if (!initialized) rival.active = false;
+    }
     return;
   }
   const int n = Step1Association();
@@ -199,6 +240,96 @@ void System::Impl::InitFrame(int frame, FrameResult* out) {
     out->keyframe = true;
     if (static_cast<int>(map.keyframes().size()) >= o.init.keyframes) Initialise(frame, out);
   }
+}
+
+void System::Impl::UpdateRival(int frame, FrameResult* out) {
+  auto drop = [&](const std::string& why) {
+    rival = RivalStart();
+    stats.mapping_log.push_back("the NRSfM rival of the plane start dropped at frame " +
+                                std::to_string(frame) + ": " + why);
+  };
+  if (out->state != TrackingState::kOk) return drop("the frame was not tracked");
+  std::vector<std::pair<PointId, Eigen::Vector2d>> seen;
+  for (size_t i = 0; i < rival.points && i < map.points().size(); ++i) {
+    const MapPoint& p = map.points()[i];
+    if (p.tracked && p.alive()) seen.emplace_back(p.id, p.uv);
+  }
+  if (static_cast<int>(seen.size()) < o.mapping.min_shared_points)
+    return drop("only " + std::to_string(seen.size()) + " of its points still tracked");
+  rival.buffer.Add(frame, seen);
+  if (frame - rival.snapshot.keyframes().back().frame < o.init.keyframe_every) return;
+  KeyFrame kf;
+  kf.frame = frame;
+  kf.cam_from_world = cam_from_world;
+  for (const auto& [id, uv] : seen) {
+    kf.ids.push_back(id);
+    kf.uv.push_back(uv);
+  }
+  rival.snapshot.keyframes().push_back(std::move(kf));
+  if (static_cast<int>(rival.snapshot.keyframes().size()) >= o.init.keyframes)
+    CompareRival(frame, out);
+}
+
+void System::Impl::CompareRival(int frame, FrameResult* out) {
+  const auto t0 = SystemClock::now();
+  RivalStart r = std::move(rival);
+  rival = RivalStart();
+  DeformableMap live = std::move(map);
+  const Rigid3d live_pose = cam_from_world;
+  const Rigid3d start = r.snapshot.keyframes()[0].cam_from_world;
+  // Each start on the first keyframe's map, replayed over the frames tracked since.
+  MappingOptions mo = o.mapping;
+  mo.initial_plane = false;
+  auto trial = [&](bool plane, MappingResult* m, ReplaySummary* rep) {
+    map = r.snapshot;
+    cam_from_world = start;
+    MappingJob job = MakeJob(0, true);
+    job.plane_start = plane;
+    *m = RunMappingJob(job, mo);
+    if (!m->ok || (!plane && m->method != TemplateSource::kNrsfm)) return false;
+    if (!plane) ScaleToDepth(start, init_depth, &m->mesh_in_world);  // the plane's scale
+    ApplyTemplate(*m, false, nullptr, false);
+    *rep = ReplayInitialFrames(r.buffer, cam, start, o.sft, o.loss.min_inliers, &map);
+    return true;
+  };
+  MappingResult rn, rp;
+  ReplaySummary repn, repp;
+  const bool have_nrsfm = trial(false, &rn, &repn);
+  Log(rn);
+  DeformableMap with_nrsfm = std::move(map);
+  const bool have_plane = have_nrsfm && trial(true, &rp, &repp);
+  map = std::move(live);
+  cam_from_world = live_pose;
+  if (!have_nrsfm || !have_plane) {
+    stats.mapping_log.push_back(
+        "the NRSfM rival of the plane start at frame " + std::to_string(frame) + ": " +
+        (have_nrsfm ? "the plane's replay failed" : "no NRSfM start (" + rn.message + ")"));
+    return;
+  }
+  const double bend = NonPlanarity(with_nrsfm.tmpl().V_rest, start);
+  std::string line;
+  const bool plane_kept = PlaneKept(repn, bend, repp, o.init.choose_bend_penalty,
+                                    o.init.rival_margin, r.buffer.frames.size(), &line);
+  char ms[48];
+  std::snprintf(ms, sizeof ms, " (%.0f ms)", Ms(t0, SystemClock::now()));
+  stats.mapping_log.push_back("rival of the plane start at frame " + std::to_string(frame) + ": " +
+                              line + ms);
+  if (plane_kept) return;
+  // The NRSfM start replaces the plane's template: its shape and the pose replayed to this
+  // frame; the first keyframe's points by its embedding, the others tracked now by their ray.
+  // Its outliers at the replay's last frame stop being tracked.
+  cam_from_world = repn.cam_from_world;
+  const MatrixX3d nodes = with_nrsfm.nodes();
+  ApplyTemplate(rn, true, &nodes);
+  for (size_t i = 0; i < repn.observations.size(); ++i)
+    if (!repn.inlier[i])
+      map.point(with_nrsfm.embedding().id(repn.observations[i].point)).tracked = false;
+  map.RebuildEmbedding();
+  stats.init_method = "nrsfm_rival";
+  support.clear();
+  last_template_frame = frame;
+  start_replaced_at = frame;
+  out->new_template = true;
 }
 
 }  // namespace sdslam

@@ -181,6 +181,68 @@ TEST(System, TheInitialTemplateIsChosenByItsReplay) {
   }
 }
 
+// The plane start with its NRSfM rival (init.rival): the plane tracks from frame 0 while the
+// NRSfM start is built beside it from the first keyframe's tracks; at frame 40 both are replayed
+// over frames 1-40. On the curved organ and on this bent mandala print the NRSfM start wins
+// and replaces the plane's template from there, with a lower error over the next frames; when
+// the plane is kept (here forced by a prohibitive bending penalty) the run is the plane
+// start's, frame for frame: the rival changes nothing else.
+TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter) {
+  auto generate = [](const std::string& scene, int level, uint64_t seed) {
+    auto* s = new MemorySequence();
+    SceneOptions o;
+    o.scene = scene;
+    o.level = level;
+    o.frames = 70;
+    o.width = 320;
+    o.height = 240;
+    o.seed = seed;
+    EXPECT_TRUE(SynthesizeSequence(o, s, nullptr, nullptr).ok());
+    return s;
+  };
+  static MemorySequence* organ = generate("organ", 2, 1);
+  static MemorySequence* cloth = generate("mandala", 1, 2);
+  SystemOptions plane;
+  plane.sequential = true;
+  SystemOptions rival = plane;
+  rival.init.rival = true;
+  rival.mapping.isometric_refine_initial = true;
+  auto comparison = [](const Outcome& o) {
+    std::string compared;
+    for (const std::string& line : o.stats.mapping_log)
+      if (line.find("rival of the plane start at frame") != std::string::npos) compared = line;
+    return compared;
+  };
+  for (MemorySequence* seq : {organ, cloth}) {
+    SCOPED_TRACE(seq == organ ? "organ" : "mandala");
+    const Outcome a = RunSequence(*seq, plane), b = RunSequence(*seq, rival);
+    const std::string compared = comparison(b);
+    const double ea = MeanErrorMm(a, *seq, 41), eb = MeanErrorMm(b, *seq, 41);
+    std::printf(
+        "  %s: %s\n  mean error of frames 41-69: plane start %.2f mm, with the rival %.2f "
+        "mm\n",
+        seq == organ ? "organ" : "mandala", compared.c_str(), ea, eb);
+    ASSERT_FALSE(compared.empty()) << "the comparison ran";
+    EXPECT_NE(compared.find("at frame 40"), std::string::npos) << compared;
+    EXPECT_NE(compared.find("kept nrsfm"), std::string::npos) << compared;
+    EXPECT_EQ(b.stats.init_method, "nrsfm_rival");
+    EXPECT_TRUE(b.frames[40].new_template);
+    EXPECT_EQ(b.stats.tracked, b.stats.frames);
+    // Measured: organ 1.42 -> 0.20 mm, mandala 11.19 -> 6.69.
+    EXPECT_LT(eb, (seq == organ ? 0.3 : 0.75) * ea);
+    if (seq == organ) continue;
+    SystemOptions kept = rival;
+    kept.init.choose_bend_penalty = 1e9;
+    const Outcome c = RunSequence(*seq, kept);
+    EXPECT_NE(comparison(c).find("kept plane"), std::string::npos) << comparison(c);
+    EXPECT_EQ(c.stats.init_method, "plane");
+    ASSERT_EQ(a.frames.size(), c.frames.size());
+    for (size_t f = 0; f < a.frames.size(); ++f)
+      ASSERT_TRUE(a.frames[f].world_from_cam.translation == c.frames[f].world_from_cam.translation)
+          << "frame " << f << ": the plane kept, nothing else changes";
+  }
+}
+
 // The DefSLAM baseline: ORB matched by projection, a keyframe and a template every 10 frames,
 // the same optimisation and mapping. It tracks a gently deforming mandala with a 3D error of
 // the photometric mode's order. (The matcher's own tests, with exact answers, are
