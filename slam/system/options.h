@@ -36,9 +36,9 @@ struct MappingOptions {
   // normals alone: on tracked correspondences it can accept a wrong surface that NRSfM alone
   // rejects (docs/results.md).
   bool isometric_refine = false;
-  // The refinement for the first template's NRSfM only (the NRSfM start), whatever
-  // isometric_refine says for the later ones.
-  bool isometric_refine_initial = false;
+  // The refinement for the first template's NRSfM only (the NRSfM start and the plane start's
+  // rival, InitOptions::rival), whatever isometric_refine says for the later ones.
+  bool isometric_refine_initial = true;
   IsometricRefineOptions iso;
   // 14 x 14: mandala level 4's crests (radius ~7 cm) need the finer grid (docs/system.md).
   TemplateBuildOptions templ{TemplateKind::kGrid, 14};
@@ -126,8 +126,9 @@ struct InitOptions {
   // With the plane start (MappingOptions::initial_plane): the plane tracks from the first
   // frame while the same comparison runs beside it, over the first keyframe's tracks of the
   // next (keyframes - 1) x keyframe_every frames; when the NRSfM start wins there, its
-  // template (replayed to the current frame) replaces the plane's (docs/system.md).
-  bool rival = false;
+  // template (replayed to the current frame) replaces the plane's (docs/system.md). The SD
+  // mode's: the DefSLAM baseline keeps the original code's plane.
+  bool rival = true;
   // ... and only when its weighed cost is below this x the plane's (in (0, 1]): a start that
   // explains the first frames only a little better than the plane is not worth the switch.
   double rival_margin = 0.875;

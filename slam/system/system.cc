@@ -143,7 +143,7 @@ int System::Impl::AddKeyFrame(int frame, bool detect, bool first) {
   return kf_index;
 }
 
-MappingJob System::Impl::MakeJob(int kf_index, bool initial) const {
+MappingJob System::Impl::MakeJob(int kf_index, bool initial, const DeformableMap* of) const {
   MappingJobContext c;
   c.camera = cam;
   c.generation = generation;
@@ -151,7 +151,7 @@ MappingJob System::Impl::MakeJob(int kf_index, bool initial) const {
   c.covisible_keyframes = o.mapping.covisible_keyframes;
   c.covisible_min_gap = o.covisible_min_gap;
   c.window_keyframes = o.mapping.window.enabled ? o.mapping.window.keyframes : 0;
-  return MakeMappingJob(map, kf_index, initial, c);
+  return MakeMappingJob(of ? *of : map, kf_index, initial, c);
 }
 
 void System::Impl::Log(const MappingResult& r) {

@@ -128,7 +128,8 @@ struct System::Impl {
   // the DefSLAM mode's own matches, or the closest feature to each point.
   void AddPlace(int kf_index, const KeyFrame& kf);
 
-  MappingJob MakeJob(int kf_index, bool initial) const;
+  // A mapping job for keyframe `kf_index` of the map (of `of` when given).
+  MappingJob MakeJob(int kf_index, bool initial, const DeformableMap* of = nullptr) const;
 
   void Log(const MappingResult& r);
   void LogWindow(const MappingResult& r);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <future>
 
 namespace sdslam {
 
@@ -58,6 +59,40 @@ double ScaleToDepth(const Rigid3d& cam_from_world, double depth, TriangleMesh* m
     mesh->V.row(v) =
         (world_from_cam * (s * (cam_from_world * Eigen::Vector3d(mesh->V.row(v))))).transpose();
   return s;
+}
+
+// A start tried on a copy of the first keyframe's map (`snapshot`: its points, no template):
+// the template `job` makes, its points embedded, replayed over `buffer` from `start`. With
+// depth > 0 the NRSfM start: scaled to that median depth, not ok when NRSfM failed.
+struct StartTrial {
+  bool ok = false;
+  MappingResult result;
+  DeformableMap map;
+  ReplaySummary replay;
+};
+StartTrial RunStartTrial(const DeformableMap& snapshot, const MappingJob& job,
+                         const MappingOptions& mo, const InitBuffer& buffer, const Camera& cam,
+                         const Rigid3d& start, const SftOptions& sft, int min_inliers,
+                         double depth = 0) {
+  StartTrial t;
+  t.result = RunMappingJob(job, mo);
+  if (!t.result.ok) return t;
+  if (depth > 0) {  // the NRSfM start: nothing to try when NRSfM failed (a plane came back)
+    if (t.result.method != TemplateSource::kNrsfm) return t;
+    ScaleToDepth(start, depth, &t.result.mesh_in_world);
+  }
+  t.map = snapshot;
+  t.map.SetTemplate(t.result.mesh_in_world);
+  for (size_t i = 0; i < t.result.ids.size(); ++i) {
+    MapPoint& p = t.map.point(PointId{t.result.ids[i]});
+    if (t.result.embedding[i].face < 0 || !p.alive()) continue;
+    p.embedded = true;
+    p.emb = t.result.embedding[i];
+  }
+  t.map.RebuildEmbedding();
+  t.replay = ReplayInitialFrames(buffer, cam, start, sft, min_inliers, &t.map);
+  t.ok = true;
+  return t;
 }
 
 }  // namespace
@@ -212,7 +247,7 @@ void System::Impl::InitFrame(int frame, FrameResult* out) {
     // for NRSfM's keyframes on tracks alone would lose it again.
     if (!map.keyframes().empty() && (o.mapping.initial_plane || generation > 0)) {
       rival = RivalStart();
-      if (o.init.rival && generation == 0) {
+      if (o.init.rival && generation == 0 && !defslam()) {
         rival.active = true;
         rival.snapshot = map;
         rival.points = map.points().size();
@@ -272,40 +307,34 @@ void System::Impl::UpdateRival(int frame, FrameResult* out) {
 
 void System::Impl::CompareRival(int frame, FrameResult* out) {
   const auto t0 = SystemClock::now();
-  RivalStart r = std::move(rival);
+  const RivalStart r = std::move(rival);
   rival = RivalStart();
-  DeformableMap live = std::move(map);
-  const Rigid3d live_pose = cam_from_world;
   const Rigid3d start = r.snapshot.keyframes()[0].cam_from_world;
-  // Each start on the first keyframe's map, replayed over the frames tracked since.
+  const MappingJob job = MakeJob(0, true, &r.snapshot);
   MappingOptions mo = o.mapping;
   mo.initial_plane = false;
-  auto trial = [&](bool plane, MappingResult* m, ReplaySummary* rep) {
-    map = r.snapshot;
-    cam_from_world = start;
-    MappingJob job = MakeJob(0, true);
-    job.plane_start = plane;
-    *m = RunMappingJob(job, mo);
-    if (!m->ok || (!plane && m->method != TemplateSource::kNrsfm)) return false;
-    if (!plane) ScaleToDepth(start, init_depth, &m->mesh_in_world);  // the plane's scale
-    ApplyTemplate(*m, false, nullptr, false);
-    *rep = ReplayInitialFrames(r.buffer, cam, start, o.sft, o.loss.min_inliers, &map);
-    return true;
-  };
-  MappingResult rn, rp;
-  ReplaySummary repn, repp;
-  const bool have_nrsfm = trial(false, &rn, &repn);
+  // The two starts are independent (each on its own copy of the first keyframe's map): the
+  // plane's on a second thread while this one solves NRSfM.
+  auto plane_trial = std::async(std::launch::async, [&]() {
+    MappingJob plane = job;
+    plane.plane_start = true;
+    return RunStartTrial(r.snapshot, plane, mo, r.buffer, cam, start, o.sft, o.loss.min_inliers);
+  });
+  StartTrial n = RunStartTrial(r.snapshot, job, mo, r.buffer, cam, start, o.sft, o.loss.min_inliers,
+                               init_depth);
+  StartTrial p = plane_trial.get();
+  MappingResult& rn = n.result;
+  const ReplaySummary& repn = n.replay;
   Log(rn);
-  DeformableMap with_nrsfm = std::move(map);
-  const bool have_plane = have_nrsfm && trial(true, &rp, &repp);
-  map = std::move(live);
-  cam_from_world = live_pose;
+  const bool have_nrsfm = n.ok, have_plane = p.ok;
   if (!have_nrsfm || !have_plane) {
     stats.mapping_log.push_back(
         "the NRSfM rival of the plane start at frame " + std::to_string(frame) + ": " +
         (have_nrsfm ? "the plane's replay failed" : "no NRSfM start (" + rn.message + ")"));
     return;
   }
+  const DeformableMap& with_nrsfm = n.map;
+  const ReplaySummary& repp = p.replay;
   const double bend = NonPlanarity(with_nrsfm.tmpl().V_rest, start);
   std::string line;
   const bool plane_kept = PlaneKept(repn, bend, repp, o.init.choose_bend_penalty,

@@ -158,6 +158,7 @@ TEST(System, TheInitialTemplateIsChosenByItsReplay) {
   static MemorySequence* cloth = generate("mandala", 1, 2);
   SystemOptions plane;
   plane.sequential = true;
+  plane.init.rival = false;  // the plane start alone
   SystemOptions choose = plane;
   choose.mapping.initial_plane = false;
   choose.mapping.isometric_refine = true;
@@ -204,6 +205,7 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
   static MemorySequence* cloth = generate("mandala", 1, 2);
   SystemOptions plane;
   plane.sequential = true;
+  plane.init.rival = false;  // the plane start alone
   SystemOptions rival = plane;
   rival.init.rival = true;
   rival.mapping.isometric_refine_initial = true;
