@@ -307,6 +307,8 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
           "when its replay costs less (with init.choose_bend_penalty)");
   t->Double(P(p, "init.rival_margin"), &o->init.rival_margin,
             "init.rival: the NRSfM start's weighed cost must be below this x the plane's");
+  t->Bool(P(p, "init.rival_refine"), &o->init.rival_refine,
+          "init.rival: its NRSfM with the isometric refinement");
   t->Bool(P(p, "join.embed_new_points"), &o->join.embed_new_points,
           "new keypoints join the current template (false: they wait for the next)");
   t->Int(P(p, "join.embed_new_below"), &o->join.embed_new_below,

@@ -36,9 +36,9 @@ struct MappingOptions {
   // normals alone: on tracked correspondences it can accept a wrong surface that NRSfM alone
   // rejects (docs/results.md).
   bool isometric_refine = false;
-  // The refinement for the first template's NRSfM only (the NRSfM start and the plane start's
-  // rival, InitOptions::rival), whatever isometric_refine says for the later ones.
-  bool isometric_refine_initial = true;
+  // The refinement for the first template's NRSfM only (the NRSfM start), whatever
+  // isometric_refine says for the later ones (the plane start's rival: InitOptions).
+  bool isometric_refine_initial = false;
   IsometricRefineOptions iso;
   // 14 x 14: mandala level 4's crests (radius ~7 cm) need the finer grid (docs/system.md).
   TemplateBuildOptions templ{TemplateKind::kGrid, 14};
@@ -132,6 +132,9 @@ struct InitOptions {
   // ... and only when its weighed cost is below this x the plane's (in (0, 1]): a start that
   // explains the first frames only a little better than the plane is not worth the switch.
   double rival_margin = 0.875;
+  // The rival's NRSfM with the isometric refinement (MappingOptions::isometric_refine_initial
+  // for it alone): the replay decides whether it is kept, which the NRSfM start lacks.
+  bool rival_refine = true;
   bool Check(std::string* why) const;
 };
 

@@ -313,6 +313,7 @@ void System::Impl::CompareRival(int frame, FrameResult* out) {
   const MappingJob job = MakeJob(0, true, &r.snapshot);
   MappingOptions mo = o.mapping;
   mo.initial_plane = false;
+  mo.isometric_refine_initial = mo.isometric_refine_initial || o.init.rival_refine;
   // The two starts are independent (each on its own copy of the first keyframe's map): the
   // plane's on a second thread while this one solves NRSfM.
   auto plane_trial = std::async(std::launch::async, [&]() {

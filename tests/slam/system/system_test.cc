@@ -207,8 +207,7 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
   plane.sequential = true;
   plane.init.rival = false;  // the plane start alone
   SystemOptions rival = plane;
-  rival.init.rival = true;
-  rival.mapping.isometric_refine_initial = true;
+  rival.init.rival = true;  // with its isometric refinement (init.rival_refine)
   auto comparison = [](const Outcome& o) {
     std::string compared;
     for (const std::string& line : o.stats.mapping_log)
