@@ -186,8 +186,8 @@ TEST(System, TheInitialTemplateIsChosenByItsReplay) {
 // NRSfM start is built beside it from the first keyframe's tracks; at frame 40 both are replayed
 // over frames 1-40. On the curved organ and on this bent mandala print the NRSfM start wins
 // and replaces the plane's template from there, with a lower error over the next frames; when
-// the plane is kept (here forced by a prohibitive bending penalty) the run is the plane
-// start's, frame for frame: the rival changes nothing else.
+// the plane is kept (here by a margin the rival does not clear) the run is the plane start's,
+// frame for frame: the rival changes nothing else.
 TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter) {
   auto generate = [](const std::string& scene, int level, uint64_t seed) {
     auto* s = new MemorySequence();
@@ -233,7 +233,7 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
     EXPECT_LT(eb, (seq == organ ? 0.3 : 0.75) * ea);
     if (seq == organ) continue;
     SystemOptions kept = rival;
-    kept.init.choose_bend_penalty = 1e9;
+    kept.init.rival_margin = 0.2;  // its weighed cost is 0.41x the plane's: not enough
     const Outcome c = RunSequence(*seq, kept);
     EXPECT_NE(comparison(c).find("kept plane"), std::string::npos) << comparison(c);
     EXPECT_EQ(c.stats.init_method, "plane");
