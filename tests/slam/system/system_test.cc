@@ -137,15 +137,13 @@ TEST(System, WindowAdjustmentCorrectsThePlaneStart) {
   EXPECT_LT(e_on, 0.85 * e_off);  // measured 0.77 (13.0 -> 10.0 mm)
 }
 
-// The NRSfM start with the plane as its rival (init.choose): both templates are replayed
-// over the first keyframes' frames and the cheaper kept. On the curved organ the NRSfM
-// surface (with the isometric refinement) explains the tracks far better and is kept, and its
-// error is below the plane start's; on the flat mandala print the plane is kept.
-TEST(System, TheInitialTemplateIsChosenByItsReplay) {
-  auto generate = [](const std::string& scene, int level, uint64_t seed) {
+// The two 70-frame scenes (320x240) of the start tests, made once per process: the organ at
+// level 2 seed 1 (curved) and the mandala at level 1 seed 2 (a bent print).
+MemorySequence* StartScene(const std::string& scene) {
+  auto generate = [](const std::string& name, int level, uint64_t seed) {
     auto* s = new MemorySequence();
     SceneOptions o;
-    o.scene = scene;
+    o.scene = name;
     o.level = level;
     o.frames = 70;
     o.width = 320;
@@ -156,9 +154,25 @@ TEST(System, TheInitialTemplateIsChosenByItsReplay) {
   };
   static MemorySequence* organ = generate("organ", 2, 1);
   static MemorySequence* cloth = generate("mandala", 1, 2);
-  SystemOptions plane;
-  plane.sequential = true;
-  plane.init.rival = false;  // the plane start alone
+  return scene == "organ" ? organ : cloth;
+}
+
+// Sequential, the plane start without its rival.
+SystemOptions PlaneAlone() {
+  SystemOptions o;
+  o.sequential = true;
+  o.init.rival = false;
+  return o;
+}
+
+// The NRSfM start with the plane as its rival (init.choose): both templates are replayed
+// over the first keyframes' frames and the cheaper kept. On the curved organ the NRSfM
+// surface (with the isometric refinement) explains the tracks far better and is kept, and its
+// error is below the plane start's; on the flat mandala print the plane is kept.
+TEST(System, TheInitialTemplateIsChosenByItsReplay) {
+  MemorySequence* organ = StartScene("organ");
+  MemorySequence* cloth = StartScene("mandala");
+  const SystemOptions plane = PlaneAlone();
   SystemOptions choose = plane;
   choose.mapping.initial_plane = false;
   choose.mapping.isometric_refine = true;
@@ -189,23 +203,9 @@ TEST(System, TheInitialTemplateIsChosenByItsReplay) {
 // the plane is kept (here by a margin the rival does not clear) the run is the plane start's,
 // frame for frame: the rival changes nothing else.
 TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter) {
-  auto generate = [](const std::string& scene, int level, uint64_t seed) {
-    auto* s = new MemorySequence();
-    SceneOptions o;
-    o.scene = scene;
-    o.level = level;
-    o.frames = 70;
-    o.width = 320;
-    o.height = 240;
-    o.seed = seed;
-    EXPECT_TRUE(SynthesizeSequence(o, s, nullptr, nullptr).ok());
-    return s;
-  };
-  static MemorySequence* organ = generate("organ", 2, 1);
-  static MemorySequence* cloth = generate("mandala", 1, 2);
-  SystemOptions plane;
-  plane.sequential = true;
-  plane.init.rival = false;  // the plane start alone
+  MemorySequence* organ = StartScene("organ");
+  MemorySequence* cloth = StartScene("mandala");
+  const SystemOptions plane = PlaneAlone();
   SystemOptions rival = plane;
   rival.init.rival = true;  // with its isometric refinement (init.rival_refine)
   auto comparison = [](const Outcome& o) {
