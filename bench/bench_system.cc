@@ -3,7 +3,7 @@
 // its own thread) and in the sequential mode (mapping inside the tracking call). Counters:
 // median and 95th percentile of the per-frame time after initialisation (the frame that
 // initialises excluded), the median of each
-// stage, and the mapping time per keyframe job.
+// stage, and the mapping time per keyframe job; and the pause of the plane start's NRSfM rival.
 //   build/bin/bench_system --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -120,6 +120,30 @@ BENCHMARK(BM_SystemSequentialFixedKeyframes)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
+
+// The plane start's NRSfM rival (InitOptions::rival) costs one pause on the tracking thread, at
+// frame 40 where its comparison runs (NRSfM with the refinement, two replays of 40 frames on
+// two threads): frames 0-40, sequential, without it (0) and with it (1). Counter: frame 40's
+// time; the difference of the two is the comparison.
+void BM_RivalComparison(benchmark::State& state) {
+  const MemorySequence& seq = Sequence();
+  std::vector<double> at40;
+  for (auto _ : state) {
+    SystemOptions o;
+    o.sequential = true;
+    o.init.rival = state.range(0) != 0;
+    System system(seq.info.camera, o, testing::ShippedVocabulary());
+    for (int i = 0; i <= 40; ++i) {
+      FrameResult r;
+      if (!system.Track(i, seq.frames[i].timestamp, seq.frames[i].image, cv::Mat(), &r).ok())
+        std::abort();
+      if (i == 40) at40.push_back(r.ms.total);
+    }
+    system.Finish();
+  }
+  state.counters["frame40_ms"] = Median(at40);
+}
+BENCHMARK(BM_RivalComparison)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace sdslam
