@@ -101,8 +101,12 @@ if(SDSLAM_BUILD_TESTS AND NOT SDSLAM_TSAN)
     COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_BINARY_DIR}/tsan -DSDSLAM_TSAN=ON
             -DSDSLAM_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
     COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR}/tsan --target system_tests -j2
-    # LP_NUM_THREADS=0: llvmpipe renders the test sequence without its own (uninstrumented) threads.
-    COMMAND ${CMAKE_COMMAND} -E env TSAN_OPTIONS=halt_on_error=1 LP_NUM_THREADS=0 ${CMAKE_BINARY_DIR}/tsan/bin/system_tests
+    # LP_NUM_THREADS=0: llvmpipe renders the test sequence without its own (uninstrumented) threads;
+    # tests/tsan.supp: CHOLMOD's OpenMP regions (the window adjustment's sparse solve), whose
+    # uninstrumented runtime TSan cannot see synchronise.
+    COMMAND ${CMAKE_COMMAND} -E env
+            "TSAN_OPTIONS=halt_on_error=1 suppressions=${PROJECT_SOURCE_DIR}/tests/tsan.supp"
+            LP_NUM_THREADS=0 ${CMAKE_BINARY_DIR}/tsan/bin/system_tests
     USES_TERMINAL
     COMMENT "ThreadSanitizer: system_tests in ${CMAKE_BINARY_DIR}/tsan")
 endif()
