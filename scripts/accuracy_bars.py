@@ -2,12 +2,15 @@
 """The accuracy issue's bars from a sweep's results.csv (experiments/configs/accuracy*.yaml):
 for the mandala rows, per level and variant, rmse_mm median and worst over the seeds against
 half the paper's Table I, the seeds under it, scale_drift's range and the seeds within
-[0.8, 1.25], the worst tracked_fraction; for the organ rows, rmse_mm against 1.5 mm and
+[0.8, 1.25], the worst tracked_fraction, and the per-frame error's trend (median of the
+last 50 frames' error over the median of frames 25-75, from each cell's
+run/frames_eval.csv: the issue asks for at most 1.5); for the organ rows, rmse_mm against 1.5 mm and
 camera_surface_rot_deg against 5 deg on every run. Prints markdown tables.
 
   scripts/accuracy_bars.py OUT/results.csv
 """
 import csv
+import os
 import statistics
 import sys
 
@@ -35,19 +38,41 @@ def main():
     if not groups:
         return
     print("| level | variant | seeds | rmse_mm median | worst | bar (half Table I) | seeds under it "
-          "| scale_drift range | seeds in [0.8, 1.25] | worst tracked |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| scale_drift range | seeds in [0.8, 1.25] | worst tracked | error trend, worst "
+          "| seeds with trend <= 1.5 |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    cells = os.path.join(os.path.dirname(os.path.abspath(sys.argv[1])), "cells")
     for (level, variant), rs in sorted(groups.items()):
         ok, e, d, t = ok_values(rs, "scale_drift", "tracked_fraction")
         bar = HALF_TABLE_I.get(level)
         if not e:
-            print(f"| {level} | {variant} | 0/{len(rs)} | | | | | | | |")
+            print(f"| {level} | {variant} | 0/{len(rs)} | | | | | | | | | |")
             continue
         under = sum(x <= bar for x in e) if bar else 0
         in_range = sum(0.8 <= x <= 1.25 for x in d)
+        trends = [x for x in (trend(os.path.join(cells, r["name"], "run", "frames_eval.csv"),
+                                    int(r["frames"])) for r in ok) if x is not None]
+        trend_worst = f"{max(trends):.2f}" if trends else ""
+        trend_ok = f"{sum(x <= 1.5 for x in trends)}/{len(trends)}" if trends else ""
         print(f"| {level} | {variant} | {len(ok)}/{len(rs)} | {statistics.median(e):.2f} | "
               f"{max(e):.2f} | {bar} | {under}/{len(ok)} | [{min(d):.3f}, {max(d):.3f}] | "
-              f"{in_range}/{len(ok)} | {min(t):.3f} |")
+              f"{in_range}/{len(ok)} | {min(t):.3f} | {trend_worst} | {trend_ok} |")
+
+
+def trend(path, frames):
+    """Median per-frame error over the last 50 frames over that of frames 25-75 (None when the
+    cell's frames_eval.csv is absent or either window has no evaluated frame)."""
+    try:
+        rows = list(csv.DictReader(open(path, newline="")))
+    except OSError:
+        return None
+    err = {int(r["frame"]): float(r["error_rmse_m"]) for r in rows
+           if r.get("evaluated") == "1" and r.get("error_rmse_m")}
+    early = [v for f, v in err.items() if 25 <= f <= 75]
+    late = [v for f, v in err.items() if f >= frames - 50]
+    if not early or not late or statistics.median(early) <= 0:
+        return None
+    return statistics.median(late) / statistics.median(early)
 
 
 def ok_values(rs, *keys):
