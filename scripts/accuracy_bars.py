@@ -5,7 +5,10 @@ half the paper's Table I, the seeds under it, scale_drift's range and the seeds 
 [0.8, 1.25], the worst tracked_fraction, and the per-frame error's trend (median of the
 last 50 frames' error over the median of frames 25-75, from each cell's
 run/frames_eval.csv: the issue asks for at most 1.5); for the organ rows, rmse_mm against 1.5 mm and
-camera_surface_rot_deg against 5 deg on every run. Prints markdown tables.
+camera_surface_rot_deg against 5 deg on every run. When the sweep has a `default` variant and
+others, also each other variant against it seed by seed (the stability bar of
+accuracy_solver.yaml: rmse_mm within 20 % of the default's on every run). Prints markdown
+tables.
 
   scripts/accuracy_bars.py OUT/results.csv
 """
@@ -57,6 +60,35 @@ def main():
         print(f"| {level} | {variant} | {len(ok)}/{len(rs)} | {statistics.median(e):.2f} | "
               f"{max(e):.2f} | {bar} | {under}/{len(ok)} | [{min(d):.3f}, {max(d):.3f}] | "
               f"{in_range}/{len(ok)} | {min(t):.3f} | {trend_worst} | {trend_ok} |")
+    print_paired(groups)
+
+
+def print_paired(groups):
+    """Every variant other than `default` against it on the same (level, seed): the ratio of
+    rmse_mm, its range, and the seeds within 20 %."""
+    pairs = {}
+    for (level, variant), rs in groups.items():
+        for r in rs:
+            if r["status"] == "ok" and r.get("rmse_mm"):
+                pairs.setdefault(level, {}).setdefault(r["seed"], {})[variant] = float(r["rmse_mm"])
+    others = sorted({v for (_, v) in groups} - {"default"})
+    if not others or not any(v == "default" for (_, v) in groups):
+        return
+    print()
+    print("| level | variant | seeds paired | rmse_mm ratio to default, median | range "
+          "| seeds within 20 % | largest difference, mm |")
+    print("|---|---|---|---|---|---|---|")
+    for variant in others:
+        for level in sorted(pairs):
+            both = [(s[variant], s["default"]) for s in pairs[level].values()
+                    if variant in s and "default" in s and s["default"] > 0]
+            if not both:
+                continue
+            ratio = [a / b for a, b in both]
+            within = sum(abs(x - 1) < 0.2 for x in ratio)
+            diff = max(abs(a - b) for a, b in both)
+            print(f"| {level} | {variant} | {len(both)} | {statistics.median(ratio):.3f} | "
+                  f"[{min(ratio):.3f}, {max(ratio):.3f}] | {within}/{len(both)} | {diff:.2f} |")
 
 
 def trend(path, frames):
