@@ -190,31 +190,27 @@ void System::Impl::Initialise(int frame, FrameResult* out) {
   if (choose && r.method == TemplateSource::kNrsfm) {
     // The plane start over the same keyframes and frames: the template whose replay explains
     // the tracks better is kept (docs/system.md).
-    DeformableMap with_nrsfm = std::move(map);
-    map = before;
-    MappingJob job = MakeJob(0, true);
+    MappingJob job = MakeJob(0, true, &before);
     job.plane_start = true;
-    const MappingResult rp = RunMappingJob(job, o.mapping);
-    if (rp.ok) {
-      ApplyTemplate(rp, false, nullptr, false);
-      const ReplaySummary rep =
-          ReplayInitialFrames(init_buffer, cam, init_pose, o.sft, o.loss.min_inliers, &map);
-      const double bend =
-          NonPlanarity(with_nrsfm.tmpl().V_rest, with_nrsfm.keyframes()[0].cam_from_world);
+    StartTrial plane = RunStartTrial(before, job, o.mapping, init_buffer, cam, init_pose, o.sft,
+                                     o.loss.min_inliers);
+    if (plane.ok) {
+      const double bend = NonPlanarity(map.tmpl().V_rest, map.keyframes()[0].cam_from_world);
       std::string line;
-      const bool plane_kept = PlaneKept(replay, bend, rep, o.init.choose_bend_penalty, 1.0,
-                                        init_buffer.frames.size(), &line);
+      const bool plane_kept = PlaneKept(replay, bend, plane.replay, o.init.choose_bend_penalty,
+                                        1.0, init_buffer.frames.size(), &line);
       stats.mapping_log.push_back(line);
       if (plane_kept) {
-        replay = rep;
-        stats.init_method = TemplateSourceName(rp.method);
+        // The plane's map is tracked on: its points' reference triangles as ApplyTemplate
+        // sets them (the trial's map has none).
+        map = std::move(plane.map);
+        for (MapPoint& p : map.points())
+          if (p.embedded) SetTriRef(&p, map.tmpl().V_rest);
+        replay = plane.replay;
+        stats.init_method = TemplateSourceName(plane.result.method);
         --stats.templates_nrsfm;
         ++stats.templates_plane;
-      } else {
-        map = std::move(with_nrsfm);
       }
-    } else {
-      map = std::move(with_nrsfm);
     }
   }
   cam_from_world = replay.cam_from_world;
