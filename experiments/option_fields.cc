@@ -185,6 +185,9 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
             "0: no limit)");
   t->Double(P(p, "min_alignment_inliers"), &o->min_alignment_inliers,
             "reject an NRSfM surface that agrees with less of the map's points (share)");
+  t->Double(P(p, "nrsfm_below_map_inliers"), &o->nrsfm_below_map_inliers,
+            "later templates by NRSfM only while the map explains less than this share of its "
+            "local map's points (1: always)");
   t->Double(P(p, "map_fit_smoothness"), &o->map_fit_smoothness,
             "smoothness of the map-fit surface");
   t->Double(P(p, "map_fit_reach_px"), &o->map_fit_reach_px,

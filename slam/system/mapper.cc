@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <unordered_map>
 
@@ -147,7 +148,17 @@ MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& 
   Sim3 align;  // captured by `place` below: it must outlive the branches that set it
   std::string why;
   const bool plane = job.initial && (o.initial_plane || job.plane_start);
-  const bool have_nrsfm = !plane && SurfaceFromNrsfm(job, o, &nrsfm_surface, &r, &why);
+  const bool map_explains = !job.initial && o.nrsfm_below_map_inliers < 1 &&
+                            job.map_inlier_fraction >= o.nrsfm_below_map_inliers;
+  if (map_explains) {
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "the map explains %.1f %% of its local map's points: its own estimate continues",
+                  100 * job.map_inlier_fraction);
+    why = line;
+  }
+  const bool have_nrsfm =
+      !plane && !map_explains && SurfaceFromNrsfm(job, o, &nrsfm_surface, &r, &why);
   if (!have_nrsfm) r.message = plane ? "plane start requested" : why;
   // The map's estimate of the keyframe's points.
   std::vector<Eigen::Vector2d> map_x;
@@ -274,6 +285,8 @@ bool MappingOptions::Check(std::string* why) const {
          CheckOption(min_alignment_inliers >= 0 && min_alignment_inliers <= 1,
                      "min_alignment_inliers must be in [0, 1]", why) &&
          CheckOption(map_fit_smoothness > 0, "map_fit_smoothness must be > 0", why) &&
+         CheckOption(nrsfm_below_map_inliers >= 0 && nrsfm_below_map_inliers <= 1,
+                     "nrsfm_below_map_inliers must be in [0, 1]", why) &&
          CheckOption(map_fit_reach_px >= 0, "map_fit_reach_px must be >= 0", why) &&
          CheckOption(initial_plane_margin >= 0 && initial_plane_margin <= 0.5,
                      "initial_plane_margin must be in [0, 0.5]", why) &&

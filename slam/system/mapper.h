@@ -40,6 +40,9 @@ struct MappingJob {
   std::vector<std::vector<Eigen::Vector2d>> others;
   // False: the job only adjusts the window (a keyframe that makes no template).
   bool make_template = true;
+  // How well the map explains what the tracking sees: the mean inlier_fraction (of the local
+  // map, docs/metrics.md) over the last tracked frames (MappingOptions::nrsfm_below_map_inliers).
+  double map_inlier_fraction = 0;
   // The window adjustment (MappingOptions::window; no views when off): the active template,
   // the map's embedded points (by slot), and the last keyframes made under it, oldest first,
   // this keyframe last.

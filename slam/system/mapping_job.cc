@@ -59,6 +59,7 @@ MappingJob MakeMappingJob(const DeformableMap& map, int kf_index, bool initial,
   job.generation = c.generation;
   job.cam_from_world = kf.cam_from_world;
   job.camera = c.camera;
+  job.map_inlier_fraction = c.map_inlier_fraction;
   for (size_t i = 0; i < kf.ids.size(); ++i) {
     job.ids.push_back(Index(kf.ids[i]));
     job.x.push_back(c.camera.PixelToNormalized(kf.uv[i]));

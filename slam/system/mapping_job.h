@@ -17,6 +17,7 @@ struct MappingJobContext {
   int covisible_keyframes = 4;  // up to twice this many covisible keyframes are offered
   int covisible_min_gap = 10;   // ... at least this many frames apart
   int window_keyframes = 0;     // the window adjustment's keyframes (0: none)
+  double map_inlier_fraction = 0;  // MappingJob::map_inlier_fraction
 };
 
 // The job of keyframe `kf_index`; `initial`: the first template (no map to align to; the

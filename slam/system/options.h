@@ -55,6 +55,11 @@ struct MappingOptions {
   double max_template_tilt_deg = 0;
   double min_alignment_inliers = 0;
   double map_fit_smoothness = 1e-4;  // smoothness of that fallback surface fit
+  // A later template (not the first) is tried by NRSfM only while the map explains less than
+  // this share of its local map's points (MappingJob::map_inlier_fraction); above it the map's
+  // own estimate continues (map-fit): NRSfM's surface (1-2 % of depth off at best) replaced
+  // maps tracked to a fraction of that on every run measured (docs/system.md). 1: always.
+  double nrsfm_below_map_inliers = 0.8;
   // The fallback fit extrapolates: its template covers only the keyframe's points within this
   // many pixels of a point the map has; the others stay tracked and wait (0: no limit).
   double map_fit_reach_px = 40;
@@ -116,7 +121,10 @@ struct LocalMapOptions {
 // The first template (docs/system.md): see MappingOptions::initial_plane.
 struct InitOptions {
   int keyframes = 5;        // keyframes for the initial NRSfM, >= 3 ...
-  int keyframe_every = 10;  // ... this many frames apart (NRSfM needs the baseline), >= 1
+  // ... this many frames apart, >= 1: NRSfM needs the baseline, and the rival (below) is
+  // compared at frame (keyframes - 1) x this (20; at 10 apart, frame 40: worse on mandala
+  // levels 1-2, docs/system.md)
+  int keyframe_every = 5;
   // With the NRSfM start, also a plane over the same first keyframe, both replayed over the
   // buffered frames; the one whose replay costs less is kept.
   bool choose = false;

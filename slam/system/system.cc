@@ -151,6 +151,7 @@ MappingJob System::Impl::MakeJob(int kf_index, bool initial, const DeformableMap
   c.covisible_keyframes = o.mapping.covisible_keyframes;
   c.covisible_min_gap = o.covisible_min_gap;
   c.window_keyframes = o.mapping.window.enabled ? o.mapping.window.keyframes : 0;
+  for (double f : recent_inliers) c.map_inlier_fraction += f / recent_inliers.size();
   return MakeMappingJob(of ? *of : map, kf_index, initial, c);
 }
 

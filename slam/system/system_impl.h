@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <deque>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -94,6 +95,9 @@ struct System::Impl {
   // ... and the last frame-to-frame motion (cam_t_from_cam_t-1), while two frames in a row
   // were tracked: the constant-velocity prediction.
   std::optional<Rigid3d> velocity;
+  // The local map's inlier_fraction of the last tracked frames (at most 10): how well the map
+  // explains what is seen (MappingJob::map_inlier_fraction).
+  std::deque<double> recent_inliers;
   // Relocalisation (null when off): the keyframes' place database.
   std::unique_ptr<Relocaliser> reloc;
   int reloc_features = 0;  // ORB features of this frame's relocalisation attempt

@@ -105,6 +105,7 @@ void System::Impl::Reset() {
   id_offset += static_cast<long>(map.points().size());
   map.Close();
   support.clear();
+  recent_inliers.clear();
   ++generation;
   ++stats.reinitialisations;
   init_pose = last_ok_pose;

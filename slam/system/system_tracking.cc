@@ -209,6 +209,8 @@ void System::Impl::AcceptObservations(const std::vector<SftObservation>& obs,
     }
   out->matched_fraction = search.in_view ? static_cast<double>(matched_local) / search.in_view : 0;
   out->inlier_fraction = search.in_view ? static_cast<double>(inliers_local) / search.in_view : 0;
+  recent_inliers.push_back(out->inlier_fraction);
+  if (recent_inliers.size() > 10) recent_inliers.pop_front();
   std::vector<int> faces;
   for (size_t i = 0; i < obs.size(); ++i)
     if (inlier[i]) faces.push_back(map.embedding()[obs[i].point].face);

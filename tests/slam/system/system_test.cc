@@ -123,6 +123,7 @@ TEST(System, WindowAdjustmentCorrectsThePlaneStart) {
   static MemorySequence* rigid = Generate(0, 90);
   SystemOptions o;
   o.sequential = true;
+  o.init.rival = false;  // the plane start alone (its NRSfM rival would replace it)
   const Outcome off = RunSequence(*rigid, o);
   o.mapping.window.enabled = true;
   const Outcome on = RunSequence(*rigid, o);
@@ -197,8 +198,9 @@ TEST(System, TheInitialTemplateIsChosenByItsReplay) {
 }
 
 // The plane start with its NRSfM rival (init.rival): the plane tracks from frame 0 while the
-// NRSfM start is built beside it from the first keyframe's tracks; at frame 40 both are replayed
-// over frames 1-40. On the curved organ and on this bent mandala print the NRSfM start wins
+// NRSfM start is built beside it from the first keyframe's tracks; at frame 20 (5 keyframes 5
+// frames apart) both are replayed over frames 1-20. On the curved organ and on this bent
+// mandala print the NRSfM start wins
 // and replaces the plane's template from there, with a lower error over the next frames; when
 // the plane is kept (here by a margin the rival does not clear) the run is the plane start's,
 // frame for frame: the rival changes nothing else.
@@ -218,19 +220,22 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
     SCOPED_TRACE(seq == organ ? "organ" : "mandala");
     const Outcome a = RunSequence(*seq, plane), b = RunSequence(*seq, rival);
     const std::string compared = comparison(b);
-    const double ea = MeanErrorMm(a, *seq, 41), eb = MeanErrorMm(b, *seq, 41);
+    const int at = (rival.init.keyframes - 1) * rival.init.keyframe_every;
+    ASSERT_EQ(at, 20);
+    const double ea = MeanErrorMm(a, *seq, at + 1), eb = MeanErrorMm(b, *seq, at + 1);
     std::printf(
-        "  %s: %s\n  mean error of frames 41-69: plane start %.2f mm, with the rival %.2f "
+        "  %s: %s\n  mean error of frames %d-69: plane start %.2f mm, with the rival %.2f "
         "mm\n",
-        seq == organ ? "organ" : "mandala", compared.c_str(), ea, eb);
+        seq == organ ? "organ" : "mandala", compared.c_str(), at + 1, ea, eb);
     ASSERT_FALSE(compared.empty()) << "the comparison ran";
-    EXPECT_NE(compared.find("at frame 40"), std::string::npos) << compared;
+    EXPECT_NE(compared.find("at frame 20"), std::string::npos) << compared;
     EXPECT_NE(compared.find("kept nrsfm"), std::string::npos) << compared;
     EXPECT_EQ(b.stats.init_method, "nrsfm_rival");
-    EXPECT_TRUE(b.frames[40].new_template);
+    EXPECT_TRUE(b.frames[at].new_template);
     EXPECT_EQ(b.stats.tracked, b.stats.frames);
-    // Measured: organ 1.42 -> 0.20 mm, mandala 11.19 -> 6.69.
-    EXPECT_LT(eb, (seq == organ ? 0.3 : 0.75) * ea);
+    // Measured (frames 21-69): organ 1.78 -> 0.17 mm, mandala 11.58 -> 9.35 (at frame 40, with
+    // 10 frames between the keyframes, this print gave 6.69 over frames 41-69: docs/system.md).
+    EXPECT_LT(eb, (seq == organ ? 0.3 : 0.9) * ea);
     if (seq == organ) continue;
     SystemOptions kept = rival;
     kept.init.rival_margin = 0.2;  // its weighed cost is 0.41x the plane's: not enough
