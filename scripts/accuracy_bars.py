@@ -7,7 +7,7 @@ last 50 frames' error over the median of frames 25-75, from each cell's
 run/frames_eval.csv: the issue asks for at most 1.5); for the organ rows, rmse_mm against 1.5 mm and
 camera_surface_rot_deg against 5 deg on every run. When the sweep has a `default` variant and
 others, also each other variant against it seed by seed (the stability bar of
-accuracy_solver.yaml: rmse_mm within 20 % of the default's on every run). Prints markdown
+accuracy.yaml, banded against Ceres: rmse_mm within 20 % of the default's on every run). Prints markdown
 tables.
 
   scripts/accuracy_bars.py OUT/results.csv

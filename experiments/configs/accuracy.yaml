@@ -1,11 +1,13 @@
 # The accuracy issue's measurement: the SD system over the mandala's five deformation levels
-# and 8 seeds, 300 frames at 640x480, sequential; the defaults against the same system with the
-# window adjustment of the rest shape at every keyframe (slam/deformation/window_ba.h; 80 runs,
-# 40 sequences shared by the two variants). The bar: rmse_mm at most half of the
-# paper's Table I on every seed, scale_drift in [0.8, 1.25], tracked >= 0.95.
+# and 8 seeds, 300 frames at 640x480, sequential; the defaults (Ceres solves the per-frame
+# problem) against the same system with the banded solver over the same residuals (80 runs, 40
+# sequences shared by the two variants). The bars: rmse_mm at most half of the paper's Table I
+# on every seed, scale_drift in [0.8, 1.25], tracked >= 0.95; and (stability) the two solvers
+# within 20 % of each other in rmse_mm on every run.
 #   sdslam sweep --config experiments/configs/accuracy.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
 name: accuracy
-description: SD mode, mandala levels 0-4, 8 seeds, with and without the window adjustment
+description: SD mode, mandala levels 0-4, 8 seeds, Ceres against the banded solver
 frames: 300
 width: 640
 height: 480
@@ -15,8 +17,8 @@ modes: [sd]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8]
 variants:
   - name: default
-  - name: window
-    set: {system.mapping.window.enabled: true}
+  - name: banded
+    set: {system.sft.solver: banded}
 run:
   system.sequential: true
 slurm:
