@@ -122,26 +122,30 @@ BENCHMARK(BM_SystemSequentialFixedKeyframes)
     ->UseRealTime();
 
 // The plane start's NRSfM rival (InitOptions::rival) costs one pause on the tracking thread, at
-// frame 40 where its comparison runs (NRSfM with the refinement, two replays of 40 frames on
-// two threads): frames 0-40, sequential, without it (0) and with it (1). Counter: frame 40's
-// time; the difference of the two is the comparison.
+// the frame where its comparison runs (frame 20 by default: NRSfM with the refinement, two
+// replays of 20 frames on two threads): frames 0-20, sequential, without it (0) and with it (1).
+// Counter: that frame's time; the difference of the two is the comparison.
 void BM_RivalComparison(benchmark::State& state) {
   const MemorySequence& seq = Sequence();
-  std::vector<double> at40;
+  std::vector<double> at;
+  // The rival's comparison frame: the init.keyframes-th keyframe, init.keyframe_every apart.
+  const SystemOptions defaults;
+  const int compared = (defaults.init.keyframes - 1) * defaults.init.keyframe_every;
   for (auto _ : state) {
     SystemOptions o;
     o.sequential = true;
     o.init.rival = state.range(0) != 0;
     System system(seq.info.camera, o, testing::ShippedVocabulary());
-    for (int i = 0; i <= 40; ++i) {
+    for (int i = 0; i <= compared; ++i) {
       FrameResult r;
       if (!system.Track(i, seq.frames[i].timestamp, seq.frames[i].image, cv::Mat(), &r).ok())
         std::abort();
-      if (i == 40) at40.push_back(r.ms.total);
+      if (i == compared) at.push_back(r.ms.total);
     }
     system.Finish();
   }
-  state.counters["frame40_ms"] = Median(at40);
+  state.counters["compared_at_frame"] = compared;
+  state.counters["frame_compared_ms"] = Median(at);
 }
 BENCHMARK(BM_RivalComparison)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
