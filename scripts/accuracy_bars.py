@@ -10,7 +10,10 @@ others, also each other variant against it seed by seed (the stability bar of
 accuracy.yaml, banded against Ceres: rmse_mm within 20 % of the default's on every run). Prints markdown
 tables.
 
-  scripts/accuracy_bars.py OUT/results.csv
+  scripts/accuracy_bars.py OUT/results.csv [--before OLD/results.csv]
+
+With --before (the same sweep at an earlier commit), also the `default` rows before and now,
+per level: median and worst, the seeds under the bar, and each seed's rmse_mm.
 """
 import csv
 import os
@@ -21,13 +24,22 @@ import sys
 HALF_TABLE_I = {0: 11.6, 1: 10.7, 2: 8.1, 3: 20.9, 4: 24.1}
 
 
-def main():
-    if len(sys.argv) != 2:
-        sys.exit("usage: accuracy_bars.py RESULTS_CSV")
+def read_rows(path):
     try:
-        rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+        return list(csv.DictReader(open(path, newline="")))
     except OSError as e:
-        sys.exit(f"{sys.argv[1]}: {e.strerror}")
+        sys.exit(f"{path}: {e.strerror}")
+
+
+def main():
+    args = sys.argv[1:]
+    before = None
+    if len(args) == 3 and args[1] == "--before":
+        before = read_rows(args[2])
+        args = args[:1]
+    if len(args) != 1:
+        sys.exit("usage: accuracy_bars.py RESULTS_CSV [--before OLD_RESULTS_CSV]")
+    rows = read_rows(args[0])
     groups, organ = {}, {}
     for r in rows:
         if r.get("scene") == "mandala":
@@ -35,7 +47,7 @@ def main():
         elif r.get("scene") == "organ":
             organ.setdefault((int(r["level"]), r["variant"]), []).append(r)
     if not groups and not organ:
-        sys.exit(f"{sys.argv[1]}: no mandala or organ rows")
+        sys.exit(f"{args[0]}: no mandala or organ rows")
     if organ:
         print_organ(organ)
     if not groups:
@@ -44,7 +56,7 @@ def main():
           "| scale_drift range | seeds in [0.8, 1.25] | worst tracked | error trend, worst "
           "| seeds with trend <= 1.5 |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    cells = os.path.join(os.path.dirname(os.path.abspath(sys.argv[1])), "cells")
+    cells = os.path.join(os.path.dirname(os.path.abspath(args[0])), "cells")
     for (level, variant), rs in sorted(groups.items()):
         ok, e, d, t = ok_values(rs, "scale_drift", "tracked_fraction")
         bar = HALF_TABLE_I.get(level)
@@ -61,6 +73,40 @@ def main():
               f"{max(e):.2f} | {bar} | {under}/{len(ok)} | [{min(d):.3f}, {max(d):.3f}] | "
               f"{in_range}/{len(ok)} | {min(t):.3f} | {trend_worst} | {trend_ok} |")
     print_paired(groups)
+    if before is not None:
+        print_before(before, rows)
+
+
+def default_rmse(rows):
+    """{level: {seed: rmse_mm}} of the mandala `default` rows that ran."""
+    out = {}
+    for r in rows:
+        if (r.get("scene") == "mandala" and r.get("variant") == "default" and
+                r["status"] == "ok" and r.get("rmse_mm")):
+            out.setdefault(int(r["level"]), {})[int(r["seed"])] = float(r["rmse_mm"])
+    return out
+
+
+def print_before(before_rows, rows):
+    old, new = default_rmse(before_rows), default_rmse(rows)
+    print()
+    print("| level | before: median [worst] | now: median [worst] | bar | seeds under it, "
+          "before -> now | better / worse (2 %) | per seed, before > now (mm) |")
+    print("|---|---|---|---|---|---|---|")
+    for level in sorted(set(old) & set(new)):
+        seeds = sorted(set(old[level]) & set(new[level]))
+        if not seeds:
+            continue
+        b = [old[level][s] for s in seeds]
+        n = [new[level][s] for s in seeds]
+        bar = HALF_TABLE_I.get(level, 0)
+        better = sum(y < 0.98 * x for x, y in zip(b, n))
+        worse = sum(y > 1.02 * x for x, y in zip(b, n))
+        per = " ".join(f"{x:.1f}>{y:.1f}" for x, y in zip(b, n))
+        print(f"| {level} | {statistics.median(b):.2f} [{max(b):.2f}] | "
+              f"{statistics.median(n):.2f} [{max(n):.2f}] | {bar} | "
+              f"{sum(x <= bar for x in b)}/{len(b)} -> {sum(x <= bar for x in n)}/{len(n)} | "
+              f"{better} / {worse} | {per} |")
 
 
 def print_paired(groups):
