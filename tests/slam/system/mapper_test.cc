@@ -122,6 +122,56 @@ TEST(Mapper, ASurfaceTiltedAgainstTheMapIsReportedAndRefusedAboveTheLimit) {
   EXPECT_EQ(RunMappingJob(job, o).method, TemplateSource::kNrsfm);
 }
 
+// The gate on later NRSfM templates (MappingOptions::nrsfm_below_map_inliers): when the map
+// explains at least that share of its local map, the job does not try NRSfM and continues the
+// map's own estimate (here 0.3x the true sheet: its points land there, not on NRSfM's surface
+// at the same scale, which would differ by NRSfM's error); below it, or with the gate at 1, or
+// for the first template, NRSfM is tried as before.
+TEST(Mapper, AMapThatExplainsItsPointsIsContinuedNotReplacedByNrsfm) {
+  const BentSheet sheet;
+  auto view = [&](int k, int i) { return sheet.View(k, i); };
+  MappingJob job = MakeJob(200, 0.3, view);
+  // The map's estimate: the true sheet at 0.3x, flattened in depth by 5 % about its centre, so
+  // that continuing it and replacing it by NRSfM's surface end in different places.
+  double zc = 0;
+  for (const auto& p : job.map_in_cam) zc += p.z() / 200.0;
+  for (auto& p : job.map_in_cam) p = Eigen::Vector3d(p.x(), p.y(), zc + 0.95 * (p.z() - zc));
+  MappingOptions o;
+  auto rms_to_map = [&](const MappingResult& r) {
+    double sse = 0;
+    int n = 0;
+    for (size_t i = 0; i < r.ids.size(); ++i) {
+      if (r.embedding[i].face < 0) continue;
+      const Eigen::Vector3d p = PointOnMesh(r.mesh_in_world.F, r.mesh_in_world.V, r.embedding[i]);
+      sse += (p - job.map_in_cam[i]).squaredNorm();
+      ++n;
+    }
+    return n > 0 ? std::sqrt(sse / n) : 1.0;
+  };
+  job.map_inlier_fraction = 0.9;
+  const MappingResult kept = RunMappingJob(job, o);
+  ASSERT_TRUE(kept.ok) << kept.message;
+  EXPECT_EQ(kept.method, TemplateSource::kMapFit) << kept.message;
+  EXPECT_NE(kept.message.find("the map explains 90.0 %"), std::string::npos) << kept.message;
+  EXPECT_EQ(kept.nrsfm_points, 0) << "NRSfM not run";
+  job.map_inlier_fraction = 0.5;
+  const MappingResult replaced = RunMappingJob(job, o);
+  ASSERT_TRUE(replaced.ok) << replaced.message;
+  EXPECT_EQ(replaced.method, TemplateSource::kNrsfm) << replaced.message;
+  // Continued, the template holds the map's points to a fraction of the flattening (0.05 x the
+  // sheet's depth spread); NRSfM's surface does not.
+  std::printf("  RMS to the map's points: continued %.2e m, NRSfM %.2e m\n", rms_to_map(kept),
+              rms_to_map(replaced));
+  EXPECT_LT(rms_to_map(kept), 0.5 * rms_to_map(replaced));
+  job.map_inlier_fraction = 1.0;
+  o.nrsfm_below_map_inliers = 1;  // no gate
+  EXPECT_EQ(RunMappingJob(job, o).method, TemplateSource::kNrsfm);
+  o.nrsfm_below_map_inliers = 0.8;
+  job.initial = true;  // the first template has no map to continue (the NRSfM start)
+  o.initial_plane = false;
+  EXPECT_EQ(RunMappingJob(job, o).method, TemplateSource::kNrsfm);
+}
+
 TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
   Rng rng(4);
   std::vector<Eigen::Vector2d> xy;
