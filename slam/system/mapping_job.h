@@ -12,11 +12,11 @@ namespace sdslam {
 // What the job needs beyond the map.
 struct MappingJobContext {
   Camera camera;
-  int generation = 0;           // the map's number (a re-initialisation starts a new one)
-  double plane_depth = 1;       // the plane start's depth
-  int covisible_keyframes = 4;  // up to twice this many covisible keyframes are offered
-  int covisible_min_gap = 10;   // ... at least this many frames apart
-  int window_keyframes = 0;     // the window adjustment's keyframes (0: none)
+  int generation = 0;              // the map's number (a re-initialisation starts a new one)
+  double plane_depth = 1;          // the plane start's depth
+  int covisible_keyframes = 4;     // up to twice this many covisible keyframes are offered
+  int covisible_min_gap = 10;      // ... at least this many frames apart
+  int window_keyframes = 0;        // the window adjustment's keyframes (0: none)
   double map_inlier_fraction = 0;  // MappingJob::map_inlier_fraction
 };
 

@@ -120,7 +120,7 @@ struct LocalMapOptions {
 
 // The first template (docs/system.md): see MappingOptions::initial_plane.
 struct InitOptions {
-  int keyframes = 5;        // keyframes for the initial NRSfM, >= 3 ...
+  int keyframes = 5;  // keyframes for the initial NRSfM, >= 3 ...
   // ... this many frames apart, >= 1: NRSfM needs the baseline, and the rival (below) is
   // compared at frame (keyframes - 1) x this (20; at 10 apart, frame 40: worse on mandala
   // levels 1-2, docs/system.md)

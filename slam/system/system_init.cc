@@ -198,8 +198,8 @@ void System::Impl::Initialise(int frame, FrameResult* out) {
     if (plane.ok) {
       const double bend = NonPlanarity(map.tmpl().V_rest, map.keyframes()[0].cam_from_world);
       std::string line;
-      const bool plane_kept = PlaneKept(replay, bend, plane.replay, o.init.choose_bend_penalty,
-                                        1.0, init_buffer.frames.size(), &line);
+      const bool plane_kept = PlaneKept(replay, bend, plane.replay, o.init.choose_bend_penalty, 1.0,
+                                        init_buffer.frames.size(), &line);
       stats.mapping_log.push_back(line);
       if (plane_kept) {
         // The plane's map is tracked on: its points' reference triangles as ApplyTemplate
