@@ -271,6 +271,8 @@ void AddFields(OptionTable* t, const std::string& p, RelocalisationOptions* o) {
   t->Int(P(p, "min_pnp_inliers"), &o->min_pnp_inliers, "PnP inliers at least");
   t->Int(P(p, "min_inliers"), &o->min_inliers,
          "inliers of the deformable optimisation that accept a relocalisation");
+  t->Int(P(p, "earlier_maps"), &o->earlier_maps,
+         "maps closed after a loss kept for relocalisation (newest first); 0: dropped");
 }
 
 void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {

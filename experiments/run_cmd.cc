@@ -347,6 +347,7 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
   y.Value("reinitialisations", s.reinitialisations);
   y.Value("relocalisations", s.relocalisations);
   y.Value("relocalisation_attempts", s.relocalisation_attempts);
+  y.Value("relocalisations_in_earlier_maps", s.earlier_map_relocalisations);
   y.Value("relocalisation_ms_mean",
           s.relocalisation_attempts ? s.relocalisation_ms_total / s.relocalisation_attempts : 0.0);
   y.Value("keyframes", s.keyframes);
@@ -469,13 +470,13 @@ int RunCommand(int argc, char** argv) {
   std::printf(
       "run: %d frames, initialised at frame %d (%s), tracked %d of %d after it (%.1f %%), %d "
       "keyframes, %d templates "
-      "(%d nrsfm, %d map-fit), %d relocalised, %d new maps after a loss, %.1f ms per frame "
-      "(median; p95 %.1f)\n",
+      "(%d nrsfm, %d map-fit), %d relocalised (%d in an earlier map), %d new maps after a loss, "
+      "%.1f ms per frame (median; p95 %.1f)\n",
       loop.done, s.initialized_at,
       s.init_method.empty() ? "not initialised" : s.init_method.c_str(), tracked, after_init,
       after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes, s.templates, s.templates_nrsfm,
-      s.templates_map_fit, s.relocalisations, s.reinitialisations, Percentile(loop.ms, 0.5),
-      Percentile(loop.ms, 0.95));
+      s.templates_map_fit, s.relocalisations, s.earlier_map_relocalisations, s.reinitialisations,
+      Percentile(loop.ms, 0.5), Percentile(loop.ms, 0.95));
   if (s.initialized_at < 0)
     std::fprintf(stderr, "run: warning: the system never initialised (last frame: %s)\n",
                  loop.not_initialised_reason.c_str());

@@ -24,7 +24,8 @@ bool RelocalisationOptions::Check(std::string* why) const {
          CheckOption(pnp_threshold_px > 0, "pnp_threshold_px must be > 0", why) &&
          CheckOption(pnp_iterations >= 1, "pnp_iterations must be >= 1", why) &&
          CheckOption(min_pnp_inliers >= 6, "min_pnp_inliers must be >= 6", why) &&
-         CheckOption(min_inliers >= 6, "min_inliers must be >= 6", why);
+         CheckOption(min_inliers >= 6, "min_inliers must be >= 6", why) &&
+         CheckOption(earlier_maps >= 0, "earlier_maps must be >= 0", why);
 }
 
 Relocaliser::Relocaliser(std::shared_ptr<const Vocabulary> vocabulary,

@@ -38,6 +38,11 @@ struct RelocalisationOptions {
   int pnp_iterations = 300;
   int min_pnp_inliers = 12;  // ... at least this many ...
   int min_inliers = 30;      // ... and the deformable optimisation after it keeps this many
+  // Maps closed after a loss (a new map started) are kept, at most this many (the newest), and
+  // a lost frame the current map cannot relocalise is tried against them, newest first; on
+  // success that map goes on and the current one is kept in its place. 0: closed maps are
+  // dropped (the behaviour before).
+  int earlier_maps = 8;
   bool Check(std::string* why) const;
 };
 

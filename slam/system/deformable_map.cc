@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 
 #include "core/status.h"
 
@@ -54,6 +55,7 @@ void DeformableMap::SetTemplate(const TriangleMesh& mesh_in_world) {
   nodes_ = tmpl_.V_rest;
   has_template_ = true;
   TemplateRecord r;
+  r.number = next_number_++;
   r.mesh = mesh_;
   r.tmpl = tmpl_;
   r.nodes = nodes_;
@@ -133,16 +135,31 @@ void DeformableMap::Close() {
   embedding_.Clear();
 }
 
+void DeformableMap::ContinueFrom(const DeformableMap& from) {
+  std::vector<std::pair<std::string, TriangleMesh>> own;
+  AppendTemplates(&own);
+  archived_.clear();
+  for (auto& m : from.Meshes())
+    if (std::none_of(own.begin(), own.end(), [&](const auto& o) { return o.first == m.first; }))
+      archived_.push_back(std::move(m));
+  next_number_ = std::max(next_number_, from.next_number_);
+}
+
 std::vector<std::pair<std::string, TriangleMesh>> DeformableMap::Meshes() const {
   auto out = archived_;
   AppendTemplates(&out);
+  // By number (a resumed earlier map's templates come before the archive's later ones).
+  // (template_NNN_rest, then template_NNN_last)
+  auto number = [](const std::string& name) { return std::atoi(name.c_str() + 9); };
+  std::stable_sort(out.begin(), out.end(),
+                   [&](const auto& a, const auto& b) { return number(a.first) < number(b.first); });
   return out;
 }
 
 void DeformableMap::AppendTemplates(
     std::vector<std::pair<std::string, TriangleMesh>>* meshes) const {
   for (int t = 0; t < num_templates(); ++t) {
-    const int k = static_cast<int>(meshes->size() / 2);
+    const int k = templates_[t].number;
     char name[64];
     std::snprintf(name, sizeof name, "template_%03d_rest", k);
     meshes->emplace_back(name, templates_[t].mesh);

@@ -91,6 +91,7 @@ class Embedding {
 // A template of this map with the points embedded in it when it was last active: what
 // relocalisation retrieves (paper III-C: the candidate keyframe's template).
 struct TemplateRecord {
+  int number = 0;     // over the run, as Meshes() names it (template_NNN_*)
   TriangleMesh mesh;  // rest shape, world frame
   Template tmpl;
   MatrixX3d nodes;  // its last estimate (world frame)
@@ -129,9 +130,7 @@ class DeformableMap {
   int active_template() const { return active_; }
   // The active template's number over the run, as Meshes() names it (template_NNN_*); -1 when
   // there is none.
-  int active_template_number() const {
-    return has_template_ ? static_cast<int>(archived_.size() / 2) + active_ : -1;
-  }
+  int active_template_number() const { return has_template_ ? templates_[active_].number : -1; }
   const TemplateRecord& template_record(int k) const { return templates_[k]; }
   // Whether point `id` is in template k (the active one: embedded now), and its position there
   // (world frame, that template's last estimate).
@@ -158,6 +157,10 @@ class DeformableMap {
   void ClearPoints();
   // Closes this map: archives the template and drops everything.
   void Close();
+  // Takes over `from`'s archive (its Meshes(), but for this map's own templates) and template
+  // numbering: this map goes on as the run's map where `from` stops (an earlier map resumed
+  // after relocalisation, or a new one: DeformableMap{} then equals `from` closed).
+  void ContinueFrom(const DeformableMap& from);
   // Every template archived so far (rest shape, then its last estimate: template_NNN_rest,
   // template_NNN_last) and the active one, for the run folder's map/.
   std::vector<std::pair<std::string, TriangleMesh>> Meshes() const;
@@ -174,6 +177,7 @@ class DeformableMap {
   Embedding embedding_;
   std::vector<TemplateRecord> templates_;  // this map's, in the order made
   int active_ = -1;
+  int next_number_ = 0;  // the next template's number over the run
   std::vector<std::pair<std::string, TriangleMesh>> archived_;  // closed maps' templates
 };
 

@@ -43,14 +43,15 @@ inline double Ms(SystemClock::time_point a, SystemClock::time_point b) {
 
 struct System::Impl {
   Impl(const Camera& c, const SystemOptions& o, std::shared_ptr<const Vocabulary> vocabulary)
-      : cam(c), o(o), mapper(o.mapping, !o.sequential) {
+      : cam(c), o(o), mapper(o.mapping, !o.sequential), vocabulary(std::move(vocabulary)) {
     if (o.relocalisation.enabled)
-      reloc = std::make_unique<Relocaliser>(std::move(vocabulary), o.relocalisation);
+      reloc = std::make_unique<Relocaliser>(this->vocabulary, o.relocalisation);
   }
 
   const Camera cam;
   const SystemOptions o;
   MappingWorker mapper;
+  const std::shared_ptr<const Vocabulary> vocabulary;
   SystemStats stats;
 
   DeformableMap map;
@@ -76,10 +77,36 @@ struct System::Impl {
   int tracked_at_last_kf = 0;
   std::vector<char> support;
 
-  // Loss and re-initialisation: consecutive LOST frames, the map's number, the first point id
-  // of the current map, and where its plane starts (the last tracked pose and depth).
+  // Loss and re-initialisation: consecutive LOST frames, the map's number, and where its plane
+  // starts (the last tracked pose and depth).
   int lost_run = 0, generation = 0;
-  long id_offset = 0;
+  // Point ids over the run: the map's point index i has id global_start + (i - local_start) of
+  // the last segment with local_start <= i (one segment, unless the map was resumed after
+  // others grew: its new points then take ids after theirs); `next_free_id` is past every id
+  // given to a map that is no longer current.
+  struct IdSegment {
+    long local_start = 0, global_start = 0;
+  };
+  std::vector<IdSegment> id_segments{IdSegment{}};
+  long next_free_id = 0;
+  long GlobalId(PointId id) const {
+    const long i = Index(id);
+    for (auto s = id_segments.rbegin(); s != id_segments.rend(); ++s)
+      if (s->local_start <= i) return s->global_start + (i - s->local_start);
+    return i;
+  }
+  long EndId() const {
+    const IdSegment& s = id_segments.back();
+    return s.global_start + (static_cast<long>(map.points().size()) - s.local_start);
+  }
+  // Maps closed after a loss, kept for relocalisation (RelocalisationOptions::earlier_maps),
+  // oldest first: the map, its place database, its ids.
+  struct EarlierMap {
+    DeformableMap map;
+    std::unique_ptr<Relocaliser> reloc;
+    std::vector<IdSegment> id_segments;
+  };
+  std::vector<EarlierMap> earlier_maps;
   Rigid3d init_pose, last_ok_pose;
   double init_depth = 1, last_ok_depth = 1;
   bool last_lost = false;
@@ -207,6 +234,11 @@ struct System::Impl {
   // optimisation on the template that holds most of them from that pose, then step 2 from
   // there and the optimisation again (paper III-C). Returns whether the frame is RELOCALIZED.
   bool Relocalise(FrameResult* out);
+  // Relocalisation's candidates in the current map (map, reloc): true when one was accepted;
+  // otherwise `why` says why the last one failed.
+  bool RelocaliseInMap(const OrbFeatures& f, FrameResult* out, std::string* why);
+  // Exchanges the current map (map, reloc, id segments) with earlier_maps[k].
+  void SwapWithEarlier(size_t k);
 
   // The last tracked pose and the median depth of its points: where a new map would start.
   void NoteTracked(const FrameResult& out);

@@ -101,9 +101,20 @@ StartTrial RunStartTrial(const DeformableMap& snapshot, const MappingJob& job,
 void System::Impl::Reset() {
   initialized = false;
   rival = RivalStart();
-  if (reloc) reloc->Clear();
-  id_offset += static_cast<long>(map.points().size());
-  map.Close();
+  next_free_id = std::max(next_free_id, EndId());
+  const size_t keep = reloc ? static_cast<size_t>(o.relocalisation.earlier_maps) : 0;
+  if (keep > 0 && map.has_template() && reloc->size() > 0) {
+    // Kept for relocalisation, the newest `keep`; the new map continues its archive.
+    earlier_maps.push_back({std::move(map), std::move(reloc), id_segments});
+    if (earlier_maps.size() > keep) earlier_maps.erase(earlier_maps.begin());
+    map = DeformableMap();
+    map.ContinueFrom(earlier_maps.back().map);
+    reloc = std::make_unique<Relocaliser>(vocabulary, o.relocalisation);
+  } else {
+    if (reloc) reloc->Clear();
+    map.Close();
+  }
+  id_segments = {IdSegment{0, next_free_id}};
   support.clear();
   recent_inliers.clear();
   ++generation;

@@ -40,12 +40,10 @@ SftOptions System::Impl::RefineOptions() const {
 // there and the optimisation again (paper III-C). Returns whether the frame is RELOCALIZED.
 bool System::Impl::Relocalise(FrameResult* out) {
   const auto t0 = SystemClock::now();
-  const RelocalisationOptions& ro = o.relocalisation;
   const OrbFeatures f = RelocFeatures();
   reloc_features = f.size();
   ++stats.relocalisation_attempts;
   std::string why = "no candidate keyframe";
-  bool done = false;
   // What the failed tracking left tracked (the next frame's step 1 starts from it), restored
   // when relocalisation fails too.
   std::vector<std::pair<char, Eigen::Vector2d>> left;
@@ -53,6 +51,57 @@ bool System::Impl::Relocalise(FrameResult* out) {
     left.emplace_back(p.tracked, p.uv);
     p.tracked = false;
   }
+  bool done = RelocaliseInMap(f, out, &why);
+  // Then the maps closed after earlier losses, newest first: the view may have come back over
+  // tissue only one of them holds.
+  const long end_current = EndId();
+  for (size_t k = earlier_maps.size(); !done && k-- > 0;) {
+    SwapWithEarlier(k);
+    const long points_before = static_cast<long>(map.points().size());
+    for (MapPoint& p : map.points()) p.tracked = false;
+    std::string why_k = "no candidate keyframe";
+    if (!RelocaliseInMap(f, out, &why_k)) {
+      char head[96];
+      std::snprintf(head, sizeof head,
+                    "; in the map of keyframes at frames %d-%d: ", map.keyframes().front().frame,
+                    map.keyframes().back().frame);
+      why += head + why_k;
+      SwapWithEarlier(k);
+      continue;
+    }
+    // That map goes on; the one that was current is kept in its place, as the newest. Points
+    // the resumed map makes from now on take ids after every id given so far.
+    done = true;
+    next_free_id = std::max(next_free_id, end_current);
+    id_segments.push_back({points_before, next_free_id});
+    map.ContinueFrom(earlier_maps[k].map);
+    std::rotate(earlier_maps.begin() + static_cast<long>(k),
+                earlier_maps.begin() + static_cast<long>(k) + 1, earlier_maps.end());
+    recent_inliers.clear();
+    ++stats.earlier_map_relocalisations;
+    out->reason = "in a map closed after an earlier loss: " + out->reason;
+  }
+  if (!done) {
+    out->reason += "; relocalisation: " + why;
+    for (size_t i = 0; i < left.size(); ++i) {
+      map.points()[i].tracked = left[i].first;
+      map.points()[i].uv = left[i].second;
+    }
+  }
+  out->ms.relocalisation = Ms(t0, SystemClock::now());
+  stats.relocalisation_ms_total += out->ms.relocalisation;
+  return done;
+}
+
+void System::Impl::SwapWithEarlier(size_t k) {
+  EarlierMap& e = earlier_maps[k];
+  std::swap(map, e.map);
+  std::swap(reloc, e.reloc);
+  std::swap(id_segments, e.id_segments);
+}
+
+bool System::Impl::RelocaliseInMap(const OrbFeatures& f, FrameResult* out, std::string* why) {
+  const RelocalisationOptions& ro = o.relocalisation;
   for (const RelocalisationCandidate& c : reloc->Candidates(f)) {
     const KeyFrame& kf = map.keyframes()[c.keyframe];
     char head[96];
@@ -69,7 +118,9 @@ bool System::Impl::Relocalise(FrameResult* out) {
       }
     }
     if (best_votes < ro.min_matches) {
-      why = std::string(head) + ": " + std::to_string(best_votes) + " matches to map points";
+      *why = std::string(head) + ": " + std::to_string(best_votes) +
+             " matches to map points in a template (" + std::to_string(c.matches.size()) +
+             " matched)";
       continue;
     }
     std::vector<Eigen::Vector3d> world;
@@ -85,7 +136,7 @@ bool System::Impl::Relocalise(FrameResult* out) {
     const PnpResult pnp = SolvePnpRansac(world, normalized, ro.pnp_threshold_px / cam.fx,
                                          ro.pnp_iterations, ro.min_pnp_inliers);
     if (!pnp.ok) {
-      why = std::string(head) + ": PnP failed on " + std::to_string(used.size()) + " matches";
+      *why = std::string(head) + ": PnP failed on " + std::to_string(used.size()) + " matches";
       continue;
     }
     const int before = map.active_template();
@@ -105,8 +156,8 @@ bool System::Impl::Relocalise(FrameResult* out) {
         OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, T1, o.sft, &T1, &X1, &inlier);
     if (!s.ok || s.inliers < ro.min_pnp_inliers) {
       map.ActivateTemplate(before);
-      why = std::string(head) + ": the deformable optimisation kept " + std::to_string(s.inliers) +
-            " of " + std::to_string(obs.size()) + " PnP inliers";
+      *why = std::string(head) + ": the deformable optimisation kept " + std::to_string(s.inliers) +
+             " of " + std::to_string(obs.size()) + " PnP inliers";
       continue;
     }
     // Step 2 from there: the template's other points, searched as in a tracked frame.
@@ -136,9 +187,9 @@ bool System::Impl::Relocalise(FrameResult* out) {
     if (!s.ok || s.inliers < ro.min_inliers) {
       for (MapPoint& p : map.points()) p.tracked = false;
       map.ActivateTemplate(before);
-      why = std::string(head) + ": " + std::to_string(s.inliers) + " inliers of " +
-            std::to_string(obs.size()) + " after step 2 (min " + std::to_string(ro.min_inliers) +
-            ")";
+      *why = std::string(head) + ": " + std::to_string(s.inliers) + " inliers of " +
+             std::to_string(obs.size()) + " after step 2 (min " + std::to_string(ro.min_inliers) +
+             ")";
       continue;
     }
     cam_from_world = T2;
@@ -176,19 +227,9 @@ bool System::Impl::Relocalise(FrameResult* out) {
     ++generation;  // mapping started before the loss is for a template no longer active
     ++stats.relocalisations;
     --stats.lost;  // counted by the tracking that failed
-    done = true;
-    break;
+    return true;
   }
-  if (!done) {
-    out->reason += "; relocalisation: " + why;
-    for (size_t i = 0; i < left.size(); ++i) {
-      map.points()[i].tracked = left[i].first;
-      map.points()[i].uv = left[i].second;
-    }
-  }
-  out->ms.relocalisation = Ms(t0, SystemClock::now());
-  stats.relocalisation_ms_total += out->ms.relocalisation;
-  return done;
+  return false;
 }
 
 }  // namespace sdslam

@@ -7,7 +7,7 @@ void System::Impl::EmitPoints(const std::vector<SftObservation>& obs,
                               size_t first_step2) const {
   const Embedding& emb = map.embedding();
   for (size_t i = 0; i < obs.size(); ++i) {
-    const long id = id_offset + Index(emb.id(obs[i].point));
+    const long id = GlobalId(emb.id(obs[i].point));
     out->associations.push_back({id, obs[i].uv, i >= first_step2 ? 2 : 1, inlier[i]});
     if (inlier[i])
       out->points.push_back({id, obs[i].uv, cam_from_world * map.PointInWorld(obs[i].point)});
@@ -17,8 +17,8 @@ void System::Impl::EmitPoints(const std::vector<SftObservation>& obs,
 void System::Impl::EmitRejected(const std::vector<SftObservation>& obs, size_t first_step2,
                                 FrameResult* out) const {
   for (size_t i = 0; i < obs.size(); ++i)
-    out->associations.push_back({id_offset + Index(map.embedding().id(obs[i].point)), obs[i].uv,
-                                 i >= first_step2 ? 2 : 1, false});
+    out->associations.push_back(
+        {GlobalId(map.embedding().id(obs[i].point)), obs[i].uv, i >= first_step2 ? 2 : 1, false});
 }
 
 std::vector<SftObservation> System::Impl::ObservationsOfTracked() const {

@@ -3,6 +3,8 @@
 // runs: cmake --build build --target tsan_check); bad frames are errors, black ones LOST.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "eval/evaluate.h"
 #include "io/sequence.h"
 #include "sim/synthesize.h"
@@ -380,6 +382,92 @@ TEST(System, RelocalisesInTheOldMapAfterTheViewReturnsElsewhere) {
   EXPECT_EQ(without[45].state, TrackingState::kLost) << without[45].reason;
   EXPECT_GE(lost_without, 1);
   EXPECT_EQ(so.relocalisations, 0);
+}
+
+// A map closed after a loss is kept (RelocalisationOptions::earlier_maps): mandala frames 0-39
+// (map 1), then 30 frames of the organ, which map 1 cannot relocalise (after 10 lost frames
+// a new map starts on it: map 2), then the mandala again from frame 12. The first mandala
+// frame back is RELOCALIZED in map 1 (its point ids, not map 2's), tracking goes on there,
+// points made since take ids after map 2's, and the run's meshes hold each template once.
+// With earlier_maps 0 (closed maps dropped) that frame is LOST and a third map starts.
+TEST(System, RelocalisesInAMapClosedAfterAnEarlierLoss) {
+  const MemorySequence& mandala = Small();
+  const MemorySequence& organ = *StartScene("organ");
+  ASSERT_EQ(organ.info.camera.fx, mandala.info.camera.fx);
+  struct Fed {
+    const MemorySequence* seq;
+    int frame;
+  };
+  std::vector<Fed> order;
+  for (int i = 0; i < 40; ++i) order.push_back({&mandala, i});
+  for (int i = 0; i < 30; ++i) order.push_back({&organ, 20 + i});
+  for (int i = 12; i < 40; ++i) order.push_back({&mandala, i});
+  const size_t back = 70;
+  auto run = [&](int earlier_maps, std::vector<FrameResult>* frames, SystemStats* stats,
+                 std::vector<std::pair<std::string, TriangleMesh>>* meshes) {
+    SystemOptions o;
+    o.sequential = true;
+    o.relocalisation.earlier_maps = earlier_maps;
+    System system(mandala.info.camera, o, testing::ShippedVocabulary());
+    for (size_t k = 0; k < order.size(); ++k) {
+      FrameResult r;
+      ASSERT_TRUE(system
+                      .Track(static_cast<int>(k), k / 30.0,
+                             order[k].seq->frames[order[k].frame].image, cv::Mat(), &r)
+                      .ok());
+      frames->push_back(r);
+    }
+    system.Finish();
+    *stats = system.stats();
+    *meshes = system.MapMeshes();
+  };
+  std::vector<FrameResult> with, without;
+  SystemStats sw, so;
+  std::vector<std::pair<std::string, TriangleMesh>> mw, mo;
+  run(8, &with, &sw, &mw);
+  run(0, &without, &so, &mo);
+  long max_map1 = -1, max_map2 = -1;
+  for (size_t k = 0; k < back; ++k)
+    for (const PointEstimate& p : with[k].points)
+      (k < 40 ? max_map1 : max_map2) = std::max(k < 40 ? max_map1 : max_map2, p.point_id);
+  ASSERT_EQ(sw.reinitialisations, 1) << "map 2 started on the organ";
+  ASSERT_GT(max_map2, max_map1) << "map 2 tracked the organ with its own ids";
+  std::printf("  frame %zu: %s\n", back, with[back].reason.c_str());
+  EXPECT_EQ(with[back].state, TrackingState::kRelocalized) << with[back].reason;
+  EXPECT_NE(with[back].reason.find("closed after an earlier loss"), std::string::npos);
+  int old = 0;
+  for (const PointEstimate& p : with[back].points) old += p.point_id <= max_map1;
+  EXPECT_GT(old, 0.9 * with[back].points.size()) << "map 1's points";
+  EXPECT_EQ(sw.earlier_map_relocalisations, 1);
+  EXPECT_EQ(sw.reinitialisations, 1) << "no third map";
+  int tracked = 0;
+  for (size_t k = back; k < order.size(); ++k) {
+    tracked += with[k].has_pose;
+    for (const PointEstimate& p : with[k].points)
+      EXPECT_TRUE(p.point_id <= max_map1 || p.point_id > max_map2)
+          << "frame " << k << ": id " << p.point_id << " is one of map 2's";
+  }
+  EXPECT_GE(tracked, 0.9 * (order.size() - back));
+  // Each template once, numbered 0..N-1 (rest and last estimate); every frame's among them.
+  std::set<std::string> names;
+  for (const auto& [name, mesh] : mw) EXPECT_TRUE(names.insert(name).second) << name;
+  ASSERT_EQ(names.size() % 2, 0u);
+  for (size_t t = 0; t < names.size() / 2; ++t) {
+    char rest[64], last[64];
+    std::snprintf(rest, sizeof rest, "template_%03zu_rest", t);
+    std::snprintf(last, sizeof last, "template_%03zu_last", t);
+    EXPECT_TRUE(names.count(rest) && names.count(last)) << rest;
+  }
+  for (const FrameResult& r : with)
+    if (r.template_number >= 0) {
+      char name[64];
+      std::snprintf(name, sizeof name, "template_%03d_rest", r.template_number);
+      EXPECT_TRUE(names.count(name)) << "frame " << r.frame << ": " << name;
+    }
+  // Closed maps dropped: that frame is lost, and a third map starts.
+  EXPECT_EQ(without[back].state, TrackingState::kLost) << without[back].reason;
+  EXPECT_EQ(so.earlier_map_relocalisations, 0);
+  EXPECT_EQ(so.reinitialisations, 2);
 }
 
 TEST(System, BlackFramesAreLostAndBadFramesAreErrors) {
