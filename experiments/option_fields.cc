@@ -285,6 +285,12 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
           "step 1 warps the patch by the last estimate's homography (eq. 3)");
   t->Int(P(p, "step1.homography_levels"), &o->step1.homography_levels,
          "levels of that warped step");
+  t->Double(P(p, "step1.rescue_below"), &o->step1.rescue_below,
+            "sd: below this share of inliers, PnP RANSAC on the last estimate restarts the "
+            "optimisation; 0: off");
+  t->Double(P(p, "step1.rescue_px"), &o->step1.rescue_px, "that PnP's inlier threshold, pixels");
+  t->Int(P(p, "step1.rescue_min_observations"), &o->step1.rescue_min_observations,
+         "no rescue with fewer step-1 observations");
   AddFields(t, P(p, "step2.tracker"), &o->step2.tracker);
   t->Double(P(p, "step2.max_px"), &o->step2.max_px,
             "a re-found point further than this from its projection is dropped, pixels");

@@ -10,6 +10,10 @@ bool FrameToFrameOptions::Check(std::string* why) const {
              tracker.model == TrackerModel::kGainBias || tracker.model == TrackerModel::kBasic,
              "tracker.model must be gain-bias or basic", why) &&
          CheckOption(homography_levels >= 1, "homography_levels must be >= 1", why) &&
+         CheckOption(rescue_below >= 0 && rescue_below <= 1, "rescue_below must be in [0, 1]",
+                     why) &&
+         CheckOption(rescue_px > 0, "rescue_px must be > 0", why) &&
+         CheckOption(rescue_min_observations >= 6, "rescue_min_observations must be >= 6", why) &&
          CheckNested(tracker, "tracker", why);
 }
 

@@ -90,6 +90,15 @@ struct FrameToFrameOptions {
   bool homography = true;
   int homography_levels =
       3;  // pyramid levels of that warped step, >= 1 (the warp predicts the shape)
+  // The rigid rescue (mode sd): when the optimisation from the last pose keeps less than
+  // `rescue_below` of step 1's observations (or fails), the camera pose is found by PnP with
+  // RANSAC on the observed points' positions in the last estimate (rescue_px, OpenCV's
+  // solvePnPRansac) and the optimisation runs again from it; the solution with more inliers is
+  // kept. A camera that moved far between two frames otherwise leaves the optimisation in a
+  // wrong minimum with most of its correct tracks rejected (docs/system.md). 0: off.
+  double rescue_below = 0.5;
+  double rescue_px = 4;
+  int rescue_min_observations = 20;  // fewer step-1 observations: no rescue
   bool Check(std::string* why) const;
 };
 

@@ -222,6 +222,11 @@ struct System::Impl {
   // optimisation from step 1's solution), then the new estimate, or LOST.
   void TrackingFrame(FrameResult* out);
 
+  // Step 1's rigid rescue (FrameToFrameOptions::rescue_below): true when it replaced the
+  // optimisation's solution (T1, X1, inlier), which kept `inliers` of `obs`.
+  bool RigidRescue(const std::vector<SftObservation>& obs, int inliers, Rigid3d* T1, MatrixX3d* X1,
+                   std::vector<bool>* inlier, FrameResult* out);
+
   // A frame with a new estimate (pose and nodes set): its inliers become the tracked points,
   // the local-map fractions, the support of new points, the output points.
   void AcceptObservations(const std::vector<SftObservation>& obs, const std::vector<bool>& inlier,

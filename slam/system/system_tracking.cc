@@ -103,6 +103,44 @@ LocalMapSearch System::Impl::Step2Association(const Rigid3d& T1, const MatrixX3d
                         ssim1.enabled ? std::optional<double>(ssim1.threshold) : std::nullopt);
 }
 
+// The rigid rescue of step 1 (FrameToFrameOptions::rescue_below): PnP with RANSAC on the
+// observed points' positions in the last estimate, then the optimisation again from that pose;
+// kept (true, T1, X1, inlier replaced) when it has more inliers than the first (`inliers`).
+bool System::Impl::RigidRescue(const std::vector<SftObservation>& obs, int inliers, Rigid3d* T1,
+                               MatrixX3d* X1, std::vector<bool>* inlier, FrameResult* out) {
+  const FrameToFrameOptions& r = o.step1;
+  const int n = static_cast<int>(obs.size());
+  if (!(r.rescue_below > 0) || n < r.rescue_min_observations || inliers >= r.rescue_below * n)
+    return false;
+  std::vector<Eigen::Vector3d> world;
+  std::vector<Eigen::Vector2d> normalized;
+  for (const SftObservation& ob : obs) {
+    world.push_back(map.PointInWorld(ob.point));
+    normalized.push_back(cam.PixelToNormalized(ob.uv));
+  }
+  const int min_pnp = std::max(o.loss.min_inliers, inliers + 1);
+  const PnpResult pnp = SolvePnpRansac(world, normalized, r.rescue_px / cam.fx,
+                                       o.relocalisation.pnp_iterations, min_pnp);
+  ++stats.rescues_tried;
+  if (!pnp.ok) return false;
+  Rigid3d T = pnp.cam_from_world;
+  MatrixX3d X = map.nodes();
+  std::vector<bool> in;
+  const SftSummary s =
+      OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, T, o.sft, &T, &X, &in);
+  if (!s.ok || s.inliers <= inliers || s.inliers < o.loss.min_inliers) return false;
+  char line[160];
+  std::snprintf(line, sizeof line,
+                "step 1 rescued by PnP: %d of %d inliers (%zu PnP inliers; %d from the last pose)",
+                s.inliers, n, pnp.inliers.size(), inliers);
+  out->reason = line;
+  *T1 = T;
+  *X1 = std::move(X);
+  *inlier = std::move(in);
+  ++stats.rescues;
+  return true;
+}
+
 // A tracked frame: step 1 (frame-to-frame LK, optimisation), step 2 (local-map search,
 // optimisation from step 1's solution), then the new estimate, or LOST.
 void System::Impl::TrackingFrame(FrameResult* out) {
@@ -125,6 +163,7 @@ void System::Impl::TrackingFrame(FrameResult* out) {
     const SftSummary s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, previous,
                                        o.sft, &T1, &X1, &inlier);
     ok1 = s.ok && s.inliers >= min_inliers;
+    if (!defslam()) ok1 = RigidRescue(obs, s.ok ? s.inliers : 0, &T1, &X1, &inlier, out) || ok1;
     if (ok1) {
       std::vector<SftObservation> kept, rejected;
       for (size_t i = 0; i < obs.size(); ++i)

@@ -308,7 +308,7 @@ double FrameErrorMm(const FrameResult& r, const FrameSample& source, const Camer
 // first frame back is RELOCALIZED by place recognition, in the old map (no new map, the same
 // point ids) and with the error of the first pass; without relocalisation it is LOST.
 TEST(System, RelocalisesInTheOldMapAfterTheViewReturnsElsewhere) {
-  const MemorySequence& seq = Small();
+  const MemorySequence& seq = Deforming();
   std::vector<int> order;  // the source frame of each frame fed; -1 black
   for (int i = 0; i < 40; ++i) order.push_back(i);
   for (int i = 0; i < 5; ++i) order.push_back(-1);
@@ -382,6 +382,73 @@ TEST(System, RelocalisesInTheOldMapAfterTheViewReturnsElsewhere) {
   EXPECT_EQ(without[45].state, TrackingState::kLost) << without[45].reason;
   EXPECT_GE(lost_without, 1);
   EXPECT_EQ(so.relocalisations, 0);
+}
+
+// The first `keep` frames of a sequence; the rendering stops there (Add's error).
+struct FirstFrames : MemorySequence {
+  explicit FirstFrames(size_t keep) : keep(keep) {}
+  Status Add(FrameSample frame) override {
+    if (frames.size() >= keep) return Status::Error("enough frames");
+    return MemorySequence::Add(std::move(frame));
+  }
+  size_t keep;
+};
+
+// Step 1's rigid rescue (FrameToFrameOptions::rescue_below) on the exploration scene (seed 3,
+// 640x480, frames 0-49 of its 300): from frame 30 on the camera sweeps about 25 px a frame
+// onto new tissue and LK keeps about two thirds of its tracks right (measured against the
+// ground truth), but the optimisation from the last pose keeps only a few of them: without
+// the rescue frames 37-42 are LOST; with it, PnP with RANSAC on the last estimate finds the
+// pose and every frame up to 43 is tracked with the error of the frames before.
+TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
+  FirstFrames seq(50);
+  SceneOptions so;
+  so.scene = "exploration";
+  so.seed = 3;
+  so.frames = 300;
+  so.width = 640;
+  so.height = 480;
+  EXPECT_FALSE(SynthesizeSequence(so, &seq, nullptr, nullptr).ok());  // stopped at frame 50
+  ASSERT_EQ(seq.frames.size(), 50u);
+  auto run = [&](double rescue_below, SystemStats* stats) {
+    SystemOptions o;
+    o.sequential = true;
+    o.step1.rescue_below = rescue_below;
+    System system(seq.info.camera, o, testing::ShippedVocabulary());
+    std::vector<FrameResult> frames;
+    for (const FrameSample& f : seq.frames) {
+      FrameResult r;
+      EXPECT_TRUE(system.Track(f.index, f.timestamp, f.image, cv::Mat(), &r).ok());
+      frames.push_back(r);
+    }
+    *stats = system.stats();
+    return frames;
+  };
+  SystemStats sw, so0;
+  const std::vector<FrameResult> with = run(0.5, &sw), without = run(0, &so0);
+  auto error = [&](const FrameResult& r) {
+    return FrameErrorMm(r, seq.frames[r.frame], seq.info.camera);
+  };
+  double before = 0;
+  for (int k = 20; k < 30; ++k) {
+    ASSERT_EQ(with[k].state, TrackingState::kOk) << k;
+    before += error(with[k]) / 10;
+  }
+  int lost_without = 0;
+  for (int k = 37; k <= 42; ++k) lost_without += without[k].state == TrackingState::kLost;
+  double after = 0;
+  for (int k = 37; k <= 43; ++k) {
+    EXPECT_EQ(with[k].state, TrackingState::kOk) << k << ": " << with[k].reason;
+    after += error(with[k]) / 7;
+  }
+  std::printf(
+      "  rescues %d of %d tried; error %.2f mm over frames 20-29, %.2f over 37-43; "
+      "without: %d of frames 37-42 lost\n",
+      sw.rescues, sw.rescues_tried, before, after, lost_without);
+  EXPECT_GE(sw.rescues, 4);
+  EXPECT_LT(after, 1.5 * before);
+  EXPECT_GE(lost_without, 4);
+  EXPECT_EQ(so0.rescues_tried, 0);
 }
 
 // A map closed after a loss is kept (RelocalisationOptions::earlier_maps): mandala frames 0-39
