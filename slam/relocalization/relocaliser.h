@@ -41,7 +41,7 @@ struct RelocalisationOptions {
   // Maps closed after a loss (a new map started) are kept, at most this many (the newest), and
   // a lost frame the current map cannot relocalise is tried against them, newest first; on
   // success that map goes on and the current one is kept in its place. 0: closed maps are
-  // dropped (the behaviour before).
+  // dropped (the behaviour before, and always in the DefSLAM mode: the original keeps one map).
   int earlier_maps = 8;
   bool Check(std::string* why) const;
 };

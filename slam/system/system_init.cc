@@ -102,7 +102,8 @@ void System::Impl::Reset() {
   initialized = false;
   rival = RivalStart();
   next_free_id = std::max(next_free_id, EndId());
-  const size_t keep = reloc ? static_cast<size_t>(o.relocalisation.earlier_maps) : 0;
+  // SD mode only: the baseline keeps the original's single map.
+  const size_t keep = reloc && !defslam() ? static_cast<size_t>(o.relocalisation.earlier_maps) : 0;
   if (keep > 0 && map.has_template() && reloc->size() > 0) {
     // Kept for relocalisation, the newest `keep`; the new map continues its archive.
     earlier_maps.push_back({std::move(map), std::move(reloc), id_segments});
