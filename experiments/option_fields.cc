@@ -287,7 +287,7 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
          "levels of that warped step");
   t->Double(P(p, "step1.rescue_below"), &o->step1.rescue_below,
             "sd: below this share of inliers, PnP RANSAC on the last estimate restarts the "
-            "optimisation; 0: off");
+            "optimisation (0.5 measured); 0: off (default)");
   t->Double(P(p, "step1.rescue_px"), &o->step1.rescue_px, "that PnP's inlier threshold, pixels");
   t->Int(P(p, "step1.rescue_min_observations"), &o->step1.rescue_min_observations,
          "no rescue with fewer step-1 observations");

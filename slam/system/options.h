@@ -95,8 +95,10 @@ struct FrameToFrameOptions {
   // RANSAC on the observed points' positions in the last estimate (rescue_px, OpenCV's
   // solvePnPRansac) and the optimisation runs again from it; the solution with more inliers is
   // kept. A camera that moved far between two frames otherwise leaves the optimisation in a
-  // wrong minimum with most of its correct tracks rejected (docs/system.md). 0: off.
-  double rescue_below = 0.5;
+  // wrong minimum with most of its correct tracks rejected. 0: off, the default: on the
+  // exploration scene it halves rmse_mm but lets the scale drift and fewer frames are tracked
+  // after the view returns (docs/system.md); 0.5 is the setting measured there.
+  double rescue_below = 0;
   double rescue_px = 4;
   int rescue_min_observations = 20;  // fewer step-1 observations: no rescue
   bool Check(std::string* why) const;
