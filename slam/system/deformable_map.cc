@@ -148,8 +148,8 @@ void DeformableMap::ContinueFrom(const DeformableMap& from) {
 std::vector<std::pair<std::string, TriangleMesh>> DeformableMap::Meshes() const {
   auto out = archived_;
   AppendTemplates(&out);
-  // By number (a resumed earlier map's templates come before the archive's later ones).
-  // (template_NNN_rest, then template_NNN_last)
+  // By number, rest before last within one (stable): a resumed earlier map's templates come
+  // before the archive's later ones. Names are template_NNN_{rest,last}.
   auto number = [](const std::string& name) { return std::atoi(name.c_str() + 9); };
   std::stable_sort(out.begin(), out.end(),
                    [&](const auto& a, const auto& b) { return number(a.first) < number(b.first); });

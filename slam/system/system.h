@@ -92,12 +92,11 @@ struct SystemStats {
   int mapping_failed = 0, mapping_skipped_busy = 0;
   int window_adjustments = 0;  // window adjustments applied (MappingOptions::window)
   int initialized_at = -1;
-  int reinitialisations = 0;        // maps started after a loss (reinit_after_lost)
-  int relocalisations = 0;          // RELOCALIZED frames
-  int relocalisation_attempts = 0;  // LOST frames relocalisation was tried on
-  int earlier_map_relocalisations = 0;
-  int rescues = 0, rescues_tried = 0;  // step 1's rigid rescue: kept, and tried  // ... of them,
-                                       // into a map closed after an earlier loss
+  int reinitialisations = 0;            // maps started after a loss (reinit_after_lost)
+  int relocalisations = 0;              // RELOCALIZED frames
+  int relocalisation_attempts = 0;      // LOST frames relocalisation was tried on
+  int earlier_map_relocalisations = 0;  // ... of them, into a map closed after an earlier loss
+  int rescues = 0, rescues_tried = 0;   // step 1's rigid rescue: kept, and tried
   double relocalisation_ms_total = 0;
   std::string init_method;
   double mapping_ms_total = 0, mapping_ms_max = 0;
