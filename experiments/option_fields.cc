@@ -246,6 +246,8 @@ void AddFields(OptionTable* t, const std::string& p, DefslamOptions* o) {
   t->Double(P(p, "local_window_px"), &o->local_window_px, "step 2: the local map's window");
   AddFields(t, P(p, "local_match"), &o->local_match);
   t->Int(P(p, "max_descriptors"), &o->max_descriptors, "keyframe descriptors kept per point");
+  t->Int(P(p, "reinit_after"), &o->reinit_after,
+         "after N consecutive LOST frames start a new map (the baseline's loss.reinit_after)");
   AddFields(t, P(p, "keyframes"), &o->keyframes);
 }
 
@@ -287,7 +289,7 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
          "levels of that warped step");
   t->Double(P(p, "step1.rescue_below"), &o->step1.rescue_below,
             "sd: below this share of inliers, PnP RANSAC on the last estimate restarts the "
-            "optimisation (0.5 measured); 0: off (default)");
+            "optimisation; 0: off");
   t->Double(P(p, "step1.rescue_px"), &o->step1.rescue_px, "that PnP's inlier threshold, pixels");
   t->Int(P(p, "step1.rescue_min_observations"), &o->step1.rescue_min_observations,
          "no rescue with fewer step-1 observations");
@@ -332,7 +334,7 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
   t->Double(P(p, "loss.min_frame_ncc"), &o->loss.min_frame_ncc,
             "a frame correlating less with the previous one is an abrupt change: LOST");
   t->Int(P(p, "loss.reinit_after"), &o->loss.reinit_after,
-         "after N consecutive LOST frames start a new map; 0: stay LOST");
+         "sd: after N consecutive LOST frames start a new map; 0: stay LOST");
   t->Int(P(p, "loss.reinit_min_features"), &o->loss.reinit_min_features,
          "with relocalisation, only LOST frames with this many ORB features count toward it");
   AddFields(t, P(p, "relocalisation"), &o->relocalisation);

@@ -183,7 +183,7 @@ void WriteOptionsSummary(const SystemOptions& o, YamlWriter* y) {
   y->Value("join_support_rings", o.join.support_rings);
   y->Value("join_widen_below", o.join.widen_below);
   y->Value("map_fit_on_mesh", o.mapping.map_fit_on_mesh);
-  y->Value("reinit_after_lost", o.loss.reinit_after);
+  y->Value("reinit_after_lost", o.reinit_after());
   y->Value("map_fit_reach_px", o.mapping.map_fit_reach_px);
   y->Value("plane_margin", o.mapping.initial_plane_margin);
   y->Value("max_templates", o.keyframes.max_templates);

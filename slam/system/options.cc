@@ -68,6 +68,7 @@ bool DefslamOptions::Check(std::string* why) const {
          CheckOption(widen_below >= 0, "widen_below must be >= 0", why) &&
          CheckOption(local_window_px > 0, "local_window_px must be > 0", why) &&
          CheckOption(max_descriptors >= 1, "max_descriptors must be >= 1", why) &&
+         CheckOption(reinit_after >= 0, "reinit_after must be >= 0", why) &&
          CheckNested(keyframes, "keyframes", why);
 }
 

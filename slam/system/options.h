@@ -95,10 +95,10 @@ struct FrameToFrameOptions {
   // RANSAC on the observed points' positions in the last estimate (rescue_px, OpenCV's
   // solvePnPRansac) and the optimisation runs again from it; the solution with more inliers is
   // kept. A camera that moved far between two frames otherwise leaves the optimisation in a
-  // wrong minimum with most of its correct tracks rejected. 0: off, the default: on the
-  // exploration scene it halves rmse_mm but lets the scale drift and fewer frames are tracked
-  // after the view returns (docs/system.md); 0.5 is the setting measured there.
-  double rescue_below = 0;
+  // wrong minimum with most of its correct tracks rejected. 0: off. With a new map after 5
+  // lost frames (LossOptions::reinit_after) it meets the relocalisation bounds on every
+  // exploration run, at some scale drift (docs/system.md).
+  double rescue_below = 0.5;
   double rescue_px = 4;
   int rescue_min_observations = 20;  // fewer step-1 observations: no rescue
   bool Check(std::string* why) const;
@@ -181,8 +181,9 @@ struct LossOptions {
   // from the current frame (a plane at the lost map's depth, in its frame); 0: stay LOST.
   // With relocalisation, only frames it failed on count, and only those with at least
   // `reinit_min_features` ORB features (a covered lens has nothing to start a map from, and
-  // waiting keeps the old map for when the view comes back).
-  int reinit_after = 10;
+  // waiting keeps the old map for when the view comes back). Mode sd; the DefSLAM baseline
+  // uses DefslamOptions::reinit_after.
+  int reinit_after = 5;
   int reinit_min_features = 100;
   bool Check(std::string* why) const;
 };
@@ -226,6 +227,9 @@ struct DefslamOptions {
     k.template_every = 10;
     return k;
   }();
+  // The baseline's LossOptions::reinit_after (kept at 10, the value its tables were measured
+  // with; DefSLAM's code resets on the first lost frame).
+  int reinit_after = 10;
   bool Check(std::string* why) const;
 };
 
@@ -251,6 +255,10 @@ struct SystemOptions {
   // The keyframe rule of the mode.
   const KeyframeOptions& keyframe_rule() const {
     return mode == TrackingMode::kDefslam ? defslam.keyframes : keyframes;
+  }
+  // Lost frames before a new map, by mode (LossOptions::reinit_after, DefslamOptions).
+  int reinit_after() const {
+    return mode == TrackingMode::kDefslam ? defslam.reinit_after : loss.reinit_after;
   }
 };
 

@@ -327,7 +327,7 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
   out->timestamp = timestamp;
   // A map lost for `reinit_after` frames is closed; this frame starts a new one.
   const bool reset =
-      m.initialized && m.o.loss.reinit_after > 0 && m.lost_run >= m.o.loss.reinit_after;
+      m.initialized && m.o.reinit_after() > 0 && m.lost_run >= m.o.reinit_after();
   if (reset) m.Reset();
   if (m.initialized) m.TakeMapping(out);
   m.PrepareImages(image, mask);
@@ -353,7 +353,7 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
   }
   if (reset)
     out->reason =
-        "new map after " + std::to_string(m.o.loss.reinit_after) + " lost frames; " + out->reason;
+        "new map after " + std::to_string(m.o.reinit_after()) + " lost frames; " + out->reason;
   if (out->has_pose) {
     out->world_from_cam = m.cam_from_world.Inverse();
     if (m.map.has_template()) {

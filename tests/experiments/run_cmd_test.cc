@@ -303,7 +303,8 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
   // (--reinit-after 10) and the rest wait, NOT_INITIALIZED, for an image a new map can start
   // from; the return is tracked by a new map.
   r = RunSdslam("run --sequence " + path("expl") +
-                " --sequential --quiet --no-relocalisation --out " + path("expl_run"));
+                " --sequential --quiet --no-relocalisation --reinit-after 10 --out " +
+                path("expl_run"));
   ASSERT_EQ(r.code, 0) << r.output;
   std::istringstream frames(ReadAll(path("expl_run/frames.csv")));
   std::string line;

@@ -306,7 +306,7 @@ double FrameErrorMm(const FrameResult& r, const FrameSample& source, const Camer
 // Relocalisation (paper III-C): frames 0-39, a covered lens for 5 frames, then the camera is
 // back where it was at frame 12 (frames 12-39 again), away from the last tracked view. The
 // first frame back is RELOCALIZED by place recognition, in the old map (no new map, the same
-// point ids) and with the error of the first pass; without relocalisation it is LOST.
+// point ids) and with the error of the first pass; without relocalisation a new map starts.
 TEST(System, RelocalisesInTheOldMapAfterTheViewReturnsElsewhere) {
   const MemorySequence& seq = Deforming();
   std::vector<int> order;  // the source frame of each frame fed; -1 black
@@ -371,16 +371,14 @@ TEST(System, RelocalisesInTheOldMapAfterTheViewReturnsElsewhere) {
   std::printf("  error: %.2f mm in the first pass over frames 12-39, %.2f mm after relocalising\n",
               err_before, err_after);
   EXPECT_LT(err_after, 1.5 * err_before + 2);
-  // Without it: no RELOCALIZED frame, and the return is lost for a while.
-  int lost_without = 0;
-  for (size_t k = 45; k < order.size(); ++k) {
+  // Without it: no RELOCALIZED frame, and the old map is gone: the five covered frames close
+  // it (loss.reinit_after 5) and the first frame back starts a new one.
+  for (size_t k = 45; k < order.size(); ++k)
     EXPECT_NE(without[k].state, TrackingState::kRelocalized);
-    lost_without += without[k].state == TrackingState::kLost;
-  }
-  // (The view at frame 12 still overlaps frame 39's, so the local-map search from the last
-  // pose brings the second frame back; the first is lost.)
-  EXPECT_EQ(without[45].state, TrackingState::kLost) << without[45].reason;
-  EXPECT_GE(lost_without, 1);
+  EXPECT_EQ(so.reinitialisations, 1);
+  EXPECT_NE(without[45].reason.find("new map after 5 lost frames"), std::string::npos)
+      << without[45].reason;
+  for (const PointEstimate& p : without[45].points) EXPECT_GT(p.point_id, max_id_before);
   EXPECT_EQ(so.relocalisations, 0);
 }
 
