@@ -326,8 +326,7 @@ Status System::Track(int index, double timestamp, const cv::Mat& image, const cv
   out->frame = index;
   out->timestamp = timestamp;
   // A map lost for `reinit_after` frames is closed; this frame starts a new one.
-  const bool reset =
-      m.initialized && m.o.reinit_after() > 0 && m.lost_run >= m.o.reinit_after();
+  const bool reset = m.initialized && m.o.reinit_after() > 0 && m.lost_run >= m.o.reinit_after();
   if (reset) m.Reset();
   if (m.initialized) m.TakeMapping(out);
   m.PrepareImages(image, mask);
