@@ -39,6 +39,9 @@ int SftCommand(int argc, char** argv) {
   t.Bool("oracle_start", &o.oracle_start,
          "diagnostic: start every frame at the true pose and the template's best nodes for the "
          "true points (not tracking; shows where the energy's minimum lies)");
+  t.Double("predict_nodes", &o.predict_nodes,
+           "start each frame's nodes at the previous ones plus this fraction of their last "
+           "frame-to-frame motion (0: the previous nodes)");
   AddFields(&t, "sft", &o.sft);
   AddFields(&t, "tracker", &o.tracker);
   cl.Flag("sequence", "sequence");
@@ -51,6 +54,7 @@ int SftCommand(int argc, char** argv) {
   cl.Flag("frames", "frames");
   cl.Flag("points", "points");
   cl.Switch("oracle-start", {{"oracle_start", "true"}}, t.Find("oracle_start")->help);
+  cl.Flag("predict-nodes", "predict_nodes");
   cl.Flag("restart-blend", "sft.restart_blend",
           "also solve each frame from the previous nodes moved this fraction back to rest; keep "
           "the better by consensus (0 = one start)");
@@ -112,6 +116,7 @@ int SftCommand(int argc, char** argv) {
   y.Value("outliers", o.outliers);
   y.Value("seed", static_cast<long>(o.seed));
   y.Value("oracle_start", o.oracle_start);
+  y.Value("predict_nodes", o.predict_nodes);
   y.BeginMap("optimiser");
   y.Value("reprojection_weight", o.sft.reprojection_weight);
   y.Value("huber_px", o.sft.huber_px);

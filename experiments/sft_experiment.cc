@@ -30,6 +30,7 @@ bool SftExperimentOptions::Check(std::string* why) const {
   if (!(outliers >= 0) || outliers > 0.9) return fail("outlier fraction out of range 0..0.9");
   if (max_points < 0 || (max_points > 0 && max_points < 10))
     return fail("max points must be 0 (all) or >= 10");
+  if (!(predict_nodes >= 0 && predict_nodes <= 1)) return fail("predict_nodes must be in [0, 1]");
   return CheckNested(sft, "sft", why) && CheckNested(tracker, "tracker", why);
 }
 
@@ -158,6 +159,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
   Rng rng(o.seed * 7919 + 13);
   Rigid3d T = world_from_cam0.Inverse();
   MatrixX3d X = tmpl.V_rest;
+  MatrixX3d X_before = X;  // the nodes one tracked frame earlier (predict_nodes)
   RunData& run = r->run;
   run = RunData();
   double ms_sum = 0, inlier_sum = 0;
@@ -199,7 +201,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
       row.n_inliers = row.n_tracked;
     } else {
       Rigid3d estimate = T;
-      MatrixX3d Xe = X;
+      MatrixX3d Xe = X + o.predict_nodes * (X - X_before);
       Rigid3d previous = T;
       if (o.oracle_start && floor[f].ok) {
         // Not tracking: every frame starts at the truth (the best nodes, the true pose, the
@@ -217,6 +219,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
       if (s.ok) {
         r->restarted_frames += s.restarted;
         T = estimate;
+        X_before = X;
         X = Xe;
         row.state = TrackingState::kOk;
         row.n_inliers = s.inliers;

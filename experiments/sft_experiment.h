@@ -33,6 +33,9 @@ struct SftExperimentOptions {
   // best nodes for the true points), with the true previous pose for the motion prior; what
   // the run then reports is how far the energy's own minimum lies from the truth.
   bool oracle_start = false;
+  // Each frame's nodes start at the previous frame's plus this fraction of their motion over
+  // the last frame (a constant-velocity prediction of the deformation; 0: the previous nodes).
+  double predict_nodes = 0;
   SftOptions sft;
   TrackerOptions tracker;  // lk: the tracker (gain-bias by default)
   bool Check(std::string* why) const;

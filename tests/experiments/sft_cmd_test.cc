@@ -50,6 +50,9 @@ TEST(SftCommand, BadOptionsFailClearly) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("'wobbly' is not one of length|vector|none"), std::string::npos)
       << r.output;
+  r = RunSdslam("sft --sequence x --out y --predict-nodes 1.5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("predict_nodes must be in [0, 1]"), std::string::npos) << r.output;
   r = RunSdslam("sft --sequence x --out y --thresholds 5,a");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--thresholds"), std::string::npos) << r.output;
