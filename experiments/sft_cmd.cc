@@ -31,6 +31,9 @@ int SftCommand(int argc, char** argv) {
   t.String("correspondences", &o.correspondences,
            "gt (ground-truth tracks) | lk (gain-bias LK from frame 0)");
   t.Int("grid", &o.grid, "template nodes per side");
+  t.String("template", &o.template_kind,
+           "truth (the grid on the true surface at frame 0) | plane (the same grid on the "
+           "fronto-parallel plane at the tracks' mean depth: the system's plane start)");
   t.Double("noise_px", &o.noise_px, "gt: Gaussian noise on the observations, pixels");
   t.Double("outliers", &o.outliers, "gt: fraction of gross outliers (20-60 px off)");
   t.Uint64("seed", &o.seed, "seed of the noise and outliers");
@@ -48,6 +51,7 @@ int SftCommand(int argc, char** argv) {
   cl.Plain("out", &out, "run folder to write");
   cl.Flag("correspondences", "correspondences");
   cl.Flag("grid", "grid");
+  cl.Flag("template", "template");
   cl.Flag("noise-px", "noise_px");
   cl.Flag("outliers", "outliers");
   cl.Flag("seed", "seed");
@@ -111,6 +115,7 @@ int SftCommand(int argc, char** argv) {
   y.Value("method", "sft: shape-from-template deformable tracking");
   y.Value("sequence", seq_dir);
   y.Value("correspondences", o.correspondences);
+  y.Value("template", o.template_kind);
   y.Value("grid", o.grid);
   y.Value("noise_px", o.noise_px);
   y.Value("outliers", o.outliers);

@@ -23,6 +23,8 @@ bool SftExperimentOptions::Check(std::string* why) const {
     if (why) *why = s;
     return false;
   };
+  if (template_kind != "truth" && template_kind != "plane")
+    return fail("template must be truth or plane, not '" + template_kind + "'");
   if (correspondences != "gt" && correspondences != "lk")
     return fail("correspondences must be gt or lk, not '" + correspondences + "'");
   if (grid < 3 || grid > 100) return fail("grid " + std::to_string(grid) + " out of range 3..100");
@@ -103,11 +105,16 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
   SDSLAM_RETURN_IF_ERROR(seq.LoadDepth(0, &depth0));
   SDSLAM_RETURN_IF_ERROR(seq.LoadMask(0, &mask0));
   const Rigid3d world_from_cam0 = poses[0].world_from_cam;
+  double mean_depth = 0;
+  for (const TrackRow* t : seeds) mean_depth += (world_from_cam0.Inverse() * t->p_in_world).z();
+  mean_depth /= seeds.size();
   const int g = o.grid;
   TriangleMesh grid_mesh = MakeGridMesh(g, g, [&](double u, double v) {
     const Eigen::Vector2d uv(lo.x() + u * (hi.x() - lo.x()), lo.y() + v * (hi.y() - lo.y()));
     Eigen::Vector3d q;
-    if (!GroundTruthPointAt(cam, depth0, mask0, uv, 0.02, &q)) {
+    if (o.template_kind == "plane") {
+      q = cam.Unproject(uv, mean_depth);
+    } else if (!GroundTruthPointAt(cam, depth0, mask0, uv, 0.02, &q)) {
       // A hole in the surface under this node: the depth of the nearest visible track.
       const TrackRow* best = seeds[0];
       for (const TrackRow* t : seeds)

@@ -23,8 +23,12 @@ struct SftExperimentOptions {
   // rest: SftOptions::restart_blend); the system's default is one start (latency).
   SftExperimentOptions() { sft.restart_blend = 0.5; }
   std::string correspondences = "gt";  // gt | lk
-  int grid = 10;                       // template nodes per side
-  double noise_px = 0;                 // gt: Gaussian pixel noise (std. dev.) on the observations
+  // The template's geometry: truth (the grid lifted onto the true surface at frame 0) or
+  // plane (the same grid on the fronto-parallel plane at the tracks' mean true depth, as the
+  // system's plane start makes it; the tracks embedded by their rays).
+  std::string template_kind = "truth";
+  int grid = 10;        // template nodes per side
+  double noise_px = 0;  // gt: Gaussian pixel noise (std. dev.) on the observations
   double outliers = 0;  // gt: fraction of observations replaced by gross outliers (20-60 px off)
   uint64_t seed = 1;    // for noise and outliers
   int max_frames = 0;   // 0 = all

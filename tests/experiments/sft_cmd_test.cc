@@ -38,6 +38,38 @@ TEST(SftCommand, WritesARunFolderThatEvaluateScores) {
   }
 }
 
+// The plane template (the system's plane start) against the true one on a rigid, tilted cloth:
+// both track every frame; the plane's error is its tilt's, larger than the true template's and
+// of the order of the depth change across the view.
+TEST(SftCommand, ThePlaneTemplateCarriesTheFirstViewsTilt) {
+  TempDir dir;
+  const std::string seq = dir / "seq";
+  Result r = RunSdslam(
+      "simulate --scene mandala --level 0 --frames 6 --width 320 --height 240 --grid 41 --quiet "
+      "--out " +
+      seq);
+  ASSERT_EQ(r.code, 0) << r.output;
+  double rmse[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string run = dir / (k ? "plane" : "truth");
+    r = RunSdslam("sft --quiet --sequence " + seq + " --out " + run + " --template " +
+                  (k ? "plane" : "truth"));
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(ReadAll(run + "/run.yaml").find(std::string("template: ") + (k ? "plane" : "truth")),
+              std::string::npos);
+    r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + seq);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string m = ReadAll(run + "/metrics.json");
+    const size_t at = m.find("\"rmse_mm\": ");
+    ASSERT_NE(at, std::string::npos) << m;
+    rmse[k] = std::atof(m.c_str() + at + 11);
+  }
+  std::printf("  rmse_mm: true template %.2f, plane %.2f\n", rmse[0], rmse[1]);
+  EXPECT_LT(rmse[0], 1.0);
+  EXPECT_GT(rmse[1], 2 * rmse[0]);
+  EXPECT_LT(rmse[1], 40.0);
+}
+
 TEST(SftCommand, BadOptionsFailClearly) {
   TempDir dir;
   Result r = RunSdslam("sft --sequence " + (dir / "none") + " --out " + (dir / "run"));
@@ -49,6 +81,10 @@ TEST(SftCommand, BadOptionsFailClearly) {
   r = RunSdslam("sft --sequence x --out y --bending wobbly");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("'wobbly' is not one of length|vector|none"), std::string::npos)
+      << r.output;
+  r = RunSdslam("sft --sequence x --out y --template flat");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("template must be truth or plane, not 'flat'"), std::string::npos)
       << r.output;
   r = RunSdslam("sft --sequence x --out y --predict-nodes 1.5");
   EXPECT_EQ(r.code, 2);
