@@ -1,0 +1,26 @@
+# New points deferred to the next template (system.join.embed_new_points: false) instead of
+# joining the current one by a ray cast onto its estimate, on the accuracy issue's grid:
+# mandala levels 0-4, seeds 1-8, 300 frames at 640x480, sequential (40 runs). Against the
+# defaults of accuracy.yaml, cell by cell:
+#   sdslam sweep --config experiments/configs/accuracy_join.yaml --out OUT
+#   (head -1 ACC/results.csv; tail -n +2 ACC/results.csv; tail -n +2 OUT/results.csv) > both.csv
+#   scripts/accuracy_bars.py both.csv
+# where ACC is accuracy.yaml's sweep at the same commit.
+name: accuracy_join
+description: SD mode, mandala levels 0-4, 8 seeds, new points deferred to the next template
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: defer_new_points
+    set: {system.join.embed_new_points: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
