@@ -1,0 +1,27 @@
+# New points deferred to the next template (system.join.embed_new_points: false, the lead of
+# accuracy_join.yaml) on the medical scenes, SD mode, 3 seeds, against the defaults; the
+# exploration covered (default) and pulled out (lost_mode only acts on the exploration: the
+# organ's and heart's pullout cells repeat their default ones).
+#   sdslam sweep --config experiments/configs/join_medical.yaml --out OUT
+name: join_medical
+description: SD, organ / heart / exploration (covered and pulled out), 3 seeds, the defaults against new points deferred to the next template
+frames: 300
+width: 640
+height: 480
+scenes: [organ, heart, exploration]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: default
+  - name: defer_new_points
+    set: {system.join.embed_new_points: false}
+  - name: pullout
+    set: {lost_mode: pullout}
+  - name: pullout_defer
+    set: {lost_mode: pullout, system.join.embed_new_points: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
