@@ -39,8 +39,8 @@ TEST(SftCommand, WritesARunFolderThatEvaluateScores) {
 }
 
 // The plane template (the system's plane start) against the true one on a rigid, tilted cloth:
-// both track every frame; the plane's error is its tilt's, larger than the true template's and
-// of the order of the depth change across the view.
+// the true template tracks to a fraction of a millimetre, the plane carries the error of the
+// first view's tilt (a few millimetres at 320x240).
 TEST(SftCommand, ThePlaneTemplateCarriesTheFirstViewsTilt) {
   TempDir dir;
   const std::string seq = dir / "seq";
@@ -65,9 +65,12 @@ TEST(SftCommand, ThePlaneTemplateCarriesTheFirstViewsTilt) {
     rmse[k] = std::atof(m.c_str() + at + 11);
   }
   std::printf("  rmse_mm: true template %.2f, plane %.2f\n", rmse[0], rmse[1]);
-  EXPECT_LT(rmse[0], 1.0);
-  EXPECT_GT(rmse[1], 2 * rmse[0]);
-  EXPECT_LT(rmse[1], 40.0);
+  // Measured: 0.02 and 5.70 mm. The option ignored (the true template again) fails the lower
+  // bound, a plane template the tracking cannot follow the upper (the per-frame scale of the
+  // evaluation absorbs the plane's depth, so that is not checked here).
+  EXPECT_LT(rmse[0], 0.5);
+  EXPECT_GT(rmse[1], 2.0);
+  EXPECT_LT(rmse[1], 12.0);
 }
 
 TEST(SftCommand, BadOptionsFailClearly) {
