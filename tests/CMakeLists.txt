@@ -126,6 +126,12 @@ if(EXISTS ${SDSLAM_CHECKER} AND SYSTEM_PYTHON3)
   endforeach()
 endif()
 
+# The scripts' own tests, on made-up inputs whose answer is known.
+if(SYSTEM_PYTHON3)
+  add_test(NAME script_error_around_loss
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/error_around_loss_test.py)
+endif()
+
 # Every source formatted by .clang-format (skipped, and says so, where clang-format is absent).
 add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
