@@ -60,6 +60,8 @@ int SegmentCommand(int argc, char** argv) {
             std::string("segmenter folder; empty: assets/models/") + kDefaultToolSegmenter);
   cl.Double("threshold", "cnn.threshold", &cnn.threshold,
             "tool probability threshold; 0: the model's own (its model.yaml)");
+  cl.Int("refine-radius", "cnn.refine_radius", &cnn.refine_radius,
+         "guided-filter radius on the probability; -1: the model's own, 0: off");
   cl.Int("frames", "frames", &max_frames, "at most N frames; 0 = all");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
   cl.Require("out");
@@ -74,6 +76,7 @@ int SegmentCommand(int argc, char** argv) {
   if (!st.ok()) return ReportError("segment", st.message(), 1);
   const std::string model_path = seg.path;
   const double threshold = cnn.threshold > 0 ? cnn.threshold : seg.threshold;
+  const int refine_radius = cnn.refine_radius >= 0 ? cnn.refine_radius : seg.refine_radius;
   const auto provider = MakeCnnMask(std::move(seg), cnn);
 
   // The frames: a sequence (with its masks when it has ground truth), images, or a video.
@@ -155,6 +158,7 @@ int SegmentCommand(int argc, char** argv) {
   y.Value("input", !sequence.empty() ? sequence : !images.empty() ? images : video);
   y.Value("model", model_path);
   y.Value("threshold", threshold);
+  y.Value("refine_radius", refine_radius);
   y.Value("frames", n);
   y.Value("ms_per_frame_median", median_ms);
   y.Value("predicted_fraction", static_cast<double>(predicted) / pixels);
@@ -164,6 +168,7 @@ int SegmentCommand(int argc, char** argv) {
     j.Value("sequence", sequence);
     j.Value("model", model_path);
     j.Value("threshold", threshold);
+    j.Value("refine_radius", refine_radius);
     j.Value("frames", n);
     const long u = tp + fp + fn;
     // No tool in the truth and none predicted: nothing to score (null), not a perfect 1.

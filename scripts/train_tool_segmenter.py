@@ -3,7 +3,8 @@
 
 A small U-Net (three levels, 8-16-32 channels) on frames rendered by `sdslam simulate` with
 tools (heart, organ, mandala, exploration; tool size, time in view and texture varied; seeds
-1000-1071, 30 frames each at 320x240, every second kept), at 192 x 144, trained with Debian's
+1000-1083, 30 frames each at 320x240, every second kept), at 192 x 144, each target pixel the
+share of tool in it (thin tools are a pixel or two wide there), trained with Debian's
 python3-torch on the CPU and exported to ONNX (opset 11) for OpenCV's dnn module. The surface
 is the scene's own procedural texture or one of a pool of textures: random ones the script
 makes (seeded: colour noise at several scales, blobs, vessel-like curves, stripes, 1/f noise,
@@ -17,9 +18,11 @@ made it. Seeded: the same command gives the same model.
 
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
       [--cache DIR] [--input-width 192 --input-height 144] [--channels 8,16,32]
+      [--refine-radius 4] [--binary-targets] [--no-thin-tools] [--calibrate-only]
 """
 import argparse
 import hashlib
+import math
 import os
 import shutil
 import subprocess
@@ -181,6 +184,8 @@ TRAIN = [
     ("organ", -1, 2, 2.5, 0.9, True), ("mandala", 1, 2, 0.5, 0.9, False),
     ("mandala", 3, 2, 0.8, 0.9, True), ("exploration", -1, 1, 2.0, 0.9, True),
 ]
+# Thin tools on the other scenes too (the held-out mandala's 0.6 stays unseen; --no-thin-tools).
+THIN = [("heart", -1, 2, 0.6, 0.9, True), ("organ", -1, 2, 0.6, 0.9, False)]
 HELD_OUT = [
     ("heart", -1, 2, 1.8, 0.9, True, None), ("organ", -1, 2, 1.2, 0.9, False, None),
     ("mandala", 2, 2, 0.6, 0.9, True, None), ("heart", -1, 2, 1.5, 0.9, True, PHOTO),
@@ -209,7 +214,9 @@ def set_input_size(w, h):
     W, H = w, h
 
 
-def load(seq, every):
+def load(seq, every, soft=False):
+    """Frames and masks at the network's input size; soft: each target pixel is the share of
+    tool in it (INTER_AREA), which keeps tools thinner than a pixel of the input."""
     xs, ys = [], []
     names = sorted(os.listdir(os.path.join(seq, "images")))
     for i, n in enumerate(names):
@@ -220,7 +227,7 @@ def load(seq, every):
         img = cv2.resize(img, (W, H), interpolation=cv2.INTER_AREA)
         mask = cv2.resize(mask, (W, H), interpolation=cv2.INTER_AREA)
         xs.append(cv2.cvtColor(img, cv2.COLOR_BGR2RGB))
-        ys.append((mask > 127).astype(np.float32))
+        ys.append(mask.astype(np.float32) / 255.0 if soft else (mask > 127).astype(np.float32))
     return xs, ys
 
 
@@ -278,12 +285,45 @@ def iou(logits, y):
 THRESHOLDS = [round(0.3 + 0.05 * i, 2) for i in range(14)]  # 0.30 .. 0.95
 
 
-def calibrate(sdslam, onnx, textures, work):
+def guided_coefficients(guide, p, r, eps):
+    """He, Sun and Tang's guided filter's coefficients a and b, each averaged over the windows
+    covering a pixel (the output is a guide + b), as the C++ (GuidedFilterCoefficients)."""
+    k = (2 * r + 1, 2 * r + 1)
+    box = lambda x: cv2.boxFilter(x, cv2.CV_32F, k)
+    mi, mp = box(guide), box(p)
+    a = (box(guide * p) - mi * mp) / (box(guide * guide) - mi * mi + np.float32(eps))
+    b = mp - a * mi
+    return box(a), box(b)
+
+
+def probability(net, img, refine_radius, refine_eps):
+    """The C++ path (ToolProbability): RGB in [0, 1] at the network's size, a sigmoid, then a
+    bilinear upsampling to the frame, or (radius > 0) the fast guided filter with the frame's
+    grey image: coefficients at about 320 pixels wide (the radius given for a 640-wide frame,
+    scaled), upsampled, a I + b at the frame's."""
+    net.setInput(cv2.dnn.blobFromImage(img, 1.0 / 255, (W, H), swapRB=True, crop=False))
+    logits = net.forward()[0, 0]
+    prob = (1.0 / (1.0 + np.exp(-logits))).astype(np.float32)
+    full = (img.shape[1], img.shape[0])
+    if refine_radius <= 0:
+        return cv2.resize(prob, full, interpolation=cv2.INTER_LINEAR)
+    sub = max(1, img.shape[1] // 320)  # RefineSubsampling
+    small = ((img.shape[1] + sub - 1) // sub, (img.shape[0] + sub - 1) // sub)
+    r = max(1, int(math.floor(refine_radius * img.shape[1] / 640.0 / sub + 0.5)))
+    guide = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY).astype(np.float32) / np.float32(255)
+    a, b = guided_coefficients(cv2.resize(guide, small, interpolation=cv2.INTER_AREA),
+                               cv2.resize(prob, small, interpolation=cv2.INTER_LINEAR),
+                               r, refine_eps)
+    a = cv2.resize(a, full, interpolation=cv2.INTER_LINEAR)
+    b = cv2.resize(b, full, interpolation=cv2.INTER_LINEAR)
+    return np.clip(a * guide + b, 0, 1)
+
+
+def calibrate(sdslam, onnx, textures, work, refine_radius, refine_eps):
     """The probability threshold of `--mask cnn`, chosen on validation sequences: every TRAIN
     configuration once more with a new seed (3000 + j), 20 frames at 640 x 480, every second
     one used, the odd ones printed with the next texture of the training pool (never a held-out
-    one). They go through the path the C++ takes (OpenCV's dnn, RGB in [0, 1] at the network's
-    size, a sigmoid, a bilinear upsampling to the frame) and the threshold with the best mean
+    one). They go through the path the C++ takes (`probability`) and the threshold with the best mean
     per-sequence IoU is kept: the loss weighs tool pixels up (pos_weight), so 0.5 marks a rim
     around every tool. Returns (threshold, its mean IoU, the mean IoU at 0.5)."""
     net = cv2.dnn.readNetFromONNX(onnx)
@@ -299,10 +339,7 @@ def calibrate(sdslam, onnx, textures, work):
         for n in names[::2]:
             img = cv2.imread(os.path.join(seq, "images", n), cv2.IMREAD_COLOR)
             gt = cv2.imread(os.path.join(seq, "groundtruth", "masks", n), cv2.IMREAD_GRAYSCALE) > 127
-            net.setInput(cv2.dnn.blobFromImage(img, 1.0 / 255, (W, H), swapRB=True, crop=False))
-            logits = net.forward()[0, 0]
-            prob = cv2.resize(1.0 / (1.0 + np.exp(-logits)), (img.shape[1], img.shape[0]),
-                              interpolation=cv2.INTER_LINEAR)
+            prob = probability(net, img, refine_radius, refine_eps)
             for k, t in enumerate(THRESHOLDS):
                 pred = prob > t
                 inter[k] += np.count_nonzero(pred & gt)
@@ -317,12 +354,15 @@ def calibrate(sdslam, onnx, textures, work):
     return THRESHOLDS[k], float(mean[k]), float(mean[THRESHOLDS.index(0.5)])
 
 
-def write_threshold(yaml_path, threshold, iou, iou_half):
-    """Adds (or replaces) the calibrated threshold in a model.yaml, written whole or not at all."""
-    keep = [l for l in open(yaml_path) if not l.startswith(("threshold:", "threshold_"))]
+def write_threshold(yaml_path, threshold, iou, iou_half, refine_radius, refine_eps):
+    """Adds (or replaces) the calibrated threshold and the refinement it was chosen with in a
+    model.yaml, written whole or not at all."""
+    keep = [l for l in open(yaml_path)
+            if not l.startswith(("threshold:", "threshold_", "refine_"))]
     tmp = yaml_path + ".tmp"
     with open(tmp, "w") as f:
         f.writelines(keep)
+        f.write("refine_radius: %d\nrefine_eps: %g\n" % (refine_radius, refine_eps))
         f.write("threshold: %.2f\n" % threshold)
         f.write("threshold_command: \"%s\"\n" % " ".join(sys.argv))
         f.write("threshold_validation_iou: %.4f\nthreshold_validation_iou_at_0_5: %.4f\n" %
@@ -348,6 +388,19 @@ def main():
     ap.add_argument("--input-height", type=int, default=H, help="network input height")
     ap.add_argument("--calibrate-only", action="store_true",
                     help="no training: choose the threshold of the model already in --out")
+    ap.add_argument("--binary-targets", action="store_true",
+                    help="train on a 0/1 mask at the input size instead of each pixel's share "
+                         "of tool (the models before the shipped one)")
+    ap.add_argument("--no-thin-tools", action="store_true",
+                    help="without the thin-tool heart and organ sequences (tool size 0.6)")
+    # The shipped model's model.yaml records the command that made it, from before these two
+    # became the defaults: accepted so that it runs as recorded.
+    ap.add_argument("--soft-targets", action="store_true", help="the default (kept for old commands)")
+    ap.add_argument("--thin-tools", action="store_true", help="the default (kept for old commands)")
+    ap.add_argument("--refine-radius", type=int, default=4,
+                    help="guided-filter radius (pixels of a 640-wide frame) of the probability before the "
+                         "threshold, written to model.yaml; 0: none")
+    ap.add_argument("--refine-eps", type=float, default=1e-4, help="the guided filter's regulariser")
     ap.add_argument("--channels", default="8,16,32",
                     help="the U-Net's channels at its three levels, comma-separated")
     a = ap.parse_args()
@@ -375,23 +428,25 @@ def main():
             made = make_textures(work, a.textures, a.seed)
             photos = make_photo_textures(work, a.photo_textures, a.seed)
             pool = [t for pair in zip(made, photos) for t in pair]
-            t, v, half = calibrate(a.sdslam, os.path.join(a.out, "model.onnx"), pool, work)
-            write_threshold(yaml_path, t, v, half)
+            t, v, half = calibrate(a.sdslam, os.path.join(a.out, "model.onnx"), pool, work,
+                                   a.refine_radius, a.refine_eps)
+            write_threshold(yaml_path, t, v, half, a.refine_radius, a.refine_eps)
             print("train_tool_segmenter: threshold %.2f (validation IoU %.3f; %.3f at 0.5); "
                   "wrote %s" % (t, v, half, yaml_path))
         finally:
             shutil.rmtree(work, ignore_errors=True)
         return
 
-    def frames_of(name, make):
+    def frames_of(name, make, soft=False):
         # Rendered once; with --cache kept as <name>.npz for the next run.
+        name += "_soft" if soft else ""
         path = os.path.join(a.cache, name + ".npz") if a.cache else ""
         if path and os.path.exists(path):
             d = np.load(path)
             return list(d["x"]), list(d["y"])
         seq = os.path.join(work, name)
         make(seq)
-        x, y = load(seq, 2)
+        x, y = load(seq, 2, soft)
         shutil.rmtree(seq)
         if path:
             os.makedirs(a.cache, exist_ok=True)
@@ -411,7 +466,7 @@ def main():
         # With tools: the scene's own texture for the first seed of each configuration, pool
         # textures for the others; then tool-free sequences over pool textures (a third).
         plan = []
-        for (scene, level, tools, size, span, tex) in TRAIN:
+        for (scene, level, tools, size, span, tex) in TRAIN + ([] if a.no_thin_tools else THIN):
             for s in range(a.seeds):
                 plan.append((scene, level, tools, size, span, tex, s > 0))
         for scene, level in [("heart", -1), ("organ", -1), ("mandala", 2), ("exploration", -1)]:
@@ -426,7 +481,8 @@ def main():
                       if pooled else "own")
             name = "train_%s_%d_%d_%d_%s_%dx%d" % (scene, seed, tools, a.frames, tex_id, W, H)
             x, y = frames_of(name, lambda seq: simulate(a.sdslam, seq, scene, level, tools, size,
-                                                        span, tex, seed, a.frames, texture))
+                                                        span, tex, seed, a.frames, texture),
+                             not a.binary_targets)
             xs += x
             ys += y
             k += 1
@@ -502,8 +558,10 @@ def main():
                          os.path.basename(cfg[6]) if cfg[6] else "procedural", v))
             f.write("seconds: %.0f\n" % (time.time() - t0))
         os.replace(os.path.join(a.out, "model.yaml.tmp"), os.path.join(a.out, "model.yaml"))
-        t, v, half = calibrate(a.sdslam, os.path.join(a.out, "model.onnx"), textures, work)
-        write_threshold(os.path.join(a.out, "model.yaml"), t, v, half)
+        t, v, half = calibrate(a.sdslam, os.path.join(a.out, "model.onnx"), textures, work,
+                               a.refine_radius, a.refine_eps)
+        write_threshold(os.path.join(a.out, "model.yaml"), t, v, half, a.refine_radius,
+                        a.refine_eps)
         print("train_tool_segmenter: threshold %.2f (validation IoU %.3f; %.3f at 0.5)" %
               (t, v, half))
         print("train_tool_segmenter: %d parameters, held-out IoU %.3f (%s), %.0f s; wrote %s" %

@@ -1,5 +1,6 @@
 #include "slam/masking/masks.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -100,7 +101,9 @@ bool BrightFilterOptions::Check(std::string* why) const {
 
 bool CnnMaskOptions::Check(std::string* why) const {
   return CheckOption(threshold >= 0 && threshold < 1,
-                     "threshold must be in (0, 1), or 0 for the model's own", why);
+                     "threshold must be in (0, 1), or 0 for the model's own", why) &&
+         CheckOption(refine_radius >= -1 && refine_radius <= 32,
+                     "refine_radius must be in [0, 32], or -1 for the model's own", why);
 }
 
 std::unique_ptr<MaskProvider> MakeBorderFilter(const BorderFilterOptions& o) {
@@ -112,6 +115,7 @@ std::unique_ptr<MaskProvider> MakeBrightFilter(const BrightFilterOptions& o) {
 }
 
 std::unique_ptr<MaskProvider> MakeCnnMask(ToolSegmenter segmenter, const CnnMaskOptions& o) {
+  if (o.refine_radius >= 0) segmenter.refine_radius = o.refine_radius;
   return std::make_unique<CnnMask>(std::move(segmenter), o);
 }
 
@@ -134,6 +138,16 @@ Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out) {
       s.threshold = y["threshold"].as<double>();
       if (!(s.threshold > 0 && s.threshold < 1))
         return Status::Error(yaml + ": threshold must be in (0, 1)");
+    }
+    if (y["refine_radius"]) {
+      s.refine_radius = y["refine_radius"].as<int>();
+      if (s.refine_radius < 0 || s.refine_radius > 32)
+        return Status::Error(yaml + ": refine_radius must be in [0, 32]");
+    }
+    if (y["refine_eps"]) {
+      s.refine_eps = y["refine_eps"].as<double>();
+      if (!(s.refine_eps > 0 && s.refine_eps < 1))
+        return Status::Error(yaml + ": refine_eps must be in (0, 1)");
     }
   } catch (const YAML::Exception& e) {
     return Status::Error(yaml + ": " + e.what());
@@ -162,6 +176,40 @@ Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out) {
   return Status::Ok();
 }
 
+void GuidedFilterCoefficients(const cv::Mat& I, const cv::Mat& p, int r, double eps,
+                              GuidedFilterWork* w) {
+  const cv::Size k(2 * r + 1, 2 * r + 1);
+  cv::boxFilter(I, w->mean_i, CV_32F, k);
+  cv::boxFilter(p, w->mean_p, CV_32F, k);
+  cv::multiply(I, p, w->t1);
+  cv::boxFilter(w->t1, w->cov_ip, CV_32F, k);
+  cv::multiply(w->mean_i, w->mean_p, w->t2);
+  cv::subtract(w->cov_ip, w->t2, w->cov_ip);  // cov(I, p) over each window
+  cv::multiply(I, I, w->t1);
+  cv::boxFilter(w->t1, w->var_i, CV_32F, k);
+  cv::multiply(w->mean_i, w->mean_i, w->t2);
+  cv::subtract(w->var_i, w->t2, w->var_i);
+  cv::add(w->var_i, cv::Scalar(eps), w->var_i);  // var(I) + eps
+  cv::divide(w->cov_ip, w->var_i, w->a);
+  cv::multiply(w->a, w->mean_i, w->t2);
+  cv::subtract(w->mean_p, w->t2, w->b);
+  cv::boxFilter(w->a, w->t1, CV_32F, k);
+  cv::boxFilter(w->b, w->t2, CV_32F, k);
+}
+
+cv::Mat GuidedFilter(const cv::Mat& I, const cv::Mat& p, int r, double eps) {
+  GuidedFilterWork w;
+  GuidedFilterCoefficients(I, p, r, eps, &w);
+  return w.t1.mul(I) + w.t2;
+}
+
+int RefineSubsampling(int frame_width) { return std::max(1, frame_width / 320); }
+
+int RefineRadiusAtWorkingSize(int radius_640, int frame_width) {
+  const double r = radius_640 * frame_width / 640.0 / RefineSubsampling(frame_width);
+  return std::max(1, static_cast<int>(std::lround(r)));
+}
+
 cv::Mat ToolProbability(ToolSegmenter* s, const cv::Mat& img) {
   // RGB in [0, 1], the training script's input.
   const cv::Mat blob =
@@ -177,7 +225,26 @@ cv::Mat ToolProbability(ToolSegmenter* s, const cv::Mat& img) {
   cv::exp(-logits, prob);
   prob = 1.0 / (1.0 + prob);
   cv::Mat up;
-  cv::resize(prob, up, img.size(), 0, 0, cv::INTER_LINEAR);
+  if (s->refine_radius <= 0) {
+    cv::resize(prob, up, img.size(), 0, 0, cv::INTER_LINEAR);
+    return up;
+  }
+  // The fast guided filter: coefficients at about 320 pixels wide, the output at the frame's.
+  GuidedFilterWork& w = s->work;
+  const int sub = RefineSubsampling(img.cols);
+  const cv::Size small((img.cols + sub - 1) / sub, (img.rows + sub - 1) / sub);
+  Gray(img).convertTo(w.guide, CV_32F, 1.0 / 255);
+  cv::resize(w.guide, w.guide_small, small, 0, 0, cv::INTER_AREA);
+  cv::resize(prob, w.p_small, small, 0, 0, cv::INTER_LINEAR);
+  GuidedFilterCoefficients(w.guide_small, w.p_small,
+                           RefineRadiusAtWorkingSize(s->refine_radius, img.cols), s->refine_eps,
+                           &w);
+  cv::resize(w.t1, w.a_full, img.size(), 0, 0, cv::INTER_LINEAR);
+  cv::resize(w.t2, w.b_full, img.size(), 0, 0, cv::INTER_LINEAR);
+  cv::multiply(w.a_full, w.guide, up);
+  cv::add(up, w.b_full, up);
+  cv::max(up, 0.0, up);
+  cv::min(up, 1.0, up);
   return up;
 }
 

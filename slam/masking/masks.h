@@ -40,25 +40,52 @@ struct BrightFilterOptions {
 std::unique_ptr<MaskProvider> MakeBrightFilter(const BrightFilterOptions& o);
 
 // The tool segmenter: a small encoder-decoder (scripts/train_tool_segmenter.py) run by
-// OpenCV's dnn module at a reduced resolution; its probability map is upsampled to the frame
-// and thresholded.
+// OpenCV's dnn module at a reduced resolution; its probability map is upsampled to the frame,
+// refined by a guided filter with the frame's grey image as the guide (the network's edges
+// are a few frame pixels wide; the image's are sharp), and thresholded. The filter is He and
+// Sun's fast form: its coefficients computed at about 320 pixels wide (the frame subsampled by
+// RefineSubsampling) and upsampled, the output a I + b at the frame's size; the radius is
+// given in pixels of a 640-wide frame and scaled (RefineRadiusAtWorkingSize).
 struct CnnMaskOptions {
   // The model folder (model.onnx and model.yaml, docs/formats.md); empty: the shipped one.
   std::string model;
   // On the tool probability, (0, 1); 0: the model's own (model.yaml `threshold`, chosen on
   // validation frames by the training script; 0.5 when the file has none).
   double threshold = 0;
+  // The guided filter's radius in pixels of a 640-wide frame; -1: the model's own (model.yaml
+  // `refine_radius`, 0 when the file has none), 0: off.
+  int refine_radius = -1;
   bool Check(std::string* why) const;
+};
+// The guided filter's images, kept from frame to frame: allocating them anew for every frame
+// costs more than the filter (fresh pages, a page fault each).
+struct GuidedFilterWork {
+  cv::Mat mean_i, mean_p, cov_ip, var_i, a, b, t1, t2;  // at the filter's resolution
+  cv::Mat guide, guide_small, p_small, a_full, b_full;
 };
 // The network and its input size, loaded from a model folder; errors name the file.
 struct ToolSegmenter {
   cv::dnn::Net net;
   int input_width = 0, input_height = 0;
-  double threshold = 0.5;  // model.yaml `threshold`
-  std::string path;        // model.onnx
+  double threshold = 0.5;    // model.yaml `threshold`
+  int refine_radius = 0;     // model.yaml `refine_radius` (0: no refinement)
+  double refine_eps = 1e-4;  // model.yaml `refine_eps`: the filter's regulariser, > 0
+  std::string path;          // model.onnx
+  GuidedFilterWork work;
 };
 Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out);
-// The tool probability of every pixel of `bgr` (CV_32FC1, the frame's size).
+// He, Sun and Tang's guided filter: `p` (CV_32FC1) filtered with the edges of `guide` (CV_32FC1,
+// same size): in every (2r+1)^2 window the output is a linear function a I + b of the guide
+// fitted to p by least squares with regulariser eps on a, the coefficients averaged over the
+// windows covering each pixel. Where p is a linear function of the guide it is kept as it is.
+cv::Mat GuidedFilter(const cv::Mat& guide, const cv::Mat& p, int r, double eps);
+// Its coefficients a and b, each averaged over the windows covering a pixel, into work->t1 and
+// work->t2 (the output is t1 I + t2), with `work`'s images reused.
+void GuidedFilterCoefficients(const cv::Mat& guide, const cv::Mat& p, int r, double eps,
+                              GuidedFilterWork* work);
+int RefineSubsampling(int frame_width);                          // max(1, width / 320)
+int RefineRadiusAtWorkingSize(int radius_640, int frame_width);  // >= 1
+// The tool probability of every pixel of `bgr` (CV_32FC1, the frame's size, in [0, 1]).
 cv::Mat ToolProbability(ToolSegmenter* s, const cv::Mat& bgr);
 std::unique_ptr<MaskProvider> MakeCnnMask(ToolSegmenter segmenter, const CnnMaskOptions& o);
 

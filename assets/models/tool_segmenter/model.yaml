@@ -1,27 +1,29 @@
 # sdslam tool segmenter
-command: "scripts/train_tool_segmenter.py --sdslam /work/sdslam_seg --cache /work/segcache3 --out /work/seg_model3 --input-width 192 --input-height 144"
+command: "scripts/train_tool_segmenter.py --sdslam /work/sdslam_seg2 --cache /work/segcache6 --out /work/seg_model6 --input-width 192 --input-height 144 --soft-targets --thin-tools"
 input_width: 192
 input_height: 144
 input: "RGB in [0, 1], 1 x 3 x H x W"
 output: "tool logits, 1 x 1 x H x W"
 architecture: "U-Net, 3 levels, 8-16-32 channels"
 parameters: 53361
-training_frames: 1080
-tool_free_frames: 482
+training_frames: 1260
+tool_free_frames: 522
 random_textures: 40
 photo_textures: 24
 textures_used: 64
 epochs: 25
 seed: 1
-held_out_iou: 0.8516
+held_out_iou: 0.8964
 held_out_iou_per_sequence:
-  - {scene: heart, tool_size: 1.8, textured: true, texture: procedural, iou: 0.9361}
-  - {scene: organ, tool_size: 1.2, textured: false, texture: procedural, iou: 0.9326}
-  - {scene: mandala, tool_size: 0.6, textured: true, texture: procedural, iou: 0.6484}
-  - {scene: heart, tool_size: 1.5, textured: true, texture: grace_hopper.jpg, iou: 0.9034}
-  - {scene: organ, tool_size: 1.0, textured: false, texture: coffee.png, iou: 0.5659}
-seconds: 2375
-threshold: 0.85
+  - {scene: heart, tool_size: 1.8, textured: true, texture: procedural, iou: 0.9428}
+  - {scene: organ, tool_size: 1.2, textured: false, texture: procedural, iou: 0.9405}
+  - {scene: mandala, tool_size: 0.6, textured: true, texture: procedural, iou: 0.4692}
+  - {scene: heart, tool_size: 1.5, textured: true, texture: grace_hopper.jpg, iou: 0.9362}
+  - {scene: organ, tool_size: 1.0, textured: false, texture: coffee.png, iou: 0.8334}
+seconds: 1480
+refine_radius: 4
+refine_eps: 0.0001
+threshold: 0.70
 threshold_command: "scripts/train_tool_segmenter.py --calibrate-only --out assets/models/tool_segmenter"
-threshold_validation_iou: 0.8263
-threshold_validation_iou_at_0_5: 0.8119
+threshold_validation_iou: 0.8410
+threshold_validation_iou_at_0_5: 0.8272

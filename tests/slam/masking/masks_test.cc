@@ -3,6 +3,7 @@
 // dnn on the shipped segmenter (a drawn tool found, a tool-free texture left alone).
 #include "slam/masking/masks.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -189,6 +190,70 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
   }
   ASSERT_TRUE(LoadToolSegmenter(copy.path(), &bad).ok());
   EXPECT_EQ(bad.threshold, 0.5) << "no threshold in model.yaml: 0.5";
+  EXPECT_EQ(bad.refine_radius, 0) << "no refine_radius in model.yaml: no refinement";
+  {
+    std::ofstream y(copy.path() + "/model.yaml");
+    y << "input_width: " << s.input_width << "\ninput_height: " << s.input_height
+      << "\nrefine_radius: 99\n";
+  }
+  const Status r = LoadToolSegmenter(copy.path(), &bad);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("model.yaml: refine_radius must be in [0, 32]"), std::string::npos)
+      << r.message();
+}
+
+// The guided filter's exact cases: where p is a linear function of the guide it comes back
+// unchanged; on a flat guide it is the mean of p over the windows (a box filter twice); and a
+// blurred step is pulled back to the guide's sharp edge.
+TEST(GuidedFilter, KeepsLinearFunctionsOfTheGuideAndSharpensToItsEdges) {
+  cv::Mat guide(40, 60, CV_32F);
+  for (int y = 0; y < guide.rows; ++y)
+    for (int x = 0; x < guide.cols; ++x)
+      guide.at<float>(y, x) = 0.5f + 0.4f * std::sin(0.3f * x) * std::cos(0.2f * y);
+  const cv::Mat linear = 0.7 * guide + 0.1;
+  const cv::Mat out = GuidedFilter(guide, linear, 3, 1e-9);
+  double worst = 0;
+  cv::minMaxLoc(cv::abs(out - linear), nullptr, &worst);
+  EXPECT_LT(worst, 1e-3);
+
+  const cv::Mat flat(40, 60, CV_32F, cv::Scalar(0.3));
+  cv::Mat noise(40, 60, CV_32F);
+  cv::randu(noise, 0, 1);
+  cv::Mat twice;
+  cv::boxFilter(noise, twice, CV_32F, cv::Size(5, 5));
+  cv::boxFilter(twice, twice, CV_32F, cv::Size(5, 5));
+  cv::minMaxLoc(cv::abs(GuidedFilter(flat, noise, 2, 1e-4) - twice), nullptr, &worst);
+  EXPECT_LT(worst, 1e-4);
+
+  // A bright bar 6 px wide on a dark ground, and probabilities that miss its edges by 2 px
+  // (too wide) and by 1 px (too narrow), blurred as an upsampled network output is.
+  cv::Mat bar(40, 60, CV_32F, cv::Scalar(0.2));
+  bar.colRange(27, 33).setTo(0.8);
+  const cv::Mat truth = bar > 0.5;
+  auto iou = [&](const cv::Mat& p) {
+    const cv::Mat m = p > 0.5;
+    return static_cast<double>(cv::countNonZero(m & truth)) / cv::countNonZero(m | truth);
+  };
+  for (const auto& [x0, x1] : {std::pair{25, 35}, std::pair{28, 32}}) {
+    cv::Mat p(40, 60, CV_32F, cv::Scalar(0));
+    p.colRange(x0, x1).setTo(1);
+    cv::GaussianBlur(p, p, cv::Size(0, 0), 1.5);
+    const cv::Mat sharp = GuidedFilter(bar, p, 4, 1e-4);
+    std::printf("  bar IoU (prediction over columns %d-%d): %.3f, guided %.3f\n", x0, x1 - 1,
+                iou(p), iou(sharp));
+    EXPECT_LT(iou(p), 0.7);
+    EXPECT_GT(iou(sharp), 0.99);
+  }
+  // The segmenter's fast form works at about 320 pixels wide, the radius scaled from a
+  // 640-wide frame's.
+  EXPECT_EQ(RefineSubsampling(320), 1);
+  EXPECT_EQ(RefineSubsampling(640), 2);
+  EXPECT_EQ(RefineSubsampling(1280), 4);
+  EXPECT_EQ(RefineRadiusAtWorkingSize(4, 640), 2);
+  EXPECT_EQ(RefineRadiusAtWorkingSize(4, 320), 2);
+  EXPECT_EQ(RefineRadiusAtWorkingSize(4, 480), 3);
+  EXPECT_EQ(RefineRadiusAtWorkingSize(4, 1280), 2);
+  EXPECT_EQ(RefineRadiusAtWorkingSize(1, 640), 1);
 }
 
 }  // namespace
