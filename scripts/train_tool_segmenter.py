@@ -397,6 +397,8 @@ def main():
     # became the defaults: accepted so that it runs as recorded.
     ap.add_argument("--soft-targets", action="store_true", help="the default (kept for old commands)")
     ap.add_argument("--thin-tools", action="store_true", help="the default (kept for old commands)")
+    ap.add_argument("--edge-weight", type=float, default=0,
+                    help="extra loss weight of the pixels on and next to a tool's edge (0: none)")
     ap.add_argument("--refine-radius", type=int, default=4,
                     help="guided-filter radius (pixels of a 640-wide frame) of the probability before the "
                          "threshold, written to model.yaml; 0: none")
@@ -514,7 +516,14 @@ def main():
                 logits = net(x)
                 p = torch.sigmoid(logits)
                 dice = 1 - (2 * (p * y).sum() + 1) / (p.sum() + y.sum() + 1)
-                loss = F.binary_cross_entropy_with_logits(logits, y, pos_weight=pos_weight) + dice
+                # Pixels on and next to a tool's edge (a target strictly between 0 and 1, grown
+                # by one pixel) weigh 1 + edge_weight.
+                w = None
+                if a.edge_weight > 0:
+                    edge = ((y > 0) & (y < 1)).float()
+                    w = 1 + a.edge_weight * F.max_pool2d(edge, 3, stride=1, padding=1)
+                loss = F.binary_cross_entropy_with_logits(logits, y, weight=w,
+                                                          pos_weight=pos_weight) + dice
                 opt.zero_grad()
                 loss.backward()
                 opt.step()
