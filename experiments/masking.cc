@@ -31,8 +31,8 @@ void AddMaskingFields(OptionTable* t, const std::string& p, MaskingInput* m) {
             "tool probability above which a pixel is masked; 0: the model's own (model.yaml "
             "threshold, 0.5 if none)");
   t->Int(P("cnn.refine_radius"), &m->cnn.refine_radius,
-         "guided-filter radius (frame pixels) on the tool probability; -1: the model's own "
-         "(model.yaml refine_radius), 0: off");
+         "guided-filter radius (pixels of a 640-wide frame) on the tool probability; -1: the "
+         "model's own (model.yaml refine_radius), 0: off");
 }
 
 std::string ToolSegmenterDir(const std::string& dir) {

@@ -13,22 +13,18 @@ import argparse
 import csv
 import math
 import os
-import re
 import sys
 
-CELL = re.compile(r"^(?P<scene>[a-z]+)_l(?P<level>-?\d+)_s(?P<seed>\d+)_(?P<variant>.+)_(?P<mode>sd|defslam)$")
-
-
 def cells(sweep, variant):
-    d = os.path.join(sweep, "cells")
-    if not os.path.isdir(d):
-        sys.exit("error_around_loss: %s: no cells/ folder (not a sweep's output)" % sweep)
-    out = {}
-    for name in sorted(os.listdir(d)):
-        m = CELL.match(name)
-        if m and m["variant"] == variant:
-            out[(m["scene"], int(m["level"]), int(m["seed"]), m["mode"])] = os.path.join(d, name, "run")
-    return out
+    """The runs of one variant, by (scene, level, seed, mode), from the sweep's results.csv."""
+    path = os.path.join(sweep, "results.csv")
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as e:
+        sys.exit("error_around_loss: %s: %s (not a sweep's output)" % (path, e.strerror))
+    return {(r["scene"], r["level"], r["seed"], r["mode"]):
+            os.path.join(sweep, "cells", r["name"], "run") for r in rows if r["variant"] == variant}
 
 
 def read_run(run):
@@ -56,12 +52,13 @@ def main():
     ap.add_argument("variant_a")
     ap.add_argument("sweep_b")
     ap.add_argument("variant_b")
-    ap.add_argument("--level", type=int, default=None)
+    ap.add_argument("--level", default=None, help="a level as results.csv writes it (4, default)")
     ap.add_argument("--scene", default=None)
     a = ap.parse_args()
     A, B = cells(a.sweep_a, a.variant_a), cells(a.sweep_b, a.variant_b)
     keys = [k for k in sorted(A) if k in B and (a.level is None or k[1] == a.level)
             and (a.scene is None or k[0] == a.scene)]
+    keys.sort(key=lambda k: (k[0], k[1], int(k[2]), k[3]))
     if not keys:
         sys.exit("error_around_loss: no run of %s in %s pairs with one of %s in %s" %
                  (a.variant_a, a.sweep_a, a.variant_b, a.sweep_b))
@@ -81,7 +78,7 @@ def main():
                 v = [e for f, e in err.items()
                      if split is None or (f < split if side == "before" else f >= split)]
                 row.append("%.1f" % rms(v) if v else "-")
-        print("| %s | %d | %d | %s | %s | %s |" % (k[0], k[1], k[2], k[3],
+        print("| %s | %s | %s | %s | %s | %s |" % (k[0], k[1], k[2], k[3],
                                                    split if split is not None else "none",
                                                    " | ".join(row)))
 

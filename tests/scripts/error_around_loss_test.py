@@ -10,6 +10,17 @@ SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "s
 
 
 def write_run(root, cell, states, errors_mm):
+    # The sweep's results.csv row (the columns the script reads), then the cell's run folder.
+    parts = cell.split("_")
+    scene, level, seed, mode = parts[0], parts[1][1:], parts[2][1:], parts[-1]
+    variant = "_".join(parts[3:-1])
+    results = os.path.join(root, "results.csv")
+    new = not os.path.exists(results)
+    os.makedirs(root, exist_ok=True)
+    with open(results, "a") as f:
+        if new:
+            f.write("cell,name,scene,level,seed,variant,mode\n")
+        f.write("0,%s,%s,%s,%s,%s,%s\n" % (cell, scene, level, seed, variant, mode))
     run = os.path.join(root, "cells", cell, "run")
     os.makedirs(run)
     with open(os.path.join(run, "frames.csv"), "w") as f:
@@ -34,14 +45,20 @@ def main():
         # Seed 2: neither is lost; RMS of (3, 4) is sqrt(12.5).
         write_run(a, "mandala_l4_s2_default_sd", ["OK"] * 2, [3, 4])
         write_run(b, "mandala_l4_s2_defer_sd", ["OK"] * 2, [1, 1])
-        # Another level, filtered out by --level.
+        # Another level, filtered out by --level; a medical scene's level is "default".
         write_run(a, "mandala_l3_s1_default_sd", ["OK"], [9])
         write_run(b, "mandala_l3_s1_defer_sd", ["OK"], [9])
+        write_run(a, "organ_ldefault_s1_default_sd", ["OK"], [2])
+        write_run(b, "organ_ldefault_s1_defer_sd", ["LOST", "OK"], [0, 1])
         out = subprocess.run([sys.executable, SCRIPT, a, "default", b, "defer", "--level", "4"],
                              check=True, capture_output=True, text=True).stdout
         rows = [l for l in out.splitlines() if l.startswith("| mandala")]
         assert rows == ["| mandala | 4 | 1 | sd | 3 | 3.0 | 4.0 | 6.0 | 1.0 |",
                         "| mandala | 4 | 2 | sd | none | 3.5 | 1.0 | - | - |"], out
+        out = subprocess.run([sys.executable, SCRIPT, a, "default", b, "defer", "--scene", "organ"],
+                             check=True, capture_output=True, text=True).stdout
+        rows = [l for l in out.splitlines() if l.startswith("| organ")]
+        assert rows == ["| organ | default | 1 | sd | 0 | - | - | 2.0 | 1.0 |"], out
         # Nothing to pair is an error, not an empty table.
         r = subprocess.run([sys.executable, SCRIPT, a, "default", b, "nothing"],
                            capture_output=True, text=True)

@@ -175,27 +175,21 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
   testing::TempDir copy;
   const std::string shipped = std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter";
   std::filesystem::copy_file(shipped + "/model.onnx", copy.path() + "/model.onnx");
-  {
+  // The copy's model.yaml: the shipped input size, then `extra`.
+  auto write_yaml = [&](const std::string& extra) {
     std::ofstream y(copy.path() + "/model.yaml");
-    y << "input_width: " << s.input_width << "\ninput_height: " << s.input_height
-      << "\nthreshold: 1.5\n";
-  }
+    y << "input_width: " << s.input_width << "\ninput_height: " << s.input_height << "\n" << extra;
+  };
+  write_yaml("threshold: 1.5\n");
   const Status t = LoadToolSegmenter(copy.path(), &bad);
   EXPECT_FALSE(t.ok());
   EXPECT_NE(t.message().find("model.yaml: threshold must be in (0, 1)"), std::string::npos)
       << t.message();
-  {
-    std::ofstream y(copy.path() + "/model.yaml");
-    y << "input_width: " << s.input_width << "\ninput_height: " << s.input_height << "\n";
-  }
+  write_yaml("");
   ASSERT_TRUE(LoadToolSegmenter(copy.path(), &bad).ok());
   EXPECT_EQ(bad.threshold, 0.5) << "no threshold in model.yaml: 0.5";
   EXPECT_EQ(bad.refine_radius, 0) << "no refine_radius in model.yaml: no refinement";
-  {
-    std::ofstream y(copy.path() + "/model.yaml");
-    y << "input_width: " << s.input_width << "\ninput_height: " << s.input_height
-      << "\nrefine_radius: 99\n";
-  }
+  write_yaml("refine_radius: 99\n");
   const Status r = LoadToolSegmenter(copy.path(), &bad);
   EXPECT_FALSE(r.ok());
   EXPECT_NE(r.message().find("model.yaml: refine_radius must be in [0, 32]"), std::string::npos)
