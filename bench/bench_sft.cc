@@ -1,5 +1,5 @@
 // Time per deformable-tracking optimisation (all its outlier rounds) for 100 / 300 / 1000
-// observations on 10x10 and 20x20 templates, one core, with iterations and the final error.
+// observations on 10x10, 14x14 (the system's) and 20x20 templates, one core, with iterations and the final error.
 //   build/bin/bench_sft --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -81,7 +81,7 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver, bool two_star
 }
 void Sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"grid", "obs"});
-  for (int g : {10, 20})
+  for (int g : {10, 14, 20})
     for (int n : {100, 300, 1000}) b->Args({g, n});
   b->Unit(benchmark::kMillisecond);
 }
