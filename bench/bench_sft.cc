@@ -1,5 +1,6 @@
 // Time per deformable-tracking optimisation (all its outlier rounds) for 100 / 300 / 1000
-// observations on 10x10, 14x14 (the system's) and 20x20 templates, one core, with iterations and the final error.
+// observations on 10x10, 14x14 (the system's) and 20x20 templates, one core, with iterations and
+// the final error.
 //   build/bin/bench_sft --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
