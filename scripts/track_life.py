@@ -49,12 +49,18 @@ def main():
         die("need 1 <= --first <= --last")
     path = os.path.join(a.run, "associations.csv")
     obs = collections.defaultdict(dict)
+    first_rejected = collections.defaultdict(dict)
     try:
         for r in read_csv(path, "an sdslam run folder?"):
             f = int(r["frame"])
             if a.first - 1 <= f <= a.last:
-                obs[f][int(r["point_id"])] = (float(r["u"]), float(r["v"]), int(r["step"]),
-                                              int(r["inlier"]))
+                # A point step 1 tracked and the optimisation rejected may be re-found by step 2
+                # in the same frame: its last row is its fate, its step-1 row is kept aside.
+                row = (float(r["u"]), float(r["v"]), int(r["step"]), int(r["inlier"]))
+                pid = int(r["point_id"])
+                if row[2] == 1 and not row[3]:
+                    first_rejected[f][pid] = row
+                obs[f][pid] = row
     except (KeyError, ValueError) as e:
         die("%s: not associations.csv's columns frame,point_id,u,v,step,inlier (%s)" % (path, e))
     truth = collections.defaultdict(dict)
@@ -92,11 +98,15 @@ def main():
             u, v, step, inlier = obs[f][pid]
             kind = "step%d_%s" % (1 if step == 1 else 2, "kept" if inlier else "rejected")
             count[kind] += 1
-            if a.seq:
-                g = true_flow(f, u0, v0)
+            g = true_flow(f, u0, v0) if a.seq else None
+            if g is not None:
+                err[kind].append(float(np.hypot(u - g[0], v - g[1])))
+            if pid in first_rejected[f]:
+                count["step1_any_rejected"] += 1
                 if g is not None:
-                    err[kind].append(float(np.hypot(u - g[0], v - g[1])))
-    total = sum(count.values())
+                    ur, vr = first_rejected[f][pid][:2]
+                    err["step1_any_rejected"].append(float(np.hypot(ur - g[0], vr - g[1])))
+    total = sum(count[k] for k, _ in KINDS)
     if total == 0:
         die("%s: no inlier in frames %d-%d" % (path, a.first - 1, a.last - 1))
     print("points kept by a frame, and what the next frame did with them (frames %d-%d, %d):" %
@@ -110,6 +120,12 @@ def main():
             e = np.array(err[key])
             row += (" %.2f | %.2f |" % (np.median(e), (e > 2).mean()) if len(e) else " - | - |")
         print(row)
+    row = "| of which tracked by step 1 and rejected, then re-found or not | %.3f |" % (
+        count["step1_any_rejected"] / total)
+    if a.seq:
+        e = np.array(err["step1_any_rejected"])
+        row += (" %.2f | %.2f |" % (np.median(e), (e > 2).mean()) if len(e) else " - | - |")
+    print(row)
     lost = total - count["step1_kept"] - count["step2_kept"]
     print("lost per frame: %.3f" % (lost / total))
     if a.seq:
