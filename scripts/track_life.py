@@ -88,6 +88,7 @@ def main():
 
     count = collections.Counter()
     err = collections.defaultdict(list)
+    motion = []
     for f in range(a.first, a.last + 1):
         for pid, (u0, v0, _, kept) in obs[f - 1].items():
             if not kept:
@@ -98,6 +99,8 @@ def main():
             u, v, step, inlier = obs[f][pid]
             kind = "step%d_%s" % (1 if step == 1 else 2, "kept" if inlier else "rejected")
             count[kind] += 1
+            if kind == "step1_kept":
+                motion.append(float(np.hypot(u - u0, v - v0)))
             g = true_flow(f, u0, v0) if a.seq else None
             if g is not None:
                 err[kind].append(float(np.hypot(u - g[0], v - g[1])))
@@ -128,6 +131,9 @@ def main():
     print(row)
     lost = total - count["step1_kept"] - count["step2_kept"]
     print("lost per frame: %.3f" % (lost / total))
+    if motion:
+        print("image motion of the points step 1 tracked and kept: median %.2f px a frame" %
+              float(np.median(motion)))
     if a.seq:
         alive = set(truth[a.first - 1])
         n0 = len(alive)

@@ -43,6 +43,7 @@ def main():
         assert "| not found | 0.200 | - | - |" in out, out
         assert "then re-found or not | 0.400 | 4.50 | 1.00 |" in out, out
         assert "lost per frame: 0.400" in out, out
+        assert "tracked and kept: median 2.00 px a frame" in out, out
         out = subprocess.run([sys.executable, SCRIPT, run, seq, "--first", "1", "--last", "3"],
                              check=True, capture_output=True, text=True).stdout
         assert "(25) still visible without a break at frame 3: 0.96" in out, out
