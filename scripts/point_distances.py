@@ -65,15 +65,27 @@ def templates_made(run):
         return sorted({int(m) for m in re.findall(r"\(frame (\d+)\): template by", f.read())})
 
 
+_IMAGES = {}
+
+
+def truth_images(seq, frame):
+    """The frame's ground-truth depth and tool mask (None without masks), read once."""
+    if frame not in _IMAGES:
+        path = os.path.join(seq, "groundtruth", "depth", "%06d.tiff" % frame)
+        depth = cv2.imread(path, cv2.IMREAD_UNCHANGED)
+        if depth is None:
+            die("%s: missing or unreadable" % path)
+        mask = cv2.imread(os.path.join(seq, "groundtruth", "masks", "%06d.png" % frame),
+                          cv2.IMREAD_GRAYSCALE)
+        _IMAGES.clear()  # intervals share only their end frames: keep the last one
+        _IMAGES[frame] = (depth, mask)
+    return _IMAGES[frame]
+
+
 def truth_points(seq, frame, rows, calib):
     """Back-projected ground truth of rows (u, v, ...), and a mask of the usable ones."""
     fx, fy, cx, cy = calib
-    path = os.path.join(seq, "groundtruth", "depth", "%06d.tiff" % frame)
-    depth = cv2.imread(path, cv2.IMREAD_UNCHANGED)
-    if depth is None:
-        die("%s: missing or unreadable" % path)
-    mask = cv2.imread(os.path.join(seq, "groundtruth", "masks", "%06d.png" % frame),
-                      cv2.IMREAD_GRAYSCALE)
+    depth, mask = truth_images(seq, frame)
     a = np.asarray(rows)
     h, w = depth.shape[:2]
     ui = np.rint(a[:, 0]).astype(int)

@@ -73,12 +73,16 @@ def main():
         if not truth:
             die("%s: no visible track in frames %d-%d" % (tpath, a.first - 1, a.last))
 
+    pairs = {}  # frame f: the true tracks visible in f - 1 and f, their positions in both
+
     def true_flow(f, u, v):
-        ids = [t for t in truth[f - 1] if t in truth[f]]
-        if len(ids) < 8:
+        if f not in pairs:
+            ids = [t for t in truth[f - 1] if t in truth[f]]
+            pairs[f] = (np.array([truth[f - 1][t] for t in ids]),
+                        np.array([truth[f][t] for t in ids]))
+        p0, p1 = pairs[f]
+        if len(p0) < 8:
             return None
-        p0 = np.array([truth[f - 1][t] for t in ids])
-        p1 = np.array([truth[f][t] for t in ids])
         d = np.hypot(p0[:, 0] - u, p0[:, 1] - v)
         k = np.argsort(d)[:8]
         if d[k[-1]] > 60:
