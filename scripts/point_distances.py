@@ -18,13 +18,13 @@ template was made (mapping.log) and those holding a switch:
 import argparse
 import collections
 import csv
-import math
 import os
-import re
 import sys
 
 import cv2
 import numpy as np
+
+import scale_by_template  # beside this script
 
 
 def die(msg):
@@ -62,7 +62,7 @@ def templates_made(run):
     if not os.path.exists(path):
         return []
     with open(path) as f:
-        return sorted({int(m) for m in re.findall(r"\(frame (\d+)\): template by", f.read())})
+        return scale_by_template.templates_made(f.read())
 
 
 _IMAGES = {}

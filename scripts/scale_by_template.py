@@ -14,6 +14,11 @@ import re
 import sys
 
 
+def templates_made(mapping_log):
+    """The frames a run made templates at, from the text of its mapping.log."""
+    return sorted({int(m) for m in re.findall(r"\(frame (\d+)\): template by", mapping_log)})
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__.strip().splitlines()[-1].strip())
@@ -26,7 +31,7 @@ def main():
         scale = {int(r["frame"]): float(r["scale_rmse"]) for r in csv.DictReader(f)
                  if r["evaluated"] == "1"}
     with open(os.path.join(run, "mapping.log")) as f:
-        made = sorted({int(m) for m in re.findall(r"\(frame (\d+)\): template by", f.read())})
+        made = templates_made(f.read())
     if len(scale) < 2 or not made:
         sys.exit("scale_by_template: %s: fewer than 2 evaluated frames or no template made" % run)
     last = max(scale)
