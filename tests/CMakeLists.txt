@@ -136,6 +136,8 @@ if(SYSTEM_PYTHON3)
            COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/point_distances_test.py)
   add_test(NAME script_track_life
            COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/track_life_test.py)
+  add_test(NAME script_track_drift
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/track_drift_test.py)
 endif()
 
 # Every source formatted by .clang-format (skipped, and says so, where clang-format is absent).
