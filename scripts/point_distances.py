@@ -25,6 +25,7 @@ import cv2
 import numpy as np
 
 import scale_by_template  # beside this script
+import sequence_files
 
 
 def die(msg):
@@ -32,14 +33,7 @@ def die(msg):
 
 
 def read_calib(seq):
-    path = os.path.join(seq, "calib.yaml")
-    fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
-    if not fs.isOpened():
-        die("%s: cannot be read (a sequence folder?)" % path)
-    k = [fs.getNode("Camera." + n).real() for n in ("fx", "fy", "cx", "cy")]
-    if not k[0] > 0 or not k[1] > 0:
-        die("%s: no positive Camera.fx / Camera.fy" % path)
-    return k
+    return sequence_files.read_calib(seq, die)
 
 
 def read_points(run):

@@ -25,6 +25,8 @@ import sys
 import cv2
 import numpy as np
 
+import sequence_files  # beside this script
+
 AGES = [(0, 9, "0-9"), (10, 29, "10-29"), (30, 10**9, "30+")]
 
 
@@ -33,14 +35,7 @@ def die(msg):
 
 
 def read_calib(seq):
-    path = os.path.join(seq, "calib.yaml")
-    fs = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
-    if not fs.isOpened():
-        die("%s: cannot be read (a sequence folder?)" % path)
-    k = [fs.getNode("Camera." + n).real() for n in ("fx", "fy", "cx", "cy")]
-    if not k[0] > 0 or not k[1] > 0:
-        die("%s: no positive Camera.fx / Camera.fy" % path)
-    return k
+    return sequence_files.read_calib(seq, die)
 
 
 def read_mesh(seq):
