@@ -192,6 +192,16 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
             "smoothness of the map-fit surface");
   t->Double(P(p, "map_fit_reach_px"), &o->map_fit_reach_px,
             "a map-fit template covers points within this many pixels of the map's (0: all)");
+  t->Bool(P(p, "carry_rest"), &o->carry_rest,
+          "a later template keeps the replaced one's rest shape where they overlap");
+  t->Bool(P(p, "tri_ref_from_estimate"), &o->tri_ref_from_estimate,
+          "with carry_rest: the patches' reference triangles from the keyframe's estimate");
+  t->Bool(P(p, "reanchor_new_template"), &o->reanchor_new_template,
+          "a new template's tracked points take their patches anew");
+  t->Bool(P(p, "join_outside_old"), &o->join_outside_old,
+          "a new template's new points only where the replaced one does not reach");
+  t->Bool(P(p, "carry_untracked"), &o->carry_untracked,
+          "a new template keeps the old one's points its keyframe does not see");
   t->Bool(P(p, "map_fit_on_mesh"), &o->map_fit_on_mesh, "a map-fit template takes the map's mesh");
   t->Double(P(p, "initial_plane_margin"), &o->initial_plane_margin,
             "the plane start's grid beyond the keypoints' box, share per side (0..0.5)");
@@ -293,6 +303,18 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
   t->Double(P(p, "step1.rescue_px"), &o->step1.rescue_px, "that PnP's inlier threshold, pixels");
   t->Int(P(p, "step1.rescue_min_observations"), &o->step1.rescue_min_observations,
          "no rescue with fewer step-1 observations");
+  t->Bool(P(p, "step1.flow_prior"), &o->step1.flow_prior,
+          "step 1 starts each point where the previous image's flow (forward-backward LK) puts it");
+  t->Int(P(p, "step1.keep_rejected"), &o->step1.keep_rejected,
+         "frames a point rejected by the optimisation goes on being tracked; 0: dropped");
+  t->Bool(P(p, "step1.prior_fallback"), &o->step1.prior_fallback,
+          "where the reference patch fails, the flow prior is the track");
+  t->Int(P(p, "step1.prior_levels"), &o->step1.prior_levels,
+         "levels of the warped step from that prior");
+  t->Double(P(p, "step1.prior_gate_px"), &o->step1.prior_gate_px,
+            "a track further than this from the prior is dropped, pixels");
+  t->Double(P(p, "step1.prior_fb_px"), &o->step1.prior_fb_px,
+            "forward-backward error above which the prior fails, pixels");
   AddFields(t, P(p, "step2.tracker"), &o->step2.tracker);
   t->Double(P(p, "step2.max_px"), &o->step2.max_px,
             "a re-found point further than this from its projection is dropped, pixels");

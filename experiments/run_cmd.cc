@@ -135,6 +135,18 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
   cl->Flag("max-templates", "system.keyframes.max_templates");
   cl->Switch("defer-new-points", {{"system.join.embed_new_points", "false"}},
              "new keypoints wait for the next template instead of joining the current one");
+  cl->Switch("lasting-tracks",
+             {{"system.step1.flow_prior", "true"},
+              {"system.step1.prior_fallback", "true"},
+              {"system.step1.keep_rejected", "30"},
+              {"system.mapping.carry_rest", "true"},
+              {"system.mapping.carry_untracked", "true"},
+              {"system.mapping.join_outside_old", "true"},
+              {"system.mapping.reanchor_new_template", "false"},
+              {"system.mapping.tri_ref_from_estimate", "false"}},
+             "tracks that last (docs/system.md): step 1 seeded by the previous image's flow, "
+             "rejected points followed on, new templates keep the old rest shape and points and "
+             "take new points only beyond the old template");
   cl->Flag("embed-new-below", "system.join.embed_new_below");
   cl->Flag("map-fit-reach-px", "system.mapping.map_fit_reach_px");
   cl->Flag("plane-margin", "system.mapping.initial_plane_margin");

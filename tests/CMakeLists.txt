@@ -68,6 +68,7 @@ add_executable(system_tests
   slam/system/mapping_job_test.cc
   slam/system/mapping_worker_test.cc
   slam/system/tracking_steps_test.cc
+  slam/system/rest_transfer_test.cc
   slam/masking/masks_test.cc
 )
 target_link_libraries(system_tests PRIVATE sdslam_system sdslam_masking sdslam_eval sdslam_sim sdslam_test_util sdslam_flags)

@@ -6,6 +6,7 @@ add_library(sdslam_system
   mapping_job.cc
   mapping_worker.cc
   options.cc
+  rest_transfer.cc
   system.cc
   system_init.cc
   system_relocalise.cc

@@ -27,6 +27,9 @@ struct MapPoint {
   int ref_keyframe = 0;  // the keyframe that detected it
   ReferencePatch patch;  // empty once the point can no longer be used
   bool tracked = false;  // tracked in the last frame, at `uv`
+  // Frames since the point was last an inlier while its track went on (0: an inlier, or not
+  // tracked); FrameToFrameOptions::keep_rejected.
+  int pending = 0;
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();
   bool embedded = false;  // in the active template, at `emb`
   EmbeddedPoint emb;

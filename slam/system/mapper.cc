@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "slam/mapping/views_surface.h"
+#include "slam/system/rest_transfer.h"
 
 namespace sdslam {
 
@@ -121,6 +122,7 @@ MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& 
   r.generation = window_job.generation;
   r.frame = window_job.frame;
   r.template_job = window_job.make_template;
+  r.replaces = !window_job.initial;
   // The window adjustment first: a template made at this keyframe then starts from the
   // adjusted estimate of it (the window's last view).
   const MappingJob* jp = &window_job;
@@ -262,13 +264,37 @@ MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& 
     return r;
   }
   r.embedding.resize(job.ids.size());
-  for (size_t i = 0; i < job.ids.size(); ++i)
-    if (!covered[i] || !EmbedByRay(mesh.F, mesh.V, job.x[i], &r.embedding[i]))
+  for (size_t i = 0; i < job.ids.size(); ++i) {
+    EmbeddedPoint on_old;
+    if (!covered[i] || !EmbedByRay(mesh.F, mesh.V, job.x[i], &r.embedding[i]) ||
+        (o.join_outside_old && !job.has_map[i] && job.map_faces.rows() > 0 &&
+         EmbedByRay(job.map_faces, job.map_nodes_in_cam, job.x[i], &on_old)))
       r.embedding[i].face = -1;
+  }
+  if (o.carry_untracked)
+    for (size_t i = 0; i < job.untracked_ids.size(); ++i) {
+      const Eigen::Vector3d& p = job.untracked_in_cam[i];
+      EmbeddedPoint e;
+      double z = 0;
+      if (EmbedByRay(mesh.F, mesh.V, p.head<2>() / p.z(), &e, &z) &&
+          std::abs(z - p.z()) <= 0.05 * p.z()) {
+        r.carried_ids.push_back(job.untracked_ids[i]);
+        r.carried_embedding.push_back(e);
+      }
+    }
   const Rigid3d world_from_cam = job.cam_from_world.Inverse();
   r.mesh_in_world = mesh;
   for (int v = 0; v < mesh.V.rows(); ++v)
     r.mesh_in_world.V.row(v) = (world_from_cam * Eigen::Vector3d(mesh.V.row(v))).transpose();
+  if (o.carry_rest && !job.initial) {
+    RestTransfer t = TransferRest(mesh, world_from_cam, job.map_faces, job.map_nodes_in_cam,
+                                  job.map_rest_in_world);
+    if (t.carried > 0) {
+      r.nodes_in_world = r.mesh_in_world.V;
+      r.mesh_in_world.V = std::move(t.rest);
+      r.rest_carried = t.carried;
+    }
+  }
   r.ok = true;
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;

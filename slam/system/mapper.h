@@ -35,6 +35,12 @@ struct MappingJob {
   // first): where NRSfM fails, the new template continues it exactly where it reaches.
   MatrixX3d map_nodes_in_cam;
   MatrixX3i map_faces;
+  MatrixX3d map_rest_in_world;  // its rest shape (MappingOptions::carry_rest)
+  // The template's points the keyframe does not see (untracked there: the local map step 2
+  // searches) and the map's estimate of them in the keyframe's camera frame
+  // (MappingOptions::carry_untracked).
+  std::vector<long> untracked_ids;
+  std::vector<Eigen::Vector3d> untracked_in_cam;
   // Covisible keyframes, most recent first: per keyframe, per point, normalised coordinates
   // (NaN where the point was not observed).
   std::vector<std::vector<Eigen::Vector2d>> others;
@@ -68,9 +74,18 @@ struct MappingResult {
   TemplateSource method = TemplateSource::kNone;
   std::string message;  // what failed on the way (an NRSfM failure that fell back, ...)
   int keyframe = 0, frame = 0, generation = 0;
-  TriangleMesh mesh_in_world;
+  TriangleMesh mesh_in_world;  // the rest shape
+  // With MappingOptions::carry_rest: the keyframe's estimate of the new mesh (world frame),
+  // where tracking continues from, and how many vertices took the old rest shape.
+  MatrixX3d nodes_in_world;
+  int rest_carried = 0;
+  bool replaces = false;  // a later template (it replaces the map's active one)
   std::vector<long> ids;
   std::vector<EmbeddedPoint> embedding;  // per id; face -1 when outside the mesh
+  // MappingJob::untracked_ids on the new mesh: where the ray through each one's estimate
+  // meets it at the same depth.
+  std::vector<long> carried_ids;
+  std::vector<EmbeddedPoint> carried_embedding;
   int nrsfm_points = 0, nrsfm_solved = 0, covisible_used = 0;
   double scale = 1, alignment_rms = 0;  // map_from_surface scale, RMS over depth
   // An NRSfM surface against the map (when both were there): the share of the map's points

@@ -72,6 +72,18 @@ MappingJob MakeMappingJob(const DeformableMap& map, int kf_index, bool initial,
   if (!initial && map.has_template()) {
     job.map_faces = map.faces();
     job.map_nodes_in_cam = map.NodesInCamera(kf.cam_from_world);
+    job.map_rest_in_world = map.tmpl().V_rest;
+    std::vector<char> seen(map.points().size(), 0);
+    for (PointId id : kf.ids) seen[Index(id)] = 1;
+    const Embedding& emb = map.embedding();
+    for (int e = 0; e < emb.size(); ++e) {
+      const MapPoint& p = map.point(emb.id(e));
+      if (seen[Index(p.id)] || !p.alive()) continue;
+      const Eigen::Vector3d pc = kf.cam_from_world * map.PointInWorld(p.emb);
+      if (!(pc.z() > 0)) continue;
+      job.untracked_ids.push_back(Index(p.id));
+      job.untracked_in_cam.push_back(pc);
+    }
   }
   // Covisible keyframes, most recent first (for the first template: the later ones).
   std::vector<int> order;

@@ -14,6 +14,10 @@ bool FrameToFrameOptions::Check(std::string* why) const {
                      why) &&
          CheckOption(rescue_px > 0, "rescue_px must be > 0", why) &&
          CheckOption(rescue_min_observations >= 6, "rescue_min_observations must be >= 6", why) &&
+         CheckOption(prior_levels >= 1, "prior_levels must be >= 1", why) &&
+         CheckOption(prior_gate_px > 0, "prior_gate_px must be > 0", why) &&
+         CheckOption(prior_fb_px > 0, "prior_fb_px must be > 0", why) &&
+         CheckOption(keep_rejected >= 0, "keep_rejected must be >= 0", why) &&
          CheckNested(tracker, "tracker", why);
 }
 

@@ -63,6 +63,22 @@ struct MappingOptions {
   // The fallback fit extrapolates: its template covers only the keyframe's points within this
   // many pixels of a point the map has; the others stay tracked and wait (0: no limit).
   double map_fit_reach_px = 40;
+  // Templates that keep what the replaced one knew (`sdslam run --lasting-tracks`,
+  // docs/system.md). carry_rest: a later template keeps the replaced one's rest shape where
+  // they overlap (slam/system/rest_transfer.h) instead of taking the keyframe's estimate as
+  // its rest; then the patches' reference triangles stand for the carried rest
+  // (tri_ref_from_estimate false) or for the keyframe's estimate (true, as without it).
+  bool carry_rest = false;
+  bool tri_ref_from_estimate = true;
+  // A new template's tracked points take their patches anew from the frame it is applied in
+  // (false: they keep the patches they were found by).
+  bool reanchor_new_template = true;
+  // A new template also takes the replaced one's points its keyframe does not see (the local
+  // map step 2 searches), where their estimate lies on the new mesh; false: they leave the map.
+  bool carry_untracked = false;
+  // A new template takes new points (not in the replaced one) only where the replaced
+  // template's estimate does not reach; false: wherever its mesh covers them.
+  bool join_outside_old = false;
   bool map_fit_on_mesh = true;  // the fallback template takes the map's mesh where it reaches
   // The plane start's grid reaches this share of the keypoints' box beyond it on every side,
   // so that the camera's sweep finds template where new points can join (no re-templating).
@@ -101,6 +117,19 @@ struct FrameToFrameOptions {
   double rescue_below = 0.5;
   double rescue_px = 4;
   int rescue_min_observations = 20;  // fewer step-1 observations: no rescue
+  // The flow prior: every tracked point first tracked from the previous image into this one
+  // (OpenCV's pyramidal LK, forward and backward; a point whose round trip misses by more than
+  // `prior_fb_px` is not tracked in step 1), then the warped reference patch (eq. 3) started
+  // there on `prior_levels` levels and kept only within `prior_gate_px` of it; where the patch
+  // fails, the point is dropped, or with `prior_fallback` takes the flow's position.
+  bool flow_prior = false;
+  int prior_levels = 1;
+  double prior_gate_px = 1.5;
+  double prior_fb_px = 1.0;
+  bool prior_fallback = false;
+  // A point the optimisation rejects is followed on from its image position (not used as an
+  // observation until it is an inlier again) for up to this many frames; 0: dropped at once.
+  int keep_rejected = 0;
   bool Check(std::string* why) const;
 };
 

@@ -1,5 +1,9 @@
 #include "slam/system/system_impl.h"
 
+#include <cstring>
+
+#include "slam/photometric/opencv_lk.h"
+
 namespace sdslam {
 
 // A new patch for a tracked point from this frame (pyramid with gradients), with its face's
@@ -30,7 +34,7 @@ void System::Impl::SetTriRef(MapPoint* p, const MatrixX3d& V) {
 // local-map search tracks one level).
 void System::Impl::Prune() {
   for (MapPoint& p : map.points()) {
-    if (p.tracked || !p.alive()) continue;
+    if (p.tracked || p.pending > 0 || !p.alive()) continue;
     if (!p.embedded && !(reloc && p.stored)) {
       p.Retire();
     } else if (p.patch.levels.size() > 1) {
@@ -168,6 +172,9 @@ void System::Impl::Log(const MappingResult& r) {
       r.ok ? TemplateSourceName(r.method) : "", r.nrsfm_solved, r.nrsfm_points, r.covisible_used,
       r.scale, 100 * r.alignment_inliers, r.alignment_tilt_deg, r.ms, r.message.empty() ? "" : ": ",
       r.message.c_str());
+  if (r.rest_carried > 0)
+    std::snprintf(line + std::strlen(line), sizeof line - std::strlen(line),
+                  " (rest shape carried at %d vertices)", r.rest_carried);
   stats.mapping_log.push_back(line);
   stats.mapping_ms_total += r.ms;
   stats.mapping_ms_max = std::max(stats.mapping_ms_max, r.ms);
@@ -266,7 +273,8 @@ void System::Impl::TakeMapping(FrameResult* out) {
     ++stats.mapping_failed;
     return;
   }
-  ApplyTemplate(*r, true);
+  ApplyTemplate(*r, o.mapping.reanchor_new_template,
+                r->nodes_in_world.rows() > 0 ? &r->nodes_in_world : nullptr);
   out->new_template = true;
 }
 
@@ -274,6 +282,12 @@ void System::Impl::TakeMapping(FrameResult* out) {
 void System::Impl::PrepareImages(const cv::Mat& image, const cv::Mat& tool_mask) {
   gray = ToGrayFloat(image);
   pyr = BuildPyramid(gray, o.step1.tracker.lk.levels, false);
+  if (o.step1.flow_prior && !defslam()) {
+    cv::Mat gray8;
+    gray.convertTo(gray8, CV_8U);
+    previous_pyr8 = std::move(pyr8);
+    pyr8 = BuildOpenCvPyramid(gray8, o.step1.tracker.lk);
+  }
   if (tool_mask.empty() || o.mask_margin == 0) {
     mask = tool_mask;
   } else {

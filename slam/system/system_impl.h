@@ -115,7 +115,10 @@ struct System::Impl {
   cv::Mat gray, mask;
   ImagePyramid pyr;
   cv::Mat previous_small;  // the previous frame
-  cv::Mat last_ok_small;   // the last tracked frame
+  // With FrameToFrameOptions::flow_prior: this frame's and the previous one's 8-bit OpenCV
+  // pyramids.
+  std::vector<cv::Mat> pyr8, previous_pyr8;
+  cv::Mat last_ok_small;  // the last tracked frame
   // The DefSLAM mode: this frame's ORB features, and those matched so far.
   OrbFeatures orb;
   std::vector<char> taken;

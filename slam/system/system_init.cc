@@ -130,8 +130,14 @@ void System::Impl::Reset() {
 // tracked since by casting their last ray onto it.
 void System::Impl::ApplyTemplate(const MappingResult& r, bool reanchor, const MatrixX3d* nodes,
                                  bool count) {
+  std::vector<char> was_embedded(map.points().size(), 0);
+  for (size_t i = 0; i < map.points().size(); ++i) was_embedded[i] = map.points()[i].embedded;
   map.SetTemplate(r.mesh_in_world);
-  const MatrixX3d& V_rest = map.tmpl().V_rest;
+  // The shape the patches' reference triangles stand for: the keyframe's (the rest shape
+  // unless it was carried over from the replaced template).
+  const MatrixX3d& V_rest = r.nodes_in_world.rows() > 0 && o.mapping.tri_ref_from_estimate
+                                ? r.nodes_in_world
+                                : map.tmpl().V_rest;
   std::vector<char> done(map.points().size(), 0);
   for (size_t i = 0; i < r.ids.size(); ++i) {
     MapPoint& p = map.point(PointId{r.ids[i]});
@@ -141,10 +147,19 @@ void System::Impl::ApplyTemplate(const MappingResult& r, bool reanchor, const Ma
     p.emb = r.embedding[i];
     SetTriRef(&p, V_rest);  // the rest shape stands for the shape when the patch was taken
   }
+  for (size_t i = 0; i < r.carried_ids.size(); ++i) {
+    MapPoint& p = map.point(PointId{r.carried_ids[i]});
+    if (done[r.carried_ids[i]] || !p.alive()) continue;
+    done[r.carried_ids[i]] = 1;
+    p.embedded = true;
+    p.emb = r.carried_embedding[i];
+    SetTriRef(&p, V_rest);
+  }
   if (nodes) map.set_nodes(*nodes);
   const MatrixX3d Xc = map.NodesInCamera(cam_from_world);
   for (MapPoint& p : map.points()) {
     if (done[Index(p.id)] || !p.tracked || !p.alive()) continue;
+    if (o.mapping.join_outside_old && r.replaces && !was_embedded[Index(p.id)]) continue;
     if (EmbedByRay(map.faces(), Xc, cam.PixelToNormalized(p.uv), &p.emb)) {
       p.embedded = true;
       SetTriRef(&p, V_rest);

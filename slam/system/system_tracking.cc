@@ -39,10 +39,15 @@ int System::Impl::KeepInliers(const std::vector<SftObservation>& obs,
     MapPoint& p = map.point(map.embedding().id(obs[i].point));
     if (inlier[i]) {
       p.tracked = true;
+      p.pending = 0;
       p.uv = obs[i].uv;
       ++n;
     } else {
       p.tracked = false;
+      if (o.step1.keep_rejected > 0) {
+        p.pending = std::max(p.pending, 1);
+        p.uv = obs[i].uv;
+      }
     }
   }
   return n;
@@ -51,6 +56,7 @@ int System::Impl::KeepInliers(const std::vector<SftObservation>& obs,
 // LOST: the outcome is set, every later frame starts from the last tracked one.
 void System::Impl::MarkLost(FrameResult* out) {
   velocity.reset();
+  for (MapPoint& p : map.points()) p.pending = 0;
   out->state = TrackingState::kLost;
   ++stats.lost;
   last_lost = true;
@@ -88,7 +94,8 @@ int System::Impl::Step1Association() {
                                   : cam_from_world;
     return MatchFrameToFrame(o.defslam, orb, Image(), predicted, &map, &taken);
   }
-  return TrackFrameToFrame(o.step1, Image(), cam_from_world, &map);
+  if (last_lost) return TrackFrameToFrame(o.step1, Image(), cam_from_world, &map);
+  return TrackFrameToFrame(o.step1, Image(), cam_from_world, &map, previous_pyr8, pyr8);
 }
 
 // Step 2's: the local map searched from step 1's estimate (T1, X1).

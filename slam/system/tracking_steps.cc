@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <opencv2/core.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "slam/photometric/lk_tracker.h"
 
@@ -38,27 +39,106 @@ bool TrackingImage::Masked(const Eigen::Vector2d& uv) const {
   return mask.at<uint8_t>(y, x) != 0;
 }
 
+namespace {
+
+// Step 1 follows the points tracked in the last frame and those rejected by the optimisation
+// for at most `keep_rejected` frames.
+bool Follows(const FrameToFrameOptions& o, const MapPoint& p) {
+  return p.tracked || (p.pending > 0 && p.pending <= o.keep_rejected);
+}
+
+// The previous image's flow at every tracked point: forward, then backward; a prior where the
+// round trip comes back within `fb_px`.
+std::vector<std::optional<Eigen::Vector2d>> FlowPriors(const FrameToFrameOptions& o,
+                                                       const std::vector<cv::Mat>& previous,
+                                                       const std::vector<cv::Mat>& current,
+                                                       const std::vector<MapPoint>& points) {
+  std::vector<std::optional<Eigen::Vector2d>> prior(points.size());
+  std::vector<cv::Point2f> from, to, back;
+  std::vector<size_t> index;
+  for (size_t i = 0; i < points.size(); ++i)
+    if (Follows(o, points[i])) {
+      from.emplace_back(static_cast<float>(points[i].uv.x()), static_cast<float>(points[i].uv.y()));
+      index.push_back(i);
+    }
+  if (from.empty()) return prior;
+  const LkOptions& lk = o.tracker.lk;
+  const cv::Size win(lk.window, lk.window);
+  const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
+  std::vector<uchar> ok_f, ok_b;
+  std::vector<float> err;
+  cv::calcOpticalFlowPyrLK(previous, current, from, to, ok_f, err, win, lk.levels - 1, stop);
+  back = from;
+  cv::calcOpticalFlowPyrLK(current, previous, to, back, ok_b, err, win, lk.levels - 1, stop,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (size_t k = 0; k < from.size(); ++k) {
+    if (!ok_f[k] || !ok_b[k]) continue;
+    const double fb = std::hypot(back[k].x - from[k].x, back[k].y - from[k].y);
+    if (fb <= o.prior_fb_px) prior[index[k]] = Eigen::Vector2d(to[k].x, to[k].y);
+  }
+  return prior;
+}
+
+}  // namespace
+
 int TrackFrameToFrame(const FrameToFrameOptions& o, const TrackingImage& image,
-                      const Rigid3d& cam_from_world, DeformableMap* map) {
+                      const Rigid3d& cam_from_world, DeformableMap* map,
+                      const std::vector<cv::Mat>& previous_pyramid8,
+                      const std::vector<cv::Mat>& pyramid8) {
   int n = 0;
   TrackerOptions warped = o.tracker;
   warped.model = TrackerModel::kHomography;
   warped.lk.levels = std::min(warped.lk.levels, o.homography_levels);
-  for (MapPoint& p : map->points()) {
-    if (!p.tracked) continue;
+  const bool use_prior = o.flow_prior && !previous_pyramid8.empty() && !pyramid8.empty();
+  const std::vector<std::optional<Eigen::Vector2d>> prior =
+      use_prior ? FlowPriors(o, previous_pyramid8, pyramid8, map->points())
+                : std::vector<std::optional<Eigen::Vector2d>>();
+  TrackerOptions from_prior = warped;
+  from_prior.lk.levels = std::min(o.tracker.lk.levels, o.prior_levels);
+  for (size_t i = 0; i < map->points().size(); ++i) {
+    MapPoint& p = map->points()[i];
+    if (!Follows(o, p)) continue;
+    p.tracked = true;
     TrackResult r;
     Eigen::Matrix3d H;
-    if (o.homography && map->has_template() && p.embedded && p.patch.levels.size() > 1 &&
-        PreviousHomography(image.camera, p, map->faces(), map->nodes(), cam_from_world, &H)) {
+    if (use_prior) {
+      if (!prior[i]) {
+        p.tracked = false;
+        p.pending = 0;
+        continue;
+      }
+      const Eigen::Vector2d q = *prior[i];
+      const Eigen::Vector2d last = p.uv;
+      p.uv = q;
+      if (map->has_template() && p.embedded && p.patch.levels.size() >= 1 &&
+          PreviousHomography(image.camera, p, map->faces(), map->nodes(), cam_from_world, &H)) {
+        r = TrackPatch(p.patch, image.pyramid, q, &H, from_prior);
+      } else {
+        TrackerOptions plain = o.tracker;
+        plain.lk.levels = from_prior.lk.levels;
+        r = TrackPatch(p.patch, image.pyramid, q, nullptr, plain);
+      }
+      p.uv = last;
+      if (r.tracked() && (r.uv - q).norm() > o.prior_gate_px)
+        r.status = TrackStatus::kLostNotConverged;
+      if (!r.tracked() && o.prior_fallback && r.status != TrackStatus::kLostOutOfImage) {
+        r.status = TrackStatus::kTracked;
+        r.uv = q;
+      }
+    } else if (o.homography && map->has_template() && p.embedded && p.patch.levels.size() > 1 &&
+               PreviousHomography(image.camera, p, map->faces(), map->nodes(), cam_from_world,
+                                  &H)) {
       r = TrackPatch(p.patch, image.pyramid, p.uv, &H, warped);
     } else {
       r = TrackPatch(p.patch, image.pyramid, p.uv, nullptr, o.tracker);
     }
     if (r.tracked() && !image.Masked(r.uv)) {
       p.uv = r.uv;
+      if (o.keep_rejected > 0) ++p.pending;
       ++n;
     } else {
       p.tracked = false;
+      p.pending = 0;
     }
   }
   return n;

@@ -31,8 +31,12 @@ struct TrackingImage {
 // points with their patch warped by the homography their face moved by (eq. 3) from the last
 // estimate `cam_from_world` and the map's current nodes, when `options.homography`. Points
 // whose track fails or ends on a masked pixel stop being tracked. Returns the points tracked.
+// With `options.flow_prior` and both OpenCV pyramids (8-bit, cv::buildOpticalFlowPyramid) given,
+// the previous image's flow seeds each point (FrameToFrameOptions::flow_prior).
 int TrackFrameToFrame(const FrameToFrameOptions& options, const TrackingImage& image,
-                      const Rigid3d& cam_from_world, DeformableMap* map);
+                      const Rigid3d& cam_from_world, DeformableMap* map,
+                      const std::vector<cv::Mat>& previous_pyramid8 = {},
+                      const std::vector<cv::Mat>& pyramid8 = {});
 
 struct LocalMapSearch {
   int in_view = 0;  // the local map: template points in the image, facing the camera as in

@@ -255,6 +255,52 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
 // the same optimisation and mapping. It tracks a gently deforming mandala with a 3D error of
 // the photometric mode's order. (The matcher's own tests, with exact answers, are
 // tests/slam/features/orb_matcher_test.cc.)
+// `--lasting-tracks` (docs/system.md): a later template keeps the template's points its
+// keyframe does not see (the defaults drop them from the map), and its rest shape where the
+// two overlap; on strong waves (level 4) the run tracks every frame.
+TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
+  static MemorySequence* seq = Generate(4, 90);
+  auto run = [&](bool lasting) {
+    SystemOptions o;
+    o.sequential = true;
+    if (lasting) {
+      o.step1.flow_prior = true;
+      o.step1.prior_fallback = true;
+      o.step1.keep_rejected = 30;
+      o.mapping.carry_rest = true;
+      o.mapping.carry_untracked = true;
+      o.mapping.join_outside_old = true;
+      o.mapping.reanchor_new_template = false;
+      o.mapping.tri_ref_from_estimate = false;
+    }
+    return RunSequence(*seq, o);
+  };
+  // The share of the map's points a new template keeps, worst over the run's later templates.
+  auto worst_kept = [](const Outcome& r, int* templates) {
+    double worst = 1;
+    *templates = 0;
+    for (size_t i = 1; i < r.frames.size(); ++i) {
+      if (!r.frames[i].new_template || r.frames[i - 1].n_map_points == 0) continue;
+      ++*templates;
+      worst = std::min(
+          worst, static_cast<double>(r.frames[i].n_map_points) / r.frames[i - 1].n_map_points);
+    }
+    return worst;
+  };
+  int n_default = 0, n_lasting = 0;
+  const Outcome d = run(false), l = run(true);
+  const double kept_default = worst_kept(d, &n_default), kept_lasting = worst_kept(l, &n_lasting);
+  ASSERT_GE(n_default, 1);
+  ASSERT_GE(n_lasting, 1);
+  EXPECT_GT(kept_lasting, 0.9) << n_lasting << " templates";
+  EXPECT_LT(kept_default, 0.8) << n_default << " templates";
+  EXPECT_EQ(l.stats.tracked, static_cast<int>(seq->frames.size()));
+  EXPECT_GT(l.stats.templates, 1);
+  std::printf(
+      "later templates keep %.2f of the map (defaults %.2f); error %.1f mm (defaults %.1f)\n",
+      kept_lasting, kept_default, MeanErrorMm(l, *seq), MeanErrorMm(d, *seq));
+}
+
 TEST(System, DefslamModeTracksByOrbMatching) {
   SystemOptions o;
   o.mode = TrackingMode::kDefslam;

@@ -8,6 +8,7 @@
 
 #include "core/mesh.h"
 #include "core/random.h"
+#include "slam/photometric/opencv_lk.h"
 
 namespace sdslam {
 namespace {
@@ -93,6 +94,82 @@ TEST(TrackingSteps, FrameToFrameFollowsAKnownShiftAndDropsMaskedPoints) {
   EXPECT_EQ(n, checked);
   EXPECT_GT(masked, 5);
   EXPECT_GT(checked, 20);
+}
+
+std::vector<cv::Mat> Pyramid8(const cv::Mat& f, const LkOptions& lk) {
+  cv::Mat g8;
+  f.convertTo(g8, CV_8U);
+  return BuildOpenCvPyramid(g8, lk);
+}
+
+TEST(TrackingSteps, TheFlowPriorFollowsAShiftBeyondOneLevelsReachAndKeepsRejectedPoints) {
+  const double dx = 12.4;  // pixels: beyond a one-level LK's reach from the last position
+  const cv::Mat before = Shifted(Texture(), 0), after = Shifted(Texture(), dx);
+  const ImagePyramid cur = BuildPyramid(after, 3, false);
+  const cv::Mat no_mask;
+  FrameToFrameOptions o;
+  o.homography_levels = 1;
+  o.prior_levels = 1;
+  const std::vector<cv::Mat> prev8 = Pyramid8(before, o.tracker.lk),
+                             cur8 = Pyramid8(after, o.tracker.lk);
+  {  // Without the prior, one level from the last position: most points are lost or wrong.
+    Scene s;
+    TrackFrameToFrame(o, {s.cam, cur, no_mask}, Rigid3d(), &s.map);
+    int right = 0;
+    for (size_t i = 0; i < s.uv0.size(); ++i) {
+      const MapPoint& p = s.map.points()[i];
+      right += p.tracked && std::abs(p.uv.x() - (s.uv0[i].x() - dx)) < 0.1;
+    }
+    EXPECT_LT(right, static_cast<int>(s.uv0.size()) / 2);
+  }
+  o.flow_prior = true;
+  o.keep_rejected = 3;
+  Scene s;
+  // Point 0 was rejected by the optimisation 2 frames ago (followed), point 1 4 frames ago
+  // (not followed any more); point 2's reference patch is another texture's.
+  s.map.points()[0].tracked = false;
+  s.map.points()[0].pending = 2;
+  s.map.points()[1].tracked = false;
+  s.map.points()[1].pending = 4;
+  cv::Mat other = Shifted(Texture(), 0);
+  cv::flip(other, other, 1);
+  const ImagePyramid wrong = BuildPyramid(other, 3, true);
+  ASSERT_TRUE(MakeReferencePatch(wrong, s.uv0[2], 11, 3, &s.map.points()[2].patch));
+  const DeformableMap start = s.map;
+  const int n = TrackFrameToFrame(o, {s.cam, cur, no_mask}, Rigid3d(), &s.map, prev8, cur8);
+  for (size_t i = 0; i < s.uv0.size(); ++i) {
+    const MapPoint& p = s.map.points()[i];
+    if (i == 1) {
+      EXPECT_FALSE(p.tracked) << "rejected 4 frames ago: no longer followed";
+      EXPECT_EQ(p.uv, s.uv0[1]);
+      continue;
+    }
+    if (i == 2) {
+      EXPECT_FALSE(p.tracked) << "its reference patch does not match";
+      continue;
+    }
+    ASSERT_TRUE(p.tracked) << i;
+    EXPECT_NEAR(p.uv.x(), s.uv0[i].x() - dx, 0.1) << i;
+    EXPECT_NEAR(p.uv.y(), s.uv0[i].y(), 0.1) << i;
+    EXPECT_EQ(p.pending, i == 0 ? 3 : 1) << "frames since its last inlier";
+  }
+  EXPECT_EQ(n, static_cast<int>(s.uv0.size()) - 2);
+  // With the fallback, the point whose patch does not match takes the flow's position.
+  o.prior_fallback = true;
+  DeformableMap fallback = start;
+  TrackFrameToFrame(o, {s.cam, cur, no_mask}, Rigid3d(), &fallback, prev8, cur8);
+  ASSERT_TRUE(fallback.points()[2].tracked);
+  EXPECT_NEAR(fallback.points()[2].uv.x(), s.uv0[2].x() - dx, 0.1);
+  // A point the previous image cannot follow (the region changed) is dropped.
+  cv::Mat covered = after.clone();
+  covered(cv::Rect(static_cast<int>(s.uv0[3].x() - dx) - 12, static_cast<int>(s.uv0[3].y()) - 12,
+                   24, 24))
+      .setTo(128);
+  DeformableMap occluded = start;
+  TrackFrameToFrame(o, {s.cam, BuildPyramid(covered, 3, false), no_mask}, Rigid3d(), &occluded,
+                    prev8, Pyramid8(covered, o.tracker.lk));
+  EXPECT_FALSE(occluded.points()[3].tracked);
+  EXPECT_EQ(occluded.points()[3].pending, 0);
 }
 
 TEST(TrackingSteps, LocalMapSearchRefindsUntrackedPointsAtTheirProjections) {

@@ -1,0 +1,24 @@
+# Tracks that last (accuracy_lasting.yaml's variant) on the accuracy issue's organ bar: the SD
+# system on the organ, levels 1-3, 3 seeds, 300 frames at 640x480, sequential, against the
+# defaults. The bar: rmse_mm <= 1.5 on every run and camera_surface_rot_deg under 5.
+#   sdslam sweep --config experiments/configs/accuracy_organ_lasting.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: accuracy_organ_lasting
+description: SD mode, organ levels 1-3, 3 seeds, the defaults against tracks that last
+frames: 300
+width: 640
+height: 480
+scenes: [organ]
+levels: [1, 2, 3]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: default
+  - name: lasting
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G

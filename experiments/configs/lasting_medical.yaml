@@ -1,0 +1,27 @@
+# Tracks that last (accuracy_lasting.yaml's variant) on the medical scenes, SD mode, 3 seeds,
+# against the defaults: the heart and the exploration covered (default) and pulled out
+# (lost_mode only acts on the exploration: the heart's pullout cells repeat its default ones).
+# The organ: accuracy_organ_lasting.yaml.
+#   sdslam sweep --config experiments/configs/lasting_medical.yaml --out OUT
+name: lasting_medical
+description: SD, heart / exploration (covered and pulled out), 3 seeds, the defaults against tracks that last
+frames: 300
+width: 640
+height: 480
+scenes: [heart, exploration]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: default
+  - name: lasting
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+  - name: pullout
+    set: {lost_mode: pullout}
+  - name: pullout_lasting
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, lost_mode: pullout}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
