@@ -307,6 +307,8 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
           "step 1 starts each point where the previous image's flow (forward-backward LK) puts it");
   t->Int(P(p, "step1.keep_rejected"), &o->step1.keep_rejected,
          "frames a point rejected by the optimisation goes on being tracked; 0: dropped");
+  t->Bool(P(p, "step1.rejoin_by_residual"), &o->step1.rejoin_by_residual,
+          "those points stay out of the optimisations and rejoin where the estimate fits them");
   t->Bool(P(p, "step1.prior_fallback"), &o->step1.prior_fallback,
           "where the reference patch fails, the flow prior is the track");
   t->Int(P(p, "step1.prior_levels"), &o->step1.prior_levels,

@@ -127,9 +127,14 @@ struct FrameToFrameOptions {
   double prior_gate_px = 1.5;
   double prior_fb_px = 1.0;
   bool prior_fallback = false;
-  // A point the optimisation rejects is followed on from its image position (not used as an
-  // observation until it is an inlier again) for up to this many frames; 0: dropped at once.
+  // A point the optimisation rejects is followed on from its image position for up to this
+  // many frames (an observation again in each, kept once the rounds accept it); 0: dropped.
   int keep_rejected = 0;
+  // Those points stay out of the frame's optimisations and rejoin (tracked, an observation
+  // from the next frame on) when the frame's estimate projects them within step 2's last
+  // round's threshold; false: they are observations again at once (the optimisation's
+  // rounds keep or reject them; about twice the optimisation's time at level 4).
+  bool rejoin_by_residual = false;
   bool Check(std::string* why) const;
 };
 

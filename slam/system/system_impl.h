@@ -194,6 +194,7 @@ struct System::Impl {
   // Marks the points of `obs` tracked at their observation when inliers, untracked otherwise;
   // returns the inliers.
   int KeepInliers(const std::vector<SftObservation>& obs, const std::vector<bool>& inlier);
+  void RejoinByResidual(const std::vector<SftObservation>& pending);
 
   void RestartInitialisation(int frame, FrameResult* out);
 

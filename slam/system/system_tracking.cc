@@ -160,6 +160,16 @@ void System::Impl::TrackingFrame(FrameResult* out) {
   out->ms.lk = Ms(t, t1);
 
   std::vector<SftObservation> obs = ObservationsOfTracked();
+  // Points the optimisation rejected in an earlier frame and step 1 followed on
+  // (FrameToFrameOptions::rejoin_by_residual): left out of this frame's optimisations, they
+  // rejoin where its estimate puts them (RejoinByResidual).
+  std::vector<SftObservation> pending;
+  if (o.step1.rejoin_by_residual && o.step1.keep_rejected > 0) {
+    std::vector<SftObservation> fresh;
+    for (const SftObservation& ob : obs)
+      (map.point(map.embedding().id(ob.point)).pending >= 2 ? pending : fresh).push_back(ob);
+    obs.swap(fresh);
+  }
   out->found_step1 = static_cast<int>(obs.size());
   Rigid3d T1 = cam_from_world;
   MatrixX3d X1 = map.nodes();
@@ -227,6 +237,8 @@ void System::Impl::TrackingFrame(FrameResult* out) {
   out->n_tracked = n1 + static_cast<int>(found.size());
   if (!ok) {
     EmitRejected(obs, first_step2, out);
+    for (const SftObservation& ob : pending)
+      map.point(map.embedding().id(ob.point)).tracked = false;
     MarkLost(out);
     return;
   }
@@ -238,6 +250,19 @@ void System::Impl::TrackingFrame(FrameResult* out) {
   out->state = TrackingState::kOk;
   out->has_pose = true;
   AcceptObservations(obs, inlier, search, out);
+  RejoinByResidual(pending);
+}
+
+// The followed-on rejected points against the frame's estimate: tracked again (an observation
+// from the next frame on) within the last optimisation round's threshold, still pending beyond.
+void System::Impl::RejoinByResidual(const std::vector<SftObservation>& pending) {
+  const double gate = o.step2.refine_thresholds_px.back();
+  for (const SftObservation& ob : pending) {
+    MapPoint& p = map.point(map.embedding().id(ob.point));
+    const Eigen::Vector3d pc = cam_from_world * map.PointInWorld(ob.point);
+    p.tracked = pc.z() > 0 && (cam.Project(pc) - ob.uv).norm() <= gate;
+    if (p.tracked) p.pending = 0;
+  }
 }
 
 // A frame with a new estimate (pose and nodes set): its inliers become the tracked points,

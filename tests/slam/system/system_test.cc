@@ -260,9 +260,10 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
 // two overlap; on strong waves (level 4) the run tracks every frame.
 TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
   static MemorySequence* seq = Generate(4, 90);
-  auto run = [&](bool lasting) {
+  auto run = [&](bool lasting, bool rejoin = false) {
     SystemOptions o;
     o.sequential = true;
+    o.step1.rejoin_by_residual = rejoin;
     if (lasting) {
       o.step1.flow_prior = true;
       o.step1.prior_fallback = true;
@@ -296,6 +297,16 @@ TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
   EXPECT_LT(kept_default, 0.8) << n_default << " templates";
   EXPECT_EQ(l.stats.tracked, static_cast<int>(seq->frames.size()));
   EXPECT_GT(l.stats.templates, 1);
+  // The rejected points left out of the optimisations, rejoining by their residual: fewer
+  // observations per frame, every frame tracked still.
+  const Outcome rj = run(true, true);
+  EXPECT_EQ(rj.stats.tracked, static_cast<int>(seq->frames.size()));
+  double obs_l = 0, obs_rj = 0;
+  for (size_t i = 30; i < l.frames.size(); ++i) {
+    obs_l += l.frames[i].found_step1;
+    obs_rj += rj.frames[i].found_step1;
+  }
+  EXPECT_LT(obs_rj, 0.9 * obs_l);
   std::printf(
       "later templates keep %.2f of the map (defaults %.2f); error %.1f mm (defaults %.1f)\n",
       kept_lasting, kept_default, MeanErrorMm(l, *seq), MeanErrorMm(d, *seq));
