@@ -70,9 +70,12 @@ RestTransfer TransferRest(const TriangleMesh& mesh, const Rigid3d& world_from_ca
   Eigen::SparseMatrix<double> M(n, n);
   M.setFromTriplets(A.begin(), A.end());
   // Vertices no edge reaches and no carried vertex holds would make M singular.
-  for (int v = 0; v < n; ++v)
-    if (M.coeff(v, v) == 0)
-      M.coeffRef(v, v) = 1, rhs.row(v) = (align * Eigen::Vector3d(t.rest.row(v))).transpose();
+  // (they keep the snapshot's position, turned to rest).
+  for (int v = 0; v < n; ++v) {
+    if (M.coeff(v, v) != 0) continue;
+    M.coeffRef(v, v) = 1;
+    rhs.row(v) = (align * Eigen::Vector3d(t.rest.row(v))).transpose();
+  }
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(M);
   if (solver.info() != Eigen::Success) return t;
   MatrixX3d X(n, 3);

@@ -1,5 +1,5 @@
 // A new template's rest shape from the template it replaces (MappingOptions::carry_rest,
-// docs/mapping.md). A template made at a keyframe is the surface as it is there: rest shape plus
+// docs/system.md). A template made at a keyframe is the surface as it is there: rest shape plus
 // that moment's deformation. Taking that snapshot as the new rest bakes the deformation (and the
 // estimate's error) into every later template. Where the new mesh lies on the old template, its
 // vertices instead take the old rest shape at the same surface point; beyond, the new mesh's

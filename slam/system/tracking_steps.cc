@@ -13,33 +13,23 @@ namespace sdslam {
 namespace {
 
 // The patch's shape in the previous frame from the last estimate (eq. 3: the rigid motion of
-// its triangle from the reference keyframe), moved so that it lands on the previous tracked
-// position: the warp step 1 starts from.
-bool PreviousHomography(const Camera& cam, const MapPoint& p, const MatrixX3i& F,
-                        const MatrixX3d& X, const Rigid3d& cam_from_world, Eigen::Matrix3d* H) {
+// its triangle from the reference keyframe), moved so that it lands on `at` (the previous
+// tracked position, or the flow prior's): the warp step 1 starts from.
+bool PreviousHomography(const Camera& cam, const MapPoint& p, const Eigen::Vector2d& at,
+                        const MatrixX3i& F, const MatrixX3d& X, const Rigid3d& cam_from_world,
+                        Eigen::Matrix3d* H) {
   Eigen::Vector3d tri[3];
   for (int k = 0; k < 3; ++k) tri[k] = cam_from_world * Eigen::Vector3d(X.row(F(p.emb.face, k)));
   if (!TriangleHomography(cam.K(), p.tri_ref, tri, H)) return false;
   const Eigen::Vector3d h = *H * Eigen::Vector3d(p.patch.uv_ref.x(), p.patch.uv_ref.y(), 1.0);
   if (!(h.z() > 0)) return false;
-  const Eigen::Vector2d shift = p.uv - h.head<2>() / h.z();
+  const Eigen::Vector2d shift = at - h.head<2>() / h.z();
   Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
   S(0, 2) = shift.x();
   S(1, 2) = shift.y();
   *H = S * *H;
   return true;
 }
-
-}  // namespace
-
-bool TrackingImage::Masked(const Eigen::Vector2d& uv) const {
-  if (mask.empty()) return false;
-  const int x = std::clamp(static_cast<int>(std::lround(uv.x())), 0, mask.cols - 1),
-            y = std::clamp(static_cast<int>(std::lround(uv.y())), 0, mask.rows - 1);
-  return mask.at<uint8_t>(y, x) != 0;
-}
-
-namespace {
 
 // Step 1 follows the points tracked in the last frame and those rejected by the optimisation
 // for at most `keep_rejected` frames.
@@ -81,6 +71,13 @@ std::vector<std::optional<Eigen::Vector2d>> FlowPriors(const FrameToFrameOptions
 
 }  // namespace
 
+bool TrackingImage::Masked(const Eigen::Vector2d& uv) const {
+  if (mask.empty()) return false;
+  const int x = std::clamp(static_cast<int>(std::lround(uv.x())), 0, mask.cols - 1),
+            y = std::clamp(static_cast<int>(std::lround(uv.y())), 0, mask.rows - 1);
+  return mask.at<uint8_t>(y, x) != 0;
+}
+
 int TrackFrameToFrame(const FrameToFrameOptions& o, const TrackingImage& image,
                       const Rigid3d& cam_from_world, DeformableMap* map,
                       const std::vector<cv::Mat>& previous_pyramid8,
@@ -108,17 +105,14 @@ int TrackFrameToFrame(const FrameToFrameOptions& o, const TrackingImage& image,
         continue;
       }
       const Eigen::Vector2d q = *prior[i];
-      const Eigen::Vector2d last = p.uv;
-      p.uv = q;
-      if (map->has_template() && p.embedded && p.patch.levels.size() >= 1 &&
-          PreviousHomography(image.camera, p, map->faces(), map->nodes(), cam_from_world, &H)) {
+      if (map->has_template() && p.embedded &&
+          PreviousHomography(image.camera, p, q, map->faces(), map->nodes(), cam_from_world, &H)) {
         r = TrackPatch(p.patch, image.pyramid, q, &H, from_prior);
       } else {
         TrackerOptions plain = o.tracker;
         plain.lk.levels = from_prior.lk.levels;
         r = TrackPatch(p.patch, image.pyramid, q, nullptr, plain);
       }
-      p.uv = last;
       if (r.tracked() && (r.uv - q).norm() > o.prior_gate_px)
         r.status = TrackStatus::kLostNotConverged;
       if (!r.tracked() && o.prior_fallback && r.status != TrackStatus::kLostOutOfImage) {
@@ -126,7 +120,7 @@ int TrackFrameToFrame(const FrameToFrameOptions& o, const TrackingImage& image,
         r.uv = q;
       }
     } else if (o.homography && map->has_template() && p.embedded && p.patch.levels.size() > 1 &&
-               PreviousHomography(image.camera, p, map->faces(), map->nodes(), cam_from_world,
+               PreviousHomography(image.camera, p, p.uv, map->faces(), map->nodes(), cam_from_world,
                                   &H)) {
       r = TrackPatch(p.patch, image.pyramid, p.uv, &H, warped);
     } else {
