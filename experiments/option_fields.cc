@@ -202,6 +202,8 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
           "a new template's new points only where the replaced one does not reach");
   t->Bool(P(p, "carry_untracked"), &o->carry_untracked,
           "a new template keeps the old one's points its keyframe does not see");
+  t->Bool(P(p, "map_fit_only_when_needed"), &o->map_fit_only_when_needed,
+          "a map-fit later template replaces the current one only when that one leaves the view");
   t->Bool(P(p, "map_fit_on_mesh"), &o->map_fit_on_mesh, "a map-fit template takes the map's mesh");
   t->Double(P(p, "initial_plane_margin"), &o->initial_plane_margin,
             "the plane start's grid beyond the keypoints' box, share per side (0..0.5)");
@@ -221,6 +223,9 @@ void AddFields(OptionTable* t, const std::string& p, KeyframeOptions* o) {
   t->Int(P(p, "max_gap"), &o->max_gap, "adaptive: a keyframe after N frames");
   t->Double(P(p, "outside"), &o->outside,
             "adaptive: new template when this share is outside it or out of view");
+  t->Double(
+      P(p, "out_of_view"), &o->out_of_view,
+      "adaptive: ... or when fewer than this share of its nodes is in view (negative: outside)");
   t->Int(P(p, "max_templates"), &o->max_templates,
          "make at most N templates (the first included); 0: no limit");
 }

@@ -370,6 +370,7 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
   y.Value("templates_map_fit", s.templates_map_fit);
   y.Value("templates_plane", s.templates_plane);
   y.Value("mapping_failed", s.mapping_failed);
+  y.Value("map_fit_not_applied", s.map_fit_not_applied);
   y.Value("mapping_skipped_busy", s.mapping_skipped_busy);
   y.Value("window_adjustments", s.window_adjustments);
   y.Value("mapping_ms_mean",

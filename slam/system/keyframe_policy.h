@@ -26,6 +26,9 @@ struct KeyframeOptions {
   double outside = 0.3;  // adaptive: new template when more than this share of the tracked points
                          // is outside the template, or fewer than this share of its nodes is in
                          // view, (0, 1)
+  // adaptive: the view's part of the rule alone, when in (0, 1): a new template when fewer than
+  // this share of its nodes is in view; negative: `outside` (both parts one threshold).
+  double out_of_view = -1;
   int max_templates =
       0;  // no new template once this many were made (the first included); 0: no limit
   bool Check(std::string* why) const;
@@ -47,6 +50,9 @@ struct KeyframeCounts {
 struct KeyframeDecision {
   bool keyframe = false;
   bool new_template = false;  // only with a keyframe
+  // ... and the current template is leaving the view (adaptive: the view's part of the rule;
+  // fixed: every new template).
+  bool template_needed = false;
 };
 
 KeyframeDecision DecideKeyframe(const KeyframeOptions& options, const KeyframeCounts& counts);

@@ -122,6 +122,7 @@ MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& 
   r.generation = window_job.generation;
   r.frame = window_job.frame;
   r.template_job = window_job.make_template;
+  r.template_needed = window_job.template_needed;
   r.replaces = !window_job.initial;
   // The window adjustment first: a template made at this keyframe then starts from the
   // adjusted estimate of it (the window's last view).

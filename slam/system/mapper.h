@@ -46,6 +46,9 @@ struct MappingJob {
   std::vector<std::vector<Eigen::Vector2d>> others;
   // False: the job only adjusts the window (a keyframe that makes no template).
   bool make_template = true;
+  // The current template is leaving the view (KeyframeDecision::template_needed): a map-fit
+  // template is applied even with MappingOptions::map_fit_only_when_needed.
+  bool template_needed = true;
   // How well the map explains what the tracking sees: the mean inlier_fraction (of the local
   // map, docs/metrics.md) over the last tracked frames (MappingOptions::nrsfm_below_map_inliers).
   double map_inlier_fraction = 0;
@@ -79,7 +82,8 @@ struct MappingResult {
   // where tracking continues from, and how many vertices took the old rest shape.
   MatrixX3d nodes_in_world;
   int rest_carried = 0;
-  bool replaces = false;  // a later template (it replaces the map's active one)
+  bool replaces = false;        // a later template (it replaces the map's active one)
+  bool template_needed = true;  // MappingJob::template_needed
   std::vector<long> ids;
   std::vector<EmbeddedPoint> embedding;  // per id; face -1 when outside the mesh
   // MappingJob::untracked_ids on the new mesh: where the ray through each one's estimate

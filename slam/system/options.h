@@ -76,6 +76,10 @@ struct MappingOptions {
   // A new template also takes the replaced one's points its keyframe does not see (the local
   // map step 2 searches), where their estimate lies on the new mesh; false: they leave the map.
   bool carry_untracked = false;
+  // A later template fitted to the map (NRSfM failed: a copy of the current estimate, its
+  // errors included) replaces the current template only when that one is leaving the view
+  // (KeyframeOptions::out_of_view); otherwise the current template goes on.
+  bool map_fit_only_when_needed = false;
   // A new template takes new points (not in the replaced one) only where the replaced
   // template's estimate does not reach; false: wherever its mesh covers them.
   bool join_outside_old = false;

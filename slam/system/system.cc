@@ -229,6 +229,7 @@ void System::Impl::MaybeKeyFrame(int frame, FrameResult* out) {
   if (!d.new_template && !o.mapping.window.enabled) return;
   MappingJob job = MakeJob(kf, false);
   job.make_template = d.new_template;
+  job.template_needed = d.template_needed;
   if (!d.new_template && job.window_views.empty()) return;
   if (!mapper.Submit(std::move(job)) && d.new_template) ++stats.mapping_skipped_busy;
 }
@@ -271,6 +272,13 @@ void System::Impl::TakeMapping(FrameResult* out) {
   }
   if (!r->ok) {
     ++stats.mapping_failed;
+    return;
+  }
+  if (o.mapping.map_fit_only_when_needed && r->method == TemplateSource::kMapFit &&
+      !r->template_needed) {
+    stats.mapping_log.push_back("keyframe " + std::to_string(r->keyframe) +
+                                ": the map-fit template not applied (the current one is in view)");
+    ++stats.map_fit_not_applied;
     return;
   }
   ApplyTemplate(*r, o.mapping.reanchor_new_template,

@@ -90,7 +90,8 @@ struct SystemStats {
   int frames = 0, tracked = 0, lost = 0, keyframes = 0;
   int templates = 0, templates_nrsfm = 0, templates_map_fit = 0, templates_plane = 0;
   int mapping_failed = 0, mapping_skipped_busy = 0;
-  int window_adjustments = 0;  // window adjustments applied (MappingOptions::window)
+  int map_fit_not_applied = 0;  // MappingOptions::map_fit_only_when_needed
+  int window_adjustments = 0;   // window adjustments applied (MappingOptions::window)
   int initialized_at = -1;
   int reinitialisations = 0;            // maps started after a loss (reinit_after_lost)
   int relocalisations = 0;              // RELOCALIZED frames

@@ -32,6 +32,7 @@ TEST(KeyframePolicy, FixedRuleCountsFramesOnly) {
     const KeyframeDecision d = DecideKeyframe(o, c);
     EXPECT_EQ(d.keyframe, f % 5 == 0) << f;
     EXPECT_EQ(d.new_template, f % 5 == 0 && f >= 25) << f;
+    EXPECT_EQ(d.template_needed, d.new_template) << f;
   }
 }
 
@@ -72,6 +73,32 @@ TEST(KeyframePolicy, AdaptiveTemplateWhenPointsAreOutsideOrTheTemplateOutOfView)
   EXPECT_FALSE(DecideKeyframe(o, c).new_template);
 }
 
+TEST(KeyframePolicy, TheViewsPartHasItsOwnThresholdWhenGiven) {
+  KeyframeOptions o;
+  o.outside = 0.95;     // the points' part: only when nearly every tracked point is outside
+  o.out_of_view = 0.5;  // the view's: fewer than half the nodes in view
+  KeyframeCounts c = Steady(12);
+  c.last_keyframe_frame = 2;
+  c.tracked_embedded = 20;  // 180 of 200 outside: under 0.95
+  EXPECT_FALSE(DecideKeyframe(o, c).new_template);
+  c.tracked_embedded = 9;  // 191 outside: over 0.95
+  EXPECT_TRUE(DecideKeyframe(o, c).new_template);
+  EXPECT_FALSE(DecideKeyframe(o, c).template_needed) << "the template is still in view";
+  c.tracked_embedded = 200;
+  c.nodes_in_view = 99;  // over 0.5 of 196 = 98
+  EXPECT_FALSE(DecideKeyframe(o, c).new_template);
+  EXPECT_FALSE(DecideKeyframe(o, c).template_needed);
+  c.nodes_in_view = 97;
+  EXPECT_TRUE(DecideKeyframe(o, c).new_template);
+  EXPECT_TRUE(DecideKeyframe(o, c).template_needed) << "leaving the view";
+  o.max_templates = 1;
+  EXPECT_FALSE(DecideKeyframe(o, c).template_needed) << "no template at all past the limit";
+  o.max_templates = 0;
+  o.out_of_view = -1;     // negative: `outside` for both parts again
+  c.nodes_in_view = 186;  // 0.949 of 196
+  EXPECT_TRUE(DecideKeyframe(o, c).new_template);
+}
+
 TEST(KeyframePolicy, OptionsAreChecked) {
   std::string why;
   KeyframeOptions o;
@@ -85,6 +112,12 @@ TEST(KeyframePolicy, OptionsAreChecked) {
   o = KeyframeOptions();
   o.max_gap = 1;
   EXPECT_FALSE(o.Check(&why));
+  o = KeyframeOptions();
+  o.out_of_view = 1;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("out_of_view"), std::string::npos) << why;
+  o.out_of_view = 0.4;
+  EXPECT_TRUE(o.Check(&why)) << why;
   KeyframePolicy p;
   EXPECT_TRUE(ParseKeyframePolicy("fixed", &p));
   EXPECT_EQ(p, KeyframePolicy::kFixed);

@@ -260,10 +260,11 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
 // two overlap; on strong waves (level 4) the run tracks every frame.
 TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
   static MemorySequence* seq = Generate(4, 90);
-  auto run = [&](bool lasting, bool rejoin = false) {
+  auto run = [&](bool lasting, bool rejoin = false, bool map_fit_when_needed = false) {
     SystemOptions o;
     o.sequential = true;
     o.step1.rejoin_by_residual = rejoin;
+    o.mapping.map_fit_only_when_needed = map_fit_when_needed;
     if (lasting) {
       o.step1.flow_prior = true;
       o.step1.prior_fallback = true;
@@ -307,6 +308,18 @@ TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
     obs_rj += rj.frames[i].found_step1;
   }
   EXPECT_LT(obs_rj, 0.9 * obs_l);
+  // Map-fit templates only when the template leaves the view: at level 4 NRSfM solves nothing,
+  // so the later templates are map fits; the camera stays over the first template's surface
+  // (more than 0.3 of its nodes in view), so none is applied and every frame is tracked on.
+  ASSERT_GT(l.stats.templates_map_fit, 0);
+  const Outcome mf = run(true, false, true);
+  EXPECT_EQ(mf.stats.tracked, static_cast<int>(seq->frames.size()));
+  EXPECT_EQ(mf.stats.templates_map_fit, 0);
+  EXPECT_GT(mf.stats.map_fit_not_applied, 0);
+  std::printf(
+      "map-fit templates only when needed: %d templates, %d map fits not applied; error %.1f "
+      "mm\n",
+      mf.stats.templates, mf.stats.map_fit_not_applied, MeanErrorMm(mf, *seq));
   std::printf(
       "later templates keep %.2f of the map (defaults %.2f); error %.1f mm (defaults %.1f)\n",
       kept_lasting, kept_default, MeanErrorMm(l, *seq), MeanErrorMm(d, *seq));
