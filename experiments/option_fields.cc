@@ -359,6 +359,8 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
          "... only onto faces within N rings of the frame's inliers; -1: anywhere");
   t->Int(P(p, "join.widen_below"), &o->join.widen_below,
          "... one ring further while fewer than N template points are tracked");
+  t->Double(P(p, "join.min_map_inliers"), &o->join.min_map_inliers,
+            "new points join only while the map explains this share of its local map (0: always)");
   t->Int(P(p, "loss.min_inliers"), &o->loss.min_inliers, "fewer inliers: LOST");
   t->Double(P(p, "loss.min_frame_ncc"), &o->loss.min_frame_ncc,
             "a frame correlating less with the previous one is an abrupt change: LOST");

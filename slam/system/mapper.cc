@@ -153,6 +153,7 @@ MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& 
   const bool plane = job.initial && (o.initial_plane || job.plane_start);
   const bool map_explains = !job.initial && o.nrsfm_below_map_inliers < 1 &&
                             job.map_inlier_fraction >= o.nrsfm_below_map_inliers;
+  r.map_explains = map_explains;
   if (map_explains) {
     char line[160];
     std::snprintf(line, sizeof line,

@@ -76,9 +76,11 @@ struct MappingOptions {
   // A new template also takes the replaced one's points its keyframe does not see (the local
   // map step 2 searches), where their estimate lies on the new mesh; false: they leave the map.
   bool carry_untracked = false;
-  // A later template fitted to the map (NRSfM failed: a copy of the current estimate, its
-  // errors included) replaces the current template only when that one is leaving the view
-  // (KeyframeOptions::out_of_view); otherwise the current template goes on.
+  // A later template fitted to the map after NRSfM failed on a map that explains less than
+  // nrsfm_below_map_inliers of its local map (a copy of an estimate the images disagree with,
+  // its errors included) replaces the current template only when that one is leaving the view
+  // (KeyframeOptions::out_of_view); otherwise the current template goes on. Map fits of a map
+  // that explains what the camera sees are applied as before.
   bool map_fit_only_when_needed = false;
   // A new template takes new points (not in the replaced one) only where the replaced
   // template's estimate does not reach; false: wherever its mesh covers them.
@@ -206,6 +208,10 @@ struct JoinOptions {
   // extrapolated, and casting onto it bakes that error in); -1: anywhere on the template.
   int support_rings = 0;
   int widen_below = 100;  // ... one ring more while fewer template points are tracked, >= 0
+  // ... and only while the map explains at least this share of its local map (the mean
+  // inlier_fraction over the last tracked frames): the estimate they are cast onto is then
+  // trusted. 0: no such gate; [0, 1].
+  double min_map_inliers = 0;
   bool Check(std::string* why) const;
 };
 

@@ -68,8 +68,10 @@ int System::Impl::AddKeyFrame(int frame, bool detect, bool first) {
   // New points join the template (cast onto its estimated shape, which bakes the estimate's
   // error into their embedding) only while the template runs short of tracked points; the
   // others wait, tracked, for the next template. Points that waited join too when it does.
-  const bool embed = map.has_template() && o.join.embed_new_points &&
-                     (o.join.embed_new_below == 0 || tracked_in_template < o.join.embed_new_below);
+  const bool embed =
+      map.has_template() && o.join.embed_new_points &&
+      (o.join.embed_new_below == 0 || tracked_in_template < o.join.embed_new_below) &&
+      (o.join.min_map_inliers == 0 || RecentMapInliers() >= o.join.min_map_inliers);
   const bool wide = tracked_in_template < o.join.widen_below;
   const LkOptions& lk = o.step1.tracker.lk;
   // This frame's pyramid with gradients (for patches), built once and only when needed.
@@ -157,8 +159,7 @@ MappingJob System::Impl::MakeJob(int kf_index, bool initial, const DeformableMap
   c.window_keyframes = o.mapping.window.enabled ? o.mapping.window.keyframes : 0;
   // The SD mode's gate on later NRSfM templates (MappingOptions::nrsfm_below_map_inliers): the
   // DefSLAM baseline tries every one by NRSfM, as the original code does (0: never gated).
-  if (!defslam())
-    for (double f : recent_inliers) c.map_inlier_fraction += f / recent_inliers.size();
+  if (!defslam()) c.map_inlier_fraction = RecentMapInliers();
   return MakeMappingJob(of ? *of : map, kf_index, initial, c);
 }
 
@@ -275,9 +276,11 @@ void System::Impl::TakeMapping(FrameResult* out) {
     return;
   }
   if (o.mapping.map_fit_only_when_needed && r->method == TemplateSource::kMapFit &&
-      !r->template_needed) {
-    stats.mapping_log.push_back("keyframe " + std::to_string(r->keyframe) +
-                                ": the map-fit template not applied (the current one is in view)");
+      !r->template_needed && !r->map_explains) {
+    stats.mapping_log.push_back(
+        "keyframe " + std::to_string(r->keyframe) +
+        ": the map-fit template not applied (the map explains too little of what is "
+        "seen, and the current template is in view)");
     ++stats.map_fit_not_applied;
     return;
   }

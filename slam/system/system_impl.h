@@ -128,6 +128,12 @@ struct System::Impl {
   // The local map's inlier_fraction of the last tracked frames (at most 10): how well the map
   // explains what is seen (MappingJob::map_inlier_fraction).
   std::deque<double> recent_inliers;
+  // Their mean: how well the map explains what the tracking sees (0 when nothing was tracked).
+  double RecentMapInliers() const {
+    double m = 0;
+    for (double f : recent_inliers) m += f / recent_inliers.size();
+    return m;
+  }
   // Relocalisation (null when off): the keyframes' place database.
   std::unique_ptr<Relocaliser> reloc;
   int reloc_features = 0;  // ORB features of this frame's relocalisation attempt

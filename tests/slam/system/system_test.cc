@@ -260,11 +260,14 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
 // two overlap; on strong waves (level 4) the run tracks every frame.
 TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
   static MemorySequence* seq = Generate(4, 90);
-  auto run = [&](bool lasting, bool rejoin = false, bool map_fit_when_needed = false) {
+  auto run = [&](bool lasting, bool rejoin = false, bool map_fit_when_needed = false,
+                 double join_min_map_inliers = 0, bool embed_new_points = true) {
     SystemOptions o;
     o.sequential = true;
     o.step1.rejoin_by_residual = rejoin;
     o.mapping.map_fit_only_when_needed = map_fit_when_needed;
+    o.join.min_map_inliers = join_min_map_inliers;
+    o.join.embed_new_points = embed_new_points;
     if (lasting) {
       o.step1.flow_prior = true;
       o.step1.prior_fallback = true;
@@ -316,6 +319,22 @@ TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
   EXPECT_EQ(mf.stats.tracked, static_cast<int>(seq->frames.size()));
   EXPECT_EQ(mf.stats.templates_map_fit, 0);
   EXPECT_GT(mf.stats.map_fit_not_applied, 0);
+  // New points join only while the map explains at least this share of its local map: at
+  // level 4 it explains far less than all of it, so a gate of 1 is no joins at all, frame by
+  // frame the same run as with new points deferred.
+  const Outcome g1 = run(true, false, true, 1.0), nj = run(true, false, true, 0, false);
+  ASSERT_EQ(g1.frames.size(), nj.frames.size());
+  // ... and a gate it always meets (the local map's inlier share stays above 0.01 here) is
+  // the run without a gate.
+  const Outcome g0 = run(true, false, true, 0.01);
+  int differ = 0;
+  for (size_t i = 0; i < g1.frames.size(); ++i) {
+    EXPECT_EQ(g1.frames[i].n_map_points, nj.frames[i].n_map_points) << i;
+    EXPECT_EQ(g1.frames[i].n_inliers, nj.frames[i].n_inliers) << i;
+    EXPECT_EQ(g0.frames[i].n_inliers, mf.frames[i].n_inliers) << i;
+    differ += g1.frames[i].n_inliers != mf.frames[i].n_inliers;
+  }
+  EXPECT_GT(differ, 0) << "no point ever joined: the gate tells nothing";
   std::printf(
       "map-fit templates only when needed: %d templates, %d map fits not applied; error %.1f "
       "mm\n",
