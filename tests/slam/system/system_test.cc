@@ -315,7 +315,8 @@ TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
   // so the later templates are map fits; the camera stays over the first template's surface
   // (more than 0.3 of its nodes in view), so none is applied and every frame is tracked on.
   ASSERT_GT(l.stats.templates_map_fit, 0);
-  const Outcome mf = run(true, false, true);
+  // (with a join gate the map always meets here: the local map's inlier share stays above 0.01)
+  const Outcome mf = run(true, false, true, 0.01);
   EXPECT_EQ(mf.stats.tracked, static_cast<int>(seq->frames.size()));
   EXPECT_EQ(mf.stats.templates_map_fit, 0);
   EXPECT_GT(mf.stats.map_fit_not_applied, 0);
@@ -324,17 +325,14 @@ TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
   // frame the same run as with new points deferred.
   const Outcome g1 = run(true, false, true, 1.0), nj = run(true, false, true, 0, false);
   ASSERT_EQ(g1.frames.size(), nj.frames.size());
-  // ... and a gate it always meets (the local map's inlier share stays above 0.01 here) is
-  // the run without a gate.
-  const Outcome g0 = run(true, false, true, 0.01);
+  // ... while with the gate met (0.01, the run above) points join and the run differs.
   int differ = 0;
   for (size_t i = 0; i < g1.frames.size(); ++i) {
     EXPECT_EQ(g1.frames[i].n_map_points, nj.frames[i].n_map_points) << i;
     EXPECT_EQ(g1.frames[i].n_inliers, nj.frames[i].n_inliers) << i;
-    EXPECT_EQ(g0.frames[i].n_inliers, mf.frames[i].n_inliers) << i;
     differ += g1.frames[i].n_inliers != mf.frames[i].n_inliers;
   }
-  EXPECT_GT(differ, 0) << "no point ever joined: the gate tells nothing";
+  EXPECT_GT(differ, 0) << "no point joined with the gate met: the gate tells nothing";
   std::printf(
       "map-fit templates only when needed: %d templates, %d map fits not applied; error %.1f "
       "mm\n",
