@@ -1,4 +1,4 @@
-# The variants of accuracy_templates.yaml on the organ (levels 1-3, seeds 1-3; 18 runs).
+# The variants of accuracy_templates.yaml on the organ (levels 1-3, seeds 1-3; 27 runs).
 #   sdslam sweep --config experiments/configs/accuracy_organ_templates.yaml --out OUT
 name: accuracy_organ_templates
 description: SD mode, organ levels 1-3, 3 seeds, tracks that last with fewer templates
@@ -14,6 +14,8 @@ variants:
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.join.embed_new_points: false, system.keyframes.outside: 0.95, system.keyframes.out_of_view: 0.3}
   - name: gate
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.8}
+  - name: gate3
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3}
 run:
   system.sequential: true
 slurm:

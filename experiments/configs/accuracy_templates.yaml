@@ -3,10 +3,12 @@
 #   view: no new point joins a template, and a new template only when the current one leaves
 #         the view (fewer than 0.3 of its nodes in view) or nearly every tracked point (0.95)
 #         is outside it;
-#   gate: map-fit templates (NRSfM failed) and joins by the ray cast only while the map
-#         explains at least 0.8 of its local map, or when the template leaves the view.
+#   gate: map-fit templates (NRSfM failed) only while the map explains at least 0.8 of its
+#         local map or when the template leaves the view, and joins by the ray cast only
+#         while it explains 0.8;
+#   gate3: the same with joins while it explains 0.3.
 # On the accuracy issue's grid (mandala levels 0-4, seeds 1-8, 300 frames, 640x480,
-# sequential: 80 runs). Against the defaults and --lasting-tracks:
+# sequential: 120 runs). Against the defaults and --lasting-tracks:
 #   sdslam sweep --config experiments/configs/accuracy_templates.yaml --out OUT
 #   (cat BOTH/results.csv; tail -n +2 OUT/results.csv) > ALL/results.csv
 #   scripts/accuracy_bars.py ALL/results.csv
@@ -25,6 +27,8 @@ variants:
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.join.embed_new_points: false, system.keyframes.outside: 0.95, system.keyframes.out_of_view: 0.3}
   - name: gate
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.8}
+  - name: gate3
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3}
 run:
   system.sequential: true
 slurm:

@@ -1,5 +1,5 @@
 # The variants of accuracy_templates.yaml on the heart and the exploration (covered and pulled
-# out), SD, seeds 1-3 (24 runs); the defaults' and --lasting-tracks' rows are lasting_medical.yaml's.
+# out), SD, seeds 1-3 (36 runs); the defaults' and --lasting-tracks' rows are lasting_medical.yaml's.
 #   sdslam sweep --config experiments/configs/templates_medical.yaml --out OUT
 name: templates_medical
 description: SD, heart / exploration (covered and pulled out), 3 seeds, tracks that last with fewer templates
@@ -14,10 +14,14 @@ variants:
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.join.embed_new_points: false, system.keyframes.outside: 0.95, system.keyframes.out_of_view: 0.3}
   - name: gate
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.8}
+  - name: gate3
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3}
   - name: pullout_view
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.join.embed_new_points: false, system.keyframes.outside: 0.95, system.keyframes.out_of_view: 0.3, lost_mode: pullout}
   - name: pullout_gate
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.8, lost_mode: pullout}
+  - name: pullout_gate3
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3, lost_mode: pullout}
 run:
   system.sequential: true
 slurm:
