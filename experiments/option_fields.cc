@@ -203,7 +203,8 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
   t->Bool(P(p, "carry_untracked"), &o->carry_untracked,
           "a new template keeps the old one's points its keyframe does not see");
   t->Bool(P(p, "map_fit_only_when_needed"), &o->map_fit_only_when_needed,
-          "a map-fit later template replaces the current one only when that one leaves the view");
+          "a map-fit later template of a map that explains too little replaces the current one "
+          "only when that one leaves the view");
   t->Bool(P(p, "map_fit_on_mesh"), &o->map_fit_on_mesh, "a map-fit template takes the map's mesh");
   t->Double(P(p, "initial_plane_margin"), &o->initial_plane_margin,
             "the plane start's grid beyond the keypoints' box, share per side (0..0.5)");

@@ -84,8 +84,9 @@ struct MappingResult {
   int rest_carried = 0;
   bool replaces = false;        // a later template (it replaces the map's active one)
   bool template_needed = true;  // MappingJob::template_needed
-  bool map_explains =
-      false;  // the map explained its local map (MappingOptions::nrsfm_below_map_inliers)
+  // The map explained its local map well enough to skip NRSfM
+  // (MappingOptions::nrsfm_below_map_inliers; MappingOptions::map_fit_only_when_needed).
+  bool map_explains = false;
   std::vector<long> ids;
   std::vector<EmbeddedPoint> embedding;  // per id; face -1 when outside the mesh
   // MappingJob::untracked_ids on the new mesh: where the ray through each one's estimate
