@@ -27,7 +27,8 @@ namespace sdslam {
 
 namespace {
 
-double Percentile(std::vector<double> v, double q) {
+// The nearest-rank percentile (0 when empty), as timing.csv's summaries have always used.
+double NearestRankPercentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
@@ -337,7 +338,7 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
       names = names.empty() ? "gt" : "gt," + names;
     y.Value("providers", names.empty() ? "none" : names);
     if (!d.masking->cnn_model.empty()) y.Value("cnn_model", d.masking->cnn_model);
-    y.Value("ms_per_frame_median", Percentile(loop.mask_ms, 0.5));
+    y.Value("ms_per_frame_median", NearestRankPercentile(loop.mask_ms, 0.5));
   }
   y.EndMap();
   WriteOptionsSummary(o, &y);
@@ -376,8 +377,8 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
   y.Value("mapping_ms_mean",
           s.mapping_log.empty() ? 0.0 : s.mapping_ms_total / s.mapping_log.size());
   y.Value("mapping_ms_max", s.mapping_ms_max);
-  y.Value("ms_per_frame_median", Percentile(loop.ms, 0.5));
-  y.Value("ms_per_frame_p95", Percentile(loop.ms, 0.95));
+  y.Value("ms_per_frame_median", NearestRankPercentile(loop.ms, 0.5));
+  y.Value("ms_per_frame_p95", NearestRankPercentile(loop.ms, 0.95));
   y.EndMap();
   // Every option, as --config reads it: `sdslam run --config RUN/run.yaml` runs this again.
   y.Node("config", d.config);
@@ -491,7 +492,7 @@ int RunCommand(int argc, char** argv) {
       s.init_method.empty() ? "not initialised" : s.init_method.c_str(), tracked, after_init,
       after_init ? 100.0 * tracked / after_init : 0.0, s.keyframes, s.templates, s.templates_nrsfm,
       s.templates_map_fit, s.relocalisations, s.earlier_map_relocalisations, s.reinitialisations,
-      Percentile(loop.ms, 0.5), Percentile(loop.ms, 0.95));
+      NearestRankPercentile(loop.ms, 0.5), NearestRankPercentile(loop.ms, 0.95));
   if (s.initialized_at < 0)
     std::fprintf(stderr, "run: warning: the system never initialised (last frame: %s)\n",
                  loop.not_initialised_reason.c_str());

@@ -29,7 +29,7 @@ namespace {
 
 constexpr const char* kMarker = "sweep.yaml";
 
-std::string Clock(double s) {
+std::string ClockText(double s) {
   char b[32];
   const int t = static_cast<int>(s + 0.5);
   if (t >= 3600)
@@ -245,7 +245,7 @@ int RunLocal(const std::string& exe, const std::string& config_abs, const SweepC
     const double left = elapsed / ran * (total - finished);
     if (!quiet || state != "ok")
       std::printf("sweep [%d/%d] %s %s; %s elapsed, ~%s left\n", finished, total, cell.name.c_str(),
-                  state.c_str(), Clock(elapsed).c_str(), Clock(left).c_str());
+                  state.c_str(), ClockText(elapsed).c_str(), ClockText(left).c_str());
     std::fflush(stdout);
   }
   (void)failed_now;

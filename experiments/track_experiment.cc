@@ -23,7 +23,7 @@ bool TrackExperimentOptions::Check(std::string* why) const {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using SteadyClock = std::chrono::steady_clock;
 
 // Paper eq. 3 with ground-truth geometry: the local surface element's rigid motion from the
 // seed frame's camera to the current camera (Kabsch on its triangle), its normal and distance.
@@ -98,7 +98,7 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
     cv::Mat bgr;
     SDSLAM_RETURN_IF_ERROR(seq.LoadImage(f, &bgr));
     const bool seeding = f == 0 || (o.reseed_every > 0 && f % o.reseed_every == 0);
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     const cv::Mat gray = ToGrayFloat(bgr);
     const ImagePyramid pyr = BuildPyramid(gray, to.lk.levels, seeding);
     std::vector<cv::Mat> cv_pyr;
@@ -107,7 +107,7 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
       cv::cvtColor(bgr, gray8, cv::COLOR_BGR2GRAY);
       cv_pyr = BuildOpenCvPyramid(gray8, to.lk);
     }
-    pyramid_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    pyramid_ms += std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
 
     // Track the alive instances into this frame.
     std::vector<Instance*> alive;
@@ -120,7 +120,7 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
       for (size_t i = 0; i < alive.size(); ++i)
         has_h[i] = GroundTruthHomography(geometry, seq.camera(), alive[i]->record.track_id,
                                          alive[i]->record.seed_frame, f, &Hs[i]);
-    const auto t1 = Clock::now();
+    const auto t1 = SteadyClock::now();
     if (opencv) {
       std::map<int, std::vector<size_t>> by_seed;
       for (size_t i = 0; i < alive.size(); ++i) by_seed[alive[i]->record.seed_frame].push_back(i);
@@ -145,7 +145,7 @@ Status RunTrackExperiment(const SequenceReader& seq, const TrackExperimentOption
             TrackPatch(alive[i]->patch, pyr, alive[i]->uv, homography ? &Hs[i] : nullptr, to);
       }
     }
-    track_us += std::chrono::duration<double, std::micro>(Clock::now() - t1).count();
+    track_us += std::chrono::duration<double, std::micro>(SteadyClock::now() - t1).count();
     r->track_calls += static_cast<long>(alive.size());
     for (size_t i = 0; i < alive.size(); ++i) {
       Instance& in = *alive[i];

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace sdslam {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 double SmoothStep(double x) {
   x = std::clamp(x, 0.0, 1.0);
   return x * x * (3 - 2 * x);
@@ -49,7 +49,7 @@ void AddTaperedBox(ToolMesh* m, double z0, double z1, double wx0, double wy0, do
 void AddCylinder(ToolMesh* m, double z0, double z1, double r, int sides, const Rigid3d& T) {
   const uint32_t base = static_cast<uint32_t>(m->positions.size() / 3);
   for (int s = 0; s <= sides; ++s) {
-    const double a = 2 * kPi * s / sides;
+    const double a = 2 * std::numbers::pi * s / sides;
     const Eigen::Vector3d n(std::cos(a), std::sin(a), 0);
     for (double z : {z0, z1}) {
       const Eigen::Vector3d q = T * Eigen::Vector3d(r * n.x(), r * n.y(), z);
@@ -78,7 +78,7 @@ void AddCylinder(ToolMesh* m, double z0, double z1, double r, int sides, const R
   m->uvs.push_back(0.02f);
   m->uvs.push_back(0.02f);
   for (int s = 0; s <= sides; ++s) {
-    const double a = 2 * kPi * s / sides;
+    const double a = 2 * std::numbers::pi * s / sides;
     const Eigen::Vector3d p = T * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z1);
     for (int k = 0; k < 3; ++k) {
       m->positions.push_back(static_cast<float>(p[k]));
@@ -112,7 +112,7 @@ std::vector<ToolPlan> PlanTools(int count, int frames, double scale_m, Rng* rng,
     t.side = sides[(rng->UniformInt(0, 2) + k) % 3];
     t.depth_fraction = rng->Uniform(0.72, 0.85);
     t.entry_offset = rng->Uniform(-0.5, 0.5);
-    t.phase = rng->Uniform(0, 2 * kPi);
+    t.phase = rng->Uniform(0, 2 * std::numbers::pi);
     t.radius_m = style.size * scale_m * rng->Uniform(0.9, 1.1);
     t.jaw_length_m = 4 * t.radius_m;
     tools.push_back(t);

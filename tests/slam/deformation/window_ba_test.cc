@@ -10,6 +10,7 @@
 #include <random>
 
 #include "core/mesh.h"
+#include "core/plane_fit.h"
 
 namespace sdslam {
 namespace {
@@ -131,11 +132,11 @@ TEST(WindowBa, RecoversTheTiltOfAPlaneMadeFromOneView) {
   EXPECT_LT(after, 0.003);
   EXPECT_LT(r.rms_px_after, 0.1 * r.rms_px_before);
   // The rest shape is the true plane: its nodes' distance to the best-fitting plane.
-  const Eigen::Vector3d c = r.rest.colwise().mean().transpose();
-  const MatrixX3d centred = r.rest.rowwise() - c.transpose();
-  Eigen::JacobiSVD<MatrixX3d> svd(centred);
-  const double flatness = svd.singularValues()(2) / std::sqrt(r.rest.rows());
-  EXPECT_LT(flatness, 0.002 * 0.8);
+  std::vector<Eigen::Vector3d> rest;
+  for (int i = 0; i < r.rest.rows(); ++i) rest.push_back(r.rest.row(i).transpose());
+  const PlaneFit plane = FitPlane(rest);
+  ASSERT_TRUE(plane.ok);
+  EXPECT_LT(plane.rms, 0.002 * 0.8);
   // The scale is held: the rest shape's total edge length.
   double total0 = 0, total = 0;
   for (size_t e = 0; e < s.tmpl.edges.size(); ++e) {

@@ -15,13 +15,13 @@ namespace {
 
 // A band-limited texture given in closed form (a sum of sinusoids up to 0.15 cycles per pixel),
 // so that any warp of it is exact: no interpolation error in the test images.
-struct Texture {
+struct NoiseTexture {
   struct Wave {
     double kx, ky, phase, amp;
   };
   std::vector<Wave> waves;
   int w, h;
-  Texture(int width, int height, uint64_t seed) : w(width), h(height) {
+  NoiseTexture(int width, int height, uint64_t seed) : w(width), h(height) {
     Rng rng(seed);
     for (int i = 0; i < 40; ++i) {
       const double f = rng.Uniform(0.02, 0.15) * 2 * M_PI, a = rng.Uniform(0, 2 * M_PI);
@@ -93,7 +93,7 @@ struct Errors {
   int Lost() const { return static_cast<int>(std::count(err.begin(), err.end(), 1e9)); }
 };
 
-Errors TrackAll(TrackerModel model, const Texture& tex, const Scenario& s,
+Errors TrackAll(TrackerModel model, const NoiseTexture& tex, const Scenario& s,
                 bool use_h_for_init = false) {
   TrackerOptions o;
   o.model = model;
@@ -138,7 +138,7 @@ Errors TrackAll(TrackerModel model, const Texture& tex, const Scenario& s,
 
 class LkTrackerTest : public ::testing::Test {
  protected:
-  Texture I_{320, 240, 5};
+  NoiseTexture I_{320, 240, 5};
   const Eigen::Vector2d centre_{160, 120};
   const std::vector<std::pair<double, double>> kIllumination = {
       {0.5, 40}, {2.0, -40}, {1.6, 25}, {0.6, -30}};
