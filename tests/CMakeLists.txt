@@ -149,13 +149,15 @@ set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 # Slurm is not installed or the test is not root).
 add_test(NAME slurm_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh
                                   $<TARGET_FILE:sdslam> ${PROJECT_SOURCE_DIR})
-set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 1200)
+# COST: a fresh build directory has no timings yet, and ctest would start the two longest tests
+# (about 45 and 35 s) last, after everything else; started first they overlap the rest.
+set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 1200 COST 1000)
 
 # `sdslam report` pages in headless Chromium (skipped, and says so, where Chromium, ChromeDriver
 # or python3-selenium is missing).
 add_test(NAME report_browser COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.sh
                                      $<TARGET_FILE:sdslam> ${PROJECT_SOURCE_DIR})
-set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 LABELS browser TIMEOUT 600)
+set_tests_properties(report_browser PROPERTIES SKIP_RETURN_CODE 77 LABELS browser TIMEOUT 600 COST 900)
 
 sdslam_precompile(core_tests <gtest/gtest.h>)
 foreach(t sim_tests slam_tests system_tests e2e_tests cli_tests fuzz_tests)
