@@ -1,0 +1,26 @@
+# The solver's share of the level-4 result (docs/results.md, "The solver at level 4"): the
+# gate3 variant of accuracy_templates.yaml with Ceres (the reference) and with the banded
+# solver, mandala level 4, seeds 1-8, 300 frames, 640x480, sequential (16 runs, 5 minutes
+# with --jobs 2). The issue's stability bar is a difference under 20 % in rmse_mm per run; the
+# ms/frame columns of the two variants are from the same sweep, so their ratio is the comparison.
+#   sdslam sweep --config experiments/configs/accuracy_solver.yaml --out OUT
+name: accuracy_solver
+description: SD mode, mandala level 4, 8 seeds, gate3 with Ceres and with the banded solver
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: gate3
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3}
+  - name: gate3_banded
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3, system.sft.solver: banded}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
