@@ -12,7 +12,10 @@ onto the wrong stripe, shows here while frame-to-frame flow errors stay small. S
 optimisation kept it, and by the track's age (frames since its first observation); median and
 share beyond 2 px, over the observations of frames --first to --last:
 
-  scripts/track_drift.py RUN SEQ [--first 0] [--last 120]
+  scripts/track_drift.py RUN SEQ [--first 0] [--last 120] [--by-view-angle]
+
+--by-view-angle adds a table of the step-1 observations by the angle between the true
+surface's normal at the point and the camera's ray to it (0: the surface faces the camera).
 
 First observations on a tool pixel or off the surface are not followed.
 """
@@ -28,6 +31,7 @@ import numpy as np
 import sequence_files  # beside this script
 
 AGES = [(0, 9, "0-9"), (10, 29, "10-29"), (30, 10**9, "30+")]
+ANGLES = [0, 20, 35, 50, 65, 90]
 
 
 def die(msg):
@@ -141,6 +145,17 @@ class Truth:
             return None
         return best[1], best[2]
 
+    def view_angle(self, frame, point):
+        """Degrees between the surface normal at the point and the ray from the camera."""
+        fi, bary = point
+        a, b, c = np.asarray(self.vertices[frame][self.faces[fi]], dtype=np.float64)
+        n = np.cross(b - a, c - a)
+        ray = bary @ np.stack([a, b, c]) - self.poses[frame][1]
+        den = np.linalg.norm(n) * np.linalg.norm(ray)
+        if not den > 0:
+            return None
+        return float(np.degrees(np.arccos(min(1.0, abs(n @ ray) / den))))
+
     def project(self, frame, point):
         fi, bary = point
         fx, fy, cx, cy = self.calib
@@ -158,6 +173,8 @@ def main():
     ap.add_argument("seq")
     ap.add_argument("--first", type=int, default=0, help="first frame whose observations count")
     ap.add_argument("--last", type=int, default=120, help="last frame whose observations count")
+    ap.add_argument("--by-view-angle", action="store_true",
+                    help="also split the step-1 observations by the surface's angle to the ray")
     a = ap.parse_args()
     if a.last < a.first or a.first < 0:
         die("need 0 <= --first <= --last")
@@ -170,6 +187,7 @@ def main():
     start = {}
     errors = collections.defaultdict(list)
     followed = unfollowed = 0
+    by_angle = []
     with f:
         for r in csv.DictReader(f):
             try:
@@ -198,7 +216,12 @@ def main():
                 continue
             age = frame - f0
             label = next(l for lo, hi, l in AGES if lo <= age <= hi)
-            errors[(step, inlier, label)].append(float(np.linalg.norm(q - uv)))
+            err = float(np.linalg.norm(q - uv))
+            errors[(step, inlier, label)].append(err)
+            if a.by_view_angle and step == 1:
+                angle = truth.view_angle(frame, point)
+                if angle is not None:
+                    by_angle.append((angle, err, inlier))
     if not errors:
         die("%s: no observation after a first one in frames %d-%d" % (path, a.first, a.last))
     print("Observations against the surface point each track started on (frames %d-%d; %d "
@@ -215,6 +238,19 @@ def main():
                 print("| %d | %s | %s | %d | %.2f | %.2f |" %
                       (step, "yes" if inlier else "no", label, e.size, np.median(e),
                        (e > 2).mean()))
+    if a.by_view_angle and by_angle:
+        g = np.array(by_angle)
+        print()
+        print("Step-1 observations by the angle between the surface and the ray:")
+        print("| view angle, deg | observations | median px | beyond 2 px | rejected by the optimisation |")
+        print("|---|---|---|---|---|")
+        for lo, hi in zip(ANGLES[:-1], ANGLES[1:]):
+            m = (g[:, 0] >= lo) & (g[:, 0] < hi if hi < 90 else g[:, 0] <= hi)
+            if not m.any():
+                continue
+            print("| %d-%d | %d | %.2f | %.2f | %.2f |" %
+                  (lo, hi, m.sum(), np.median(g[m, 1]), (g[m, 1] > 2).mean(),
+                   (g[m, 2] == 0).mean()))
 
 
 if __name__ == "__main__":

@@ -69,6 +69,12 @@ def main():
         assert "2 tracks followed, 1 started off the surface" in out, out
         assert "| 1 | yes | 0-9 | 2 | 0.00 | 0.00 |" in out, out
         assert "| 2 | no | 0-9 | 1 | 3.00 | 1.00 |" in out, out
+        # The plane faces the camera: both step-1 observations after a first one (points 0 and
+        # 1, 0.6 and 8 deg off the ray) in the first bin, on their points, kept.
+        out = subprocess.run([sys.executable, SCRIPT, run, seq, "--last", "2", "--by-view-angle"],
+                             check=True, capture_output=True, text=True).stdout
+        assert "| 0-20 | 2 | 0.00 | 0.00 | 0.00 |" in out, out
+        assert "| 20-35 |" not in out, out
         out = subprocess.run([sys.executable, SCRIPT, run, seq, "--first", "2", "--last", "2"],
                              check=True, capture_output=True, text=True).stdout
         assert "| 1 | yes | 0-9 | 1 | 0.00 | 0.00 |" in out, out
