@@ -1,5 +1,5 @@
 # One option at a time on top of gate3 (accuracy_templates.yaml) at mandala level 4, seeds 1-8,
-# 300 frames, 640x480, sequential (64 runs, about 18 minutes with --jobs 2; docs/results.md,
+# 300 frames, 640x480, sequential (64 runs, about 20 minutes with --jobs 2; docs/results.md,
 # "One option at a time at level 4"). Against gate3's own cells (accuracy_solver.yaml):
 #   sdslam sweep --config experiments/configs/accuracy_level4_options.yaml --out OUT
 #   rest1:     the pull toward rest 3 -> 1
