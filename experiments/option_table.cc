@@ -170,17 +170,35 @@ Status OptionTable::Set(const std::string& path, const std::string& text) {
   return Status::Ok();
 }
 
+Status RefuseRepeatedKeys(const YAML::Node& node, const std::string& source) {
+  if (node.IsSequence()) {
+    for (const YAML::Node& item : node) SDSLAM_RETURN_IF_ERROR(RefuseRepeatedKeys(item, source));
+  } else if (node.IsMap()) {
+    std::set<std::string> keys;
+    for (const auto& kv : node) {
+      if (kv.first.IsScalar() && !keys.insert(kv.first.Scalar()).second)
+        return Status::Error(source + ":" + std::to_string(kv.first.Mark().line + 1) + ": '" +
+                             kv.first.Scalar() + "' given twice in one map");
+      SDSLAM_RETURN_IF_ERROR(RefuseRepeatedKeys(kv.second, source));
+    }
+  }
+  return Status::Ok();
+}
+
 Status OptionTable::ReadNode(const YAML::Node& node, const std::string& path,
-                             const std::string& source) {
+                             const std::string& source, std::set<std::string>* seen) {
   if (node.IsMap()) {
     for (const auto& kv : node) {
       if (!kv.first.IsScalar())
         return Status::Error(source + ": a key under '" + path + "' is not a name");
       const std::string key = kv.first.Scalar();
-      SDSLAM_RETURN_IF_ERROR(ReadNode(kv.second, path.empty() ? key : path + "." + key, source));
+      SDSLAM_RETURN_IF_ERROR(
+          ReadNode(kv.second, path.empty() ? key : path + "." + key, source, seen));
     }
     return Status::Ok();
   }
+  if (!seen->insert(path).second)
+    return Status::Error(source + ": " + path + ": given twice (once nested, once with dots?)");
   const Field* f = Find(path);
   if (!f) return Status::Error(source + ": unknown option '" + path + "'");
   std::string text;
@@ -204,7 +222,9 @@ Status OptionTable::ReadNode(const YAML::Node& node, const std::string& path,
 Status OptionTable::Read(const YAML::Node& map, const std::string& source,
                          const std::string& prefix) {
   if (!map.IsMap()) return Status::Error(source + ": expected a map of options");
-  return ReadNode(map, prefix, source);
+  SDSLAM_RETURN_IF_ERROR(RefuseRepeatedKeys(map, source));
+  std::set<std::string> seen;
+  return ReadNode(map, prefix, source, &seen);
 }
 
 namespace {

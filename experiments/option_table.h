@@ -7,6 +7,7 @@
 #pragma once
 
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -54,15 +55,22 @@ class OptionTable {
   // Reads a YAML map whose nesting follows the paths (a key `a.b` nested as a: {b: ...} or
   // written flat); only the fields under `prefix` (empty: all). An unknown key or a malformed
   // value is an error that names the key and `source` (the file).
+  // A key given twice in one map, or one path given twice (`a.b: 1` beside `a: {b: 2}`), is an
+  // error too: YAML readers keep one of the two silently.
   Status Read(const YAML::Node& map, const std::string& source, const std::string& prefix = "");
   // Every field under `prefix`, nested by the paths' dots (the prefix itself dropped).
   YAML::Node ToYaml(const std::string& prefix = "") const;
 
  private:
   void Add(Field f);
-  Status ReadNode(const YAML::Node& node, const std::string& path, const std::string& source);
+  Status ReadNode(const YAML::Node& node, const std::string& path, const std::string& source,
+                  std::set<std::string>* seen);
   std::vector<Field> fields_;
 };
+
+// An error naming `source`, the line and the key when some map of the document (at any depth)
+// holds one key twice; yaml-cpp keeps the first and drops the second without a word.
+Status RefuseRepeatedKeys(const YAML::Node& node, const std::string& source);
 
 // Number text: the shortest that reads back as the same double (.inf, -.inf, .nan for the
 // non-finite ones); parsing accepts that and C's forms, strictly (the whole text).

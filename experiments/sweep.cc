@@ -320,6 +320,7 @@ Status ReadSweepConfigUnguarded(const std::string& path, SweepConfig* c) {
     return Status::Error(path + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) return Status::Error(path + ": expected a map (name, scenes, levels, ...)");
+  if (Status s = RefuseRepeatedKeys(root, path); !s.ok()) return s;
   static const std::set<std::string> kKeys = {
       "name",  "frames",   "width",    "height", "scenes", "levels",     "modes",
       "seeds", "variants", "simulate", "run",    "slurm",  "description"};

@@ -89,6 +89,16 @@ TEST(OptionTable, ErrorsNameTheFileAndTheKey) {
   EXPECT_FALSE(st.ok());
   EXPECT_TRUE(t.Read(YAML::Load("system.max_points: 123"), "flat.yaml").ok()) << "flat keys";
   EXPECT_EQ(o.max_points, 123);
+  // One option given twice: refused, and nothing of the file is taken for the repeated key
+  // (yaml-cpp alone would keep the first of two equal keys and drop the second silently).
+  st = t.Read(YAML::Load("system:\n  max_points: 7\n  max_points: 9\n"), "twice.yaml");
+  EXPECT_NE(st.message().find("twice.yaml:3: 'max_points' given twice in one map"),
+            std::string::npos)
+      << st.message();
+  st = t.Read(YAML::Load("system.max_points: 7\nsystem: {max_points: 9}\n"), "both.yaml");
+  EXPECT_NE(st.message().find("both.yaml: system.max_points: given twice"), std::string::npos)
+      << st.message();
+  EXPECT_EQ(o.max_points, 7) << "the first of the two was read before the second was refused";
 }
 
 // argv from words.

@@ -127,6 +127,18 @@ TEST(Sweep, ConfigErrorsNameTheFileAndTheKey) {
                         &c);
   EXPECT_NE(bad.message().find("p.yaml: run.system.max_points"), std::string::npos)
       << bad.message();
+  // A key given twice (top level, or in a variant's set): refused with its line, not one of
+  // the two values silently.
+  bad = ReadSweepConfig(Write(d, "t.yaml", "scenes: [mandala]\nlevels: [0]\nlevels: [2]\n"), &c);
+  EXPECT_NE(bad.message().find("t.yaml:3: 'levels' given twice in one map"), std::string::npos)
+      << bad.message();
+  bad = ReadSweepConfig(Write(d, "u.yaml",
+                              "scenes: [mandala]\nvariants:\n  - name: v\n    set: "
+                              "{system.max_points: 1, system.max_points: 2}\n"),
+                        &c);
+  EXPECT_NE(bad.message().find("u.yaml:4: 'system.max_points' given twice in one map"),
+            std::string::npos)
+      << bad.message();
   Status s = ReadSweepConfig(Write(d, "a.yaml", "scenes: [mandala]\nlevles: [1]\n"), &c);
   EXPECT_NE(s.message().find("a.yaml: levles: unknown key"), std::string::npos) << s.message();
   s = ReadSweepConfig(Write(d, "b.yaml", "scenes: [mandala]\nmodes: [sd, orb]\n"), &c);
