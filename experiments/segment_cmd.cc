@@ -77,6 +77,7 @@ int SegmentCommand(int argc, char** argv) {
   const std::string model_path = seg.path;
   const double threshold = cnn.threshold > 0 ? cnn.threshold : seg.threshold;
   const int refine_radius = cnn.refine_radius >= 0 ? cnn.refine_radius : seg.refine_radius;
+  const std::string refine_guide = seg.refine_colour ? "colour" : "grey";
   const auto provider = MakeCnnMask(std::move(seg), cnn);
 
   // The frames: a sequence (with its masks when it has ground truth), images, or a video.
@@ -159,6 +160,7 @@ int SegmentCommand(int argc, char** argv) {
   y.Value("model", model_path);
   y.Value("threshold", threshold);
   y.Value("refine_radius", refine_radius);
+  y.Value("refine_guide", refine_guide);
   y.Value("frames", n);
   y.Value("ms_per_frame_median", median_ms);
   y.Value("predicted_fraction", static_cast<double>(predicted) / pixels);
@@ -169,6 +171,7 @@ int SegmentCommand(int argc, char** argv) {
     j.Value("model", model_path);
     j.Value("threshold", threshold);
     j.Value("refine_radius", refine_radius);
+    j.Value("refine_guide", refine_guide);
     j.Value("frames", n);
     const long u = tp + fp + fn;
     // No tool in the truth and none predicted: nothing to score (null), not a perfect 1.

@@ -18,7 +18,7 @@ made it. Seeded: the same command gives the same model.
 
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
       [--cache DIR] [--input-width 192 --input-height 144] [--channels 8,16,32]
-      [--refine-radius 4] [--binary-targets] [--no-thin-tools] [--calibrate-only]
+      [--refine-radius 12] [--refine-guide colour] [--binary-targets] [--no-thin-tools] [--calibrate-only]
 """
 import argparse
 import hashlib
@@ -296,7 +296,31 @@ def guided_coefficients(guide, p, r, eps):
     return box(a), box(b)
 
 
-def probability(net, img, refine_radius, refine_eps):
+def guided_coefficients_colour(guide, p, r, eps):
+    """The colour guided filter's coefficients (He, Sun and Tang, eq. 14): in each window p is
+    fitted as a linear function of the three channels, a = (cov(I) + eps U)^-1 cov(I, p),
+    b = mean(p) - a . mean(I); a (H x W x 3) and b averaged over the windows covering a pixel,
+    as the C++ (GuidedFilterCoefficientsColour)."""
+    k = (2 * r + 1, 2 * r + 1)
+    box = lambda x: cv2.boxFilter(x, cv2.CV_32F, k)
+    ch = [guide[:, :, c] for c in range(3)]
+    mi = [box(c) for c in ch]
+    mp = box(p)
+    cov_ip = np.stack([box(c * p) - m * mp for c, m in zip(ch, mi)], axis=-1)
+    s = np.empty(p.shape + (3, 3), np.float32)
+    for i in range(3):
+        for j in range(i, 3):
+            v = box(ch[i] * ch[j]) - mi[i] * mi[j]
+            s[..., i, j] = v
+            s[..., j, i] = v
+    s += np.float32(eps) * np.eye(3, dtype=np.float32)
+    a = np.linalg.solve(s.astype(np.float64), cov_ip[..., None].astype(np.float64))[..., 0]
+    a = a.astype(np.float32)
+    b = mp - (a[..., 0] * mi[0] + a[..., 1] * mi[1] + a[..., 2] * mi[2])
+    return np.stack([box(np.ascontiguousarray(a[..., c])) for c in range(3)], axis=-1), box(b)
+
+
+def probability(net, img, refine_radius, refine_eps, refine_guide="grey"):
     """The C++ path (ToolProbability): RGB in [0, 1] at the network's size, a sigmoid, then a
     bilinear upsampling to the frame, or (radius > 0) the fast guided filter with the frame's
     grey image: coefficients at about 320 pixels wide (the radius given for a 640-wide frame,
@@ -310,6 +334,14 @@ def probability(net, img, refine_radius, refine_eps):
     sub = max(1, img.shape[1] // 320)  # RefineSubsampling
     small = ((img.shape[1] + sub - 1) // sub, (img.shape[0] + sub - 1) // sub)
     r = max(1, int(math.floor(refine_radius * img.shape[1] / 640.0 / sub + 0.5)))
+    if refine_guide == "colour":
+        guide = img.astype(np.float32) / np.float32(255)  # B, G, R as OpenCV reads them
+        a, b = guided_coefficients_colour(cv2.resize(guide, small, interpolation=cv2.INTER_AREA),
+                                          cv2.resize(prob, small, interpolation=cv2.INTER_LINEAR),
+                                          r, refine_eps)
+        a = cv2.resize(a, full, interpolation=cv2.INTER_LINEAR)
+        b = cv2.resize(b, full, interpolation=cv2.INTER_LINEAR)
+        return np.clip((a * guide).sum(axis=2) + b, 0, 1)
     guide = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY).astype(np.float32) / np.float32(255)
     a, b = guided_coefficients(cv2.resize(guide, small, interpolation=cv2.INTER_AREA),
                                cv2.resize(prob, small, interpolation=cv2.INTER_LINEAR),
@@ -319,7 +351,7 @@ def probability(net, img, refine_radius, refine_eps):
     return np.clip(a * guide + b, 0, 1)
 
 
-def calibrate(sdslam, onnx, textures, work, refine_radius, refine_eps):
+def calibrate(sdslam, onnx, textures, work, refine_radius, refine_eps, refine_guide):
     """The probability threshold of `--mask cnn`, chosen on validation sequences: every TRAIN
     configuration once more with a new seed (3000 + j), 20 frames at 640 x 480, every second
     one used, the odd ones printed with the next texture of the training pool (never a held-out
@@ -339,7 +371,7 @@ def calibrate(sdslam, onnx, textures, work, refine_radius, refine_eps):
         for n in names[::2]:
             img = cv2.imread(os.path.join(seq, "images", n), cv2.IMREAD_COLOR)
             gt = cv2.imread(os.path.join(seq, "groundtruth", "masks", n), cv2.IMREAD_GRAYSCALE) > 127
-            prob = probability(net, img, refine_radius, refine_eps)
+            prob = probability(net, img, refine_radius, refine_eps, refine_guide)
             for k, t in enumerate(THRESHOLDS):
                 pred = prob > t
                 inter[k] += np.count_nonzero(pred & gt)
@@ -354,7 +386,7 @@ def calibrate(sdslam, onnx, textures, work, refine_radius, refine_eps):
     return THRESHOLDS[k], float(mean[k]), float(mean[THRESHOLDS.index(0.5)])
 
 
-def write_threshold(yaml_path, threshold, iou, iou_half, refine_radius, refine_eps):
+def write_threshold(yaml_path, threshold, iou, iou_half, refine_radius, refine_eps, refine_guide):
     """Adds (or replaces) the calibrated threshold and the refinement it was chosen with in a
     model.yaml, written whole or not at all."""
     keep = [l for l in open(yaml_path)
@@ -362,7 +394,8 @@ def write_threshold(yaml_path, threshold, iou, iou_half, refine_radius, refine_e
     tmp = yaml_path + ".tmp"
     with open(tmp, "w") as f:
         f.writelines(keep)
-        f.write("refine_radius: %d\nrefine_eps: %g\n" % (refine_radius, refine_eps))
+        f.write("refine_radius: %d\nrefine_eps: %g\nrefine_guide: %s\n" %
+                (refine_radius, refine_eps, refine_guide))
         f.write("threshold: %.2f\n" % threshold)
         f.write("threshold_command: \"%s\"\n" % " ".join(sys.argv))
         f.write("threshold_validation_iou: %.4f\nthreshold_validation_iou_at_0_5: %.4f\n" %
@@ -399,10 +432,13 @@ def main():
     ap.add_argument("--thin-tools", action="store_true", help="the default (kept for old commands)")
     ap.add_argument("--edge-weight", type=float, default=0,
                     help="extra loss weight of the pixels on and next to a tool's edge (0: none)")
-    ap.add_argument("--refine-radius", type=int, default=4,
+    ap.add_argument("--refine-radius", type=int, default=12,
                     help="guided-filter radius (pixels of a 640-wide frame) of the probability before the "
                          "threshold, written to model.yaml; 0: none")
-    ap.add_argument("--refine-eps", type=float, default=1e-4, help="the guided filter's regulariser")
+    ap.add_argument("--refine-eps", type=float, default=1e-5, help="the guided filter's regulariser")
+    ap.add_argument("--refine-guide", choices=["grey", "colour"], default="colour",
+                    help="the guided filter's guide: the frame's grey image or its three colour "
+                         "channels (He, Sun and Tang's colour form)")
     ap.add_argument("--channels", default="8,16,32",
                     help="the U-Net's channels at its three levels, comma-separated")
     a = ap.parse_args()
@@ -431,8 +467,8 @@ def main():
             photos = make_photo_textures(work, a.photo_textures, a.seed)
             pool = [t for pair in zip(made, photos) for t in pair]
             t, v, half = calibrate(a.sdslam, os.path.join(a.out, "model.onnx"), pool, work,
-                                   a.refine_radius, a.refine_eps)
-            write_threshold(yaml_path, t, v, half, a.refine_radius, a.refine_eps)
+                                   a.refine_radius, a.refine_eps, a.refine_guide)
+            write_threshold(yaml_path, t, v, half, a.refine_radius, a.refine_eps, a.refine_guide)
             print("train_tool_segmenter: threshold %.2f (validation IoU %.3f; %.3f at 0.5); "
                   "wrote %s" % (t, v, half, yaml_path))
         finally:
@@ -568,9 +604,9 @@ def main():
             f.write("seconds: %.0f\n" % (time.time() - t0))
         os.replace(os.path.join(a.out, "model.yaml.tmp"), os.path.join(a.out, "model.yaml"))
         t, v, half = calibrate(a.sdslam, os.path.join(a.out, "model.onnx"), textures, work,
-                               a.refine_radius, a.refine_eps)
+                               a.refine_radius, a.refine_eps, a.refine_guide)
         write_threshold(os.path.join(a.out, "model.yaml"), t, v, half, a.refine_radius,
-                        a.refine_eps)
+                        a.refine_eps, a.refine_guide)
         print("train_tool_segmenter: threshold %.2f (validation IoU %.3f; %.3f at 0.5)" %
               (t, v, half))
         print("train_tool_segmenter: %d parameters, held-out IoU %.3f (%s), %.0f s; wrote %s" %

@@ -144,6 +144,12 @@ Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out) {
       if (s.refine_radius < 0 || s.refine_radius > 32)
         return Status::Error(yaml + ": refine_radius must be in [0, 32]");
     }
+    if (y["refine_guide"]) {
+      const std::string g = y["refine_guide"].as<std::string>();
+      if (g != "grey" && g != "colour")
+        return Status::Error(yaml + ": refine_guide must be grey or colour, not '" + g + "'");
+      s.refine_colour = g == "colour";
+    }
     if (y["refine_eps"]) {
       s.refine_eps = y["refine_eps"].as<double>();
       if (!(s.refine_eps > 0 && s.refine_eps < 1))
@@ -203,6 +209,68 @@ cv::Mat GuidedFilter(const cv::Mat& I, const cv::Mat& p, int r, double eps) {
   return w.t1.mul(I) + w.t2;
 }
 
+void GuidedFilterCoefficientsColour(const cv::Mat& I, const cv::Mat& p, int r, double eps,
+                                    GuidedFilterWork* w) {
+  CV_Assert(I.type() == CV_32FC3 && p.type() == CV_32FC1 && I.size() == p.size());
+  const cv::Size k(2 * r + 1, 2 * r + 1);
+  cv::split(I, w->ch);
+  cv::boxFilter(p, w->mean_p, CV_32F, k);
+  for (int c = 0; c < 3; ++c) {
+    cv::boxFilter(w->ch[c], w->mean_c[c], CV_32F, k);
+    cv::multiply(w->ch[c], p, w->t1);
+    cv::boxFilter(w->t1, w->cov_cp[c], CV_32F, k);
+    cv::multiply(w->mean_c[c], w->mean_p, w->t2);
+    cv::subtract(w->cov_cp[c], w->t2, w->cov_cp[c]);
+  }
+  static constexpr int kPair[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
+  for (int q = 0; q < 6; ++q) {
+    const int i = kPair[q][0], j = kPair[q][1];
+    cv::multiply(w->ch[i], w->ch[j], w->t1);
+    cv::boxFilter(w->t1, w->cov_cc[q], CV_32F, k);
+    cv::multiply(w->mean_c[i], w->mean_c[j], w->t2);
+    cv::subtract(w->cov_cc[q], w->t2, w->cov_cc[q]);
+  }
+  for (int c = 0; c < 3; ++c) w->a_c[c].create(p.size(), CV_32F);
+  w->b.create(p.size(), CV_32F);
+  for (int y = 0; y < p.rows; ++y) {
+    const float* s[6];
+    for (int q = 0; q < 6; ++q) s[q] = w->cov_cc[q].ptr<float>(y);
+    const float *cp0 = w->cov_cp[0].ptr<float>(y), *cp1 = w->cov_cp[1].ptr<float>(y),
+                *cp2 = w->cov_cp[2].ptr<float>(y);
+    const float *m0 = w->mean_c[0].ptr<float>(y), *m1 = w->mean_c[1].ptr<float>(y),
+                *m2 = w->mean_c[2].ptr<float>(y), *mp = w->mean_p.ptr<float>(y);
+    float *a0 = w->a_c[0].ptr<float>(y), *a1 = w->a_c[1].ptr<float>(y),
+          *a2 = w->a_c[2].ptr<float>(y), *b = w->b.ptr<float>(y);
+    for (int x = 0; x < p.cols; ++x) {
+      // (Sigma + eps U) a = cov(I, p), Sigma symmetric positive semi-definite: the inverse by
+      // cofactors, in double (the determinant is down to eps^3 on a flat window).
+      const double xx = s[0][x] + eps, xy = s[1][x], xz = s[2][x], yy = s[3][x] + eps, yz = s[4][x],
+                   zz = s[5][x] + eps;
+      const double c00 = yy * zz - yz * yz, c01 = xz * yz - xy * zz, c02 = xy * yz - xz * yy;
+      const double c11 = xx * zz - xz * xz, c12 = xy * xz - xx * yz, c22 = xx * yy - xy * xy;
+      const double det = xx * c00 + xy * c01 + xz * c02;
+      const double v0 = cp0[x], v1 = cp1[x], v2 = cp2[x];
+      const double k0 = (c00 * v0 + c01 * v1 + c02 * v2) / det;
+      const double k1 = (c01 * v0 + c11 * v1 + c12 * v2) / det;
+      const double k2 = (c02 * v0 + c12 * v1 + c22 * v2) / det;
+      a0[x] = static_cast<float>(k0);
+      a1[x] = static_cast<float>(k1);
+      a2[x] = static_cast<float>(k2);
+      b[x] = static_cast<float>(mp[x] - k0 * m0[x] - k1 * m1[x] - k2 * m2[x]);
+    }
+  }
+  for (int c = 0; c < 3; ++c) cv::boxFilter(w->a_c[c], w->a_avg[c], CV_32F, k);
+  cv::boxFilter(w->b, w->t2, CV_32F, k);
+}
+
+cv::Mat GuidedFilterColour(const cv::Mat& I, const cv::Mat& p, int r, double eps) {
+  GuidedFilterWork w;
+  GuidedFilterCoefficientsColour(I, p, r, eps, &w);
+  cv::Mat out = w.t2.clone();
+  for (int c = 0; c < 3; ++c) out += w.a_avg[c].mul(w.ch[c]);
+  return out;
+}
+
 int RefineSubsampling(int frame_width) { return std::max(1, frame_width / 320); }
 
 int RefineRadiusAtWorkingSize(int radius_640, int frame_width) {
@@ -233,12 +301,32 @@ cv::Mat ToolProbability(ToolSegmenter* s, const cv::Mat& img) {
   GuidedFilterWork& w = s->work;
   const int sub = RefineSubsampling(img.cols);
   const cv::Size small((img.cols + sub - 1) / sub, (img.rows + sub - 1) / sub);
+  const int r = RefineRadiusAtWorkingSize(s->refine_radius, img.cols);
+  if (s->refine_colour) {
+    Bgr(img).convertTo(w.colour, CV_32F, 1.0 / 255);  // B, G, R
+    cv::resize(w.colour, w.colour_small, small, 0, 0, cv::INTER_AREA);
+    cv::resize(prob, w.p_small, small, 0, 0, cv::INTER_LINEAR);
+    GuidedFilterCoefficientsColour(w.colour_small, w.p_small, r, s->refine_eps, &w);
+    // The four coefficient images upsampled in one call, then a . I + b, clamped, in one pass.
+    const cv::Mat coeffs[4] = {w.a_avg[0], w.a_avg[1], w.a_avg[2], w.t2};
+    cv::merge(coeffs, 4, w.a_full);
+    cv::resize(w.a_full, w.b_full, img.size(), 0, 0, cv::INTER_LINEAR);
+    up.create(img.size(), CV_32F);
+    for (int y = 0; y < img.rows; ++y) {
+      const cv::Vec4f* k = w.b_full.ptr<cv::Vec4f>(y);
+      const cv::Vec3f* c = w.colour.ptr<cv::Vec3f>(y);
+      float* o = up.ptr<float>(y);
+      for (int x = 0; x < img.cols; ++x) {
+        const float v = k[x][0] * c[x][0] + k[x][1] * c[x][1] + k[x][2] * c[x][2] + k[x][3];
+        o[x] = std::min(1.0f, std::max(0.0f, v));
+      }
+    }
+    return up;
+  }
   Gray(img).convertTo(w.guide, CV_32F, 1.0 / 255);
   cv::resize(w.guide, w.guide_small, small, 0, 0, cv::INTER_AREA);
   cv::resize(prob, w.p_small, small, 0, 0, cv::INTER_LINEAR);
-  GuidedFilterCoefficients(w.guide_small, w.p_small,
-                           RefineRadiusAtWorkingSize(s->refine_radius, img.cols), s->refine_eps,
-                           &w);
+  GuidedFilterCoefficients(w.guide_small, w.p_small, r, s->refine_eps, &w);
   cv::resize(w.t1, w.a_full, img.size(), 0, 0, cv::INTER_LINEAR);
   cv::resize(w.t2, w.b_full, img.size(), 0, 0, cv::INTER_LINEAR);
   cv::multiply(w.a_full, w.guide, up);

@@ -62,6 +62,10 @@ struct CnnMaskOptions {
 struct GuidedFilterWork {
   cv::Mat mean_i, mean_p, cov_ip, var_i, a, b, t1, t2;  // at the filter's resolution
   cv::Mat guide, guide_small, p_small, a_full, b_full;
+  // The colour form's: the guide's channels, their means, their covariances with p and with
+  // each other (xx, xy, xz, yy, yz, zz), and the coefficients of each channel.
+  cv::Mat ch[3], mean_c[3], cov_cp[3], cov_cc[6], a_c[3], a_avg[3];
+  cv::Mat colour, colour_small;
 };
 // The network and its input size, loaded from a model folder; errors name the file.
 struct ToolSegmenter {
@@ -70,7 +74,10 @@ struct ToolSegmenter {
   double threshold = 0.5;    // model.yaml `threshold`
   int refine_radius = 0;     // model.yaml `refine_radius` (0: no refinement)
   double refine_eps = 1e-4;  // model.yaml `refine_eps`: the filter's regulariser, > 0
-  std::string path;          // model.onnx
+  // model.yaml `refine_guide`: `grey` (the default) or `colour` (the three channels of the
+  // frame, He, Sun and Tang's colour form: edges between colours of one grey level kept too).
+  bool refine_colour = false;
+  std::string path;  // model.onnx
   GuidedFilterWork work;
 };
 Status LoadToolSegmenter(const std::string& dir, ToolSegmenter* out);
@@ -83,6 +90,12 @@ cv::Mat GuidedFilter(const cv::Mat& guide, const cv::Mat& p, int r, double eps);
 // work->t2 (the output is t1 I + t2), with `work`'s images reused.
 void GuidedFilterCoefficients(const cv::Mat& guide, const cv::Mat& p, int r, double eps,
                               GuidedFilterWork* work);
+// The colour form: `guide` CV_32FC3, in each window p fitted as a linear function a . I + b
+// of the three channels, a = (cov(I) + eps U)^-1 cov(I, p). Its coefficients, each averaged
+// over the windows covering a pixel, into work->a_avg[0..2] and work->t2.
+cv::Mat GuidedFilterColour(const cv::Mat& guide, const cv::Mat& p, int r, double eps);
+void GuidedFilterCoefficientsColour(const cv::Mat& guide, const cv::Mat& p, int r, double eps,
+                                    GuidedFilterWork* work);
 int RefineSubsampling(int frame_width);                          // max(1, width / 320)
 int RefineRadiusAtWorkingSize(int radius_640, int frame_width);  // >= 1
 // The tool probability of every pixel of `bgr` (CV_32FC1, the frame's size, in [0, 1]).

@@ -112,7 +112,7 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
   ASSERT_GT(u, 0);
   std::printf("  held-out heart: IoU %.3f; tool-free frames: %.4f masked\n",
               static_cast<double>(tp) / u, static_cast<double>(masked) / pixels);
-  EXPECT_GT(static_cast<double>(tp) / u, 0.8);
+  EXPECT_GT(static_cast<double>(tp) / u, 0.9);
   EXPECT_LT(static_cast<double>(masked) / pixels, 0.01);
   // A photograph printed on the surface, never a training texture (the training script holds
   // it out): the tools still found, the photograph's dark and bright regions mostly left alone.
@@ -132,7 +132,7 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
     ASSERT_GT(pu, 0);
     std::printf("  held-out heart printed with a photograph: IoU %.3f\n",
                 static_cast<double>(ptp) / pu);
-    EXPECT_GT(static_cast<double>(ptp) / pu, 0.8);
+    EXPECT_GT(static_cast<double>(ptp) / pu, 0.9);
   }
   // The provider with threshold 0 uses the model's own (chosen by the training script on
   // validation frames and written to model.yaml); an explicit one overrides it.
@@ -194,6 +194,15 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
   EXPECT_FALSE(r.ok());
   EXPECT_NE(r.message().find("model.yaml: refine_radius must be in [0, 32]"), std::string::npos)
       << r.message();
+  EXPECT_FALSE(bad.refine_colour) << "no refine_guide in model.yaml: the grey guide";
+  write_yaml("refine_guide: color\n");
+  const Status g = LoadToolSegmenter(copy.path(), &bad);
+  EXPECT_NE(g.message().find("model.yaml: refine_guide must be grey or colour, not 'color'"),
+            std::string::npos)
+      << g.message();
+  write_yaml("refine_radius: 4\nrefine_guide: colour\n");
+  ASSERT_TRUE(LoadToolSegmenter(copy.path(), &bad).ok());
+  EXPECT_TRUE(bad.refine_colour);
 }
 
 // The guided filter's exact cases: where p is a linear function of the guide it comes back
@@ -248,6 +257,60 @@ TEST(GuidedFilter, KeepsLinearFunctionsOfTheGuideAndSharpensToItsEdges) {
   EXPECT_EQ(RefineRadiusAtWorkingSize(4, 480), 3);
   EXPECT_EQ(RefineRadiusAtWorkingSize(4, 1280), 2);
   EXPECT_EQ(RefineRadiusAtWorkingSize(1, 640), 1);
+}
+
+// The colour form's exact cases: a linear function of the three channels comes back unchanged
+// (the grey form cannot: the channels vary independently); on a flat guide it is the windows'
+// mean; and a bar that differs from its ground in colour only (the same grey level, where the
+// grey form has no edge to move to) is pulled back to its edge.
+TEST(GuidedFilter, TheColourFormKeepsLinearFunctionsOfTheChannelsAndFindsColourEdges) {
+  cv::Mat guide(40, 60, CV_32FC3);
+  for (int y = 0; y < guide.rows; ++y)
+    for (int x = 0; x < guide.cols; ++x)
+      guide.at<cv::Vec3f>(y, x) = {0.5f + 0.4f * std::sin(0.3f * x) * std::cos(0.2f * y),
+                                   0.5f + 0.3f * std::cos(0.45f * x + 0.1f * y),
+                                   0.4f + 0.3f * std::sin(0.25f * y - 0.05f * x)};
+  cv::Mat ch[3];
+  cv::split(guide, ch);
+  const cv::Mat linear = 0.7 * ch[0] - 0.4 * ch[1] + 0.2 * ch[2] + 0.1;
+  double worst = 0;
+  cv::minMaxLoc(cv::abs(GuidedFilterColour(guide, linear, 3, 1e-9) - linear), nullptr, &worst);
+  EXPECT_LT(worst, 1e-3);
+  cv::Mat grey;
+  cv::cvtColor(guide, grey, cv::COLOR_BGR2GRAY);
+  cv::minMaxLoc(cv::abs(GuidedFilter(grey, linear, 3, 1e-9) - linear), nullptr, &worst);
+  EXPECT_GT(worst, 1e-2) << "the grey form should not reproduce a mix of the channels";
+
+  const cv::Mat flat(40, 60, CV_32FC3, cv::Scalar(0.3, 0.5, 0.2));
+  cv::Mat noise(40, 60, CV_32F);
+  cv::randu(noise, 0, 1);
+  cv::Mat twice;
+  cv::boxFilter(noise, twice, CV_32F, cv::Size(5, 5));
+  cv::boxFilter(twice, twice, CV_32F, cv::Size(5, 5));
+  cv::minMaxLoc(cv::abs(GuidedFilterColour(flat, noise, 2, 1e-4) - twice), nullptr, &worst);
+  EXPECT_LT(worst, 1e-4);
+
+  // A bar 6 px wide, blue-green on a red ground of (nearly) the same grey level.
+  cv::Mat bar(40, 60, CV_32FC3, cv::Scalar(0.1, 0.2, 0.7));  // B, G, R: grey 0.338
+  bar.colRange(27, 33).setTo(cv::Scalar(0.7, 0.3382, 0.2));  // grey 0.338 too
+  cv::Mat bar_grey;
+  cv::cvtColor(bar, bar_grey, cv::COLOR_BGR2GRAY);
+  cv::Mat truth(40, 60, CV_8U, cv::Scalar(0));
+  truth.colRange(27, 33).setTo(255);
+  auto iou = [&](const cv::Mat& p) {
+    const cv::Mat m = p > 0.5;
+    return static_cast<double>(cv::countNonZero(m & truth)) / cv::countNonZero(m | truth);
+  };
+  cv::Mat p(40, 60, CV_32F, cv::Scalar(0));
+  p.colRange(25, 35).setTo(1);
+  cv::GaussianBlur(p, p, cv::Size(0, 0), 1.5);
+  const double colour = iou(GuidedFilterColour(bar, p, 4, 1e-4));
+  const double grey_only = iou(GuidedFilter(bar_grey, p, 4, 1e-4));
+  std::printf("  colour bar IoU: prediction %.3f, grey guide %.3f, colour guide %.3f\n", iou(p),
+              grey_only, colour);
+  EXPECT_LT(iou(p), 0.7);
+  EXPECT_GT(colour, 0.99);
+  EXPECT_LT(grey_only, colour - 0.1) << "the grey form should see (almost) no edge here";
 }
 
 }  // namespace
