@@ -205,6 +205,16 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
   EXPECT_TRUE(bad.refine_colour);
 }
 
+// Uniform noise (40 x 60) and its mean over 5 x 5 windows taken twice: what a guided filter of
+// radius 2 gives on a flat guide.
+cv::Mat NoiseAndItsDoubleBoxMean(cv::Mat* twice) {
+  cv::Mat noise(40, 60, CV_32F);
+  cv::randu(noise, 0, 1);
+  cv::boxFilter(noise, *twice, CV_32F, cv::Size(5, 5));
+  cv::boxFilter(*twice, *twice, CV_32F, cv::Size(5, 5));
+  return noise;
+}
+
 // The guided filter's exact cases: where p is a linear function of the guide it comes back
 // unchanged; on a flat guide it is the mean of p over the windows (a box filter twice); and a
 // blurred step is pulled back to the guide's sharp edge.
@@ -220,11 +230,8 @@ TEST(GuidedFilter, KeepsLinearFunctionsOfTheGuideAndSharpensToItsEdges) {
   EXPECT_LT(worst, 1e-3);
 
   const cv::Mat flat(40, 60, CV_32F, cv::Scalar(0.3));
-  cv::Mat noise(40, 60, CV_32F);
-  cv::randu(noise, 0, 1);
   cv::Mat twice;
-  cv::boxFilter(noise, twice, CV_32F, cv::Size(5, 5));
-  cv::boxFilter(twice, twice, CV_32F, cv::Size(5, 5));
+  const cv::Mat noise = NoiseAndItsDoubleBoxMean(&twice);
   cv::minMaxLoc(cv::abs(GuidedFilter(flat, noise, 2, 1e-4) - twice), nullptr, &worst);
   EXPECT_LT(worst, 1e-4);
 
@@ -282,11 +289,8 @@ TEST(GuidedFilter, TheColourFormKeepsLinearFunctionsOfTheChannelsAndFindsColourE
   EXPECT_GT(worst, 1e-2) << "the grey form should not reproduce a mix of the channels";
 
   const cv::Mat flat(40, 60, CV_32FC3, cv::Scalar(0.3, 0.5, 0.2));
-  cv::Mat noise(40, 60, CV_32F);
-  cv::randu(noise, 0, 1);
   cv::Mat twice;
-  cv::boxFilter(noise, twice, CV_32F, cv::Size(5, 5));
-  cv::boxFilter(twice, twice, CV_32F, cv::Size(5, 5));
+  const cv::Mat noise = NoiseAndItsDoubleBoxMean(&twice);
   cv::minMaxLoc(cv::abs(GuidedFilterColour(flat, noise, 2, 1e-4) - twice), nullptr, &worst);
   EXPECT_LT(worst, 1e-4);
 
