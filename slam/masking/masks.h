@@ -41,8 +41,9 @@ std::unique_ptr<MaskProvider> MakeBrightFilter(const BrightFilterOptions& o);
 
 // The tool segmenter: a small encoder-decoder (scripts/train_tool_segmenter.py) run by
 // OpenCV's dnn module at a reduced resolution; its probability map is upsampled to the frame,
-// refined by a guided filter with the frame's grey image as the guide (the network's edges
-// are a few frame pixels wide; the image's are sharp), and thresholded. The filter is He and
+// refined by a guided filter with the frame's colour (or grey: model.yaml `refine_guide`) image
+// as the guide (the network's edges are a few frame pixels wide; the image's are sharp), and
+// thresholded. The filter is He and
 // Sun's fast form: its coefficients computed at about 320 pixels wide (the frame subsampled by
 // RefineSubsampling) and upsampled, the output a I + b at the frame's size; the radius is
 // given in pixels of a 640-wide frame and scaled (RefineRadiusAtWorkingSize).
