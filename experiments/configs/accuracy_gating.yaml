@@ -1,0 +1,31 @@
+# The map-fit and join gates alone on the defaults (docs/results.md, "The gates alone"): a
+# later template fitted to the map after NRSfM failed replaces the current one only when the
+# map explained at least 0.8 of its local map or the current template leaves the view
+# (system.mapping.map_fit_only_when_needed), and new points join by the ray cast only while the
+# map explains 0.8 (gating08) or 0.3 (gating03) of it (system.join.min_map_inliers). Without
+# the --lasting-tracks options that accuracy_templates.yaml's gate and gate3 build on.
+# Mandala levels 0-4, seeds 1-8, 300 frames, 640x480, sequential: 80 runs, about 25 minutes
+# with --jobs 2. The exploration's relocalisation bounds with the same gates:
+# relocalisation_gating.yaml.
+#   sdslam sweep --config experiments/configs/accuracy_gating.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: accuracy_gating
+description: SD mode, mandala levels 0-4, 8 seeds, the map-fit and join gates on the defaults
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: gating08
+    set: {system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.8}
+  - name: gating03
+    set: {system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.3}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G

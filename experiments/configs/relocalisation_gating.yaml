@@ -1,0 +1,28 @@
+# The exploration's relocalisation bounds with the map-fit and join gates of
+# accuracy_gating.yaml (docs/results.md, "The gates alone"): lens covered and pulled out, 3
+# seeds, SD mode with relocalisation (12 runs, about 3 minutes with --jobs 2); the defaults'
+# rows are relocalisation.yaml's.
+#   sdslam sweep --config experiments/configs/relocalisation_gating.yaml --out OUT
+name: relocalisation_gating
+description: exploration, covered lens and pull-out, the map-fit and join gates on the defaults
+frames: 300
+width: 640
+height: 480
+scenes: [exploration]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: cover_gating08
+    set: {system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.8}
+  - name: cover_gating03
+    set: {system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.3}
+  - name: pullout_gating08
+    set: {lost_mode: pullout, system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.8}
+  - name: pullout_gating03
+    set: {lost_mode: pullout, system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.3}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
