@@ -63,16 +63,13 @@ def probability(net, img, W, H, refine_radius, refine_eps, refine_guide="grey"):
     r = max(1, int(math.floor(refine_radius * img.shape[1] / 640.0 / sub + 0.5)))
     if refine_guide == "colour":
         guide = img.astype(np.float32) / np.float32(255)  # B, G, R as OpenCV reads them
-        a, b = guided_coefficients_colour(cv2.resize(guide, small, interpolation=cv2.INTER_AREA),
-                                          cv2.resize(prob, small, interpolation=cv2.INTER_LINEAR),
-                                          r, refine_eps)
-        a = cv2.resize(a, full, interpolation=cv2.INTER_LINEAR)
-        b = cv2.resize(b, full, interpolation=cv2.INTER_LINEAR)
-        return np.clip((a * guide).sum(axis=2) + b, 0, 1)
-    guide = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY).astype(np.float32) / np.float32(255)
-    a, b = guided_coefficients(cv2.resize(guide, small, interpolation=cv2.INTER_AREA),
-                               cv2.resize(prob, small, interpolation=cv2.INTER_LINEAR),
-                               r, refine_eps)
+        coefficients = guided_coefficients_colour
+    else:
+        guide = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY).astype(np.float32) / np.float32(255)
+        coefficients = guided_coefficients
+    a, b = coefficients(cv2.resize(guide, small, interpolation=cv2.INTER_AREA),
+                        cv2.resize(prob, small, interpolation=cv2.INTER_LINEAR), r, refine_eps)
     a = cv2.resize(a, full, interpolation=cv2.INTER_LINEAR)
     b = cv2.resize(b, full, interpolation=cv2.INTER_LINEAR)
-    return np.clip(a * guide + b, 0, 1)
+    q = (a * guide).sum(axis=2) if guide.ndim == 3 else a * guide
+    return np.clip(q + b, 0, 1)

@@ -302,18 +302,18 @@ cv::Mat ToolProbability(ToolSegmenter* s, const cv::Mat& img) {
   const int sub = RefineSubsampling(img.cols);
   const cv::Size small((img.cols + sub - 1) / sub, (img.rows + sub - 1) / sub);
   const int r = RefineRadiusAtWorkingSize(s->refine_radius, img.cols);
+  cv::resize(prob, w.p_small, small, 0, 0, cv::INTER_LINEAR);
   if (s->refine_colour) {
     Bgr(img).convertTo(w.colour, CV_32F, 1.0 / 255);  // B, G, R
     cv::resize(w.colour, w.colour_small, small, 0, 0, cv::INTER_AREA);
-    cv::resize(prob, w.p_small, small, 0, 0, cv::INTER_LINEAR);
     GuidedFilterCoefficientsColour(w.colour_small, w.p_small, r, s->refine_eps, &w);
     // The four coefficient images upsampled in one call, then a . I + b, clamped, in one pass.
     const cv::Mat coeffs[4] = {w.a_avg[0], w.a_avg[1], w.a_avg[2], w.t2};
-    cv::merge(coeffs, 4, w.a_full);
-    cv::resize(w.a_full, w.b_full, img.size(), 0, 0, cv::INTER_LINEAR);
+    cv::merge(coeffs, 4, w.coeffs_small);
+    cv::resize(w.coeffs_small, w.coeffs_full, img.size(), 0, 0, cv::INTER_LINEAR);
     up.create(img.size(), CV_32F);
     for (int y = 0; y < img.rows; ++y) {
-      const cv::Vec4f* k = w.b_full.ptr<cv::Vec4f>(y);
+      const cv::Vec4f* k = w.coeffs_full.ptr<cv::Vec4f>(y);
       const cv::Vec3f* c = w.colour.ptr<cv::Vec3f>(y);
       float* o = up.ptr<float>(y);
       for (int x = 0; x < img.cols; ++x) {
@@ -325,7 +325,6 @@ cv::Mat ToolProbability(ToolSegmenter* s, const cv::Mat& img) {
   }
   Gray(img).convertTo(w.guide, CV_32F, 1.0 / 255);
   cv::resize(w.guide, w.guide_small, small, 0, 0, cv::INTER_AREA);
-  cv::resize(prob, w.p_small, small, 0, 0, cv::INTER_LINEAR);
   GuidedFilterCoefficients(w.guide_small, w.p_small, r, s->refine_eps, &w);
   cv::resize(w.t1, w.a_full, img.size(), 0, 0, cv::INTER_LINEAR);
   cv::resize(w.t2, w.b_full, img.size(), 0, 0, cv::INTER_LINEAR);

@@ -43,10 +43,10 @@ std::unique_ptr<MaskProvider> MakeBrightFilter(const BrightFilterOptions& o);
 // OpenCV's dnn module at a reduced resolution; its probability map is upsampled to the frame,
 // refined by a guided filter with the frame's colour (or grey: model.yaml `refine_guide`) image
 // as the guide (the network's edges are a few frame pixels wide; the image's are sharp), and
-// thresholded. The filter is He and
-// Sun's fast form: its coefficients computed at about 320 pixels wide (the frame subsampled by
-// RefineSubsampling) and upsampled, the output a I + b at the frame's size; the radius is
-// given in pixels of a 640-wide frame and scaled (RefineRadiusAtWorkingSize).
+// thresholded. The filter is He and Sun's fast form: its coefficients computed at about 320
+// pixels wide (the frame subsampled by RefineSubsampling) and upsampled, the output a I + b at
+// the frame's size; the radius is given in pixels of a 640-wide frame and scaled
+// (RefineRadiusAtWorkingSize).
 struct CnnMaskOptions {
   // The model folder (model.onnx and model.yaml, docs/formats.md); empty: the shipped one.
   std::string model;
@@ -66,7 +66,7 @@ struct GuidedFilterWork {
   // The colour form's: the guide's channels, their means, their covariances with p and with
   // each other (xx, xy, xz, yy, yz, zz), and the coefficients of each channel.
   cv::Mat ch[3], mean_c[3], cov_cp[3], cov_cc[6], a_c[3], a_avg[3];
-  cv::Mat colour, colour_small;
+  cv::Mat colour, colour_small, coeffs_small, coeffs_full;  // coeffs: a (3 channels) and b
 };
 // The network and its input size, loaded from a model folder; errors name the file.
 struct ToolSegmenter {
