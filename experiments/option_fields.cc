@@ -205,6 +205,9 @@ void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {
   t->Bool(P(p, "map_fit_only_when_needed"), &o->map_fit_only_when_needed,
           "a map-fit later template of a map that explains too little replaces the current one "
           "only when that one leaves the view");
+  t->Double(P(p, "map_fit_lift_outside_above"), &o->map_fit_lift_outside_above,
+            "... that rule lifted while more than this share of the tracked points lie off the "
+            "template (0: never)");
   t->Bool(P(p, "map_fit_on_mesh"), &o->map_fit_on_mesh, "a map-fit template takes the map's mesh");
   t->Double(P(p, "initial_plane_margin"), &o->initial_plane_margin,
             "the plane start's grid beyond the keypoints' box, share per side (0..0.5)");
@@ -362,6 +365,9 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
          "... one ring further while fewer than N template points are tracked");
   t->Double(P(p, "join.min_map_inliers"), &o->join.min_map_inliers,
             "new points join only while the map explains this share of its local map (0: always)");
+  t->Double(P(p, "join.lift_outside_above"), &o->join.lift_outside_above,
+            "... that gate lifted while more than this share of the tracked points lie off the "
+            "template (0: never)");
   t->Int(P(p, "loss.min_inliers"), &o->loss.min_inliers, "fewer inliers: LOST");
   t->Double(P(p, "loss.min_frame_ncc"), &o->loss.min_frame_ncc,
             "a frame correlating less with the previous one is an abrupt change: LOST");

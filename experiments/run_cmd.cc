@@ -372,6 +372,9 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
   y.Value("templates_plane", s.templates_plane);
   y.Value("mapping_failed", s.mapping_failed);
   y.Value("map_fit_not_applied", s.map_fit_not_applied);
+  y.Value("map_fit_gate_lifted", s.map_fit_gate_lifted);
+  y.Value("join_gate_closed", s.join_gate_closed);
+  y.Value("join_gate_lifted", s.join_gate_lifted);
   y.Value("mapping_skipped_busy", s.mapping_skipped_busy);
   y.Value("window_adjustments", s.window_adjustments);
   y.Value("mapping_ms_mean",

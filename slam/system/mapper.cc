@@ -315,6 +315,8 @@ bool MappingOptions::Check(std::string* why) const {
          CheckOption(map_fit_smoothness > 0, "map_fit_smoothness must be > 0", why) &&
          CheckOption(nrsfm_below_map_inliers >= 0 && nrsfm_below_map_inliers <= 1,
                      "nrsfm_below_map_inliers must be in [0, 1]", why) &&
+         CheckOption(map_fit_lift_outside_above >= 0 && map_fit_lift_outside_above <= 1,
+                     "map_fit_lift_outside_above must be in [0, 1]", why) &&
          CheckOption(map_fit_reach_px >= 0, "map_fit_reach_px must be >= 0", why) &&
          CheckOption(initial_plane_margin >= 0 && initial_plane_margin <= 0.5,
                      "initial_plane_margin must be in [0, 0.5]", why) &&

@@ -46,6 +46,8 @@ bool JoinOptions::Check(std::string* why) const {
   return CheckOption(embed_new_below >= 0, "embed_new_below must be >= 0", why) &&
          CheckOption(min_map_inliers >= 0 && min_map_inliers <= 1,
                      "min_map_inliers must be in [0, 1]", why) &&
+         CheckOption(lift_outside_above >= 0 && lift_outside_above <= 1,
+                     "lift_outside_above must be in [0, 1]", why) &&
          CheckOption(support_rings >= -1, "support_rings must be >= -1", why) &&
          CheckOption(widen_below >= 0, "widen_below must be >= 0", why);
 }

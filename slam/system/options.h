@@ -80,8 +80,12 @@ struct MappingOptions {
   // nrsfm_below_map_inliers of its local map (a copy of an estimate the images disagree with,
   // its errors included) replaces the current template only when that one is leaving the view
   // (KeyframeOptions::out_of_view); otherwise the current template goes on. Map fits of a map
-  // that explains what the camera sees are applied as before.
-  bool map_fit_only_when_needed = false;
+  // that explains what the camera sees are applied as before. SD mode only.
+  bool map_fit_only_when_needed = true;
+  // ... the gate lifted while more than this share of the tracked points lie off the current
+  // template's estimated surface (their rays miss it: the camera over ground the template does
+  // not cover, where a template fitted to the map is what the map needs); 0: never lifted.
+  double map_fit_lift_outside_above = 0.4;
   // A new template takes new points (not in the replaced one) only where the replaced
   // template's estimate does not reach; false: wherever its mesh covers them.
   bool join_outside_old = false;
@@ -210,8 +214,11 @@ struct JoinOptions {
   int widen_below = 100;  // ... one ring more while fewer template points are tracked, >= 0
   // ... and only while the map explains at least this share of its local map (the mean
   // inlier_fraction over the last tracked frames): the estimate they are cast onto is then
-  // trusted. 0: no such gate; [0, 1].
-  double min_map_inliers = 0;
+  // trusted. 0: no such gate; [0, 1]. SD mode only.
+  double min_map_inliers = 0.8;
+  // ... that gate lifted while more than this share of the tracked points lie off the
+  // template's estimated surface (MappingOptions::map_fit_lift_outside_above); 0: never.
+  double lift_outside_above = 0.4;
   bool Check(std::string* why) const;
 };
 

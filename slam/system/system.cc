@@ -68,10 +68,15 @@ int System::Impl::AddKeyFrame(int frame, bool detect, bool first) {
   // New points join the template (cast onto its estimated shape, which bakes the estimate's
   // error into their embedding) only while the template runs short of tracked points; the
   // others wait, tracked, for the next template. Points that waited join too when it does.
-  const bool embed =
-      map.has_template() && o.join.embed_new_points &&
-      (o.join.embed_new_below == 0 || tracked_in_template < o.join.embed_new_below) &&
-      (o.join.min_map_inliers == 0 || RecentMapInliers() >= o.join.min_map_inliers);
+  // In SD mode they join only while the map explains what is seen, or the camera is over
+  // ground the template does not cover (JoinOptions::min_map_inliers, lift_outside_above).
+  bool embed = map.has_template() && o.join.embed_new_points &&
+               (o.join.embed_new_below == 0 || tracked_in_template < o.join.embed_new_below);
+  if (embed && !defslam() && o.join.min_map_inliers > 0 &&
+      RecentMapInliers() < o.join.min_map_inliers) {
+    embed = OffTemplate(o.join.lift_outside_above);
+    ++(embed ? stats.join_gate_lifted : stats.join_gate_closed);
+  }
   const bool wide = tracked_in_template < o.join.widen_below;
   const LkOptions& lk = o.step1.tracker.lk;
   // This frame's pyramid with gradients (for patches), built once and only when needed.
@@ -198,6 +203,21 @@ void System::Impl::LogWindow(const MappingResult& r) {
   stats.mapping_ms_max = std::max(stats.mapping_ms_max, w.ms);
 }
 
+// More than `above` (> 0) of the tracked points lie off the template: their rays miss its
+// estimated surface (points in the template count as on it).
+bool System::Impl::OffTemplate(double above) const {
+  if (above <= 0 || !map.has_template()) return false;
+  const MatrixX3d Xc = map.NodesInCamera(cam_from_world);
+  int tracked = 0, off = 0;
+  for (const MapPoint& p : map.points()) {
+    if (!p.tracked) continue;
+    ++tracked;
+    EmbeddedPoint e;
+    off += !p.embedded && !EmbedByRay(map.faces(), Xc, cam.PixelToNormalized(p.uv), &e);
+  }
+  return off > above * tracked;
+}
+
 KeyframeCounts System::Impl::Counts(int frame) const {
   KeyframeCounts c;
   c.frame = frame;
@@ -275,14 +295,24 @@ void System::Impl::TakeMapping(FrameResult* out) {
     ++stats.mapping_failed;
     return;
   }
-  if (o.mapping.map_fit_only_when_needed && r->method == TemplateSource::kMapFit &&
+  if (!defslam() && o.mapping.map_fit_only_when_needed && r->method == TemplateSource::kMapFit &&
       !r->template_needed && !r->map_explains) {
-    stats.mapping_log.push_back(
-        "keyframe " + std::to_string(r->keyframe) +
-        ": the map-fit template not applied (the map explains too little of what is "
-        "seen, and the current template is in view)");
-    ++stats.map_fit_not_applied;
-    return;
+    if (OffTemplate(o.mapping.map_fit_lift_outside_above)) {
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "keyframe %d: the map-fit template applied though the map explains little: "
+                    "more than %.0f %% of the tracked points lie off the current template",
+                    r->keyframe, 100 * o.mapping.map_fit_lift_outside_above);
+      stats.mapping_log.push_back(line);
+      ++stats.map_fit_gate_lifted;
+    } else {
+      stats.mapping_log.push_back(
+          "keyframe " + std::to_string(r->keyframe) +
+          ": the map-fit template not applied (the map explains too little of what is "
+          "seen, and the current template is in view)");
+      ++stats.map_fit_not_applied;
+      return;
+    }
   }
   ApplyTemplate(*r, o.mapping.reanchor_new_template,
                 r->nodes_in_world.rows() > 0 ? &r->nodes_in_world : nullptr);

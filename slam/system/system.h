@@ -91,6 +91,10 @@ struct SystemStats {
   int templates = 0, templates_nrsfm = 0, templates_map_fit = 0, templates_plane = 0;
   int mapping_failed = 0, mapping_skipped_busy = 0;
   int map_fit_not_applied = 0;  // MappingOptions::map_fit_only_when_needed
+  int map_fit_gate_lifted = 0;  // ... applied by MappingOptions::map_fit_lift_outside_above
+  // Keyframes whose new points JoinOptions::min_map_inliers held back, or let join by
+  // JoinOptions::lift_outside_above.
+  int join_gate_closed = 0, join_gate_lifted = 0;
   int window_adjustments = 0;   // window adjustments applied (MappingOptions::window)
   int initialized_at = -1;
   int reinitialisations = 0;            // maps started after a loss (reinit_after_lost)

@@ -259,6 +259,7 @@ struct System::Impl {
   void NoteTracked(const FrameResult& out);
 
   KeyframeCounts Counts(int frame) const;
+  bool OffTemplate(double above) const;
 
   void MaybeKeyFrame(int frame, FrameResult* out);
 

@@ -484,7 +484,10 @@ struct FirstFrames : MemorySequence {
 // onto new tissue and LK keeps about two thirds of its tracks right (measured against the
 // ground truth), but the optimisation from the last pose keeps only a few of them: without
 // the rescue frames 37-42 are LOST; with it, PnP with RANSAC on the last estimate finds the
-// pose and every frame up to 43 is tracked with the error of the frames before.
+// pose and every frame up to 43 is tracked with the error of the frames before. That is with
+// the map-fit and join gates off (MappingOptions::map_fit_only_when_needed,
+// JoinOptions::min_map_inliers): with them, the defaults, the optimisation keeps its tracks
+// here and frames 37-43 are tracked without the rescue too.
 TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
   FirstFrames seq(50);
   SceneOptions so;
@@ -495,10 +498,14 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
   so.height = 480;
   EXPECT_FALSE(SynthesizeSequence(so, &seq, nullptr, nullptr).ok());  // stopped at frame 50
   ASSERT_EQ(seq.frames.size(), 50u);
-  auto run = [&](double rescue_below, SystemStats* stats) {
+  auto run = [&](double rescue_below, SystemStats* stats, bool gates = false) {
     SystemOptions o;
     o.sequential = true;
     o.step1.rescue_below = rescue_below;
+    if (!gates) {
+      o.mapping.map_fit_only_when_needed = false;
+      o.join.min_map_inliers = 0;
+    }
     System system(seq.info.camera, o, testing::ShippedVocabulary());
     std::vector<FrameResult> frames;
     for (const FrameSample& f : seq.frames) {
@@ -534,6 +541,49 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
   EXPECT_LT(after, 1.5 * before);
   EXPECT_GE(lost_without, 4);
   EXPECT_EQ(so0.rescues_tried, 0);
+  SystemStats sg;
+  const std::vector<FrameResult> gated = run(0, &sg, true);
+  for (int k = 37; k <= 43; ++k)
+    EXPECT_EQ(gated[k].state, TrackingState::kOk) << k << ": " << gated[k].reason;
+}
+
+// The join gate's lift (JoinOptions::lift_outside_above) on the exploration scene (seed 3,
+// frames 0-59): with the gate never met (min_map_inliers 1) new points join only where more
+// than the lift's share of the tracked points lie off the template. Over frames 0-29 the
+// camera stays over the first view's tissue, so nothing lifts and the run is the one without
+// the lift; from frame 30 it sweeps onto new tissue, the tracked points leave the template and
+// new points join. A lift of 1 (more than all of them: never) is the run without it.
+TEST(System, TheJoinGateLiftsWhereTheCameraSweepsOntoNewTissue) {
+  FirstFrames seq(60);
+  SceneOptions so;
+  so.scene = "exploration";
+  so.seed = 3;
+  so.frames = 300;
+  so.width = 640;
+  so.height = 480;
+  EXPECT_FALSE(SynthesizeSequence(so, &seq, nullptr, nullptr).ok());  // stopped at frame 60
+  ASSERT_EQ(seq.frames.size(), 60u);
+  auto run = [&](double lift) {
+    SystemOptions o;
+    o.sequential = true;
+    o.join.min_map_inliers = 1;
+    o.join.lift_outside_above = lift;
+    return RunSequence(seq, o);
+  };
+  const Outcome never = run(0), lifted = run(0.4), one = run(1);
+  EXPECT_EQ(never.stats.join_gate_lifted, 0);
+  EXPECT_GT(never.stats.join_gate_closed, 0);
+  EXPECT_EQ(one.stats.join_gate_lifted, 0);
+  EXPECT_GT(lifted.stats.join_gate_lifted, 0);
+  int first_differ = -1;
+  for (size_t k = 0; k < seq.frames.size(); ++k) {
+    EXPECT_EQ(one.frames[k].n_inliers, never.frames[k].n_inliers) << k;
+    if (first_differ < 0 && lifted.frames[k].n_map_points != never.frames[k].n_map_points)
+      first_differ = static_cast<int>(k);
+  }
+  std::printf("  join gate closed %d / lifted %d keyframes; runs differ from frame %d\n",
+              lifted.stats.join_gate_closed, lifted.stats.join_gate_lifted, first_differ);
+  EXPECT_GE(first_differ, 30) << "lifted while the camera was over the first view";
 }
 
 // A map closed after a loss is kept (RelocalisationOptions::earlier_maps): mandala frames 0-39
