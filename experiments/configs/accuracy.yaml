@@ -1,13 +1,14 @@
 # The accuracy issue's measurement: the SD system over the mandala's five deformation levels
 # and 8 seeds, 300 frames at 640x480, sequential; the defaults (Ceres solves the per-frame
-# problem) against the same system with the banded solver over the same residuals (80 runs, 40
-# sequences shared by the two variants). The bars: rmse_mm at most half of the paper's Table I
+# problem) against the same system with the banded solver over the same residuals, and against
+# the defaults before the map-fit and join gates (no_gates; 120 runs, 40 sequences shared by
+# the three variants). The bars: rmse_mm at most half of the paper's Table I
 # on every seed, scale_drift in [0.8, 1.25], tracked >= 0.95; and (stability) the two solvers
 # within 20 % of each other in rmse_mm on every run.
 #   sdslam sweep --config experiments/configs/accuracy.yaml --out OUT
 #   scripts/accuracy_bars.py OUT/results.csv
 name: accuracy
-description: SD mode, mandala levels 0-4, 8 seeds, Ceres against the banded solver
+description: SD mode, mandala levels 0-4, 8 seeds, Ceres against the banded solver and the defaults without the gates
 frames: 300
 width: 640
 height: 480
@@ -19,6 +20,8 @@ variants:
   - name: default
   - name: banded
     set: {system.sft.solver: banded}
+  - name: no_gates                 # the defaults before the gates (docs/system.md)
+    set: {system.mapping.map_fit_only_when_needed: false, system.join.min_map_inliers: 0}
 run:
   system.sequential: true
 slurm:
