@@ -479,6 +479,18 @@ struct FirstFrames : MemorySequence {
   size_t keep;
 };
 
+// The first `keep` frames of an exploration sequence at 640x480 (the scene's 300).
+void ExplorationFrames(int seed, FirstFrames* seq) {
+  SceneOptions so;
+  so.scene = "exploration";
+  so.seed = seed;
+  so.frames = 300;
+  so.width = 640;
+  so.height = 480;
+  EXPECT_FALSE(SynthesizeSequence(so, seq, nullptr, nullptr).ok());  // stopped at `keep`
+  ASSERT_EQ(seq->frames.size(), seq->keep);
+}
+
 // Step 1's rigid rescue (FrameToFrameOptions::rescue_below) on the exploration scene (seed 3,
 // 640x480, frames 0-49 of its 300): from frame 30 on the camera sweeps about 25 px a frame
 // onto new tissue and LK keeps about two thirds of its tracks right (measured against the
@@ -490,14 +502,7 @@ struct FirstFrames : MemorySequence {
 // here and frames 37-43 are tracked without the rescue too.
 TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
   FirstFrames seq(50);
-  SceneOptions so;
-  so.scene = "exploration";
-  so.seed = 3;
-  so.frames = 300;
-  so.width = 640;
-  so.height = 480;
-  EXPECT_FALSE(SynthesizeSequence(so, &seq, nullptr, nullptr).ok());  // stopped at frame 50
-  ASSERT_EQ(seq.frames.size(), 50u);
+  ExplorationFrames(3, &seq);
   auto run = [&](double rescue_below, SystemStats* stats, bool gates = false) {
     SystemOptions o;
     o.sequential = true;
@@ -555,14 +560,7 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
 // new points join. A lift of 1 (more than all of them: never) is the run without it.
 TEST(System, TheJoinGateLiftsWhereTheCameraSweepsOntoNewTissue) {
   FirstFrames seq(60);
-  SceneOptions so;
-  so.scene = "exploration";
-  so.seed = 3;
-  so.frames = 300;
-  so.width = 640;
-  so.height = 480;
-  EXPECT_FALSE(SynthesizeSequence(so, &seq, nullptr, nullptr).ok());  // stopped at frame 60
-  ASSERT_EQ(seq.frames.size(), 60u);
+  ExplorationFrames(3, &seq);
   auto run = [&](double lift) {
     SystemOptions o;
     o.sequential = true;

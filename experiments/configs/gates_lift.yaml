@@ -1,0 +1,32 @@
+# The map-fit and join gates' lift over new ground (docs/results.md, "The map-fit and join
+# gates"): the defaults lift both gates while more than 0.4 of the tracked points lie off the
+# template (system.mapping.map_fit_lift_outside_above, system.join.lift_outside_above);
+# against the join gate's lift off, both at 0.3, and neither lifted (the gates alone of
+# accuracy_gating.yaml's gating08). Mandala level 4, seeds 1-8, 300 frames, sequential: 32
+# runs, about 9 minutes with --jobs 2. The exploration's bounds with the same variants:
+# gates_lift_exploration.yaml; the defaults' rows at levels 0-4 are accuracy.yaml's.
+#   sdslam sweep --config experiments/configs/gates_lift.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: gates_lift
+description: SD mode, mandala level 4, 8 seeds, the gates' lift over new ground and without it
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: default
+  - name: no_join_lift
+    set: {system.join.lift_outside_above: 0}
+  - name: lift03
+    set: {system.mapping.map_fit_lift_outside_above: 0.3, system.join.lift_outside_above: 0.3}
+  - name: no_lift
+    set: {system.mapping.map_fit_lift_outside_above: 0, system.join.lift_outside_above: 0}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G

@@ -1,0 +1,34 @@
+# The exploration's relocalisation bounds with the variants of gates_lift.yaml: lens covered
+# and pulled out, 3 seeds, SD with relocalisation (24 runs, about 4 minutes with --jobs 2;
+# the defaults' rows are relocalisation.yaml's).
+#   sdslam sweep --config experiments/configs/gates_lift_exploration.yaml --out OUT
+name: gates_lift_exploration
+description: exploration, covered lens and pull-out, the gates' lift over new ground and without it
+frames: 300
+width: 640
+height: 480
+scenes: [exploration]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: cover
+  - name: cover_no_join_lift
+    set: {system.join.lift_outside_above: 0}
+  - name: cover_lift03
+    set: {system.mapping.map_fit_lift_outside_above: 0.3, system.join.lift_outside_above: 0.3}
+  - name: cover_no_lift
+    set: {system.mapping.map_fit_lift_outside_above: 0, system.join.lift_outside_above: 0}
+  - name: pullout
+    set: {lost_mode: pullout}
+  - name: pullout_no_join_lift
+    set: {lost_mode: pullout, system.join.lift_outside_above: 0}
+  - name: pullout_lift03
+    set: {lost_mode: pullout, system.mapping.map_fit_lift_outside_above: 0.3, system.join.lift_outside_above: 0.3}
+  - name: pullout_no_lift
+    set: {lost_mode: pullout, system.mapping.map_fit_lift_outside_above: 0, system.join.lift_outside_above: 0}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
