@@ -25,6 +25,12 @@ variants:
     set: {system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.3}
 run:
   system.sequential: true
+  # The defaults before the map-fit and join gates (commit dba85cd), which this sweep's
+  # tables predate; a variant's `set` overrides them.
+  system.mapping.map_fit_only_when_needed: false
+  system.join.min_map_inliers: 0
+  system.mapping.map_fit_lift_outside_above: 0
+  system.join.lift_outside_above: 0
 slurm:
   time: "00:40:00"
   cpus: 2

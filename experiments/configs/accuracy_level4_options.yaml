@@ -38,6 +38,12 @@ variants:
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3, system.step1.prior_gate_px: 1.0}
 run:
   system.sequential: true
+  # The defaults before the map-fit and join gates (commit dba85cd), which this sweep's
+  # tables predate; a variant's `set` overrides them.
+  system.mapping.map_fit_only_when_needed: false
+  system.join.min_map_inliers: 0
+  system.mapping.map_fit_lift_outside_above: 0
+  system.join.lift_outside_above: 0
 slurm:
   time: "00:40:00"
   cpus: 2

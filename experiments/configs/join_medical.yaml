@@ -21,6 +21,12 @@ variants:
     set: {lost_mode: pullout, system.join.embed_new_points: false}
 run:
   system.sequential: true
+  # The defaults before the map-fit and join gates (commit dba85cd), which this sweep's
+  # tables predate; a variant's `set` overrides them.
+  system.mapping.map_fit_only_when_needed: false
+  system.join.min_map_inliers: 0
+  system.mapping.map_fit_lift_outside_above: 0
+  system.join.lift_outside_above: 0
 slurm:
   time: "00:30:00"
   cpus: 2
