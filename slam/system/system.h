@@ -95,7 +95,7 @@ struct SystemStats {
   // Keyframes whose new points JoinOptions::min_map_inliers held back, or let join by
   // JoinOptions::lift_outside_above.
   int join_gate_closed = 0, join_gate_lifted = 0;
-  int window_adjustments = 0;   // window adjustments applied (MappingOptions::window)
+  int window_adjustments = 0;  // window adjustments applied (MappingOptions::window)
   int initialized_at = -1;
   int reinitialisations = 0;            // maps started after a loss (reinit_after_lost)
   int relocalisations = 0;              // RELOCALIZED frames
