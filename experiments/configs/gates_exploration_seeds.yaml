@@ -1,0 +1,22 @@
+# The map-fit and join gates against the defaults before them on the exploration's seeds 4-6
+# (lens covered and pulled out; no table chose anything on them). 12 runs, about 3 minutes
+# with --jobs 2.
+#   sdslam sweep --config experiments/configs/gates_exploration_seeds.yaml --out OUT
+name: gates_exploration_seeds
+description: exploration seeds 4-6, covered and pulled out, the gates against the defaults before them
+scenes: [exploration]
+seeds: [4, 5, 6]
+frames: 300
+width: 640
+height: 480
+modes: [sd]
+run:
+  system.sequential: true
+variants:
+  - name: cover
+  - name: cover_no_gates
+    set: {system.mapping.map_fit_only_when_needed: false, system.join.min_map_inliers: 0}
+  - name: pullout
+    set: {lost_mode: pullout}
+  - name: pullout_no_gates
+    set: {lost_mode: pullout, system.mapping.map_fit_only_when_needed: false, system.join.min_map_inliers: 0}

@@ -1,0 +1,21 @@
+# The map-fit and join gates (the defaults since dba85cd) against the defaults before them on
+# seeds that chose nothing: mandala levels 3-4, seeds 9-12 (docs/results.md, "The map-fit and
+# join gates"). 16 runs, about 4 minutes with --jobs 2. The exploration's seeds 4-6:
+# gates_exploration_seeds.yaml.
+#   sdslam sweep --config experiments/configs/gates_seeds.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: gates_seeds
+description: SD mode, mandala levels 3-4, seeds 9-12, the gates against the defaults before them
+scenes: [mandala]
+levels: [3, 4]
+seeds: [9, 10, 11, 12]
+frames: 300
+width: 640
+height: 480
+modes: [sd]
+run:
+  system.sequential: true
+variants:
+  - name: default
+  - name: no_gates
+    set: {system.mapping.map_fit_only_when_needed: false, system.join.min_map_inliers: 0}
