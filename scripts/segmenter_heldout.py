@@ -4,7 +4,8 @@
 Renders each held-out sequence once into --work (`sdslam simulate`, 40 frames at 640x480,
 seeds the training never used, textures it never saw), runs `sdslam segment` on it and prints
 a markdown table of pixel IoU, precision and recall over all frames, and, for the sequences
-without tools, the share of pixels masked. Extra arguments after `--` go to every
+without tools and two real videos without tools (python3-imageio's samples), the share of
+pixels masked. Extra arguments after `--` go to every
 `sdslam segment` (e.g. `-- --model OTHER_MODEL_DIR`).
 
   scripts/segmenter_heldout.py --work DIR [--sdslam build/bin/sdslam]
@@ -41,12 +42,28 @@ ROWS = [
     ("heart, 2 tools, `--tool-size 1.5`, skimage chelsea.png printed, seed 4007",
      "--scene heart --tools 2 --tool-size 1.5 --seed 4007 --texture " +
      os.path.join(SKI, "chelsea.png")),
+    # Thin tools where training never had them: the exploration scene, and a held-out
+    # photograph.
+    ("exploration, 2 tools, `--tool-size 0.6 --tool-textured`, seed 4009",
+     "--scene exploration --tools 2 --tool-size 0.6 --tool-textured --seed 4009"),
+    ("organ, 2 tools, `--tool-size 0.6`, skimage coffee.png printed, seed 4010",
+     "--scene organ --tools 2 --tool-size 0.6 --seed 4010 --texture " +
+     os.path.join(SKI, "coffee.png")),
 ]
 TOOL_FREE = [
     ("organ, no tools, grace_hopper.jpg printed, seed 4005",
      "--scene organ --tools 0 --seed 4005 --texture " + os.path.join(MPL, "grace_hopper.jpg")),
     ("heart, no tools, skimage chelsea.png printed, seed 4008",
      "--scene heart --tools 0 --seed 4008 --texture " + os.path.join(SKI, "chelsea.png")),
+]
+# Real footage with no tool in it (Debian's python3-imageio ships these two sample videos;
+# never used in training): what is masked there is noise.
+IMAGEIO = "/usr/lib/python3/dist-packages/imageio/resources/images"
+VIDEOS = [
+    ("imageio's cockatoo.mp4 (a bird indoors, 280 frames, 1280x720)",
+     os.path.join(IMAGEIO, "cockatoo.mp4")),
+    ("imageio's realshort.mp4 (an office window, 36 frames, 320x240)",
+     os.path.join(IMAGEIO, "realshort.mp4")),
 ]
 
 
@@ -94,6 +111,30 @@ def main():
     for label, m, masked, free in results:
         if free:
             print("| %s | %.1f %% |" % (label, 100 * masked))
+    videos = []
+    for i, (label, path) in enumerate(VIDEOS):
+        if not os.path.exists(path):
+            print("segmenter_heldout: %s: missing (install python3-imageio); skipped" % label,
+                  file=sys.stderr)
+            continue
+        seg = os.path.join(a.work, "video%d" % i)
+        if os.path.isdir(seg):
+            subprocess.run(["rm", "-rf", seg], check=True)
+        subprocess.run([a.sdslam, "segment", "--video", path, "--out", seg] + extra,
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        shares = [(cv2.imread(os.path.join(seg, "masks", f), 0) > 127).mean()
+                  for f in sorted(os.listdir(os.path.join(seg, "masks")))]
+        videos.append((label, float(np.mean(shares)), float(np.median(shares)),
+                       float(np.max(shares))))
+        print("segmenter_heldout: video %d/%d %s" % (i + 1, len(VIDEOS), label), file=sys.stderr,
+              flush=True)
+    if videos:
+        print()
+        print("| real video without tools | pixels masked, mean | median frame | worst frame |")
+        print("|---|---|---|---|")
+        for label, mean, median, worst in videos:
+            print("| %s | %.1f %% | %.1f %% | %.1f %% |" % (label, 100 * mean, 100 * median,
+                                                        100 * worst))
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ made it. Seeded: the same command gives the same model.
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
       [--cache DIR] [--input-width 192 --input-height 144] [--channels 8,16,32]
       [--refine-radius 12] [--refine-guide colour] [--binary-targets] [--no-thin-tools] [--calibrate-only]
+      [--thin-mandala] [--photo-frames N]   (tried, not the shipped model's: docs/masking.md)
 """
 import argparse
 import hashlib
@@ -83,6 +84,53 @@ def make_photo_textures(out_dir, n, seed):
         cv2.imwrite(path, (np.clip(img, 0, 1) * 255).astype(np.uint8))
         paths.append(path)
     return paths
+
+
+# Tool-free photographs seen as they are (--photo-frames): the training photographs and a few
+# more of skimage's sample images, none of the held-out ones.
+FRAME_PHOTOS = TRAIN_PHOTOS + ["clock_motion.png", "motorcycle_right.png", "microaneurysms.png"]
+
+
+def make_photo_frames(n, seed):
+    """n tool-free input frames (RGB uint8 at the network's input size) cut straight from the
+    photographs, not rendered on a surface: what a camera shows of a real scene with nothing
+    in it to mask. A random crop (a quarter to all of the image, its aspect between 4:3 and
+    16:9 squeezed to the input's, as a video frame is), turned by a multiple of 90 deg,
+    sometimes blurred (defocus or motion) or JPEG-compressed; seeded. Targets are all zero."""
+    photos = [os.path.join(SKIMAGE_DATA, f) for f in FRAME_PHOTOS
+              if os.path.exists(os.path.join(SKIMAGE_DATA, f))]
+    if not photos or n <= 0:
+        return [], []
+    rng = np.random.default_rng(seed + 104729)
+    xs, ys = [], []
+    for j in range(n):
+        img = cv2.imread(photos[j % len(photos)], cv2.IMREAD_COLOR)
+        img = np.ascontiguousarray(np.rot90(img, int(rng.integers(4))))
+        h, w = img.shape[:2]
+        aspect = rng.uniform(4 / 3, 16 / 9)
+        cw = int(w * rng.uniform(0.5, 1.0))
+        ch = min(h, int(cw / aspect))
+        cw = min(w, int(ch * aspect))
+        y0, x0 = int(rng.integers(0, h - ch + 1)), int(rng.integers(0, w - cw + 1))
+        img = img[y0:y0 + ch, x0:x0 + cw]
+        if rng.random() < 0.3:
+            img = cv2.GaussianBlur(img, (0, 0), float(rng.uniform(0.5, 3)))
+        elif rng.random() < 0.2:
+            k = int(rng.integers(3, 12))
+            kernel = np.zeros((k, k), np.float32)
+            kernel[k // 2, :] = 1.0 / k
+            if rng.random() < 0.5:
+                kernel = kernel.T
+            img = cv2.filter2D(img, -1, kernel)
+        img = cv2.resize(img, (W, H), interpolation=cv2.INTER_AREA)
+        if rng.random() < 0.3:
+            ok, enc = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, int(rng.integers(30, 90))])
+            img = cv2.imdecode(enc, cv2.IMREAD_COLOR)
+        if img.ndim == 2:
+            img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
+        xs.append(cv2.cvtColor(img, cv2.COLOR_BGR2RGB))
+        ys.append(np.zeros((H, W), np.float32))
+    return xs, ys
 
 
 def make_textures(out_dir, n, seed):
@@ -187,6 +235,9 @@ TRAIN = [
 ]
 # Thin tools on the other scenes too (the held-out mandala's 0.6 stays unseen; --no-thin-tools).
 THIN = [("heart", -1, 2, 0.6, 0.9, True), ("organ", -1, 2, 0.6, 0.9, False)]
+# Thin textured shafts on the mandala at other levels than the held-out one (--thin-mandala);
+# their seeds follow the tool-free sequences', so the other sequences keep theirs.
+THIN_MANDALA = [("mandala", 0, 2, 0.6, 0.9, True), ("mandala", 4, 2, 0.5, 0.9, True)]
 HELD_OUT = [
     ("heart", -1, 2, 1.8, 0.9, True, None), ("organ", -1, 2, 1.2, 0.9, False, None),
     ("mandala", 2, 2, 0.6, 0.9, True, None), ("heart", -1, 2, 1.5, 0.9, True, PHOTO),
@@ -370,6 +421,12 @@ def main():
     # became the defaults: accepted so that it runs as recorded.
     ap.add_argument("--soft-targets", action="store_true", help="the default (kept for old commands)")
     ap.add_argument("--thin-tools", action="store_true", help="the default (kept for old commands)")
+    ap.add_argument("--thin-mandala", action="store_true",
+                    help="also thin textured tools on the mandala at levels 0 and 4 (tool size "
+                         "0.5-0.6; the held-out sequence is level 2)")
+    ap.add_argument("--photo-frames", type=int, default=0,
+                    help="tool-free frames cut straight from photographs (not rendered), "
+                         "a real scene with nothing to mask")
     ap.add_argument("--edge-weight", type=float, default=0,
                     help="extra loss weight of the pixels on and next to a tool's edge (0: none)")
     ap.add_argument("--refine-radius", type=int, default=12,
@@ -450,6 +507,9 @@ def main():
         for scene, level in [("heart", -1), ("organ", -1), ("mandala", 2), ("exploration", -1)]:
             for s in range(a.seeds):
                 plan.append((scene, level, 0, 1.0, 0.9, False, True))
+        for (scene, level, tools, size, span, tex) in (THIN_MANDALA if a.thin_mandala else []):
+            for s in range(a.seeds):
+                plan.append((scene, level, tools, size, span, tex, s > 0))
         for (scene, level, tools, size, span, tex, pooled) in plan:
             seed = 1000 + k
             texture = textures[pooled_count % len(textures)] if pooled else None
@@ -467,6 +527,12 @@ def main():
             print("train_tool_segmenter: %d training frames (%s, seed %d, %d tools, %s)" %
                   (len(xs), scene, seed, tools, "pool texture" if pooled else "own texture"),
                   flush=True)
+        px, py = make_photo_frames(a.photo_frames, a.seed)
+        xs += px
+        ys += py
+        if px:
+            print("train_tool_segmenter: %d training frames (%d straight from photographs)" %
+                  (len(xs), len(px)), flush=True)
         for j, (scene, level, tools, size, span, tex, texture) in enumerate(HELD_OUT):
             held_tex = os.path.splitext(os.path.basename(texture))[0] if texture else "own"
             x, y = frames_of("held_%s_%d_%s_%dx%d" % (scene, 2000 + j, held_tex, W, H),
