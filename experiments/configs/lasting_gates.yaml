@@ -1,0 +1,27 @@
+# Tracks that last (sdslam run --lasting-tracks: step 1 seeded by the previous image's flow,
+# rejected points followed on, later templates keeping the old rest shape and points) on top
+# of today's defaults, the map-fit and join gates with their lift over new ground (the
+# lasting-tracks studies before, accuracy_lasting.yaml and accuracy_templates.yaml, predate
+# the gates or the lift). SD alone, mandala levels 0-4 x seeds 1-8, 300 frames, 640x480,
+# sequential; to compare cell by cell with accuracy.yaml's default rows (docs/results.md,
+# "Tracks that last on top of the gates"):
+#   sdslam sweep --config experiments/configs/lasting_gates.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_gates
+description: SD mode, mandala 0-4, 8 seeds, the defaults plus --lasting-tracks
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: lasting
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+run:
+  system.sequential: true
+slurm:
+  time: "01:00:00"
+  cpus: 2
+  mem: 2G

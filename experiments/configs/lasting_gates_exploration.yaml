@@ -1,0 +1,24 @@
+# The same (the defaults plus --lasting-tracks) on the exploration, the lens covered and the
+# endoscope pulled out, seeds 1-6 (seeds 4-6 are where the gates lose: gates_exploration_seeds.yaml);
+# the relocalisation bounds, against relocalisation.yaml's and gates_exploration_seeds.yaml's
+# default rows:
+#   sdslam sweep --config experiments/configs/lasting_gates_exploration.yaml --out OUT
+name: lasting_gates_exploration
+description: exploration, covered and pulled out, seeds 1-6, the defaults plus --lasting-tracks
+frames: 300
+width: 640
+height: 480
+scenes: [exploration]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6]
+variants:
+  - name: cover
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+  - name: pullout
+    set: {lost_mode: pullout, system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G

@@ -1,0 +1,22 @@
+# The same (the defaults plus --lasting-tracks) on the organ, levels 1-3 x 3 seeds: the
+# accuracy issue's organ bar, against accuracy_organ.yaml's default rows:
+#   sdslam sweep --config experiments/configs/lasting_gates_organ.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_gates_organ
+description: SD mode, organ 1-3, 3 seeds, the defaults plus --lasting-tracks
+frames: 300
+width: 640
+height: 480
+scenes: [organ]
+levels: [1, 2, 3]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: lasting
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
