@@ -1,0 +1,27 @@
+# Which part of the tracks that last gives lasting_gates.yaml's level-4 gain: the same
+# options without following the points the optimisation rejected (keep_rejected 0), and with
+# them followed but kept out of the optimisations until the estimate fits them
+# (rejoin_by_residual). SD alone, mandala level 4 x seeds 1-8 (docs/results.md, "Tracks that
+# last on top of the gates"):
+#   sdslam sweep --config experiments/configs/lasting_gates_parts.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_gates_parts
+description: SD mode, mandala 4, 8 seeds, the lasting-tracks options without following rejected points, or with them out of the optimisation
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: k0
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 0, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+  - name: rejoin
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step1.rejoin_by_residual: true, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
