@@ -67,6 +67,17 @@ VIDEOS = [
 ]
 
 
+def segment(sdslam, source, seg, extra):
+    """`sdslam segment` of `source` (["--sequence", SEQ] or ["--video", FILE]) into a fresh
+    `seg`; returns the share of pixels masked in each frame."""
+    if os.path.isdir(seg):
+        subprocess.run(["rm", "-rf", seg], check=True)
+    subprocess.run([sdslam, "segment"] + source + ["--out", seg] + extra,
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return [(cv2.imread(os.path.join(seg, "masks", f), 0) > 127).mean()
+            for f in sorted(os.listdir(os.path.join(seg, "masks")))]
+
+
 def main():
     argv = sys.argv[1:]
     extra = argv[argv.index("--") + 1:] if "--" in argv else []
@@ -89,14 +100,8 @@ def main():
             subprocess.run([a.sdslam, "simulate"] + opts.split() +
                            ["--tool-span", "0.9", "--frames", str(a.frames), "--quiet", "--out",
                             seq], check=True, stdout=subprocess.DEVNULL)
-        if os.path.isdir(seg):
-            subprocess.run(["rm", "-rf", seg], check=True)
-        subprocess.run([a.sdslam, "segment", "--sequence", seq, "--out", seg] + extra,
-                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        masked = np.mean(segment(a.sdslam, ["--sequence", seq], seg, extra))
         m = json.load(open(os.path.join(seg, "metrics.json")))
-        masks = sorted(os.listdir(os.path.join(seg, "masks")))
-        masked = np.mean([(cv2.imread(os.path.join(seg, "masks", f), 0) > 127).mean()
-                          for f in masks])
         results.append((label, m, masked, i >= len(ROWS)))
         print("segmenter_heldout: %d/%d %s" % (i + 1, len(ROWS) + len(TOOL_FREE), label),
               file=sys.stderr, flush=True)
@@ -117,13 +122,7 @@ def main():
             print("segmenter_heldout: %s: missing (install python3-imageio); skipped" % label,
                   file=sys.stderr)
             continue
-        seg = os.path.join(a.work, "video%d" % i)
-        if os.path.isdir(seg):
-            subprocess.run(["rm", "-rf", seg], check=True)
-        subprocess.run([a.sdslam, "segment", "--video", path, "--out", seg] + extra,
-                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        shares = [(cv2.imread(os.path.join(seg, "masks", f), 0) > 127).mean()
-                  for f in sorted(os.listdir(os.path.join(seg, "masks")))]
+        shares = segment(a.sdslam, ["--video", path], os.path.join(a.work, "video%d" % i), extra)
         videos.append((label, float(np.mean(shares)), float(np.median(shares)),
                        float(np.max(shares))))
         print("segmenter_heldout: video %d/%d %s" % (i + 1, len(VIDEOS), label), file=sys.stderr,

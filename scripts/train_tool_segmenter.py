@@ -124,10 +124,8 @@ def make_photo_frames(n, seed):
             img = cv2.filter2D(img, -1, kernel)
         img = cv2.resize(img, (W, H), interpolation=cv2.INTER_AREA)
         if rng.random() < 0.3:
-            ok, enc = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, int(rng.integers(30, 90))])
+            _, enc = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, int(rng.integers(30, 90))])
             img = cv2.imdecode(enc, cv2.IMREAD_COLOR)
-        if img.ndim == 2:
-            img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
         xs.append(cv2.cvtColor(img, cv2.COLOR_BGR2RGB))
         ys.append(np.zeros((H, W), np.float32))
     return xs, ys
