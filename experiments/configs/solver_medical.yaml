@@ -1,0 +1,36 @@
+# The per-frame solver on the medical scenes: Ceres (the default), the banded
+# Levenberg-Marquardt (`system.sft.solver: banded`, 0.7-0.85x the frame time at level 4) and the
+# banded one with the exact Gauss-Newton matrix (`system.sft.banded_narrow: false`). The
+# exploration, seeds 1-6, lens covered and pulled out (the relocalisation bounds), and the organ
+# at level 2, seeds 1-6. SD alone, sequential. docs/results.md, "The solver on the medical
+# scenes":
+#   sdslam sweep --config experiments/configs/solver_medical.yaml --out OUT
+name: solver_medical
+description: exploration (covered, pulled out) and organ, seeds 1-6, Ceres against the banded solver
+frames: 300
+width: 640
+height: 480
+scenes: [exploration, organ]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6]
+variants:
+  - name: ceres
+  - name: banded
+    set: {system.sft.solver: banded}
+  - name: banded_wide
+    set: {system.sft.solver: banded, system.sft.banded_narrow: false}
+  - name: pullout_ceres
+    scenes: [exploration]
+    set: {lost_mode: pullout}
+  - name: pullout_banded
+    scenes: [exploration]
+    set: {lost_mode: pullout, system.sft.solver: banded}
+  - name: pullout_banded_wide
+    scenes: [exploration]
+    set: {lost_mode: pullout, system.sft.solver: banded, system.sft.banded_narrow: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
