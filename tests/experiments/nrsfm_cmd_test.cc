@@ -96,6 +96,11 @@ TEST(NrsfmCommand, DegenerateInputFailsInTheSummary) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("iso.neighbours must be in 2..64 (--iso-neighbours)"), std::string::npos)
       << r.output;
+  r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --noise-px inf --out " +
+                (dir / "inf"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("noise must be finite and >= 0"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "inf"));
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,99 --out " + (dir / "far"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("keyframe 99 does not exist"), std::string::npos) << r.output;

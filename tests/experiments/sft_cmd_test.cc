@@ -95,6 +95,14 @@ TEST(SftCommand, BadOptionsFailClearly) {
   r = RunSdslam("sft --sequence x --out y --thresholds 5,a");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--thresholds"), std::string::npos) << r.output;
+  // An infinite noise made every observation NaN and the run a silent nothing; a negative
+  // frame count ran every frame.
+  r = RunSdslam("sft --sequence x --out y --noise-px inf");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("noise must be finite and >= 0"), std::string::npos) << r.output;
+  r = RunSdslam("sft --sequence x --out y --frames -5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("frames must be >= 0"), std::string::npos) << r.output;
 }
 
 }  // namespace
