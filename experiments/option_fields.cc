@@ -107,7 +107,7 @@ void AddFields(OptionTable* t, const std::string& p, NrsfmOptions* o) {
   t->Int(P(p, "iterations"), &o->iterations, "Gauss-Newton iterations per start");
   t->Double(P(p, "max_residual"), &o->max_residual, "points above this final residual fail");
   t->Double(P(p, "max_uncertainty"), &o->max_uncertainty,
-            "points whose k is less certain than this fail (.inf: no gate)");
+            "points whose k is less certain than this fail (.inf: no gate)", true);
 }
 
 void AddFields(OptionTable* t, const std::string& p, ShapeFromNormalsOptions* o) {

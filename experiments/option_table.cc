@@ -98,12 +98,21 @@ void OptionTable::Uint64(const std::string& path, uint64_t* v, const std::string
        }});
 }
 
-void OptionTable::Double(const std::string& path, double* v, const std::string& help) {
+void OptionTable::Double(const std::string& path, double* v, const std::string& help,
+                         bool infinite_ok) {
   Add({path, help, "double", false, [v] { return FormatNumber(*v); },
-       [v](const std::string& s, std::string* why) {
-         if (ParseNumber(s, v)) return true;
-         *why = "expected a number, not '" + s + "'";
-         return false;
+       [v, infinite_ok](const std::string& s, std::string* why) {
+         double d;
+         if (!ParseNumber(s, &d)) {
+           *why = "expected a number, not '" + s + "'";
+           return false;
+         }
+         if (std::isinf(d) && !infinite_ok) {
+           *why = "expected a finite number, not '" + s + "'";
+           return false;
+         }
+         *v = d;
+         return true;
        }});
 }
 
@@ -145,8 +154,8 @@ void OptionTable::Doubles(const std::string& path, std::vector<double>* v,
          std::vector<double> out;
          for (const std::string& item : SplitCommas(s)) {
            double d;
-           if (!ParseNumber(item, &d)) {
-             *why = "expected comma-separated numbers, not '" + s + "'";
+           if (!ParseNumber(item, &d) || std::isinf(d)) {
+             *why = "expected comma-separated finite numbers, not '" + s + "'";
              return false;
            }
            out.push_back(d);

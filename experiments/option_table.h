@@ -6,6 +6,7 @@
 // shortest form that reads back as the same number.
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <set>
 #include <string>
@@ -35,7 +36,11 @@ class OptionTable {
 
   void Int(const std::string& path, int* v, const std::string& help);
   void Uint64(const std::string& path, uint64_t* v, const std::string& help);
-  void Double(const std::string& path, double* v, const std::string& help);
+  // Numbers are finite: "inf" is refused (a weight or a threshold of infinity turns costs into
+  // NaN or a gate into none), except where `infinite_ok` says `.inf` means something (no gate).
+  // NaN passes the parse and is refused by the options' Check, which names the field.
+  void Double(const std::string& path, double* v, const std::string& help,
+              bool infinite_ok = false);
   void Bool(const std::string& path, bool* v, const std::string& help);
   void String(const std::string& path, std::string* v, const std::string& help);
   void Doubles(const std::string& path, std::vector<double>* v, const std::string& help);
@@ -99,7 +104,8 @@ void OptionTable::Vector(const std::string& path, Eigen::Matrix<double, N, 1>* v
     for (int i = 0; i < N; ++i) {
       const size_t end = text.find(',', start);
       if ((i + 1 < N) != (end != std::string::npos) ||
-          !ParseNumber(text.substr(start, end == std::string::npos ? end : end - start), &x(i))) {
+          !ParseNumber(text.substr(start, end == std::string::npos ? end : end - start), &x(i)) ||
+          std::isinf(x(i))) {
         *why = "expected " + std::to_string(N) + " comma-separated numbers, not '" + text + "'";
         return false;
       }

@@ -99,7 +99,7 @@ TEST(NrsfmCommand, DegenerateInputFailsInTheSummary) {
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,10 --noise-px inf --out " +
                 (dir / "inf"));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("noise must be finite and >= 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("expected a finite number, not 'inf'"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "inf"));
   r = RunSdslam("nrsfm --sequence " + seq + " --keyframes 0,5,99 --out " + (dir / "far"));
   EXPECT_EQ(r.code, 1);

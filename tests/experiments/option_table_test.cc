@@ -32,6 +32,33 @@ TEST(OptionTable, NumbersReadBackExactly) {
   EXPECT_FALSE(ParseNumber("1,5", &d));
 }
 
+// An infinite weight or threshold is refused where it is read, unless the field says what
+// `.inf` means; the value is left as it was.
+TEST(OptionTable, InfinityOnlyWhereTheFieldTakesIt) {
+  OptionTable t;
+  double w = 2, gate = 0.1;
+  std::vector<double> rounds = {6, 4};
+  Eigen::Vector3d v(1, 2, 3);
+  t.Double("w", &w, "a weight");
+  t.Double("gate", &gate, "a gate (.inf: none)", true);
+  t.Doubles("rounds", &rounds, "thresholds");
+  t.Vector<3>("v", &v, "a vector");
+  Status s = t.Set("w", "inf");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.message(), "w: expected a finite number, not 'inf'");
+  EXPECT_FALSE(t.Set("w", "-.inf").ok());
+  EXPECT_EQ(w, 2);
+  EXPECT_TRUE(t.Set("w", "3.5").ok());
+  EXPECT_EQ(w, 3.5);
+  EXPECT_TRUE(t.Set("gate", ".inf").ok());
+  EXPECT_TRUE(std::isinf(gate));
+  EXPECT_FALSE(t.Set("rounds", "6,inf").ok());
+  EXPECT_EQ(rounds, (std::vector<double>{6, 4}));
+  EXPECT_FALSE(t.Set("v", "1,inf,3").ok());
+  EXPECT_TRUE(t.Set("v", "1,5,3").ok());
+  EXPECT_EQ(v.y(), 5);
+}
+
 // Every field of SystemOptions moved off its default, through YAML text and back.
 TEST(OptionTable, EveryFieldOfTheSystemRoundTripsThroughYaml) {
   SystemOptions a;

@@ -99,7 +99,7 @@ TEST(SftCommand, BadOptionsFailClearly) {
   // frame count ran every frame.
   r = RunSdslam("sft --sequence x --out y --noise-px inf");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("noise must be finite and >= 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("expected a finite number, not 'inf'"), std::string::npos) << r.output;
   r = RunSdslam("sft --sequence x --out y --frames -5");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("frames must be >= 0"), std::string::npos) << r.output;
