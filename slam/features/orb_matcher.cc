@@ -16,8 +16,8 @@ namespace sdslam {
 
 bool OrbOptions::Check(std::string* why) const {
   return CheckOption(features >= 1, "features must be >= 1", why) &&
-         CheckOption(scale_factor > 1, "scale_factor must be > 1", why) &&
-         CheckOption(levels >= 1, "levels must be >= 1", why) &&
+         CheckOption(scale_factor > 1 && scale_factor <= 2, "scale_factor must be in (1, 2]", why) &&
+         CheckInRange(levels, 1, 16, "levels", why) &&
          CheckOption(fast_threshold >= 1, "fast_threshold must be >= 1", why) &&
          CheckOption(min_fast_threshold >= 1 && min_fast_threshold <= fast_threshold,
                      "min_fast_threshold must be in [1, fast_threshold]", why) &&
@@ -78,8 +78,21 @@ bool OrbMatchOptions::Check(std::string* why) const {
          CheckOption(scale_factor >= 1, "scale_factor must be >= 1", why);
 }
 
-OrbFeatures OrbFeatures::Extract(const cv::Mat& gray8, const cv::Mat& mask, const OrbOptions& o) {
+// The pyramid levels an image has room for: OpenCV's ORB asserts when a level's image would be
+// less than a pixel (a small image, or many levels of a large scale factor).
+int UsableOrbLevels(cv::Size size, const OrbOptions& o) {
+  int levels = 1;
+  while (levels < o.levels &&
+         std::min(size.width, size.height) / std::pow(o.scale_factor, levels) >= 1)
+    ++levels;
+  return levels;
+}
+
+OrbFeatures OrbFeatures::Extract(const cv::Mat& gray8, const cv::Mat& mask,
+                                 const OrbOptions& options) {
   SDSLAM_CHECK(gray8.type() == CV_8UC1);
+  OrbOptions o = options;
+  o.levels = UsableOrbLevels(gray8.size(), options);
   cv::Mat allowed;
   if (!mask.empty()) allowed = mask == 0;  // ORB's mask: non-zero where features may be
   std::vector<cv::KeyPoint> kps;

@@ -41,10 +41,14 @@ struct OrbOptions {
 std::vector<int> SpreadKeypoints(const std::vector<cv::KeyPoint>& keypoints, cv::Size image_size,
                                  const OrbOptions& o);
 
+// The pyramid levels of `o` an image of `size` has room for (each level at least a pixel).
+int UsableOrbLevels(cv::Size size, const OrbOptions& o);
+
 // The features of one image, with a grid over the image for window queries.
 class OrbFeatures {
  public:
   // `gray8`: CV_8UC1; `mask`: empty or CV_8UC1, 255 on pixels to avoid (tools).
+  // Over UsableOrbLevels of the image, not more.
   static OrbFeatures Extract(const cv::Mat& gray8, const cv::Mat& mask, const OrbOptions& options);
   // From given keypoints and descriptors (one CV_8U row of 32 bytes each), for tests.
   OrbFeatures(std::vector<cv::KeyPoint> keypoints, cv::Mat descriptors, cv::Size image_size);

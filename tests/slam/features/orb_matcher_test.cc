@@ -79,6 +79,30 @@ TEST(OrbMatcher, MaskedPixelsHaveNoFeatures) {
   for (int i = 0; i < f.size(); ++i) EXPECT_GE(f.uv(i).x(), 320) << i;
 }
 
+// A pyramid deeper than the image: OpenCV's ORB asserts on a level of less than a pixel (the
+// run aborted with scale_factor 4 on a 160 x 120 sequence); the extractor stops at the levels the
+// image has room for, and a normal image keeps all of them.
+TEST(OrbMatcher, APyramidDeeperThanTheImageStopsAtItsLastPixel) {
+  OrbOptions o;
+  EXPECT_EQ(UsableOrbLevels({640, 480}, o), 8);
+  o.scale_factor = 2;
+  o.levels = 16;
+  EXPECT_EQ(UsableOrbLevels({160, 120}, o), 7);  // 120 / 2^6 = 1.9 px, 120 / 2^7 = 0.94
+  EXPECT_EQ(UsableOrbLevels({1, 1}, o), 1);
+  cv::Mat small;
+  cv::resize(Texture(), small, {160, 120}, 0, 0, cv::INTER_AREA);
+  const OrbFeatures f = OrbFeatures::Extract(small, cv::Mat(), o);
+  EXPECT_GT(f.size(), 10);
+  for (int i = 0; i < f.size(); ++i) EXPECT_LT(f.keypoint(i).octave, 7) << i;
+  std::string why;
+  o.scale_factor = 4;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("scale_factor must be in (1, 2]"), std::string::npos) << why;
+  o.scale_factor = 1.2;
+  o.levels = 100;
+  EXPECT_FALSE(o.Check(&why));
+}
+
 // One level, 4 features over a 2 x 2 grid: ten strong corners in the top-left cell and one weak
 // one in each other cell. OpenCV's rule would keep four of the ten; the spread keeps the best of
 // the ten and the three others.
