@@ -16,7 +16,8 @@ namespace sdslam {
 
 bool OrbOptions::Check(std::string* why) const {
   return CheckOption(features >= 1, "features must be >= 1", why) &&
-         CheckOption(scale_factor > 1 && scale_factor <= 2, "scale_factor must be in (1, 2]", why) &&
+         CheckOption(scale_factor > 1 && scale_factor <= 2, "scale_factor must be in (1, 2]",
+                     why) &&
          CheckInRange(levels, 1, 16, "levels", why) &&
          CheckOption(fast_threshold >= 1, "fast_threshold must be >= 1", why) &&
          CheckOption(min_fast_threshold >= 1 && min_fast_threshold <= fast_threshold,
