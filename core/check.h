@@ -4,6 +4,7 @@
 // command line maps its flags onto these fields and says which flag set one.
 #pragma once
 
+#include <charconv>
 #include <cmath>
 #include <string>
 
@@ -30,12 +31,21 @@ bool CheckNested(const Options& o, const char* field, std::string* why) {
   return false;
 }
 
+// The shortest text that reads back as `v` ("100000", "0.85", "inf").
+inline std::string ShortNumber(double v) {
+  if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e15)
+    return std::to_string(static_cast<long long>(v));
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
 // A finite value in [lo, hi]; `field` names it in the message.
 inline bool CheckInRange(double value, double lo, double hi, const char* field, std::string* why) {
   if (std::isfinite(value) && value >= lo && value <= hi) return true;
   if (why)
-    *why = std::string(field) + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-           "], not " + std::to_string(value);
+    *why = std::string(field) + " must be in [" + ShortNumber(lo) + ", " + ShortNumber(hi) +
+           "], not " + ShortNumber(value);
   return false;
 }
 

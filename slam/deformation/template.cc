@@ -95,6 +95,7 @@ std::vector<int> GrowZone(const Template& t, const std::vector<int>& faces, int 
     std::set<int> grown = nodes;
     for (int n : nodes)
       for (int m : t.node_neighbours[n]) grown.insert(m);
+    if (grown.size() == nodes.size()) break;  // the whole connected mesh: more rings add nothing
     nodes.swap(grown);
   }
   return {nodes.begin(), nodes.end()};

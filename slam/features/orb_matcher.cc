@@ -15,14 +15,14 @@
 namespace sdslam {
 
 bool OrbOptions::Check(std::string* why) const {
-  return CheckOption(features >= 1, "features must be >= 1", why) &&
+  return CheckInRange(features, 1, 100000, "features", why) &&
          CheckOption(scale_factor > 1 && scale_factor <= 2, "scale_factor must be in (1, 2]",
                      why) &&
          CheckInRange(levels, 1, 16, "levels", why) &&
          CheckOption(fast_threshold >= 1, "fast_threshold must be >= 1", why) &&
          CheckOption(min_fast_threshold >= 1 && min_fast_threshold <= fast_threshold,
                      "min_fast_threshold must be in [1, fast_threshold]", why) &&
-         CheckOption(edge_threshold >= 3, "edge_threshold must be >= 3", why) &&
+         CheckInRange(edge_threshold, 3, 200, "edge_threshold", why) &&
          CheckInRange(spread_candidates, 1, 20, "spread_candidates", why);
 }
 

@@ -30,6 +30,10 @@ TEST(Template, RestEdgesAndThePlaneHasNoLaplacian) {
   const std::vector<int> zone1 = GrowZone(t, {0}, 1);
   EXPECT_GT(zone1.size(), zone0.size());
   for (int v : zone0) EXPECT_NE(std::find(zone1.begin(), zone1.end(), v), zone1.end());
+  // Rings past the mesh's extent end at the whole mesh (a million rings ran a million passes
+  // over it: `--set system.join.support_rings=1000000` hung the run).
+  EXPECT_EQ(GrowZone(t, {0}, 1000000).size(), 25u);
+  EXPECT_EQ(GrowZone(t, {0}, 8), GrowZone(t, {0}, 1000000));
 }
 
 TEST(Template, RaysHitTheRightFaceAtTheRightDepth) {
