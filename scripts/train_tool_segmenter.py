@@ -11,7 +11,9 @@ makes (seeded: colour noise at several scales, blobs, vessel-like curves, stripe
 shaded polygons, matplotlib's sample elevation maps under random colour maps) alternating with
 crops of the photographs Debian's python3-skimage ships (TRAIN_PHOTOS; without the package,
 made-up textures only); a third of the sequences have no tool at all, so that the network
-learns the tools and not a palette. Held out: other seeds (2000-2004), matplotlib's
+learns the tools and not a palette; and 80 tool-free frames cut straight from those photographs
+(--photo-frames), not rendered on a surface: what a camera shows of a real scene with nothing
+in it to mask. Held out: other seeds (2000-2004), matplotlib's
 grace_hopper.jpg and skimage's coffee.png and chelsea.png printed on the surface, never used in
 training; the script prints the held-out IoU and writes it to model.yaml with the command that
 made it. Seeded: the same command gives the same model.
@@ -19,7 +21,8 @@ made it. Seeded: the same command gives the same model.
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
       [--cache DIR] [--input-width 192 --input-height 144] [--channels 8,16,32]
       [--refine-radius 12] [--refine-guide colour] [--binary-targets] [--no-thin-tools] [--calibrate-only]
-      [--thin-mandala] [--photo-frames N]   (tried, not the shipped model's: docs/masking.md)
+      [--photo-frames 80] [--thin-mandala]   (--thin-mandala: tried, not the shipped model's;
+      docs/masking.md)
 """
 import argparse
 import hashlib
@@ -422,7 +425,7 @@ def main():
     ap.add_argument("--thin-mandala", action="store_true",
                     help="also thin textured tools on the mandala at levels 0 and 4 (tool size "
                          "0.5-0.6; the held-out sequence is level 2)")
-    ap.add_argument("--photo-frames", type=int, default=0,
+    ap.add_argument("--photo-frames", type=int, default=80,
                     help="tool-free frames cut straight from photographs (not rendered), "
                          "a real scene with nothing to mask")
     ap.add_argument("--edge-weight", type=float, default=0,

@@ -1,30 +1,30 @@
 # sdslam tool segmenter
-command: "scripts/train_tool_segmenter.py --sdslam /work/sdslam_seg2 --cache /work/segcache6 --out /work/seg_model6 --input-width 192 --input-height 144 --soft-targets --thin-tools"
+command: "scripts/train_tool_segmenter.py --cache /work/s25/segcache --photo-frames 80 --out /work/s25/model_p80"
 input_width: 192
 input_height: 144
 input: "RGB in [0, 1], 1 x 3 x H x W"
 output: "tool logits, 1 x 1 x H x W"
 architecture: "U-Net, 3 levels, 8-16-32 channels"
 parameters: 53361
-training_frames: 1260
-tool_free_frames: 522
+training_frames: 1340
+tool_free_frames: 602
 random_textures: 40
 photo_textures: 24
 textures_used: 64
 epochs: 25
 seed: 1
-held_out_iou: 0.8964
+held_out_iou: 0.9015
 held_out_iou_per_sequence:
-  - {scene: heart, tool_size: 1.8, textured: true, texture: procedural, iou: 0.9428}
-  - {scene: organ, tool_size: 1.2, textured: false, texture: procedural, iou: 0.9405}
-  - {scene: mandala, tool_size: 0.6, textured: true, texture: procedural, iou: 0.4692}
-  - {scene: heart, tool_size: 1.5, textured: true, texture: grace_hopper.jpg, iou: 0.9362}
-  - {scene: organ, tool_size: 1.0, textured: false, texture: coffee.png, iou: 0.8334}
-seconds: 1480
+  - {scene: heart, tool_size: 1.8, textured: true, texture: procedural, iou: 0.9440}
+  - {scene: organ, tool_size: 1.2, textured: false, texture: procedural, iou: 0.9404}
+  - {scene: mandala, tool_size: 0.6, textured: true, texture: procedural, iou: 0.7201}
+  - {scene: heart, tool_size: 1.5, textured: true, texture: grace_hopper.jpg, iou: 0.9356}
+  - {scene: organ, tool_size: 1.0, textured: false, texture: coffee.png, iou: 0.7302}
+seconds: 1086
 refine_radius: 12
 refine_eps: 1e-05
 refine_guide: colour
 threshold: 0.60
-threshold_command: "scripts/train_tool_segmenter.py --calibrate-only --out assets/models/tool_segmenter"
-threshold_validation_iou: 0.8564
-threshold_validation_iou_at_0_5: 0.8518
+threshold_command: "scripts/train_tool_segmenter.py --cache /work/s25/segcache --photo-frames 80 --out /work/s25/model_p80"
+threshold_validation_iou: 0.8752
+threshold_validation_iou_at_0_5: 0.8694
