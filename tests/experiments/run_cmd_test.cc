@@ -136,8 +136,11 @@ TEST_F(RunCommandTest, NodesAndAssociationsAgreeWithTheRun) {
     }
     step2 += a.step == 2;
   }
-  for (const RunFrameRow& f : run.frames)
-    if (f.state == TrackingState::kOk) EXPECT_EQ(inliers_of[f.frame], f.n_inliers) << f.frame;
+  for (const RunFrameRow& f : run.frames) {
+    if (f.state == TrackingState::kOk) {
+      EXPECT_EQ(inliers_of[f.frame], f.n_inliers) << f.frame;
+    }
+  }
   for (const RunPointRow& p : run.points)
     EXPECT_TRUE(inlier_ids.count({p.frame, p.point_id})) << p.frame << " " << p.point_id;
   EXPECT_GT(step2, 0);  // step 2 re-finds points on this sequence
