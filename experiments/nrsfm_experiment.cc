@@ -25,7 +25,7 @@ bool NrsfmExperimentOptions::Check(std::string* why) const {
         return fail(
             "with tracked correspondences the keyframes must increase (the first is tracked "
             "forward)");
-  if (!(noise_px >= 0) || !std::isfinite(noise_px)) return fail("noise must be finite and >= 0");
+  if (!(noise_px >= 0)) return fail("noise must be >= 0");
   if (template_grid < 2 || template_grid > 100) return fail("template grid out of range 2..100");
   if (steps.refine_tilt_starts < 0 || steps.refine_tilt_starts > 16)
     return fail("refine_tilt_starts must be in 0..16");

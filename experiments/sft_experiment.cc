@@ -28,7 +28,7 @@ bool SftExperimentOptions::Check(std::string* why) const {
   if (correspondences != "gt" && correspondences != "lk")
     return fail("correspondences must be gt or lk, not '" + correspondences + "'");
   if (grid < 3 || grid > 100) return fail("grid " + std::to_string(grid) + " out of range 3..100");
-  if (!(noise_px >= 0) || !std::isfinite(noise_px)) return fail("noise must be finite and >= 0");
+  if (!(noise_px >= 0)) return fail("noise must be >= 0");
   if (max_frames < 0) return fail("frames must be >= 0 (0: all frames)");
   if (!(outliers >= 0) || outliers > 0.9) return fail("outlier fraction out of range 0..0.9");
   if (max_points < 0 || (max_points > 0 && max_points < 10))
