@@ -6,6 +6,7 @@
 #include "experiments/command_line.h"
 #include "experiments/commands.h"
 #include "experiments/progress.h"
+#include "experiments/run_folder.h"
 #include "io/atomic_file.h"
 #include "io/run_io.h"
 #include "io/sequence.h"
@@ -15,7 +16,7 @@ namespace sdslam {
 int EvaluateCommand(int argc, char** argv) {
   EvaluateOptions o;
   std::string run_dir, seq_dir;
-  bool quiet = false, allow_empty = false;
+  bool quiet = false, allow_empty = false, any_sequence = false;
   CommandLine cl(
       "evaluate", "sdslam evaluate --run RUN --sequence SEQ [options]",
       "Scores a run (trajectory.txt, frames.csv, points.csv) against a sequence's ground "
@@ -38,6 +39,9 @@ int EvaluateCommand(int argc, char** argv) {
   cl.Double("keep-fraction", "nr_slam.keep_fraction", &o.nr_slam.keep_fraction,
             "nr-slam: fraction of the best points kept");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
+  cl.PlainSwitch("any-sequence", &any_sequence,
+                 "score the run even when its run.yaml says it was made on another sequence "
+                 "(another image size or sequence fingerprint)");
   cl.PlainSwitch("allow-empty", &allow_empty,
                  "exit 0 even when no frame could be evaluated (the scores are then null)");
   cl.Require("run");
@@ -49,6 +53,10 @@ int EvaluateCommand(int argc, char** argv) {
   SequenceReader seq;
   Status st = seq.Open(seq_dir);
   if (!st.ok()) return fail(st);
+  if (!any_sequence) {
+    st = CheckRunMadeOn(run_dir, seq);
+    if (!st.ok()) return fail(Status::Error(st.message() + "; --any-sequence scores it anyway"));
+  }
   RunData run;
   st = ReadRun(run_dir, &run);
   if (!st.ok()) return fail(st);

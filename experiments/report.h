@@ -23,6 +23,7 @@ struct RunReportInput {
   int jpeg_quality = 60;
   int truth_wireframe_vertices = 450;  // the true surface's wireframe, coarsened to about this
   bool quiet = false;
+  bool any_sequence = false;  // skip CheckRunMadeOn (experiments/run_folder.h)
 };
 
 // The page's data (docs/report.md lists the keys). Errors name the file that is wrong.

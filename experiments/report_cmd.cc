@@ -24,6 +24,9 @@ int ReportCommand(int argc, char** argv) {
       "the sweep's tables and\nfigures and a page per cell (DIR/report.html). docs/report.md.");
   cl.Plain("run", &in.run, "run folder (sdslam run)");
   cl.Plain("sequence", &in.sequence, "the run's sequence: the ground truth parts of the page");
+  cl.PlainSwitch("any-sequence", &in.any_sequence,
+                 "show the run against --sequence even when its run.yaml says it was made on "
+                 "another sequence");
   cl.Plain("images", &in.images,
            "without --sequence: the run's image folder (default: run.yaml's)");
   cl.Plain("video", &in.video, "without --sequence: the run's video (default: run.yaml's)");

@@ -18,6 +18,7 @@
 #include "experiments/progress.h"
 #include "experiments/report.h"
 #include "experiments/report_encoding.h"
+#include "experiments/run_folder.h"
 #include "io/csv.h"
 #include "io/ply_io.h"
 #include "io/run_detail_io.h"
@@ -218,6 +219,11 @@ Status BuildRunReport(const RunReportInput& in, nlohmann::json* data) {
   std::vector<Placement> place(n);
   if (truth) {
     SDSLAM_RETURN_IF_ERROR(seq.Open(in.sequence));
+    if (!in.any_sequence) {
+      const Status made_on = CheckRunMadeOn(in.run, seq);
+      if (!made_on.ok())
+        return Status::Error(made_on.message() + "; --any-sequence shows it anyway");
+    }
     SDSLAM_RETURN_IF_ERROR(seq.RequireGroundTruth());
     SDSLAM_RETURN_IF_ERROR(EvaluateRun(seq, run, EvaluateOptions(), &ev));
     SDSLAM_RETURN_IF_ERROR(seq.LoadPoses(&true_poses));

@@ -308,6 +308,8 @@ void CountTracked(const RunData& run, int* tracked, int* after_init) {
 
 struct RunDescription {
   std::string command, input, sequence, vocabulary_path;
+  std::string sequence_fingerprint;  // SequenceReader::Fingerprint, with --sequence
+  int width = 0, height = 0;         // the input's image size
   bool gt_masks = false;
   const MaskingSetup* masking = nullptr;
   const Vocabulary* vocabulary = nullptr;
@@ -328,6 +330,9 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
   y.Value("tracking", TrackingModeName(o.mode));
   y.Value("input", d.input);
   if (!d.sequence.empty()) y.Value("sequence", d.sequence);
+  // What `sdslam evaluate` and `sdslam report` check against the sequence they are given.
+  if (!d.sequence_fingerprint.empty()) y.Value("sequence_fingerprint", d.sequence_fingerprint);
+  y.Ints("image_size", {d.width, d.height});
   y.Value("mode", o.sequential ? "sequential" : "parallel");
   y.Value("gt_masks", d.gt_masks);
   y.BeginMap("masking");
@@ -447,12 +452,19 @@ int RunCommand(int argc, char** argv) {
               : !in.images.empty() ? OpenImageFolderSource(in.images, in.calib, &source)
                                    : OpenVideoSource(in.video, in.calib, &source);
   if (!st.ok()) return fail(st);
+  RunDescription d;
+  if (!in.sequence.empty()) {
+    SequenceReader reader;
+    if (st = reader.Open(in.sequence); !st.ok()) return fail(st);
+    d.sequence_fingerprint = reader.Fingerprint();
+  }
+  d.width = source->camera().width;
+  d.height = source->camera().height;
   const int total = in.frames > 0 && source->num_frames() > 0
                         ? std::min(in.frames, source->num_frames())
                         : (in.frames > 0 ? in.frames : source->num_frames());
   StagedOutputDir staged;
   if (st = staged.Begin(out, RunFolderKind()); !st.ok()) return fail(st);
-  RunDescription d;
   std::shared_ptr<const Vocabulary> vocabulary;
   if (o.relocalisation.enabled) {
     if (st = LoadRelocalisationVocabulary(o.relocalisation, &vocabulary, &d.vocabulary_path);

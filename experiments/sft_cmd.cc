@@ -114,6 +114,8 @@ int SftCommand(int argc, char** argv) {
   y.Value("command", JoinCommandLine(argc + 1, argv - 1));
   y.Value("method", "sft: shape-from-template deformable tracking");
   y.Value("sequence", seq_dir);
+  y.Value("sequence_fingerprint", seq.Fingerprint());  // CheckRunMadeOn (run_folder.h)
+  y.Ints("image_size", {seq.camera().width, seq.camera().height});
   y.Value("correspondences", o.correspondences);
   y.Value("template", o.template_kind);
   y.Value("grid", o.grid);

@@ -1,4 +1,8 @@
+#include <cinttypes>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -11,6 +15,21 @@
 namespace sdslam {
 
 namespace fs = std::filesystem;
+
+std::string SequenceReader::Fingerprint() const {
+  uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis
+  for (const char* name : {"sequence.yaml", "calib.yaml", "times.txt"}) {
+    std::ifstream in(dir_ + "/" + name, std::ios::binary);
+    if (!in) continue;
+    // The file's name first: an absent sequence.yaml is not the same as an empty one.
+    for (const char* c = name; *c; ++c) h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
+    for (std::istreambuf_iterator<char> it(in), end; it != end; ++it)
+      h = (h ^ static_cast<unsigned char>(*it)) * 1099511628211ull;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016" PRIx64, h);
+  return hex;
+}
 
 Status SequenceReader::Open(const std::string& dir) {
   dir_ = dir;

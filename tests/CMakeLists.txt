@@ -99,7 +99,7 @@ add_test(NAME fuzz_suite COMMAND fuzz_tests)
 set_tests_properties(fuzz_suite PROPERTIES TIMEOUT 300)
 if(SDSLAM_FUZZ)
   foreach(t calib times sequence_yaml poses tracks ply ply_binary vertices image depth frames_csv
-            points_csv trajectory vocabulary config sweep_config)
+            points_csv trajectory run_yaml vocabulary config sweep_config)
     add_executable(fuzz_${t} fuzz/libfuzzer_main.cc)
     target_compile_definitions(fuzz_${t} PRIVATE SDSLAM_FUZZ_TARGET="${t}")
     target_link_libraries(fuzz_${t} PRIVATE sdslam_fuzz_targets sdslam_flags)

@@ -101,5 +101,62 @@ TEST(EvaluateCommand, ScoresARunBuiltFromTheGroundTruth) {
   EXPECT_TRUE(std::isfinite(rmse) && rmse >= 0 && rmse < 5) << rmse;
 }
 
+// A run scored against a sequence it was not made on: run.yaml's image size and sequence
+// fingerprint say so, and evaluate and report refuse (a plausible number otherwise: the same
+// scene with another seed gives a few millimetres).
+TEST(EvaluateCommand, RefusesARunOfAnotherSequence) {
+  TempDir dir;
+  const std::string a = dir / "a", b = dir / "b", c = dir / "c", copy = dir / "copy",
+                    run = dir / "run";
+  const std::string sim = "simulate --scene mandala --level 1 --frames 4 --quiet ";
+  ASSERT_EQ(RunSdslam(sim + "--width 160 --height 120 --out " + a).code, 0);
+  ASSERT_EQ(RunSdslam(sim + "--width 160 --height 120 --seed 2 --out " + b).code, 0);
+  ASSERT_EQ(RunSdslam(sim + "--width 200 --height 150 --out " + c).code, 0);
+  std::filesystem::copy(a, copy, std::filesystem::copy_options::recursive);
+  Result r = RunSdslam("run --sequential --quiet --sequence " + a + " --out " + run);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string yaml = ReadAll(run + "/run.yaml");
+  EXPECT_NE(yaml.find("image_size: [160, 120]"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("sequence_fingerprint: "), std::string::npos) << yaml;
+
+  // Its own sequence, and a copy of it elsewhere: scored.
+  EXPECT_EQ(RunSdslam("evaluate --quiet --run " + run + " --sequence " + a).code, 0);
+  EXPECT_EQ(RunSdslam("evaluate --quiet --run " + run + " --sequence " + copy).code, 0);
+  // Another seed of the same scene and size: the fingerprint.
+  std::filesystem::remove(run + "/metrics.json");
+  r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + b);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find(run + "/run.yaml: the run was made on another sequence"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(b + "'s "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--any-sequence"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(run + "/metrics.json"));  // nothing written
+  // Another image size.
+  r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + c);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("the run's images are 160x120 but " + c + "'s are 200x150"),
+            std::string::npos)
+      << r.output;
+  // The copy's calibration edited (a comment only): no longer the same sequence.
+  {
+    const std::string calib = ReadAll(copy + "/calib.yaml") + "# edited\n";
+    std::filesystem::remove(copy + "/calib.yaml");
+    ASSERT_TRUE(WriteFileAtomic(copy + "/calib.yaml", calib).ok());
+  }
+  r = RunSdslam("evaluate --quiet --run " + run + " --sequence " + copy);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("its fingerprint is"), std::string::npos) << r.output;
+  // Told to: scored anyway.
+  r = RunSdslam("evaluate --quiet --allow-empty --any-sequence --run " + run + " --sequence " + b);
+  EXPECT_EQ(r.code, 0) << r.output;
+  // The report checks the same.
+  r = RunSdslam("report --quiet --no-thumbnails --run " + run + " --sequence " + b + " --out " +
+                (dir / "page.html"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("the run was made on another sequence"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "page.html"));
+}
+
 }  // namespace
 }  // namespace sdslam

@@ -16,6 +16,7 @@
 #include "eval/evaluate.h"
 #include "experiments/option_fields.h"
 #include "experiments/option_table.h"
+#include "experiments/run_folder.h"
 #include "experiments/sweep.h"
 #include "io/atomic_file.h"
 #include "io/calib_io.h"
@@ -98,6 +99,11 @@ struct Fixture {
     fs::create_directories(run);
     Put(run + "/frames.csv", frames);
     Put(run + "/points.csv", points);
+    // run.yaml's keys that CheckRunMadeOn reads, among others as `sdslam run` writes them.
+    Put(run + "/run.yaml", "# sdslam run (shared/spec/FORMATS.md v1)\nformat_version: 1\n"
+                           "command: \"sdslam run --sequence seq --out run\"\ninput: \"sequence "
+                           "seq\"\nsequence: seq\nsequence_fingerprint: " +
+                               r.Fingerprint() + "\nimage_size: [48, 36]\nmode: sequential\n");
     Put(run + "/trajectory.txt", traj);
 
     // A binary little-endian PLY of the same mesh (the writer writes ASCII).
@@ -161,6 +167,7 @@ struct Fixture {
     add("image", seq + "/images/000000.png");
     add("depth", seq + "/groundtruth/depth/000000.tiff");
     add("frames_csv", run + "/frames.csv");
+    add("run_yaml", run + "/run.yaml");
     add("points_csv", run + "/points.csv");
     add("trajectory", run + "/trajectory.txt");
     add("vocabulary", root + "/vocabulary.bin");
@@ -293,6 +300,23 @@ Outcome Run(Fixture& fx, const Target& target, const std::string& data, const st
         st = EvaluateRun(seq, run, eo, &e, nullptr);
         if (st.ok() && e.frames_evaluated > 0 && !std::isfinite(e.rmse_mm))
           out.garbage = "rmse_mm not finite";
+      }
+    }
+  } else if (n == "run_yaml") {
+    st = open_seq();
+    if (st.ok()) st = CheckRunMadeOn(fx.run, seq);
+    if (st.ok()) {  // accepted: then what it says matches the sequence, or it says nothing
+      try {
+        const YAML::Node y = YAML::Load(data);
+        if (const YAML::Node s = y["image_size"])
+          if (s.IsSequence() && s.size() == 2 &&
+              (s[0].as<int>() != seq.camera().width || s[1].as<int>() != seq.camera().height))
+            out.garbage = "accepted a run of another image size";
+        if (const YAML::Node f = y["sequence_fingerprint"])
+          if (f.as<std::string>() != seq.Fingerprint())
+            out.garbage = "accepted a run of another sequence";
+      } catch (const YAML::Exception&) {
+        out.garbage = "accepted a run.yaml that does not parse";
       }
     }
   } else if (n == "vocabulary") {
