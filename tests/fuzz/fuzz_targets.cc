@@ -100,10 +100,11 @@ struct Fixture {
     Put(run + "/frames.csv", frames);
     Put(run + "/points.csv", points);
     // run.yaml's keys that CheckRunMadeOn reads, among others as `sdslam run` writes them.
-    Put(run + "/run.yaml", "# sdslam run (shared/spec/FORMATS.md v1)\nformat_version: 1\n"
-                           "command: \"sdslam run --sequence seq --out run\"\ninput: \"sequence "
-                           "seq\"\nsequence: seq\nsequence_fingerprint: " +
-                               r.Fingerprint() + "\nimage_size: [48, 36]\nmode: sequential\n");
+    Put(run + "/run.yaml",
+        "# sdslam run (shared/spec/FORMATS.md v1)\nformat_version: 1\n"
+        "command: \"sdslam run --sequence seq --out run\"\ninput: \"sequence "
+        "seq\"\nsequence: seq\nsequence_fingerprint: " +
+            r.Fingerprint() + "\nimage_size: [48, 36]\nmode: sequential\n");
     Put(run + "/trajectory.txt", traj);
 
     // A binary little-endian PLY of the same mesh (the writer writes ASCII).

@@ -61,8 +61,8 @@ TEST_P(Fuzz, NeverCrashesHangsOrAcceptsGarbage) {
 INSTANTIATE_TEST_SUITE_P(Readers, Fuzz,
                          ::testing::Values("calib", "times", "sequence_yaml", "poses", "tracks",
                                            "ply", "ply_binary", "vertices", "image", "depth",
-                                           "frames_csv", "points_csv", "trajectory", "run_yaml", "vocabulary",
-                                           "config", "sweep_config"),
+                                           "frames_csv", "points_csv", "trajectory", "run_yaml",
+                                           "vocabulary", "config", "sweep_config"),
                          [](const auto& info) { return info.param; });
 
 }  // namespace
