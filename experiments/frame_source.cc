@@ -117,7 +117,7 @@ class VideoSource : public FrameSource {
     if (!cap_.read(img) || img.empty()) return Status::Ok();
     f->index = next_;
     f->timestamp = next_ / camera_.fps;
-    f->name = path_ + " frame " + std::to_string(next_);
+    f->name = path_;  // the system names the frame in its errors ("frame N: ...")
     f->image = img;
     f->mask.release();
     ++next_;

@@ -18,7 +18,7 @@ struct SourceFrame {
   double timestamp = 0;
   cv::Mat image;     // 8-bit BGR or grey
   cv::Mat mask;      // empty, or CV_8UC1 with 255 on tools
-  std::string name;  // the file (or video and frame) it came from, for error messages
+  std::string name;  // the file (or video) it came from, for error messages
 };
 
 class FrameSource {

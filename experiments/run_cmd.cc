@@ -252,8 +252,8 @@ Status RunFrames(FrameSource* source, const MaskingSetup& masking, int max_frame
     if (!masking.providers.empty()) {
       const auto m0 = std::chrono::steady_clock::now();
       cv::Mat provided;
-      SDSLAM_RETURN_IF_ERROR(
-          CombinedMask(masking.providers, f.image, &provided).WithContext(f.name));
+      SDSLAM_RETURN_IF_ERROR(CombinedMask(masking.providers, f.image, &provided)
+                                 .WithContext(f.name + ": frame " + std::to_string(f.index)));
       mask = mask.empty() ? provided : (mask | provided);
       out->mask_ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - m0).count());
