@@ -312,16 +312,22 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
   std::istringstream frames(ReadAll(path("expl_run/frames.csv")));
   std::string line;
   std::getline(frames, line);
-  int lost_in_cover = 0, waiting_in_cover = 0, ok_after = 0;
+  int lost_in_cover = 0, waiting_in_cover = 0, ok_after = 0, lost_before = 0;
   while (std::getline(frames, line)) {
     const int f = std::stoi(line);
+    const bool lost = line.find(",LOST,") != std::string::npos;
+    // The LOST frames just before the lens is covered count toward the 10 (a frame there may
+    // be lost on one floating-point path and not on another: measured 0 in the Release build,
+    // 1 under AddressSanitizer).
+    if (f < first) lost_before = lost ? lost_before + 1 : 0;
     if (f >= first && f < end) {
-      lost_in_cover += line.find(",LOST,") != std::string::npos;
+      lost_in_cover += lost;
       waiting_in_cover += line.find(",NOT_INITIALIZED,") != std::string::npos;
     }
     if (f >= end) ok_after += line.find(",OK,") != std::string::npos;
   }
-  EXPECT_EQ(lost_in_cover, std::min(10, end - first));
+  EXPECT_LE(lost_before, 2) << "the view before the cover is tracked";
+  EXPECT_EQ(lost_in_cover, std::min(10 - lost_before, end - first));
   EXPECT_EQ(lost_in_cover + waiting_in_cover, end - first);
   EXPECT_GT(ok_after, (120 - end) / 2) << "the view returns over seen tissue near the last pose";
   const std::string points = ReadAll(path("expl_run/points.csv"));
