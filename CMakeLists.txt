@@ -135,8 +135,9 @@ if(SDSLAM_BUILD_TESTS AND NOT SDSLAM_ASAN AND NOT SDSLAM_TSAN AND NOT SDSLAM_FUZ
     USES_TERMINAL VERBATIM
     COMMENT "AddressSanitizer + UBSan: the test suite in ${CMAKE_BINARY_DIR}/asan")
 endif()
-# Every numeric option of `sdslam run` at extreme values, both modes: no crash, no hang
-# (cmake --build build --target option_extremes; docs/testing.md). Outside the suite: ~1000 runs.
+# Every numeric option of every sdslam command at extreme values (run in both modes): no crash,
+# no hang (cmake --build build --target option_extremes; docs/testing.md). Outside the suite:
+# ~1800 runs.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_custom_target(option_extremes
@@ -144,7 +145,7 @@ if(Python3_Interpreter_FOUND)
             --sdslam $<TARGET_FILE:sdslam> --work ${CMAKE_BINARY_DIR}/option_extremes
     DEPENDS sdslam
     USES_TERMINAL VERBATIM
-    COMMENT "Every numeric option of sdslam run at extreme values")
+    COMMENT "Every numeric option of every sdslam command at extreme values")
 endif()
 if(SDSLAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
