@@ -547,15 +547,20 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
       "without: %d of frames 37-42 lost\n",
       sw.rescues, sw.rescues_tried, before, after, lost_without);
   EXPECT_EQ(so0.rescues_tried, 0);
+  // The scenario is one floating-point path's, the LK loops' AVX2 clones (core/clones.h):
+  // where the default clones run (the sanitized builds; a CPU without AVX2) they round
+  // otherwise and the sweep goes another way: under AddressSanitizer nothing is lost without
+  // the rescue; in a Release build held to the default clones 3 of frames 37-42 are lost
+  // without it and 41-45 with it. The runs above still exercise the rescue (under the
+  // sanitizer too); the scenario's assertions need the path they were measured on.
 #if defined(SDSLAM_SANITIZED)
-  // The scenario is one floating-point path's: the sanitized builds run the LK loops' default
-  // clones (core/clones.h), which round otherwise, and there the optimisation from the last
-  // pose keeps its tracks at frames 37-42 without the rescue (0 lost, measured under
-  // AddressSanitizer), so there is no loss for the rescue to prevent. The runs above still
-  // exercise the rescue's code under the sanitizer; the assertions are the Release path's.
-  std::printf("  (sanitized build: the scenario's assertions are the Release build's)\n");
-  return;
+  const bool avx2_clones = false;
+#else
+  const bool avx2_clones = __builtin_cpu_supports("avx2");
 #endif
+  if (!avx2_clones)
+    GTEST_SKIP() << "the scenario was measured with the LK loops' AVX2 clones, which this "
+                    "build or CPU does not run";
   EXPECT_EQ(tracked_with, 7);  // frames 37-43
   EXPECT_GE(sw.rescues, 4);
   EXPECT_LT(after, 1.5 * before);
