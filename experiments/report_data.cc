@@ -112,9 +112,17 @@ Status OpenThumbnailSource(const RunReportInput& in, std::unique_ptr<FrameSource
     }
   }
   Status st;
-  if (!sequence.empty() && fs::is_directory(sequence))
+  if (!sequence.empty() && fs::is_directory(sequence)) {
+    // The folder run.yaml names may hold another sequence by now (generated again with other
+    // options): its frames would be shown as the run's.
+    SequenceReader named;
+    if (named.Open(sequence).ok() && !CheckRunMadeOn(in.run, named).ok()) {
+      *note = sequence + " is no longer the sequence the run was made on (" +
+              CheckRunMadeOn(in.run, named).message() + "): no thumbnails";
+      return Status::Ok();
+    }
     st = OpenSequenceSource(sequence, false, source);
-  else if (!images.empty() && fs::is_directory(images) && fs::is_regular_file(calib))
+  } else if (!images.empty() && fs::is_directory(images) && fs::is_regular_file(calib))
     st = OpenImageFolderSource(images, calib, source);
   else if (!video.empty() && fs::is_regular_file(video) && fs::is_regular_file(calib))
     st = OpenVideoSource(video, calib, source);

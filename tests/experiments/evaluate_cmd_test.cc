@@ -156,6 +156,15 @@ TEST(EvaluateCommand, RefusesARunOfAnotherSequence) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("the run was made on another sequence"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "page.html"));
+  // Without --sequence the page takes its thumbnails from the folder run.yaml names: made
+  // again with another seed there, it is another sequence, and the page has none, saying why.
+  std::filesystem::remove_all(a);
+  ASSERT_EQ(RunSdslam(sim + "--width 160 --height 120 --seed 3 --out " + a).code, 0);
+  r = RunSdslam("report --quiet --run " + run + " --out " + (dir / "page2.html"));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("is no longer the sequence the run was made on"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("no thumbnails"), std::string::npos) << r.output;
 }
 
 }  // namespace
