@@ -116,10 +116,12 @@ Status OpenThumbnailSource(const RunReportInput& in, std::unique_ptr<FrameSource
     // The folder run.yaml names may hold another sequence by now (generated again with other
     // options): its frames would be shown as the run's.
     SequenceReader named;
-    if (named.Open(sequence).ok() && !CheckRunMadeOn(in.run, named).ok()) {
-      *note = sequence + " is no longer the sequence the run was made on (" +
-              CheckRunMadeOn(in.run, named).message() + "): no thumbnails";
-      return Status::Ok();
+    if (named.Open(sequence).ok()) {
+      if (const Status made_on = CheckRunMadeOn(in.run, named); !made_on.ok()) {
+        *note = sequence + " is no longer the sequence the run was made on (" + made_on.message() +
+                "): no thumbnails";
+        return Status::Ok();
+      }
     }
     st = OpenSequenceSource(sequence, false, source);
   } else if (!images.empty() && fs::is_directory(images) && fs::is_regular_file(calib))

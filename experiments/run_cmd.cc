@@ -453,11 +453,7 @@ int RunCommand(int argc, char** argv) {
                                    : OpenVideoSource(in.video, in.calib, &source);
   if (!st.ok()) return fail(st);
   RunDescription d;
-  if (!in.sequence.empty()) {
-    SequenceReader reader;
-    if (st = reader.Open(in.sequence); !st.ok()) return fail(st);
-    d.sequence_fingerprint = reader.Fingerprint();
-  }
+  if (!in.sequence.empty()) d.sequence_fingerprint = SequenceFingerprint(in.sequence);
   d.width = source->camera().width;
   d.height = source->camera().height;
   const int total = in.frames > 0 && source->num_frames() > 0

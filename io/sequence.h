@@ -94,6 +94,12 @@ class FolderSequenceWriter : public SequenceSink {
   std::unique_ptr<Impl> impl_;
 };
 
+// What a sequence folder holds, in 16 hex digits: FNV-1a (64 bit) over sequence.yaml (when
+// present), calib.yaml and times.txt. `sdslam run` records it in run.yaml and `sdslam evaluate`
+// compares it, so a run is not scored against another sequence. A copy of the folder, or the
+// same sequence generated again, has the same fingerprint.
+std::string SequenceFingerprint(const std::string& dir);
+
 // Reads a sequence folder. Open() checks calib.yaml, times.txt and images/; ground truth
 // is optional and loaded on demand.
 class SequenceReader {
@@ -106,11 +112,7 @@ class SequenceReader {
   bool has_groundtruth() const;
   // Ok, or an error naming the folder when it has no ground truth (experiments need it).
   Status RequireGroundTruth() const;
-  // What the folder holds, in 16 hex digits: FNV-1a (64 bit) over sequence.yaml (when
-  // present), calib.yaml and times.txt. `sdslam run` records it in run.yaml and `sdslam
-  // evaluate` compares it, so a run is not scored against another sequence. A copy of the
-  // folder, or the same sequence generated again, has the same fingerprint.
-  std::string Fingerprint() const;
+  std::string Fingerprint() const;  // SequenceFingerprint(dir())
 
   std::string ImagePath(int frame) const;
   // Loads frame `frame` (BGR, CV_8UC3); errors name the file (missing, unreadable, wrong size).

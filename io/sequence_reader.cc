@@ -16,20 +16,22 @@ namespace sdslam {
 
 namespace fs = std::filesystem;
 
-std::string SequenceReader::Fingerprint() const {
+std::string SequenceFingerprint(const std::string& dir) {
   uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis
+  auto mix = [&h](char c) { h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull; };
   for (const char* name : {"sequence.yaml", "calib.yaml", "times.txt"}) {
-    std::ifstream in(dir_ + "/" + name, std::ios::binary);
+    std::ifstream in(dir + "/" + name, std::ios::binary);
     if (!in) continue;
     // The file's name first: an absent sequence.yaml is not the same as an empty one.
-    for (const char* c = name; *c; ++c) h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
-    for (std::istreambuf_iterator<char> it(in), end; it != end; ++it)
-      h = (h ^ static_cast<unsigned char>(*it)) * 1099511628211ull;
+    for (const char* c = name; *c; ++c) mix(*c);
+    for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) mix(*it);
   }
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016" PRIx64, h);
   return hex;
 }
+
+std::string SequenceReader::Fingerprint() const { return SequenceFingerprint(dir_); }
 
 Status SequenceReader::Open(const std::string& dir) {
   dir_ = dir;
