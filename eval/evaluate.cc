@@ -291,7 +291,7 @@ Status EvaluateRun(const SequenceReader& seq, const RunData& run, const Evaluate
       r->true_path_length_mm = 1000 * path;
     }
   }
-  return Status::Ok();
+  return EvaluateTrackDrift(seq, run, &r->tracks);
 }
 
 std::string FormatFramesEvalCsv(const EvaluationResult& r) {
@@ -299,7 +299,7 @@ std::string FormatFramesEvalCsv(const EvaluationResult& r) {
       "frame,n_points,n_usable,evaluated,scale_rmse,error_rmse_m,scale_sd_defslam,error_sd_defslam_"
       "m,"
       "inliers_sd_defslam,scale_nr_slam,error_nr_slam_m,kept_nr_slam,camera_offset_m,camera_rot_"
-      "deg\n";
+      "deg,track_observations,track_error_px_median,track_off_4px_fraction\n";
   for (const FrameEvaluation& e : r.frames) {
     s += std::to_string(e.frame);
     s += ',';
@@ -321,6 +321,13 @@ std::string FormatFramesEvalCsv(const EvaluationResult& r) {
     if (e.camera_ok) s += FormatDouble(e.camera_offset_m, 9);
     s += ',';
     if (e.camera_ok) s += FormatDouble(e.camera_rot_deg, 9);
+    const auto t = r.tracks.frames.find(e.frame);
+    if (t != r.tracks.frames.end()) {
+      s += ',' + std::to_string(t->second.observations) + ',' +
+           FormatDouble(t->second.median_px, 6) + ',' + FormatDouble(t->second.off_4px_fraction, 6);
+    } else {
+      s += r.tracks.available ? ",0,," : ",,,";
+    }
     s += '\n';
   }
   return s;
@@ -374,6 +381,15 @@ std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& 
   j.Value("tracked_fraction_after_return", r.tracked_fraction_after_return);
   j.Value("rmse_mm_before_loss", r.rmse_mm_before_loss);
   j.Value("rmse_mm_after_return", r.rmse_mm_after_return);
+  j.Value("track_points",
+          r.tracks.available ? std::optional<double>(r.tracks.points) : std::nullopt);
+  j.Value("track_points_skipped",
+          r.tracks.available ? std::optional<double>(r.tracks.points_skipped) : std::nullopt);
+  j.Value("track_observations",
+          r.tracks.available ? std::optional<double>(r.tracks.observations) : std::nullopt);
+  j.Value("track_error_px_median", r.tracks.median_px);
+  j.Value("track_error_px_p90", r.tracks.p90_px);
+  j.Value("track_off_4px_fraction", r.tracks.off_4px_fraction);
   j.Value("min_points", o.min_points);
   j.BeginObject("parameters");
   j.Value("min_points", o.min_points);
@@ -385,6 +401,10 @@ std::string FormatMetricsJson(const EvaluationResult& r, const EvaluateOptions& 
       "camera_surface",
       "per evaluated frame: Umeyama similarity of the estimated points onto the true ones (camera "
       "frames); the camera's offset is its translation, RMS over frames");
+  j.Value("tracks",
+          "each point's first observation cast onto the true mesh of its frame (a material "
+          "point); every later observation against where the truth moves it, pixels; off: more "
+          "than 4 px");
   j.BeginObject("rmse");
   j.Value("scale", "least squares over all points, 3D");
   j.Value("error", "RMS of |Q - sP| per frame, mean over frames");

@@ -15,6 +15,7 @@
 #include "core/metrics/scale_fit.h"
 #include "core/metrics/sim3.h"
 #include "core/status.h"
+#include "eval/track_drift.h"
 #include "io/run_io.h"
 #include "io/sequence.h"
 
@@ -82,6 +83,9 @@ struct EvaluationResult {
   std::string recovered_state;                // its state
   std::optional<double> tracked_fraction_after_return;
   std::optional<double> rmse_mm_before_loss, rmse_mm_after_return;  // as rmse_mm, per part
+  // The points' tracks against their material points (eval/track_drift.h), when the sequence
+  // has the true mesh.
+  TrackDriftResult tracks;
 };
 
 // The true camera-frame point seen at pixel uv: the ground-truth depth there (bilinear when the

@@ -101,6 +101,12 @@ int EvaluateCommand(int argc, char** argv) {
   if (r.camera_surface_rmse_mm)
     std::printf("  %-22s %.2f   (camera vs the surface it sees, per-frame similarity; %.2f deg)\n",
                 "camera_surface_rmse_mm", *r.camera_surface_rmse_mm, *r.camera_surface_rot_deg);
+  if (r.tracks.off_4px_fraction)
+    std::printf(
+        "  %-22s %.3f  (of %ld later observations of %ld points more than 4 px from "
+        "their surface point; median %.2f px)\n",
+        "track_off_4px_fraction", *r.tracks.off_4px_fraction, r.tracks.observations,
+        r.tracks.points, *r.tracks.median_px);
   std::printf("  wrote %s/metrics.json and %s/frames_eval.csv\n", run_dir.c_str(), run_dir.c_str());
   if (r.frames_evaluated == 0 && !allow_empty)
     return ReportError("evaluate",

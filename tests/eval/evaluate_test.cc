@@ -193,6 +193,98 @@ TEST_F(EvaluateTest, ExactPointsOnADeformingSurfaceAreLimitedOnlyByTheDepthMap) 
   for (const FrameEvaluation& e : r.frames) EXPECT_NEAR(e.rmse.scale, 0.5, 1e-4);
 }
 
+// The tracks against their material points (eval/track_drift.h): the true tracks of a deforming
+// surface (barycentric points of its mesh) have no error; a third of the points moved 5 px from
+// frame 4 on are exactly the observations off by more than 4 px, frame by frame; without the
+// mesh the figures are absent.
+TEST_F(EvaluateTest, TracksAreComparedWithWhereTheirSurfacePointMoves) {
+  TempDir d;
+  SceneOptions o;
+  o.scene = "mandala";
+  o.level = 3;
+  o.frames = 8;
+  o.width = 320;
+  o.height = 240;
+  o.seed = 4;
+  FolderSequenceWriter w(d / "seq");
+  ASSERT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
+  SequenceReader s;
+  ASSERT_TRUE(s.Open(d / "seq").ok());
+  std::vector<TrackRow> tracks;
+  std::vector<StampedPose> poses;
+  ASSERT_TRUE(s.LoadTracks(&tracks).ok());
+  ASSERT_TRUE(s.LoadPoses(&poses).ok());
+  std::map<long, int> first;
+  for (const TrackRow& r : tracks)
+    if (r.visible && !first.count(r.track_id)) first[r.track_id] = r.frame;
+  RunData exact, moved;
+  long later = 0, off = 0;
+  std::map<int, std::pair<int, int>> per_frame;  // frame -> (later observations, moved ones)
+  for (const TrackRow& r : tracks) {
+    if (!r.visible) continue;
+    const Eigen::Vector3d p = poses[r.frame].world_from_cam.Inverse() * r.p_in_world;
+    exact.points.push_back({r.frame, r.track_id, r.uv, p});
+    const bool shift = r.track_id % 3 == 0 && first[r.track_id] == 0 && r.frame >= 4;
+    moved.points.push_back({r.frame, r.track_id, r.uv + Eigen::Vector2d(shift ? 5.0 : 0.0, 0), p});
+    if (r.frame > first[r.track_id]) {
+      ++later, off += shift;
+      ++per_frame[r.frame].first, per_frame[r.frame].second += shift;
+    }
+  }
+  ASSERT_GT(off, 100);
+  EvaluationResult r;
+  ASSERT_TRUE(EvaluateRun(s, exact, EvaluateOptions(), &r).ok());
+  ASSERT_TRUE(r.tracks.available);
+  EXPECT_EQ(r.tracks.points, static_cast<long>(first.size()));
+  EXPECT_EQ(r.tracks.points_skipped, 0);
+  EXPECT_EQ(r.tracks.observations, later);
+  ASSERT_TRUE(r.tracks.p90_px.has_value());
+  EXPECT_LT(*r.tracks.p90_px, 1e-3);
+  EXPECT_EQ(*r.tracks.off_4px_fraction, 0.0);
+
+  EvaluationResult m;
+  ASSERT_TRUE(EvaluateRun(s, moved, EvaluateOptions(), &m).ok());
+  EXPECT_NEAR(*m.tracks.off_4px_fraction, static_cast<double>(off) / later, 1e-12);
+  EXPECT_LT(*m.tracks.median_px, 1e-3);
+  for (const auto& [frame, counts] : per_frame) {
+    ASSERT_TRUE(m.tracks.frames.count(frame)) << "frame " << frame;
+    const TrackDriftFrame& f = m.tracks.frames.at(frame);
+    EXPECT_EQ(f.observations, counts.first) << "frame " << frame;
+    EXPECT_NEAR(f.off_4px_fraction, static_cast<double>(counts.second) / counts.first, 1e-12)
+        << "frame " << frame;
+  }
+  const nlohmann::json j = nlohmann::json::parse(FormatMetricsJson(m, EvaluateOptions(), "r", "s"));
+  EXPECT_NEAR(j["track_off_4px_fraction"].get<double>(), static_cast<double>(off) / later, 1e-9);
+  EXPECT_EQ(j["track_observations"].get<double>(), static_cast<double>(later));
+  const std::string csv = FormatFramesEvalCsv(m);
+  EXPECT_NE(csv.find(",track_observations,track_error_px_median,track_off_4px_fraction\n"),
+            std::string::npos);
+
+  // Without the mesh: no figures, null in metrics.json, empty columns.
+  std::filesystem::remove_all(d / "seq/groundtruth/mesh");
+  EvaluationResult n;
+  ASSERT_TRUE(EvaluateRun(s, moved, EvaluateOptions(), &n).ok());
+  EXPECT_FALSE(n.tracks.available);
+  const nlohmann::json k = nlohmann::json::parse(FormatMetricsJson(n, EvaluateOptions(), "r", "s"));
+  for (const char* key :
+       {"track_points", "track_observations", "track_error_px_median", "track_off_4px_fraction"})
+    EXPECT_TRUE(k[key].is_null()) << key;
+  EXPECT_NE(FormatFramesEvalCsv(n).find(",,,\n"), std::string::npos);
+}
+
+// A mesh that does not match its vertices.bin is an error naming the file.
+TEST_F(EvaluateTest, TrackFiguresFromABrokenMeshFailClearly) {
+  TempDir d;
+  std::filesystem::copy(*dir_ / "seq", d / "seq", std::filesystem::copy_options::recursive);
+  ASSERT_TRUE(WriteFileAtomic(d / "seq/groundtruth/mesh/vertices.bin", "12345").ok());
+  SequenceReader s;
+  ASSERT_TRUE(s.Open(d / "seq").ok());
+  EvaluationResult r;
+  const Status st = EvaluateRun(s, MakeRun(0, 0), EvaluateOptions(), &r);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("vertices.bin"), std::string::npos) << st.message();
+}
+
 TEST_F(EvaluateTest, GaussianNoiseGivesSigmaTimesRootThree) {
   const double sigma = 0.002;
   EvaluationResult r;
