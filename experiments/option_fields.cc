@@ -161,6 +161,8 @@ void AddFields(OptionTable* t, const std::string& p, WindowBaOptions* o) {
             "refused when the reprojection RMS grows by more than this factor");
   t->Double(P(p, "max_rms_px_before"), &o->max_rms_px_before,
             "not adjusted when the observations disagree with the estimate by more (px RMS)");
+  t->Int(P(p, "first_keyframes"), &o->first_keyframes,
+         "adjusted only at each template's first N keyframes (0: at every keyframe)");
 }
 
 void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {

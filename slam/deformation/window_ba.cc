@@ -148,7 +148,8 @@ bool WindowBaOptions::Check(std::string* why) const {
                      why) &&
          CheckOption(scale_weight > 0, "scale_weight must be > 0", why) &&
          CheckOption(max_rms_ratio >= 1, "max_rms_ratio must be >= 1", why) &&
-         CheckOption(max_rms_px_before > 0, "max_rms_px_before must be > 0", why);
+         CheckOption(max_rms_px_before > 0, "max_rms_px_before must be > 0", why) &&
+         CheckOption(first_keyframes >= 0, "first_keyframes must be >= 0", why);
 }
 
 WindowBaResult RefineWindow(const Template& tmpl, const std::vector<EmbeddedPoint>& points,

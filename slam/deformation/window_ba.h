@@ -53,6 +53,11 @@ struct WindowBaOptions {
   // the adjustment assumes (inlier tracks of one surface), and on mandala level 4 adjusting
   // such windows made the error grow (docs/mapping.md).
   double max_rms_px_before = 1.0;
+  // Adjusted only at the first this many keyframes of each template (the keyframe that made it
+  // counts as the first; 0: at every keyframe). What the window corrects is the template's start
+  // (a plane start's tilt, a map fit's inherited error); later, at levels 0-3, it moved rest
+  // shapes the tracking had right (docs/results.md, "Tracks that last with the window").
+  int first_keyframes = 0;
   bool Check(std::string* why) const;
 };
 

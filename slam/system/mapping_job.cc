@@ -23,6 +23,11 @@ void AddWindow(const DeformableMap& map, int kf_index, const MappingJobContext& 
     window.push_back(j);
   }
   if (window.size() < 2) return;
+  if (c.window_first_keyframes > 0) {
+    int made = 0;  // the active template's keyframes up to this one
+    for (int j = 0; j <= kf_index; ++j) made += keyframes[j].template_index == active;
+    if (made > c.window_first_keyframes) return;
+  }
   std::reverse(window.begin(), window.end());
   job->window_template = active;
   job->window_tmpl = map.tmpl();

@@ -17,6 +17,7 @@ struct MappingJobContext {
   int covisible_keyframes = 4;     // up to twice this many covisible keyframes are offered
   int covisible_min_gap = 10;      // ... at least this many frames apart
   int window_keyframes = 0;        // the window adjustment's keyframes (0: none)
+  int window_first_keyframes = 0;  // ... only at each template's first this many (0: always)
   double map_inlier_fraction = 0;  // MappingJob::map_inlier_fraction
 };
 

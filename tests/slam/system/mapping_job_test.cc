@@ -64,5 +64,48 @@ TEST(MappingJob, CovisibleKeyframesAndTheMapsEstimate) {
   EXPECT_EQ(first.map_nodes_in_cam.rows(), 0);
 }
 
+// The window adjustment's part: the last keyframes of the active template, and with
+// `window_first_keyframes` only while the template has no more keyframes than that.
+TEST(MappingJob, TheWindowOnlyAtATemplatesFirstKeyframesWhenAsked) {
+  DeformableMap map;
+  map.SetTemplate(MakeGridMesh(
+      3, 3, [](double u, double v) { return Eigen::Vector3d(-0.5 + u, -0.5 + v, 2.0); }));
+  for (int i = 0; i < 3; ++i) {
+    MapPoint p;
+    p.embedded = true;
+    p.emb.face = i;
+    p.emb.bary = Eigen::Vector3d(1.0 / 3, 1.0 / 3, 1.0 / 3);
+    p.patch.levels.resize(1);
+    map.AddPoint(p);
+  }
+  map.RebuildEmbedding();
+  for (int k = 0; k < 6; ++k) {
+    KeyFrame kf;
+    kf.frame = 10 * k;
+    kf.template_index = map.active_template();
+    kf.nodes = map.nodes();
+    for (int i = 0; i < 3; ++i) {
+      kf.ids.push_back(PointId{i});
+      kf.uv.emplace_back(300 + 10 * i, 240);
+    }
+    map.keyframes().push_back(kf);
+  }
+  MappingJobContext c;
+  c.camera = MakeDefaultCamera(640, 480, 30);
+  c.window_keyframes = 3;
+  for (int first : {0, 4}) {
+    c.window_first_keyframes = first;
+    for (int k = 1; k < 6; ++k) {
+      const MappingJob job = MakeMappingJob(map, k, false, c);
+      const bool expected = first == 0 || k + 1 <= first;  // keyframe k is the (k+1)-th
+      EXPECT_EQ(!job.window_views.empty(), expected) << "first " << first << ", keyframe " << k;
+      if (expected) {
+        EXPECT_EQ(job.window_keyframes.back(), k);
+        EXPECT_EQ(job.window_keyframes.size(), static_cast<size_t>(std::min(k + 1, 3)));
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sdslam
