@@ -28,14 +28,17 @@ CommandLine::CommandLine(std::string command, const std::string& usage, const st
           "--set",
           [this](const std::vector<std::string>& items) {
             for (const std::string& item : items) {
-              const size_t eq = item.find('=');
-              if (eq == std::string::npos)
+              if (item.find('=') == std::string::npos)
                 throw CLI::ValidationError("--set", "expected PATH=VALUE, not '" + item + "'");
-              const Status st = table_.Set(item.substr(0, eq), item.substr(eq + 1));
-              if (!st.ok()) throw CLI::ValidationError("--set", st.message());
+              if (!table_.Find(item.substr(0, item.find('='))))
+                throw CLI::ValidationError(
+                    "--set", "unknown option '" + item.substr(0, item.find('=')) + "'");
+              set_items_.push_back(item);
             }
           },
-          "set any option by its config path, PATH=VALUE (repeatable; `--help-options` lists them)")
+          "set any option by its config path, PATH=VALUE (repeatable; `--help-options` lists "
+          "them); applied after every other flag, so it overrides a switch that sets the same "
+          "option")
       ->type_name("PATH=VALUE")
       ->allow_extra_args(false);
   app_->add_flag_callback(
@@ -219,6 +222,13 @@ int CommandLine::Parse(int argc, char** argv) {
     return 0;
   } catch (const CLI::ParseError& e) {
     return ReportError(command_, std::string(e.what()) + " (see --help)", 2);
+  }
+  // `--set` last: CLI11 runs the callbacks in the order the options were declared, so a switch
+  // (`--lasting-tracks`) would otherwise override a `--set` of one of its fields, silently.
+  for (const std::string& item : set_items_) {
+    const size_t eq = item.find('=');
+    const Status st = table_.Set(item.substr(0, eq), item.substr(eq + 1));
+    if (!st.ok()) return ReportError(command_, "--set: " + st.message() + " (see --help)", 2);
   }
   for (const std::string& flag : required_) {
     bool set = given(flag);

@@ -84,6 +84,7 @@ class CommandLine {
   std::vector<Binding> bindings_;
   std::vector<std::string> required_;
   std::string config_file_;
+  std::vector<std::string> set_items_;  // --set PATH=VALUE, applied after the other flags
 };
 
 // Prints "sdslam COMMAND: message" to stderr and returns `code`.

@@ -173,5 +173,29 @@ TEST(CommandLine, FlagsOverrideTheConfigAndChecksNameTheFlag) {
   EXPECT_EQ(bad.Parse(c.argc(), c.argv()), 2);
 }
 
+// `--set` overrides a switch that sets the same field, wherever either stands on the line (the
+// switch's other fields stay); a bad value is a usage error.
+TEST(CommandLine, SetOverridesASwitch) {
+  for (bool set_first : {false, true}) {
+    SystemOptions o;
+    CommandLine cl("demo", "demo", "a test");
+    AddFields(&cl.table(), "system", &o);
+    cl.Switch("lasting", {{"system.step1.keep_rejected", "30"}, {"system.max_points", "250"}},
+              "two fields");
+    std::vector<std::string> args = {"demo", "--lasting"};
+    args.insert(set_first ? args.begin() + 1 : args.end(),
+                {"--set", "system.step1.keep_rejected=5"});
+    Argv a(args);
+    ASSERT_EQ(cl.Parse(a.argc(), a.argv()), -1);
+    EXPECT_EQ(o.step1.keep_rejected, 5) << "set first: " << set_first;
+    EXPECT_EQ(o.max_points, 250);
+  }
+  SystemOptions p;
+  CommandLine bad("demo", "demo", "a test");
+  AddFields(&bad.table(), "system", &p);
+  Argv b({"demo", "--set", "system.step1.keep_rejected=x"});
+  EXPECT_EQ(bad.Parse(b.argc(), b.argv()), 2);
+}
+
 }  // namespace
 }  // namespace sdslam
