@@ -163,6 +163,8 @@ void AddFields(OptionTable* t, const std::string& p, WindowBaOptions* o) {
             "not adjusted when the observations disagree with the estimate by more (px RMS)");
   t->Int(P(p, "first_keyframes"), &o->first_keyframes,
          "adjusted only at each template's first N keyframes (0: at every keyframe)");
+  t->Bool(P(p, "plane_only"), &o->plane_only,
+          "adjusted only while the active template is a plane start (not NRSfM's, not a map fit)");
 }
 
 void AddFields(OptionTable* t, const std::string& p, MappingOptions* o) {

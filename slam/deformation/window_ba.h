@@ -58,6 +58,11 @@ struct WindowBaOptions {
   // (a plane start's tilt, a map fit's inherited error); later, at levels 0-3, it moved rest
   // shapes the tracking had right (docs/results.md, "Tracks that last with the window").
   int first_keyframes = 0;
+  // Adjusted only while the active template is a plane start (the fronto-parallel plane of the
+  // first map, or of a map after a loss). An NRSfM start already has its shape from several
+  // views; on mandala levels 0-2 the window made every such start worse, and helped where the
+  // plane was kept (docs/results.md, "Tracks that last with the window adjustment").
+  bool plane_only = false;
   bool Check(std::string* why) const;
 };
 

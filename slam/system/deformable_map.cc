@@ -54,6 +54,7 @@ void DeformableMap::SetTemplate(const TriangleMesh& mesh_in_world) {
   tmpl_ = BuildTemplate(mesh_.V, mesh_.F, LaplacianWeights::kMeanValue);
   nodes_ = tmpl_.V_rest;
   has_template_ = true;
+  plane_template_ = false;
   TemplateRecord r;
   r.number = next_number_++;
   r.mesh = mesh_;
@@ -130,6 +131,7 @@ void DeformableMap::Close() {
   templates_.clear();
   active_ = -1;
   has_template_ = false;
+  plane_template_ = false;
   points_.clear();
   keyframes_.clear();
   embedding_.Clear();

@@ -135,6 +135,10 @@ class DeformableMap {
   // there is none.
   int active_template_number() const { return has_template_ ? templates_[active_].number : -1; }
   const TemplateRecord& template_record(int k) const { return templates_[k]; }
+  // Whether the active template is a plane start (the first map's or one after a loss), which
+  // the window adjustment corrects (WindowBaOptions::plane_only); SetTemplate clears it.
+  bool plane_template() const { return plane_template_; }
+  void set_plane_template(bool plane) { plane_template_ = plane; }
   // Whether point `id` is in template k (the active one: embedded now), and its position there
   // (world frame, that template's last estimate).
   bool InTemplate(int k, PointId id, Eigen::Vector3d* p_world = nullptr) const;
@@ -174,6 +178,7 @@ class DeformableMap {
   std::vector<MapPoint> points_;
   std::vector<KeyFrame> keyframes_;
   bool has_template_ = false;
+  bool plane_template_ = false;
   Template tmpl_;
   TriangleMesh mesh_;
   MatrixX3d nodes_;

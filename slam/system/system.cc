@@ -161,7 +161,9 @@ MappingJob System::Impl::MakeJob(int kf_index, bool initial, const DeformableMap
   c.plane_depth = init_depth;
   c.covisible_keyframes = o.mapping.covisible_keyframes;
   c.covisible_min_gap = o.covisible_min_gap;
-  c.window_keyframes = o.mapping.window.enabled ? o.mapping.window.keyframes : 0;
+  const WindowBaOptions& w = o.mapping.window;
+  c.window_keyframes =
+      w.enabled && (!w.plane_only || (of ? *of : map).plane_template()) ? w.keyframes : 0;
   c.window_first_keyframes = o.mapping.window.first_keyframes;
   // The SD mode's gate on later NRSfM templates (MappingOptions::nrsfm_below_map_inliers): the
   // DefSLAM baseline tries every one by NRSfM, as the original code does (0: never gated).

@@ -83,6 +83,7 @@ StartTrial RunStartTrial(const DeformableMap& snapshot, const MappingJob& job,
   }
   t.map = snapshot;
   t.map.SetTemplate(t.result.mesh_in_world);
+  t.map.set_plane_template(t.result.method == TemplateSource::kPlane);
   for (size_t i = 0; i < t.result.ids.size(); ++i) {
     MapPoint& p = t.map.point(PointId{t.result.ids[i]});
     if (t.result.embedding[i].face < 0 || !p.alive()) continue;
@@ -133,6 +134,7 @@ void System::Impl::ApplyTemplate(const MappingResult& r, bool reanchor, const Ma
   std::vector<char> was_embedded(map.points().size(), 0);
   for (size_t i = 0; i < map.points().size(); ++i) was_embedded[i] = map.points()[i].embedded;
   map.SetTemplate(r.mesh_in_world);
+  map.set_plane_template(r.method == TemplateSource::kPlane);
   // The shape the patches' reference triangles stand for: the keyframe's (the rest shape
   // unless it was carried over from the replaced template).
   const MatrixX3d& V_rest = r.nodes_in_world.rows() > 0 && o.mapping.tri_ref_from_estimate

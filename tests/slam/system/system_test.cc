@@ -152,6 +152,11 @@ TEST(System, WindowAdjustmentCorrectsThePlaneStart) {
   // clones (core/clones.h), and 0.92 (11.4 -> 10.5 mm) in the AddressSanitizer build, whose
   // default clones round otherwise and take the tracking without the window another way.
   EXPECT_LT(e_on, 0.95 * e_off);
+  // Only on a plane start (window.plane_only): this one is, so the same run.
+  o.mapping.window.plane_only = true;
+  const Outcome plane_only = RunSequence(*rigid, o);
+  EXPECT_EQ(plane_only.stats.window_adjustments, on.stats.window_adjustments);
+  EXPECT_EQ(MeanErrorMm(plane_only, *rigid), MeanErrorMm(on, *rigid));
 }
 
 // The two 70-frame scenes (320x240) of the start tests, made once per process: the organ at
@@ -180,6 +185,33 @@ SystemOptions PlaneAlone() {
   o.sequential = true;
   o.init.rival = false;
   return o;
+}
+
+// The window jobs a run logged (adjusted or not).
+int WindowLines(const Outcome& r) {
+  int n = 0;
+  for (const std::string& line : r.stats.mapping_log)
+    n += line.find(": window ") != std::string::npos;
+  return n;
+}
+
+// window.plane_only: on a start NRSfM made (the curved organ, where the replay keeps NRSfM's
+// surface over the plane) no window runs; without it they do.
+TEST(System, TheWindowOnlyOnAPlaneStartWhenAsked) {
+  MemorySequence* organ = StartScene("organ");
+  SystemOptions o;
+  o.sequential = true;
+  o.mapping.initial_plane = false;
+  o.mapping.isometric_refine = true;
+  o.init.choose = true;
+  o.mapping.window.enabled = true;
+  const Outcome every = RunSequence(*organ, o);
+  EXPECT_EQ(every.stats.init_method, "nrsfm");
+  EXPECT_GT(WindowLines(every), 0);
+  o.mapping.window.plane_only = true;
+  const Outcome plane_only = RunSequence(*organ, o);
+  EXPECT_EQ(plane_only.stats.init_method, "nrsfm");
+  EXPECT_EQ(WindowLines(plane_only), 0);
 }
 
 // The NRSfM start with the plane as its rival (init.choose): both templates are replayed
