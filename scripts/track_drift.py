@@ -12,7 +12,12 @@ onto the wrong stripe, shows here while frame-to-frame flow errors stay small. S
 optimisation kept it, and by the track's age (frames since its first observation); median and
 share beyond 2 px, over the observations of frames --first to --last:
 
-  scripts/track_drift.py RUN SEQ [--first 0] [--last 120] [--by-view-angle]
+  scripts/track_drift.py RUN SEQ [--first 0] [--last 120] [--by-view-angle] [--by-rejoin]
+
+--by-rejoin adds a table of the observations the optimisation kept after step 1, split by
+whether the point had been rejected in an earlier frame (and followed on, `sdslam run
+--lasting-tracks`) and by the length of its last rejected stretch: on mandala level 4 the wrong
+observations inside the optimisation are mostly such rejoined points (docs/results.md).
 
 --by-view-angle adds a table of the step-1 observations by the angle between the true
 surface's normal at the point and the camera's ray to it (0: the surface faces the camera).
@@ -32,6 +37,9 @@ import sequence_files  # beside this script
 
 AGES = [(0, 9, "0-9"), (10, 29, "10-29"), (30, 10**9, "30+")]
 ANGLES = [0, 20, 35, 50, 65, 90]
+# The last rejected stretch of a kept observation's point (0: never rejected before).
+GAPS = [(0, 0, "never rejected"), (1, 1, "1"), (2, 3, "2-3"), (4, 7, "4-7"), (8, 15, "8-15"),
+        (16, 10**9, "16+")]
 
 
 def die(msg):
@@ -175,6 +183,8 @@ def main():
     ap.add_argument("--last", type=int, default=120, help="last frame whose observations count")
     ap.add_argument("--by-view-angle", action="store_true",
                     help="also split the step-1 observations by the surface's angle to the ray")
+    ap.add_argument("--by-rejoin", action="store_true",
+                    help="also split the kept step-1 observations by an earlier rejection")
     a = ap.parse_args()
     if a.last < a.first or a.first < 0:
         die("need 0 <= --first <= --last")
@@ -188,6 +198,9 @@ def main():
     errors = collections.defaultdict(list)
     followed = unfollowed = 0
     by_angle = []
+    gap = collections.defaultdict(int)       # the point's current rejected stretch, frames
+    last_gap = collections.defaultdict(int)  # its last one before it was kept again (0: never)
+    by_rejoin = collections.defaultdict(list)
     with f:
         for r in csv.DictReader(f):
             try:
@@ -201,6 +214,12 @@ def main():
                 break
             if frame >= truth.frames():
                 die("%s: frame %d, but the truth has %d frames" % (path, frame, truth.frames()))
+            if inlier:
+                if gap[pid]:
+                    last_gap[pid] = gap[pid]
+                gap[pid] = 0
+            else:
+                gap[pid] += 1
             if pid not in start:
                 start[pid] = (frame, truth.surface_point(frame, uv))
                 if start[pid][1] is None:
@@ -218,6 +237,10 @@ def main():
             label = next(l for lo, hi, l in AGES if lo <= age <= hi)
             err = float(np.linalg.norm(q - uv))
             errors[(step, inlier, label)].append(err)
+            if a.by_rejoin and step == 1 and inlier:
+                g = last_gap[pid]
+                label = next(l for lo, hi, l in GAPS if lo <= g <= hi)
+                by_rejoin[label].append(err)
             if a.by_view_angle and step == 1:
                 angle = truth.view_angle(frame, point)
                 if angle is not None:
@@ -238,6 +261,16 @@ def main():
                 print("| %d | %s | %s | %d | %.2f | %.2f |" %
                       (step, "yes" if inlier else "no", label, e.size, np.median(e),
                        (e > 2).mean()))
+    if a.by_rejoin and by_rejoin:
+        print()
+        print("Step-1 observations the optimisation kept, by the point's last rejected stretch:")
+        print("| last rejected stretch, frames | observations | median px | beyond 2 px | beyond 4 px |")
+        print("|---|---|---|---|---|")
+        for _, _, label in GAPS:
+            e = np.array(by_rejoin.get(label, []))
+            if e.size:
+                print("| %s | %d | %.2f | %.3f | %.3f |" %
+                      (label, e.size, np.median(e), (e > 2).mean(), (e > 4).mean()))
     if a.by_view_angle and by_angle:
         g = np.array(by_angle)
         print()
