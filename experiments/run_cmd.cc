@@ -148,6 +148,13 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
              "tracks that last (docs/system.md): step 1 seeded by the previous image's flow, "
              "rejected points followed on, new templates keep the old rest shape and points and "
              "take new points only beyond the old template");
+  cl->Switch(
+      "window-on-plane-start",
+      {{"system.mapping.window.enabled", "true"},
+       {"system.mapping.window.first_keyframes", "6"},
+       {"system.mapping.window.plane_only", "true"}},
+      "the window adjustment at the first 6 keyframes of a plane start, which it corrects "
+      "(docs/results.md: with --lasting-tracks, mandala level 4 14.4 mm median over 8 seeds)");
   cl->Flag("embed-new-below", "system.join.embed_new_below");
   cl->Flag("map-fit-reach-px", "system.mapping.map_fit_reach_px");
   cl->Flag("plane-margin", "system.mapping.initial_plane_margin");

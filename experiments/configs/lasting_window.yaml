@@ -1,0 +1,27 @@
+# Tracks that last (sdslam run --lasting-tracks) with the window adjustment on
+# (system.mapping.window.enabled: true): the lasting map keeps one template for most of a
+# level-4 run, and the window corrects the plane start's rest shape while the tracked estimate
+# still agrees with the tracks (its 1 px gate closes after about frame 60 at level 4). SD alone,
+# mandala levels 0-4 x seeds 1-8, 300 frames, 640x480, sequential; to compare cell by cell with
+# accuracy.yaml's default rows and lasting_gates.yaml's (docs/results.md, "Tracks that last
+# with the window adjustment"):
+#   sdslam sweep --config experiments/configs/lasting_window.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_window
+description: SD mode, mandala 0-4, 8 seeds, the defaults plus --lasting-tracks and the window adjustment
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: lasting_window
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true}
+run:
+  system.sequential: true
+slurm:
+  time: "01:30:00"
+  cpus: 2
+  mem: 2G

@@ -1,0 +1,24 @@
+# lasting_window.yaml with the window adjusted only at the first 6 keyframes of each template
+# (system.mapping.window.first_keyframes: 6): what the window corrects at level 4 is the plane
+# start, and later windows at levels 0-3 moved rest shapes the tracking had right
+# (docs/results.md, "Tracks that last with the window adjustment"):
+#   sdslam sweep --config experiments/configs/lasting_window_first.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_window_first
+description: SD mode, mandala 0-4, 8 seeds, the defaults plus --lasting-tracks and the window adjustment at the first 6 keyframes of each template
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: lasting_window_first
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6}
+run:
+  system.sequential: true
+slurm:
+  time: "01:30:00"
+  cpus: 2
+  mem: 2G

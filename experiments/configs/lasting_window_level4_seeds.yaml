@@ -1,0 +1,30 @@
+# Level 4 on seeds no earlier table used (9-16): the defaults, tracks that last, and tracks
+# that last with the window adjustment (at every keyframe, and at each template's first 6), so that the choice between them does not rest on the
+# eight seeds they were compared on (docs/results.md, "Tracks that last with the window
+# adjustment"):
+#   sdslam sweep --config experiments/configs/lasting_window_level4_seeds.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_window_level4_seeds
+description: SD mode, mandala 4, seeds 9-16, the defaults, --lasting-tracks, and --lasting-tracks with the window adjustment (every keyframe; first 6)
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [4]
+modes: [sd]
+seeds: [9, 10, 11, 12, 13, 14, 15, 16]
+variants:
+  - name: default
+    set: {}
+  - name: lasting
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false}
+  - name: lasting_window
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true}
+  - name: lasting_window_first
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6}
+run:
+  system.sequential: true
+slurm:
+  time: "01:30:00"
+  cpus: 2
+  mem: 2G

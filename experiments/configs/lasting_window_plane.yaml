@@ -1,0 +1,24 @@
+# lasting_window_first.yaml with the window only on a plane start
+# (system.mapping.window.plane_only: true): where the NRSfM rival replaced the plane the window
+# made every mandala run at levels 0-2 worse, where the plane was kept it helped
+# (docs/results.md, "Tracks that last with the window adjustment"):
+#   sdslam sweep --config experiments/configs/lasting_window_plane.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_window_plane
+description: SD mode, mandala 0-4, 8 seeds, the defaults plus --lasting-tracks and the window adjustment at the first 6 keyframes of a plane start
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: lasting_window_plane
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6, system.mapping.window.plane_only: true}
+run:
+  system.sequential: true
+slurm:
+  time: "01:30:00"
+  cpus: 2
+  mem: 2G

@@ -1,0 +1,22 @@
+# lasting_window_plane.yaml's variant on the exploration, covered and pulled out, seeds 1-6 (against
+# gates_exploration_seeds.yaml's defaults and lasting_gates_exploration.yaml):
+#   sdslam sweep --config experiments/configs/lasting_window_plane_exploration.yaml --out OUT
+name: lasting_window_plane_exploration
+description: exploration, covered and pulled out, seeds 1-6, the defaults plus --lasting-tracks and the window adjustment on a plane start
+frames: 300
+width: 640
+height: 480
+scenes: [exploration]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6]
+variants:
+  - name: cover
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6, system.mapping.window.plane_only: true}
+  - name: pullout
+    set: {lost_mode: pullout, system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6, system.mapping.window.plane_only: true}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G

@@ -1,0 +1,22 @@
+# lasting_window_plane.yaml's variant on the organ (levels 1-3, seeds 1-3; against
+# accuracy_organ.yaml's defaults and lasting_gates_organ.yaml):
+#   sdslam sweep --config experiments/configs/lasting_window_plane_organ.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_window_plane_organ
+description: SD mode, organ 1-3, 3 seeds, the defaults plus --lasting-tracks and the window adjustment on a plane start
+frames: 300
+width: 640
+height: 480
+scenes: [organ]
+levels: [1, 2, 3]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: lasting_window_plane
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6, system.mapping.window.plane_only: true}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
