@@ -164,8 +164,14 @@ TEST_F(EvaluateTest, CameraSurfaceErrorIsTheRigidOffsetOfEachFrame) {
   EXPECT_NEAR(*r.camera_surface_rmse_mm, 1000 * std::sqrt(sse / kFrames), 1e-3);
 }
 
-TEST_F(EvaluateTest, ExactPointsOnADeformingSurfaceAreLimitedOnlyByTheDepthMap) {
-  TempDir d;
+// A short deforming sequence (mandala level 3, 8 frames, 320x240) written to `dir`, opened,
+// with its true tracks and camera poses.
+struct DeformingSequence {
+  SequenceReader reader;
+  std::vector<TrackRow> tracks;
+  std::vector<StampedPose> poses;
+};
+void MakeDeformingSequence(const std::string& dir, DeformingSequence* out) {
   SceneOptions o;
   o.scene = "mandala";
   o.level = 3;
@@ -173,21 +179,24 @@ TEST_F(EvaluateTest, ExactPointsOnADeformingSurfaceAreLimitedOnlyByTheDepthMap) 
   o.width = 320;
   o.height = 240;
   o.seed = 4;
-  FolderSequenceWriter w(d / "seq");
+  FolderSequenceWriter w(dir);
   ASSERT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
-  SequenceReader s;
-  ASSERT_TRUE(s.Open(d / "seq").ok());
-  std::vector<TrackRow> tracks;
-  std::vector<StampedPose> poses;
-  ASSERT_TRUE(s.LoadTracks(&tracks).ok());
-  ASSERT_TRUE(s.LoadPoses(&poses).ok());
+  ASSERT_TRUE(out->reader.Open(dir).ok());
+  ASSERT_TRUE(out->reader.LoadTracks(&out->tracks).ok());
+  ASSERT_TRUE(out->reader.LoadPoses(&out->poses).ok());
+}
+
+TEST_F(EvaluateTest, ExactPointsOnADeformingSurfaceAreLimitedOnlyByTheDepthMap) {
+  TempDir d;
+  DeformingSequence seq;
+  ASSERT_NO_FATAL_FAILURE(MakeDeformingSequence(d / "seq", &seq));
   RunData run;
-  for (const TrackRow& r : tracks)
+  for (const TrackRow& r : seq.tracks)
     if (r.visible)
       run.points.push_back({r.frame, r.track_id, r.uv,
-                            2.0 * (poses[r.frame].world_from_cam.Inverse() * r.p_in_world)});
+                            2.0 * (seq.poses[r.frame].world_from_cam.Inverse() * r.p_in_world)});
   EvaluationResult r;
-  ASSERT_TRUE(EvaluateRun(s, run, EvaluateOptions(), &r).ok());
+  ASSERT_TRUE(EvaluateRun(seq.reader, run, EvaluateOptions(), &r).ok());
   EXPECT_EQ(r.frames_evaluated, 8);
   EXPECT_LT(r.rmse_mm, 0.02);
   for (const FrameEvaluation& e : r.frames) EXPECT_NEAR(e.rmse.scale, 0.5, 1e-4);
@@ -199,30 +208,17 @@ TEST_F(EvaluateTest, ExactPointsOnADeformingSurfaceAreLimitedOnlyByTheDepthMap) 
 // mesh the figures are absent.
 TEST_F(EvaluateTest, TracksAreComparedWithWhereTheirSurfacePointMoves) {
   TempDir d;
-  SceneOptions o;
-  o.scene = "mandala";
-  o.level = 3;
-  o.frames = 8;
-  o.width = 320;
-  o.height = 240;
-  o.seed = 4;
-  FolderSequenceWriter w(d / "seq");
-  ASSERT_TRUE(SynthesizeSequence(o, &w, nullptr, nullptr).ok());
-  SequenceReader s;
-  ASSERT_TRUE(s.Open(d / "seq").ok());
-  std::vector<TrackRow> tracks;
-  std::vector<StampedPose> poses;
-  ASSERT_TRUE(s.LoadTracks(&tracks).ok());
-  ASSERT_TRUE(s.LoadPoses(&poses).ok());
+  DeformingSequence seq;
+  ASSERT_NO_FATAL_FAILURE(MakeDeformingSequence(d / "seq", &seq));
   std::map<long, int> first;
-  for (const TrackRow& r : tracks)
+  for (const TrackRow& r : seq.tracks)
     if (r.visible && !first.count(r.track_id)) first[r.track_id] = r.frame;
   RunData exact, moved;
   long later = 0, off = 0;
   std::map<int, std::pair<int, int>> per_frame;  // frame -> (later observations, moved ones)
-  for (const TrackRow& r : tracks) {
+  for (const TrackRow& r : seq.tracks) {
     if (!r.visible) continue;
-    const Eigen::Vector3d p = poses[r.frame].world_from_cam.Inverse() * r.p_in_world;
+    const Eigen::Vector3d p = seq.poses[r.frame].world_from_cam.Inverse() * r.p_in_world;
     exact.points.push_back({r.frame, r.track_id, r.uv, p});
     const bool shift = r.track_id % 3 == 0 && first[r.track_id] == 0 && r.frame >= 4;
     moved.points.push_back({r.frame, r.track_id, r.uv + Eigen::Vector2d(shift ? 5.0 : 0.0, 0), p});
@@ -233,7 +229,7 @@ TEST_F(EvaluateTest, TracksAreComparedWithWhereTheirSurfacePointMoves) {
   }
   ASSERT_GT(off, 100);
   EvaluationResult r;
-  ASSERT_TRUE(EvaluateRun(s, exact, EvaluateOptions(), &r).ok());
+  ASSERT_TRUE(EvaluateRun(seq.reader, exact, EvaluateOptions(), &r).ok());
   ASSERT_TRUE(r.tracks.available);
   EXPECT_EQ(r.tracks.points, static_cast<long>(first.size()));
   EXPECT_EQ(r.tracks.points_skipped, 0);
@@ -243,7 +239,7 @@ TEST_F(EvaluateTest, TracksAreComparedWithWhereTheirSurfacePointMoves) {
   EXPECT_EQ(*r.tracks.off_4px_fraction, 0.0);
 
   EvaluationResult m;
-  ASSERT_TRUE(EvaluateRun(s, moved, EvaluateOptions(), &m).ok());
+  ASSERT_TRUE(EvaluateRun(seq.reader, moved, EvaluateOptions(), &m).ok());
   EXPECT_NEAR(*m.tracks.off_4px_fraction, static_cast<double>(off) / later, 1e-12);
   EXPECT_LT(*m.tracks.median_px, 1e-3);
   for (const auto& [frame, counts] : per_frame) {
@@ -263,7 +259,7 @@ TEST_F(EvaluateTest, TracksAreComparedWithWhereTheirSurfacePointMoves) {
   // Without the mesh: no figures, null in metrics.json, empty columns.
   std::filesystem::remove_all(d / "seq/groundtruth/mesh");
   EvaluationResult n;
-  ASSERT_TRUE(EvaluateRun(s, moved, EvaluateOptions(), &n).ok());
+  ASSERT_TRUE(EvaluateRun(seq.reader, moved, EvaluateOptions(), &n).ok());
   EXPECT_FALSE(n.tracks.available);
   const nlohmann::json k = nlohmann::json::parse(FormatMetricsJson(n, EvaluateOptions(), "r", "s"));
   for (const char* key :
