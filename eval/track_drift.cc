@@ -1,9 +1,12 @@
 #include "eval/track_drift.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "core/mesh.h"
@@ -101,6 +104,47 @@ class ProjectedSurface {
   std::vector<std::vector<int>> cells_;
 };
 
+// groundtruth/mesh/vertices.bin read a frame at a time (a long sequence's whole file would not
+// fit: 3000 frames of a 101 x 101 mesh are 367 MB as float32).
+class VertexFrames {
+ public:
+  Status Open(const std::string& path, int num_vertices, int num_frames) {
+    path_ = path;
+    nv_ = num_vertices;
+    in_.open(path, std::ios::binary);
+    if (!in_) return Status::Error(path + ": cannot open");
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    const uintmax_t expected = static_cast<uintmax_t>(num_frames) * nv_ * 3 * sizeof(float);
+    if (ec || nv_ <= 0 || size != expected)
+      return Status::Error(path + ": " + (ec ? std::string("size unknown") : std::to_string(size)) +
+                           " bytes, expected " + std::to_string(num_frames) + " frames x " +
+                           std::to_string(nv_) + " vertices x 3 float32");
+    return Status::Ok();
+  }
+  Status Read(int frame, MatrixX3d* V) {
+    static_assert(std::endian::native == std::endian::little, "vertices.bin is little-endian");
+    buffer_.resize(static_cast<size_t>(nv_) * 3);
+    in_.seekg(static_cast<std::streamoff>(frame) * nv_ * 3 * sizeof(float));
+    in_.read(reinterpret_cast<char*>(buffer_.data()),
+             static_cast<std::streamsize>(buffer_.size() * sizeof(float)));
+    if (!in_) return Status::Error(path_ + ": cannot read frame " + std::to_string(frame));
+    V->resize(nv_, 3);
+    for (int i = 0; i < nv_; ++i)
+      for (int k = 0; k < 3; ++k) (*V)(i, k) = buffer_[static_cast<size_t>(i) * 3 + k];
+    if (!V->allFinite())
+      return Status::Error(path_ + ": frame " + std::to_string(frame) +
+                           " holds a vertex coordinate that is not a finite number");
+    return Status::Ok();
+  }
+
+ private:
+  std::string path_;
+  int nv_ = 0;
+  std::ifstream in_;
+  std::vector<float> buffer_;
+};
+
 }  // namespace
 
 Status EvaluateTrackDrift(const SequenceReader& seq, const RunData& run, TrackDriftResult* r) {
@@ -116,8 +160,9 @@ Status EvaluateTrackDrift(const SequenceReader& seq, const RunData& run, TrackDr
         return Status::Error(seq.dir() + "/groundtruth/mesh/rest.ply: face " + std::to_string(f) +
                              " names vertex " + std::to_string(mesh.F(f, k)) + " of " +
                              std::to_string(nv));
-  std::vector<MatrixX3d> vertices;
-  SDSLAM_RETURN_IF_ERROR(seq.LoadVertices(nv, &vertices));
+  VertexFrames vertices;
+  SDSLAM_RETURN_IF_ERROR(
+      vertices.Open(seq.dir() + "/groundtruth/mesh/vertices.bin", nv, seq.num_frames()));
   std::vector<StampedPose> poses;
   SDSLAM_RETURN_IF_ERROR(seq.LoadPoses(&poses));
   if (static_cast<int>(poses.size()) != seq.num_frames())
@@ -125,9 +170,9 @@ Status EvaluateTrackDrift(const SequenceReader& seq, const RunData& run, TrackDr
                          " poses for " + std::to_string(seq.num_frames()) + " frames");
   r->available = true;
   const Camera& cam = seq.camera();
-  auto cam_from_world = [&](int frame) { return poses[frame].world_from_cam.Inverse(); };
 
-  // Each point's observations in frame order; the first ones grouped by frame.
+  // Each point's observations in frame order; then, per frame, (point, index of the
+  // observation): index 0 fixes the material point, the others are compared with it.
   std::map<long, std::vector<const RunPointRow*>> by_point;
   for (const RunPointRow& p : run.points) {
     if (p.frame < 0 || p.frame >= seq.num_frames())
@@ -135,54 +180,57 @@ Status EvaluateTrackDrift(const SequenceReader& seq, const RunData& run, TrackDr
                            " does not exist in " + seq.dir());
     by_point[p.point_id].push_back(&p);
   }
-  std::map<int, std::vector<long>> first_in;
+  std::map<int, std::vector<std::pair<long, size_t>>> by_frame;
   for (auto& [id, obs] : by_point) {
     std::stable_sort(obs.begin(), obs.end(), [](const RunPointRow* a, const RunPointRow* b) {
       return a->frame < b->frame;
     });
-    first_in[obs.front()->frame].push_back(id);
+    for (size_t k = 0; k < obs.size(); ++k) by_frame[obs[k]->frame].emplace_back(id, k);
   }
 
-  // The material point of each: its first observation cast onto that frame's surface.
+  // One pass over the frames (one frame of vertices in memory): a first observation cast onto
+  // that frame's surface gives the point's material point, a later one is compared with where
+  // the truth moves it.
   std::map<long, Material> material;
-  for (const auto& [frame, ids] : first_in) {
-    const ProjectedSurface surface(cam, mesh, vertices[frame], cam_from_world(frame));
+  std::map<int, std::vector<double>> errors;
+  MatrixX3d V;
+  for (const auto& [t, items] : by_frame) {
+    SDSLAM_RETURN_IF_ERROR(vertices.Read(t, &V));
+    const Rigid3d cam_from_world = poses[t].world_from_cam.Inverse();
+    std::optional<ProjectedSurface> surface;
     cv::Mat mask;
-    SDSLAM_RETURN_IF_ERROR(seq.LoadMask(frame, &mask));
-    for (long id : ids) {
-      const Eigen::Vector2d uv = by_point[id].front()->uv;
-      const int x = std::isfinite(uv.x()) ? static_cast<int>(std::lround(uv.x())) : -1;
-      const int y = std::isfinite(uv.y()) ? static_cast<int>(std::lround(uv.y())) : -1;
-      const bool on_tool = !mask.empty() && x >= 0 && y >= 0 && x < mask.cols && y < mask.rows &&
-                           mask.at<uint8_t>(y, x) != 0;
-      const Material m = on_tool ? Material() : surface.At(uv);
-      if (m.face < 0) {
-        ++r->points_skipped;
+    for (const auto& [id, k] : items) {
+      const RunPointRow& ob = *by_point[id][k];
+      if (k == 0) {
+        if (!surface) {
+          surface.emplace(cam, mesh, V, cam_from_world);
+          SDSLAM_RETURN_IF_ERROR(seq.LoadMask(t, &mask));
+        }
+        const Eigen::Vector2d uv = ob.uv;
+        const int x = std::isfinite(uv.x()) ? static_cast<int>(std::lround(uv.x())) : -1;
+        const int y = std::isfinite(uv.y()) ? static_cast<int>(std::lround(uv.y())) : -1;
+        const bool on_tool = !mask.empty() && x >= 0 && y >= 0 && x < mask.cols && y < mask.rows &&
+                             mask.at<uint8_t>(y, x) != 0;
+        const Material m = on_tool ? Material() : surface->At(uv);
+        if (m.face < 0)
+          ++r->points_skipped;
+        else
+          material[id] = m;
         continue;
       }
-      material[id] = m;
-    }
-  }
-  r->points = static_cast<long>(material.size());
-
-  // Every later observation against where the truth moves the material point.
-  std::map<int, std::vector<double>> errors;
-  std::map<int, Rigid3d> pose_cache;
-  for (const auto& [id, m] : material) {
-    const std::vector<const RunPointRow*>& obs = by_point[id];
-    for (size_t k = 1; k < obs.size(); ++k) {
-      const int t = obs[k]->frame;
-      auto it = pose_cache.find(t);
-      if (it == pose_cache.end()) it = pose_cache.emplace(t, cam_from_world(t)).first;
+      const auto it = material.find(id);
+      if (it == material.end()) continue;
+      const Material& m = it->second;
       Eigen::Vector3d X = Eigen::Vector3d::Zero();
-      for (int j = 0; j < 3; ++j) X += m.w[j] * Eigen::Vector3d(vertices[t].row(mesh.F(m.face, j)));
-      const Eigen::Vector3d p = it->second * X;
+      for (int j = 0; j < 3; ++j) X += m.w[j] * Eigen::Vector3d(V.row(mesh.F(m.face, j)));
+      const Eigen::Vector3d p = cam_from_world * X;
       // Behind the camera, or a non-finite observation: as far off as can be.
       double e = std::numeric_limits<double>::infinity();
-      if (p.z() > 1e-9 && obs[k]->uv.allFinite()) e = (cam.Project(p) - obs[k]->uv).norm();
+      if (p.z() > 1e-9 && ob.uv.allFinite()) e = (cam.Project(p) - ob.uv).norm();
       errors[t].push_back(e);
     }
   }
+  r->points = static_cast<long>(material.size());
   std::vector<double> all;
   for (const auto& [t, es] : errors) {
     TrackDriftFrame f;
