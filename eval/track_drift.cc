@@ -1,10 +1,8 @@
 #include "eval/track_drift.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <optional>
 #include <string>
@@ -104,47 +102,6 @@ class ProjectedSurface {
   std::vector<std::vector<int>> cells_;
 };
 
-// groundtruth/mesh/vertices.bin read a frame at a time (a long sequence's whole file would not
-// fit: 3000 frames of a 101 x 101 mesh are 367 MB as float32).
-class VertexFrames {
- public:
-  Status Open(const std::string& path, int num_vertices, int num_frames) {
-    path_ = path;
-    nv_ = num_vertices;
-    in_.open(path, std::ios::binary);
-    if (!in_) return Status::Error(path + ": cannot open");
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(path, ec);
-    const uintmax_t expected = static_cast<uintmax_t>(num_frames) * nv_ * 3 * sizeof(float);
-    if (ec || nv_ <= 0 || size != expected)
-      return Status::Error(path + ": " + (ec ? std::string("size unknown") : std::to_string(size)) +
-                           " bytes, expected " + std::to_string(num_frames) + " frames x " +
-                           std::to_string(nv_) + " vertices x 3 float32");
-    return Status::Ok();
-  }
-  Status Read(int frame, MatrixX3d* V) {
-    static_assert(std::endian::native == std::endian::little, "vertices.bin is little-endian");
-    buffer_.resize(static_cast<size_t>(nv_) * 3);
-    in_.seekg(static_cast<std::streamoff>(frame) * nv_ * 3 * sizeof(float));
-    in_.read(reinterpret_cast<char*>(buffer_.data()),
-             static_cast<std::streamsize>(buffer_.size() * sizeof(float)));
-    if (!in_) return Status::Error(path_ + ": cannot read frame " + std::to_string(frame));
-    V->resize(nv_, 3);
-    for (int i = 0; i < nv_; ++i)
-      for (int k = 0; k < 3; ++k) (*V)(i, k) = buffer_[static_cast<size_t>(i) * 3 + k];
-    if (!V->allFinite())
-      return Status::Error(path_ + ": frame " + std::to_string(frame) +
-                           " holds a vertex coordinate that is not a finite number");
-    return Status::Ok();
-  }
-
- private:
-  std::string path_;
-  int nv_ = 0;
-  std::ifstream in_;
-  std::vector<float> buffer_;
-};
-
 }  // namespace
 
 Status EvaluateTrackDrift(const SequenceReader& seq, const RunData& run, TrackDriftResult* r) {
@@ -160,9 +117,8 @@ Status EvaluateTrackDrift(const SequenceReader& seq, const RunData& run, TrackDr
         return Status::Error(seq.dir() + "/groundtruth/mesh/rest.ply: face " + std::to_string(f) +
                              " names vertex " + std::to_string(mesh.F(f, k)) + " of " +
                              std::to_string(nv));
-  VertexFrames vertices;
-  SDSLAM_RETURN_IF_ERROR(
-      vertices.Open(seq.dir() + "/groundtruth/mesh/vertices.bin", nv, seq.num_frames()));
+  VertexFrameReader vertices;
+  SDSLAM_RETURN_IF_ERROR(vertices.Open(seq, nv));
   std::vector<StampedPose> poses;
   SDSLAM_RETURN_IF_ERROR(seq.LoadPoses(&poses));
   if (static_cast<int>(poses.size()) != seq.num_frames())

@@ -2,6 +2,7 @@
 // generator writes into, the folder writer and the folder reader.
 #pragma once
 
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -129,6 +130,20 @@ class SequenceReader {
   std::string dir_;
   Camera camera_;
   std::vector<double> times_;
+};
+
+// mesh/vertices.bin a frame at a time (LoadVertices holds every frame: a 3000-frame sequence of
+// a 101 x 101 mesh is 0.7 GB of doubles). Errors name the file.
+class VertexFrameReader {
+ public:
+  Status Open(const SequenceReader& sequence, int num_vertices);  // checks the file's size
+  Status Read(int frame, MatrixX3d* vertices);
+
+ private:
+  std::string path_;
+  int nv_ = 0, frames_ = 0;
+  std::ifstream in_;
+  std::vector<float> buffer_;
 };
 
 }  // namespace sdslam

@@ -1,3 +1,4 @@
+#include <bit>
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
@@ -114,25 +115,66 @@ Status SequenceReader::LoadTracks(std::vector<TrackRow>* rows) const {
 Status SequenceReader::LoadRestMesh(TriangleMesh* mesh) const {
   return ReadPly(dir_ + "/groundtruth/mesh/rest.ply", mesh);
 }
+namespace {
+
+// vertices.bin holds `frames` frames of `nv` vertices (the file's size), or an error naming it.
+Status CheckVerticesSize(const std::string& path, uintmax_t size, int nv, int frames) {
+  if (nv <= 0 || size != static_cast<uintmax_t>(nv) * 3 * sizeof(float) * frames)
+    return Status::Error(path + ": " + std::to_string(size) + " bytes, expected " +
+                         std::to_string(frames) + " frames x " + std::to_string(nv) +
+                         " vertices x 3 float32");
+  return Status::Ok();
+}
+
+// One frame's vertices from its float32 triples.
+Status DecodeVertexFrame(const std::string& path, int frame, const float* p, int nv, MatrixX3d* V) {
+  static_assert(std::endian::native == std::endian::little, "vertices.bin is little-endian");
+  V->resize(nv, 3);
+  for (int i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) (*V)(i, k) = *p++;
+  if (!V->allFinite())
+    return Status::Error(path + ": frame " + std::to_string(frame) +
+                         " holds a vertex coordinate that is not a finite number");
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status SequenceReader::LoadVertices(int nv, std::vector<MatrixX3d>* per_frame) const {
   const std::string path = dir_ + "/groundtruth/mesh/vertices.bin";
   std::string data;
   SDSLAM_RETURN_IF_ERROR(ReadFileToString(path, &data));
-  const size_t frame_bytes = static_cast<size_t>(nv) * 3 * sizeof(float);
-  if (nv <= 0 || data.size() != frame_bytes * num_frames())
-    return Status::Error(path + ": " + std::to_string(data.size()) + " bytes, expected " +
-                         std::to_string(num_frames()) + " frames x " + std::to_string(nv) +
-                         " vertices x 3 float32");
-  per_frame->assign(num_frames(), MatrixX3d(nv, 3));
+  SDSLAM_RETURN_IF_ERROR(CheckVerticesSize(path, data.size(), nv, num_frames()));
+  per_frame->assign(num_frames(), MatrixX3d());
   const float* p = reinterpret_cast<const float*>(data.data());
   for (int f = 0; f < num_frames(); ++f)
-    for (int i = 0; i < nv; ++i)
-      for (int k = 0; k < 3; ++k) (*per_frame)[f](i, k) = *p++;
-  for (int f = 0; f < num_frames(); ++f)
-    if (!(*per_frame)[f].allFinite())
-      return Status::Error(path + ": frame " + std::to_string(f) +
-                           " holds a vertex coordinate that is not a finite number");
+    SDSLAM_RETURN_IF_ERROR(
+        DecodeVertexFrame(path, f, p + static_cast<size_t>(f) * nv * 3, nv, &(*per_frame)[f]));
   return Status::Ok();
+}
+
+Status VertexFrameReader::Open(const SequenceReader& seq, int nv) {
+  path_ = seq.dir() + "/groundtruth/mesh/vertices.bin";
+  nv_ = nv;
+  frames_ = seq.num_frames();
+  in_.close();
+  in_.clear();
+  in_.open(path_, std::ios::binary);
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(path_, ec);
+  if (!in_ || ec) return Status::Error(path_ + ": cannot open");
+  return CheckVerticesSize(path_, size, nv, frames_);
+}
+
+Status VertexFrameReader::Read(int frame, MatrixX3d* V) {
+  if (frame < 0 || frame >= frames_)
+    return Status::Error(path_ + ": no frame " + std::to_string(frame));
+  buffer_.resize(static_cast<size_t>(nv_) * 3);
+  in_.seekg(static_cast<std::streamoff>(frame) * nv_ * 3 * sizeof(float));
+  in_.read(reinterpret_cast<char*>(buffer_.data()),
+           static_cast<std::streamsize>(buffer_.size() * sizeof(float)));
+  if (!in_) return Status::Error(path_ + ": cannot read frame " + std::to_string(frame));
+  return DecodeVertexFrame(path_, frame, buffer_.data(), nv_, V);
 }
 
 }  // namespace sdslam

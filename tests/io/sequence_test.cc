@@ -81,6 +81,19 @@ TEST(Sequence, WrittenAndReadBackIsTheSameSequence) {
   std::vector<MatrixX3d> vertices;
   ASSERT_TRUE(r.LoadVertices(9, &vertices).ok());
   ASSERT_EQ(vertices.size(), 3u);
+  // A frame at a time: the same, in any order; a frame it does not have or a wrong vertex count
+  // is an error naming the file.
+  VertexFrameReader one;
+  ASSERT_TRUE(one.Open(r, 9).ok());
+  for (int i : {2, 0, 1}) {
+    MatrixX3d v;
+    ASSERT_TRUE(one.Read(i, &v).ok());
+    EXPECT_EQ(v, vertices[i]) << "frame " << i;
+  }
+  MatrixX3d none;
+  EXPECT_NE(one.Read(3, &none).message().find("vertices.bin: no frame 3"), std::string::npos);
+  VertexFrameReader wrong;
+  EXPECT_NE(wrong.Open(r, 8).message().find("vertices.bin"), std::string::npos);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(r.times()[i], frames[i].timestamp, 1e-6) << "times.txt: microseconds";
     EXPECT_THAT(poses[i].world_from_cam, testing::PoseNear(frames[i].world_from_cam, 1e-6, 1e-6));
