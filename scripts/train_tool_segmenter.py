@@ -259,11 +259,12 @@ def simulate(sdslam, out, scene, level, tools, size, span, textured, seed, frame
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
 
 
-def set_input_size(w, h):
-    """The network's input size (multiples of 8: three poolings)."""
+def set_input_size(w, h, multiple=8):
+    """The network's input size (multiples of 8: three poolings; of 16 with a stem)."""
     global W, H
-    if w % 8 or h % 8 or w < 16 or h < 16:
-        sys.exit("train_tool_segmenter: --input-width/--input-height must be multiples of 8, >= 16")
+    if w % multiple or h % multiple or w < 2 * multiple or h < 2 * multiple:
+        sys.exit("train_tool_segmenter: --input-width/--input-height must be multiples of %d, "
+                 ">= %d" % (multiple, 2 * multiple))
     W, H = w, h
 
 
@@ -305,6 +306,30 @@ class UNet(nn.Module):
         d2 = self.d2(torch.cat([F.interpolate(d3, scale_factor=2.0, mode="nearest"), e2], 1))
         d1 = self.d1(torch.cat([F.interpolate(d2, scale_factor=2.0, mode="nearest"), e1], 1))
         return self.out(d1)
+
+
+class StemUNet(nn.Module):
+    """The U-Net at half the input's resolution behind a full-resolution stem and head: the
+    stem's features (`stem` channels, 3x3) are taken down by a strided 3x3 convolution to the
+    U-Net, and its output, upsampled, is joined with them again before the last 3x3 layer, so
+    that a tool a few input pixels wide keeps its edges at the input's resolution."""
+
+    def __init__(self, c=(8, 16, 32), stem=4):
+        super().__init__()
+        self.stem = nn.Sequential(nn.Conv2d(3, stem, 3, padding=1), nn.BatchNorm2d(stem), nn.ReLU())
+        self.down = nn.Sequential(nn.Conv2d(stem, c[0], 3, stride=2, padding=1),
+                                  nn.BatchNorm2d(c[0]), nn.ReLU())
+        self.unet = UNet(c)
+        self.unet.e1 = nn.Sequential(nn.Conv2d(c[0], c[0], 3, padding=1), nn.BatchNorm2d(c[0]),
+                                     nn.ReLU())
+        self.unet.out = nn.Identity()
+        self.head = nn.Sequential(nn.Conv2d(c[0] + stem, stem, 3, padding=1), nn.BatchNorm2d(stem),
+                                  nn.ReLU(), nn.Conv2d(stem, 1, 1))
+
+    def forward(self, x):
+        s = self.stem(x)
+        d = self.unet(self.down(s))
+        return self.head(torch.cat([F.interpolate(d, scale_factor=2.0, mode="nearest"), s], 1))
 
 
 def to_tensor(xs):
@@ -439,6 +464,12 @@ def main():
                          "channels (He, Sun and Tang's colour form)")
     ap.add_argument("--channels", default="8,16,32",
                     help="the U-Net's channels at its three levels, comma-separated")
+    ap.add_argument("--own-texture-seeds", type=int, default=1,
+                    help="seeds of each tool configuration printed with the scene's own texture "
+                         "(the others take pool textures)")
+    ap.add_argument("--stem", type=int, default=0,
+                    help="channels of a full-resolution stem and head around a U-Net at half "
+                         "the input's resolution (0: the plain U-Net at the input's)")
     a = ap.parse_args()
     try:
         channels = tuple(int(c) for c in a.channels.split(","))
@@ -446,7 +477,11 @@ def main():
         channels = ()
     if len(channels) != 3 or min(channels) < 1:
         sys.exit("train_tool_segmenter: --channels needs three positive integers, e.g. 8,16,32")
-    set_input_size(a.input_width, a.input_height)
+    if a.stem < 0:
+        sys.exit("train_tool_segmenter: --stem must be >= 0")
+    if not 0 <= a.own_texture_seeds <= a.seeds:
+        sys.exit("train_tool_segmenter: --own-texture-seeds must be in [0, --seeds]")
+    set_input_size(a.input_width, a.input_height, 16 if a.stem else 8)
     torch.manual_seed(a.seed)
     torch.set_num_threads(a.threads or max(1, os.cpu_count() or 1))
     g = torch.Generator().manual_seed(a.seed)
@@ -504,7 +539,7 @@ def main():
         plan = []
         for (scene, level, tools, size, span, tex) in TRAIN + ([] if a.no_thin_tools else THIN):
             for s in range(a.seeds):
-                plan.append((scene, level, tools, size, span, tex, s > 0))
+                plan.append((scene, level, tools, size, span, tex, s >= a.own_texture_seeds))
         for scene, level in [("heart", -1), ("organ", -1), ("mandala", 2), ("exploration", -1)]:
             for s in range(a.seeds):
                 plan.append((scene, level, 0, 1.0, 0.9, False, True))
@@ -543,7 +578,7 @@ def main():
             hy += y
         X, Y = to_tensor(xs), torch.from_numpy(np.stack(ys))[:, None]
         HX, HY = to_tensor(hx), torch.from_numpy(np.stack(hy))[:, None]
-        net = UNet(channels)
+        net = StemUNet(channels, a.stem) if a.stem else UNet(channels)
         params = sum(p.numel() for p in net.parameters())
         opt = torch.optim.Adam(net.parameters(), lr=3e-3)
         sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, a.epochs)
@@ -596,8 +631,10 @@ def main():
             f.write("command: \"%s\"\n" % " ".join(sys.argv))
             f.write("input_width: %d\ninput_height: %d\n" % (W, H))
             f.write("input: \"RGB in [0, 1], 1 x 3 x H x W\"\noutput: \"tool logits, 1 x 1 x H x W\"\n")
-            f.write("architecture: \"U-Net, 3 levels, %s channels\"\nparameters: %d\n" %
-                    ("-".join(str(c) for c in channels), params))
+            f.write("architecture: \"U-Net, 3 levels, %s channels%s\"\nparameters: %d\n" %
+                    ("-".join(str(c) for c in channels),
+                     (", at half resolution behind a full-resolution stem and head of %d channels"
+                      % a.stem) if a.stem else "", params))
             f.write("training_frames: %d\ntool_free_frames: %d\nrandom_textures: %d\n"
                     "photo_textures: %d\ntextures_used: %d\nepochs: %d\nseed: %d\n" %
                     (len(xs), sum(1 for y in ys if y.max() == 0), len(made), len(photos),

@@ -1,0 +1,23 @@
+# lasting_window_plane.yaml with 800 points instead of 400 (system.max_points): with tracks
+# that last the first frame's points are kept all run, so the map's density is set at frame 0
+# (docs/results.md, "That consistency test, and where the wrong tracks come from"):
+#   sdslam sweep --config experiments/configs/lasting_window_points.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_window_points
+description: SD mode, mandala 0-4, 8 seeds, --lasting-tracks --window-on-plane-start with 800 points
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: lasting_window_points
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6, system.mapping.window.plane_only: true, system.max_points: 800}
+run:
+  system.sequential: true
+slurm:
+  time: "01:30:00"
+  cpus: 2
+  mem: 2G

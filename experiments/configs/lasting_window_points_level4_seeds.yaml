@@ -1,0 +1,25 @@
+# Level 4 on seeds 9-16 with 800 points against 400, both with --lasting-tracks
+# --window-on-plane-start (docs/results.md, "That consistency test, and where the wrong tracks
+# come from"):
+#   sdslam sweep --config experiments/configs/lasting_window_points_level4_seeds.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: lasting_window_points_level4_seeds
+description: SD mode, mandala 4, seeds 9-16, --lasting-tracks --window-on-plane-start with 400 and 800 points
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [4]
+modes: [sd]
+seeds: [9, 10, 11, 12, 13, 14, 15, 16]
+variants:
+  - name: lasting_window_plane
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6, system.mapping.window.plane_only: true}
+  - name: lasting_window_points
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6, system.mapping.window.plane_only: true, system.max_points: 800}
+run:
+  system.sequential: true
+slurm:
+  time: "01:30:00"
+  cpus: 2
+  mem: 2G
