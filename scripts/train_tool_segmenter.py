@@ -21,8 +21,8 @@ made it. Seeded: the same command gives the same model.
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
       [--cache DIR] [--input-width 192 --input-height 144] [--channels 8,16,32]
       [--refine-radius 12] [--refine-guide colour] [--binary-targets] [--no-thin-tools] [--calibrate-only]
-      [--photo-frames 80] [--thin-mandala]   (--thin-mandala: tried, not the shipped model's;
-      docs/masking.md)
+      [--photo-frames 80] [--thin-mandala] [--stem 4] [--own-texture-seeds 1]
+      (--thin-mandala, --stem: tried, not the shipped model's; docs/masking.md)
 """
 import argparse
 import hashlib

@@ -143,6 +143,11 @@ if(SYSTEM_PYTHON3)
   add_test(NAME script_segmenter_path
            COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/segmenter_path_test.py
                    $<TARGET_FILE:sdslam>)
+  # The stem architecture (--stem) exported as the script does, run by OpenCV's dnn module
+  # (skipped, and says so, without python3-torch).
+  add_test(NAME script_segmenter_stem
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/segmenter_stem_test.py)
+  set_tests_properties(script_segmenter_stem PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # Every source formatted by .clang-format (skipped, and says so, where clang-format is absent).
