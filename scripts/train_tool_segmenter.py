@@ -21,7 +21,7 @@ made it. Seeded: the same command gives the same model.
   scripts/train_tool_segmenter.py [--sdslam build/bin/sdslam] [--out assets/models/tool_segmenter]
       [--cache DIR] [--input-width 192 --input-height 144] [--channels 8,16,32]
       [--refine-radius 12] [--refine-guide colour] [--binary-targets] [--no-thin-tools] [--calibrate-only]
-      [--photo-frames 80] [--thin-mandala] [--stem 4] [--own-texture-seeds 1]
+      [--photo-frames 80] [--thin-mandala] [--stem 4] [--own-texture-seeds 3]
       (--thin-mandala, --stem: tried, not the shipped model's; docs/masking.md)
 """
 import argparse
@@ -464,7 +464,7 @@ def main():
                          "channels (He, Sun and Tang's colour form)")
     ap.add_argument("--channels", default="8,16,32",
                     help="the U-Net's channels at its three levels, comma-separated")
-    ap.add_argument("--own-texture-seeds", type=int, default=1,
+    ap.add_argument("--own-texture-seeds", type=int, default=3,
                     help="seeds of each tool configuration printed with the scene's own texture "
                          "(the others take pool textures)")
     ap.add_argument("--stem", type=int, default=0,

@@ -1,5 +1,5 @@
 # sdslam tool segmenter
-command: "scripts/train_tool_segmenter.py --cache /work/s25/segcache --photo-frames 80 --out /work/s25/model_p80"
+command: "scripts/train_tool_segmenter.py --sdslam /work/s29/bin_main --cache /work/s29/segcache192 --own-texture-seeds 3 --out /work/s29/model_own3"
 input_width: 192
 input_height: 144
 input: "RGB in [0, 1], 1 x 3 x H x W"
@@ -10,21 +10,21 @@ training_frames: 1340
 tool_free_frames: 602
 random_textures: 40
 photo_textures: 24
-textures_used: 64
+textures_used: 54
 epochs: 25
 seed: 1
-held_out_iou: 0.9015
+held_out_iou: 0.8960
 held_out_iou_per_sequence:
-  - {scene: heart, tool_size: 1.8, textured: true, texture: procedural, iou: 0.9440}
-  - {scene: organ, tool_size: 1.2, textured: false, texture: procedural, iou: 0.9404}
-  - {scene: mandala, tool_size: 0.6, textured: true, texture: procedural, iou: 0.7201}
-  - {scene: heart, tool_size: 1.5, textured: true, texture: grace_hopper.jpg, iou: 0.9356}
-  - {scene: organ, tool_size: 1.0, textured: false, texture: coffee.png, iou: 0.7302}
-seconds: 1086
+  - {scene: heart, tool_size: 1.8, textured: true, texture: procedural, iou: 0.9471}
+  - {scene: organ, tool_size: 1.2, textured: false, texture: procedural, iou: 0.9368}
+  - {scene: mandala, tool_size: 0.6, textured: true, texture: procedural, iou: 0.7268}
+  - {scene: heart, tool_size: 1.5, textured: true, texture: grace_hopper.jpg, iou: 0.9167}
+  - {scene: organ, tool_size: 1.0, textured: false, texture: coffee.png, iou: 0.7318}
+seconds: 705
 refine_radius: 12
 refine_eps: 1e-05
 refine_guide: colour
 threshold: 0.60
-threshold_command: "scripts/train_tool_segmenter.py --cache /work/s25/segcache --photo-frames 80 --out /work/s25/model_p80"
-threshold_validation_iou: 0.8752
-threshold_validation_iou_at_0_5: 0.8694
+threshold_command: "scripts/train_tool_segmenter.py --sdslam /work/s29/bin_main --cache /work/s29/segcache192 --own-texture-seeds 3 --out /work/s29/model_own3"
+threshold_validation_iou: 0.8654
+threshold_validation_iou_at_0_5: 0.8593
