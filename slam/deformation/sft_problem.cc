@@ -1,7 +1,8 @@
 #include "slam/deformation/sft_problem.h"
 
 #include <cmath>
-#include <set>
+#include <memory>
+#include <utility>
 
 #include "core/check.h"
 #include "slam/deformation/energies.h"
@@ -82,25 +83,47 @@ SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  // The blocks are built here, one per node and the pose, each once: Ceres' checks for
+  // duplicate and aliased blocks cost more than the solve's setup otherwise does.
+  po.disable_all_safety_checks = true;
   ceres::Problem problem(po);
   PoseManifold manifold;
   problem.AddParameterBlock(pose, 7, &manifold);
-  std::set<int> used;
+  // Blocks in the order of their first use (the order Ceres' program, and so its fill-reducing
+  // ordering's ties, follows).
+  std::vector<char> used(nodes->rows(), 0);
   auto block = [&](int b) -> double* {
     if (b < 0) return pose;
     double* p = nodes->row(b).data();
-    if (used.insert(b).second) {
+    if (!used[b]) {
+      used[b] = 1;
       problem.AddParameterBlock(p, 3);
       if (!is_free[b]) problem.SetParameterBlockConstant(p);
     }
     return p;
   };
+  // One loss per kind of term (the terms of a kind share their weight and Huber threshold).
+  std::vector<std::unique_ptr<ceres::HuberLoss>> hubers;
+  std::vector<std::unique_ptr<ceres::ScaledLoss>> losses;
+  std::vector<std::pair<double, double>> loss_keys;  // (scale, huber) of losses[k]
+  auto loss_for = [&](double scale, double huber) -> ceres::LossFunction* {
+    for (size_t k = 0; k < loss_keys.size(); ++k)
+      if (loss_keys[k].first == scale && loss_keys[k].second == huber) return losses[k].get();
+    ceres::LossFunction* inner = nullptr;
+    if (huber > 0) {
+      hubers.push_back(std::make_unique<ceres::HuberLoss>(huber));
+      inner = hubers.back().get();
+    }
+    losses.push_back(std::make_unique<ceres::ScaledLoss>(inner, scale, ceres::DO_NOT_TAKE_OWNERSHIP));
+    loss_keys.emplace_back(scale, huber);
+    return losses.back().get();
+  };
+  std::vector<double*> blocks;
   for (Term& t : terms) {
-    std::vector<double*> blocks;
+    blocks.clear();
     for (int b : t.blocks) blocks.push_back(block(b));
-    ceres::LossFunction* loss = new ceres::ScaledLoss(
-        t.huber > 0 ? new ceres::HuberLoss(t.huber) : nullptr, t.scale, ceres::TAKE_OWNERSHIP);
-    problem.AddResidualBlock(t.cost.get(), loss, blocks);
+    problem.AddResidualBlock(t.cost.get(), loss_for(t.scale, t.huber), blocks);
   }
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
@@ -114,8 +137,8 @@ SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is
   so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   // Eliminate the nodes first and the pose (coupled to all of them) last: no fill-in from it.
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (int i : used)
-    if (is_free[i]) ordering->AddElementToGroup(nodes->row(i).data(), 0);
+  for (int i = 0; i < static_cast<int>(used.size()); ++i)
+    if (used[i] && is_free[i]) ordering->AddElementToGroup(nodes->row(i).data(), 0);
   ordering->AddElementToGroup(pose, 1);
   so.linear_solver_ordering = ordering;
   so.max_num_iterations = o.iterations_per_round;
