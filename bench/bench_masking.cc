@@ -1,6 +1,6 @@
 // Masking's cost per 640x480 frame: the shipped tool segmenter through OpenCV's dnn (resize,
 // forward at its input size, upsampling and threshold; dnn runs threads, so real time), and
-// the border and bright filters.
+// the border and bright filters, and the edge-component rule.
 //   build/bin/bench_masking --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -8,6 +8,7 @@
 #include <string>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "slam/masking/masks.h"
 
@@ -68,6 +69,23 @@ void BM_BorderAndBright640x480(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BorderAndBright640x480)->Unit(benchmark::kMillisecond);
+
+// The edge-component rule alone (CnnMaskOptions::edge_margin) on a 640x480 mask with two tool
+// shafts from the edge and 20 interior blobs, which it clears.
+void BM_KeepEdgeComponents640x480(benchmark::State& state) {
+  cv::Mat base = cv::Mat::zeros(480, 640, CV_8UC1);
+  cv::line(base, {0, 400}, {380, 250}, 255, 12);
+  cv::line(base, {639, 60}, {300, 300}, 255, 9);
+  for (int k = 0; k < 20; ++k)
+    cv::circle(base, {60 + 27 * k, 80 + (k % 5) * 20}, 4 + k % 4, 255, cv::FILLED);
+  cv::Mat m;
+  for (auto _ : state) {
+    base.copyTo(m);
+    KeepEdgeComponents(2, &m);
+    benchmark::DoNotOptimize(m.data);
+  }
+}
+BENCHMARK(BM_KeepEdgeComponents640x480)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sdslam

@@ -33,6 +33,9 @@ void AddMaskingFields(OptionTable* t, const std::string& p, MaskingInput* m) {
   t->Int(P("cnn.refine_radius"), &m->cnn.refine_radius,
          "guided-filter radius (pixels of a 640-wide frame) on the tool probability; -1: the "
          "model's own (model.yaml refine_radius), 0: off");
+  t->Int(P("cnn.edge_margin"), &m->cnn.edge_margin,
+         "only the mask's components that come within this many pixels of the frame's edge are "
+         "kept (tools enter the view from its edge); -1: every component");
 }
 
 std::string ToolSegmenterDir(const std::string& dir) {

@@ -62,6 +62,8 @@ int SegmentCommand(int argc, char** argv) {
             "tool probability threshold; 0: the model's own (its model.yaml)");
   cl.Int("refine-radius", "cnn.refine_radius", &cnn.refine_radius,
          "guided-filter radius on the probability; -1: the model's own, 0: off");
+  cl.Int("edge-margin", "cnn.edge_margin", &cnn.edge_margin,
+         "keep only mask components within N pixels of the frame's edge; -1: all");
   cl.Int("frames", "frames", &max_frames, "at most N frames; 0 = all");
   cl.PlainSwitch("quiet", &quiet, "no progress output");
   cl.Require("out");
@@ -161,6 +163,7 @@ int SegmentCommand(int argc, char** argv) {
   y.Value("threshold", threshold);
   y.Value("refine_radius", refine_radius);
   y.Value("refine_guide", refine_guide);
+  y.Value("edge_margin", cnn.edge_margin);
   y.Value("frames", n);
   y.Value("ms_per_frame_median", median_ms);
   y.Value("predicted_fraction", static_cast<double>(predicted) / pixels);
@@ -172,6 +175,7 @@ int SegmentCommand(int argc, char** argv) {
     j.Value("threshold", threshold);
     j.Value("refine_radius", refine_radius);
     j.Value("refine_guide", refine_guide);
+    j.Value("edge_margin", cnn.edge_margin);
     j.Value("frames", n);
     const long u = tp + fp + fn;
     // No tool in the truth and none predicted: nothing to score (null), not a perfect 1.

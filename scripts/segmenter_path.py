@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """The tool segmenter's path from a frame to its tool probability, as the C++ runs it
 (slam/masking/masks.cc, ToolProbability): the network through OpenCV's dnn module, the
-sigmoid, the upsampling and the guided-filter refinement. Used by the training script's
+sigmoid, the upsampling and the guided-filter refinement, and the mask from it (the threshold,
+then only the components that reach the frame's edge: KeepEdgeComponents). Used by the training script's
 calibration (scripts/train_tool_segmenter.py), which must score thresholds on exactly what
 `sdslam run --mask cnn` computes; tests/scripts/segmenter_path_test.py checks the two agree.
 Needs only python3-opencv and numpy (not torch).
@@ -73,3 +74,25 @@ def probability(net, img, W, H, refine_radius, refine_eps, refine_guide="grey"):
     b = cv2.resize(b, full, interpolation=cv2.INTER_LINEAR)
     q = (a * guide).sum(axis=2) if guide.ndim == 3 else a * guide
     return np.clip(q + b, 0, 1)
+
+
+def keep_edge_components(mask, margin=2):
+    """The components of a boolean mask (8-connected) with a pixel within `margin` pixels of
+    the image's edge, the others cleared (slam/masking/masks.cc, KeepEdgeComponents; tools
+    enter the view from its edge); margin < 0: the mask as it is."""
+    if margin < 0 or not mask.any():
+        return mask
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8,
+                                                           ltype=cv2.CV_32S)
+    h, w = mask.shape
+    x, y = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    x1 = x + stats[:, cv2.CC_STAT_WIDTH] - 1
+    y1 = y + stats[:, cv2.CC_STAT_HEIGHT] - 1
+    keep = (x <= margin) | (y <= margin) | (x1 >= w - 1 - margin) | (y1 >= h - 1 - margin)
+    keep[0] = False
+    return keep[labels] & mask
+
+
+def tool_mask(prob, threshold, edge_margin=2):
+    """`--mask cnn`'s mask from the tool probability (CnnMask::Compute)."""
+    return keep_edge_components(prob > threshold, edge_margin)

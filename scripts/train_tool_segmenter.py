@@ -390,7 +390,7 @@ def calibrate(sdslam, onnx, textures, work, refine_radius, refine_eps, refine_gu
             gt = cv2.imread(os.path.join(seq, "groundtruth", "masks", n), cv2.IMREAD_GRAYSCALE) > 127
             prob = probability(net, img, refine_radius, refine_eps, refine_guide)
             for k, t in enumerate(THRESHOLDS):
-                pred = prob > t
+                pred = segmenter_path.tool_mask(prob, t)  # with the edge rule, as the C++
                 inter[k] += np.count_nonzero(pred & gt)
                 union[k] += np.count_nonzero(pred | gt)
         shutil.rmtree(seq)

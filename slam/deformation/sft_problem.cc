@@ -115,7 +115,8 @@ SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is
       hubers.push_back(std::make_unique<ceres::HuberLoss>(huber));
       inner = hubers.back().get();
     }
-    losses.push_back(std::make_unique<ceres::ScaledLoss>(inner, scale, ceres::DO_NOT_TAKE_OWNERSHIP));
+    losses.push_back(
+        std::make_unique<ceres::ScaledLoss>(inner, scale, ceres::DO_NOT_TAKE_OWNERSHIP));
     loss_keys.emplace_back(scale, huber);
     return losses.back().get();
   };

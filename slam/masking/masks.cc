@@ -78,6 +78,7 @@ class CnnMask : public MaskProvider {
     SDSLAM_RETURN_IF_ERROR(CheckImage(img, name()));
     const cv::Mat p = ToolProbability(&s_, img);
     cv::compare(p, o_.threshold > 0 ? o_.threshold : s_.threshold, *mask, cv::CMP_GT);
+    if (o_.edge_margin >= 0) KeepEdgeComponents(o_.edge_margin, mask);
     return Status::Ok();
   }
 
@@ -87,6 +88,29 @@ class CnnMask : public MaskProvider {
 };
 
 }  // namespace
+
+void KeepEdgeComponents(int margin, cv::Mat* mask) {
+  if (mask->empty() || cv::countNonZero(*mask) == 0) return;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(*mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<uint8_t> keep(n, 0);
+  const int w = mask->cols, h = mask->rows;
+  bool all = true;
+  for (int i = 1; i < n; ++i) {
+    const int x = stats.at<int>(i, cv::CC_STAT_LEFT), y = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int x1 = x + stats.at<int>(i, cv::CC_STAT_WIDTH) - 1,
+              y1 = y + stats.at<int>(i, cv::CC_STAT_HEIGHT) - 1;
+    keep[i] = x <= margin || y <= margin || x1 >= w - 1 - margin || y1 >= h - 1 - margin;
+    all = all && keep[i];
+  }
+  if (all) return;
+  for (int r = 0; r < h; ++r) {
+    const int* l = labels.ptr<int>(r);
+    uint8_t* m = mask->ptr<uint8_t>(r);
+    for (int c = 0; c < w; ++c)
+      if (m[c] && !keep[l[c]]) m[c] = 0;
+  }
+}
 
 bool BorderFilterOptions::Check(std::string* why) const {
   return CheckOption(top >= 0 && bottom >= 0 && left >= 0 && right >= 0,
@@ -103,7 +127,8 @@ bool CnnMaskOptions::Check(std::string* why) const {
   return CheckOption(threshold >= 0 && threshold < 1,
                      "threshold must be in (0, 1), or 0 for the model's own", why) &&
          CheckOption(refine_radius >= -1 && refine_radius <= 32,
-                     "refine_radius must be in [0, 32], or -1 for the model's own", why);
+                     "refine_radius must be in [0, 32], or -1 for the model's own", why) &&
+         CheckOption(edge_margin >= -1, "edge_margin must be >= 0, or -1 for every component", why);
 }
 
 std::unique_ptr<MaskProvider> MakeBorderFilter(const BorderFilterOptions& o) {

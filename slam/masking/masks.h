@@ -56,8 +56,15 @@ struct CnnMaskOptions {
   // The guided filter's radius in pixels of a 640-wide frame; -1: the model's own (model.yaml
   // `refine_radius`, 0 when the file has none), 0: off.
   int refine_radius = -1;
+  // Surgical tools enter the view from its edge: only the mask's components (8-connected)
+  // that come within this many pixels of the frame's edge are kept (KeepEdgeComponents), so
+  // that blobs the network takes inside the tissue are dropped; -1: every component kept.
+  int edge_margin = 2;
   bool Check(std::string* why) const;
 };
+// The components of `mask` (CV_8UC1, nonzero = masked; 8-connected) that have a pixel within
+// `margin` pixels of the image's edge, the others cleared; in place.
+void KeepEdgeComponents(int margin, cv::Mat* mask);
 // The guided filter's images, kept from frame to frame: allocating them anew for every frame
 // costs more than the filter (fresh pages, a page fault each).
 struct GuidedFilterWork {

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """scripts/segmenter_path.py (the path the training script calibrates the threshold on) against
 `sdslam segment` (the C++ path of `--mask cnn`): the same masks, pixel for pixel, with the
-shipped model (colour guide), a copy refined with the grey guide, and one without refinement.
+shipped model (colour guide), a copy refined with the grey guide, and one without refinement,
+each with the edge rule (only the mask's components that reach the frame's edge).
 
   segmenter_path_test.py SDSLAM_BINARY
 """
@@ -66,7 +67,7 @@ def main():
                 p = segmenter_path.probability(net, img, int(y["input_width"]),
                                                int(y["input_height"]), radius,
                                                float(y["refine_eps"]), y["refine_guide"])
-                ours = p > float(y["threshold"])
+                ours = segmenter_path.tool_mask(p, float(y["threshold"]))
                 theirs = cv2.imread(os.path.join(out, "masks", n), cv2.IMREAD_GRAYSCALE) > 127
                 differing += np.count_nonzero(ours != theirs)
                 pixels += ours.size

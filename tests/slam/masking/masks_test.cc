@@ -150,15 +150,28 @@ TEST(ToolSegmenter, FindsRenderedToolsAndLeavesToolFreeFramesAlone) {
     const auto by_model = MakeCnnMask(std::move(copy), own);
     cv::Mat m;
     ASSERT_TRUE(by_model->Compute(img, &m).ok());
-    EXPECT_EQ(cv::countNonZero(m != (p > s.threshold)), 0);
+    // The thresholded probability, then only its components that reach the frame's edge.
+    auto edge_kept = [](const cv::Mat& raw, int margin) {
+      cv::Mat k = raw.clone();
+      KeepEdgeComponents(margin, &k);
+      return k;
+    };
+    EXPECT_EQ(cv::countNonZero(m != edge_kept(p > s.threshold, own.edge_margin)), 0);
     ASSERT_TRUE(
         LoadToolSegmenter(std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter", &copy)
             .ok());
     CnnMaskOptions low;
     low.threshold = 0.1;
     ASSERT_TRUE(MakeCnnMask(std::move(copy), low)->Compute(img, &m).ok());
-    EXPECT_EQ(cv::countNonZero(m != (p > 0.1)), 0);
+    EXPECT_EQ(cv::countNonZero(m != edge_kept(p > 0.1, low.edge_margin)), 0);
     EXPECT_GT(cv::countNonZero(p > 0.1), cv::countNonZero(p > s.threshold));
+    // Without the edge rule, the thresholded probability as it is.
+    ASSERT_TRUE(
+        LoadToolSegmenter(std::string(SDSLAM_SOURCE_DIR) + "/assets/models/tool_segmenter", &copy)
+            .ok());
+    low.edge_margin = -1;
+    ASSERT_TRUE(MakeCnnMask(std::move(copy), low)->Compute(img, &m).ok());
+    EXPECT_EQ(cv::countNonZero(m != (p > 0.1)), 0);
   }
   // Bad model folders are named.
   ToolSegmenter bad;
@@ -218,6 +231,44 @@ cv::Mat NoiseAndItsDoubleBoxMean(cv::Mat* twice) {
 // The guided filter's exact cases: where p is a linear function of the guide it comes back
 // unchanged; on a flat guide it is the mean of p over the windows (a box filter twice); and a
 // blurred step is pulled back to the guide's sharp edge.
+// Tools enter the view from its edge (CnnMaskOptions::edge_margin): a shaft from the left edge
+// and a blob 2 pixels from the right edge stay, a blob inside the frame and one 3 pixels from
+// the edge go at margin 2; at margin 3 that one stays too, at -1 (off) nothing changes.
+TEST(KeepEdgeComponents, KeepsOnlyTheComponentsThatReachTheFramesEdge) {
+  cv::Mat mask = cv::Mat::zeros(120, 160, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(0, 50, 70, 6), 255, cv::FILLED);     // shaft from the left
+  cv::line(mask, {69, 55}, {90, 75}, 255, 2);                       // its tip, 8-connected
+  cv::rectangle(mask, cv::Rect(100, 20, 10, 10), 255, cv::FILLED);  // inside
+  cv::rectangle(mask, cv::Rect(150, 90, 8, 8), 255, cv::FILLED);    // x 150-157: 2 px from 159
+  cv::rectangle(mask, cv::Rect(40, 3, 8, 8), 255, cv::FILLED);      // 3 px from the top
+  const cv::Mat original = mask.clone();
+  cv::Mat m2 = mask.clone();
+  KeepEdgeComponents(2, &m2);
+  EXPECT_EQ(m2.at<uint8_t>(52, 0), 255);
+  EXPECT_EQ(m2.at<uint8_t>(75, 90), 255) << "the tip is part of the shaft's component";
+  EXPECT_EQ(m2.at<uint8_t>(25, 105), 0) << "a blob inside the frame is dropped";
+  EXPECT_EQ(m2.at<uint8_t>(94, 157), 255) << "2 px from the right edge: kept at margin 2";
+  EXPECT_EQ(m2.at<uint8_t>(6, 44), 0) << "3 px from the top: dropped at margin 2";
+  // Nothing but the dropped components changes.
+  cv::Mat dropped = original.clone();
+  dropped(cv::Rect(100, 20, 10, 10)).setTo(0);
+  dropped(cv::Rect(40, 3, 8, 8)).setTo(0);
+  EXPECT_EQ(cv::countNonZero(m2 != dropped), 0);
+  cv::Mat m3 = mask.clone();
+  KeepEdgeComponents(3, &m3);
+  EXPECT_EQ(m3.at<uint8_t>(6, 44), 255);
+  EXPECT_EQ(m3.at<uint8_t>(25, 105), 0);
+  cv::Mat empty = cv::Mat::zeros(10, 10, CV_8UC1);
+  KeepEdgeComponents(2, &empty);
+  EXPECT_EQ(cv::countNonZero(empty), 0);
+  CnnMaskOptions o;
+  EXPECT_EQ(o.edge_margin, 2) << "on by default";
+  std::string why;
+  o.edge_margin = -2;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("edge_margin"), std::string::npos);
+}
+
 TEST(GuidedFilter, KeepsLinearFunctionsOfTheGuideAndSharpensToItsEdges) {
   cv::Mat guide(40, 60, CV_32F);
   for (int y = 0; y < guide.rows; ++y)
