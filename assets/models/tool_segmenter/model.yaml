@@ -25,6 +25,6 @@ refine_radius: 12
 refine_eps: 1e-05
 refine_guide: colour
 threshold: 0.60
-threshold_command: "scripts/train_tool_segmenter.py --sdslam /work/s29/bin_main --cache /work/s29/segcache192 --own-texture-seeds 3 --out /work/s29/model_own3"
-threshold_validation_iou: 0.8654
-threshold_validation_iou_at_0_5: 0.8593
+threshold_command: "scripts/train_tool_segmenter.py --calibrate-only --out assets/models/tool_segmenter"
+threshold_validation_iou: 0.8733
+threshold_validation_iou_at_0_5: 0.8677
