@@ -21,10 +21,10 @@ held_out_iou_per_sequence:
   - {scene: heart, tool_size: 1.5, textured: true, texture: grace_hopper.jpg, iou: 0.9167}
   - {scene: organ, tool_size: 1.0, textured: false, texture: coffee.png, iou: 0.7318}
 seconds: 705
-refine_radius: 12
+refine_radius: 10
 refine_eps: 1e-05
 refine_guide: colour
 threshold: 0.60
-threshold_command: "scripts/train_tool_segmenter.py --calibrate-only --out assets/models/tool_segmenter"
-threshold_validation_iou: 0.8733
-threshold_validation_iou_at_0_5: 0.8677
+threshold_command: "scripts/train_tool_segmenter.py --calibrate-only --refine-radius 10 --out assets/models/tool_segmenter"
+threshold_validation_iou: 0.8724
+threshold_validation_iou_at_0_5: 0.8640
