@@ -84,8 +84,8 @@ SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  // The blocks are built here, one per node and the pose, each once: Ceres' checks for
-  // duplicate and aliased blocks cost more than the solve's setup otherwise does.
+  // The blocks are built here, one per node and the pose, each added once: Ceres' checks for
+  // duplicate and aliased blocks have nothing to find.
   po.disable_all_safety_checks = true;
   ceres::Problem problem(po);
   PoseManifold manifold;
