@@ -64,7 +64,7 @@ if(SDSLAM_ASAN)
 endif()
 if(SDSLAM_TSAN)
   target_compile_options(sdslam_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
-  target_compile_definitions(sdslam_flags INTERFACE SDSLAM_SANITIZED)
+  target_compile_definitions(sdslam_flags INTERFACE SDSLAM_SANITIZED SDSLAM_THREAD_SANITIZED)
   target_link_options(sdslam_flags INTERFACE -fsanitize=thread)
 endif()
 

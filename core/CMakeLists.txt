@@ -1,11 +1,12 @@
 # Types and math: camera, poses, meshes, images, the metric definitions (per-frame scale fits,
-# Sim(3), point-tracking scores), RNG, ParallelFor. No file formats: those are io/.
+# Sim(3), point-tracking scores), RNG, ParallelFor and a thread pool. No file formats: those are io/.
 add_library(sdslam_core
   camera.cc
   image.cc
   mesh.cc
   plane_fit.cc
   status.cc
+  thread_pool.cc
   tracking_state.cc
   metrics/point_tracking.cc
   metrics/scale_fit.cc

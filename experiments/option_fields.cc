@@ -330,7 +330,11 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
             "a track further than this from the prior is dropped, pixels");
   t->Double(P(p, "step1.prior_fb_px"), &o->step1.prior_fb_px,
             "forward-backward error above which the prior fails, pixels");
+  t->Int(P(p, "step1.threads"), &o->step1.threads,
+         "threads that track the points (the same tracks with any count)");
   AddFields(t, P(p, "step2.tracker"), &o->step2.tracker);
+  t->Int(P(p, "step2.threads"), &o->step2.threads,
+         "threads that re-find the points (the same points with any count)");
   t->Double(P(p, "step2.max_px"), &o->step2.max_px,
             "a re-found point further than this from its projection is dropped, pixels");
   t->Doubles(P(p, "step2.refine_thresholds_px"), &o->step2.refine_thresholds_px,

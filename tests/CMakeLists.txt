@@ -18,6 +18,7 @@ add_executable(core_tests
   core/mesh_test.cc
   core/plane_fit_test.cc
   core/rigid3_test.cc
+  core/thread_pool_test.cc
   io/calib_io_test.cc
   io/io_test.cc
   io/sequence_test.cc

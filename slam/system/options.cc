@@ -18,6 +18,7 @@ bool FrameToFrameOptions::Check(std::string* why) const {
          CheckOption(prior_gate_px > 0, "prior_gate_px must be > 0", why) &&
          CheckOption(prior_fb_px > 0, "prior_fb_px must be > 0", why) &&
          CheckOption(keep_rejected >= 0, "keep_rejected must be >= 0", why) &&
+         CheckOption(threads >= 1, "threads must be >= 1", why) &&
          CheckNested(tracker, "tracker", why);
 }
 
@@ -32,6 +33,7 @@ bool LocalMapOptions::Check(std::string* why) const {
              "refine_thresholds_px and refine_iterations need at least one round of one iteration",
              why) &&
          CheckOption(min_refine_found >= 1, "min_refine_found must be >= 1", why) &&
+         CheckOption(threads >= 1, "threads must be >= 1", why) &&
          CheckNested(tracker, "tracker", why);
 }
 

@@ -145,6 +145,9 @@ struct FrameToFrameOptions {
   // round's threshold; false: they are observations again at once (the optimisation's
   // rounds keep or reject them; about twice the optimisation's time at level 4).
   bool rejoin_by_residual = false;
+  // Threads that track the points (each point's patch is tracked on its own, so any count
+  // gives the same tracks to the bit); >= 1.
+  int threads = 2;
   bool Check(std::string* why) const;
 };
 
@@ -170,6 +173,7 @@ struct LocalMapOptions {
   // When step 1 fails (fewer than min_inliers), step 2 alone brings the frame back only with
   // this many re-found points, each above the frame-to-frame SSIM threshold.
   int rescue_min_points = 20;
+  int threads = 2;  // threads that re-find the points (the same points found with any count), >= 1
   bool Check(std::string* why) const;
 };
 

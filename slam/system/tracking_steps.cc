@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "core/thread_pool.h"
 #include "slam/photometric/lk_tracker.h"
 
 namespace sdslam {
@@ -69,6 +70,13 @@ std::vector<std::optional<Eigen::Vector2d>> FlowPriors(const FrameToFrameOptions
   return prior;
 }
 
+// Handing a loop to another thread costs about as much as tracking a few dozen patches (and
+// the frame's next stage runs slower after it: docs/results.md): fewer than 32 patches a
+// thread stay on the calling one.
+int WorthThreads(size_t patches, int threads) {
+  return std::max(1, std::min(threads, static_cast<int>(patches / 32)));
+}
+
 }  // namespace
 
 bool TrackingImage::Masked(const Eigen::Vector2d& uv) const {
@@ -82,7 +90,6 @@ int TrackFrameToFrame(const FrameToFrameOptions& o, const TrackingImage& image,
                       const Rigid3d& cam_from_world, DeformableMap* map,
                       const std::vector<cv::Mat>& previous_pyramid8,
                       const std::vector<cv::Mat>& pyramid8) {
-  int n = 0;
   TrackerOptions warped = o.tracker;
   warped.model = TrackerModel::kHomography;
   warped.lk.levels = std::min(warped.lk.levels, o.homography_levels);
@@ -92,49 +99,57 @@ int TrackFrameToFrame(const FrameToFrameOptions& o, const TrackingImage& image,
                 : std::vector<std::optional<Eigen::Vector2d>>();
   TrackerOptions from_prior = warped;
   from_prior.lk.levels = std::min(o.tracker.lk.levels, o.prior_levels);
-  for (size_t i = 0; i < map->points().size(); ++i) {
-    MapPoint& p = map->points()[i];
-    if (!Follows(o, p)) continue;
-    p.tracked = true;
-    TrackResult r;
-    Eigen::Matrix3d H;
-    if (use_prior) {
-      if (!prior[i]) {
-        p.tracked = false;
-        p.pending = 0;
-        continue;
-      }
-      const Eigen::Vector2d q = *prior[i];
-      if (map->has_template() && p.embedded &&
-          PreviousHomography(image.camera, p, q, map->faces(), map->nodes(), cam_from_world, &H)) {
-        r = TrackPatch(p.patch, image.pyramid, q, &H, from_prior);
-      } else {
-        TrackerOptions plain = o.tracker;
-        plain.lk.levels = from_prior.lk.levels;
-        r = TrackPatch(p.patch, image.pyramid, q, nullptr, plain);
-      }
-      if (r.tracked() && (r.uv - q).norm() > o.prior_gate_px)
-        r.status = TrackStatus::kLostNotConverged;
-      if (!r.tracked() && o.prior_fallback && r.status != TrackStatus::kLostOutOfImage) {
-        r.status = TrackStatus::kTracked;
-        r.uv = q;
-      }
-    } else if (o.homography && map->has_template() && p.embedded && p.patch.levels.size() > 1 &&
-               PreviousHomography(image.camera, p, p.uv, map->faces(), map->nodes(), cam_from_world,
-                                  &H)) {
-      r = TrackPatch(p.patch, image.pyramid, p.uv, &H, warped);
-    } else {
-      r = TrackPatch(p.patch, image.pyramid, p.uv, nullptr, o.tracker);
-    }
-    if (r.tracked() && !image.Masked(r.uv)) {
-      p.uv = r.uv;
-      if (o.keep_rejected > 0) ++p.pending;
-      ++n;
-    } else {
-      p.tracked = false;
-      p.pending = 0;
-    }
-  }
+  // Each point's track reads only the images, its own patch and the last estimate, and writes
+  // only its own point: the points are split between threads, the result is the serial one.
+  std::vector<char> followed(map->points().size(), 0);
+  size_t work = 0;
+  for (const MapPoint& p : map->points()) work += Follows(o, p);
+  PooledParallelFor(
+      0, static_cast<int>(map->points().size()), WorthThreads(work, o.threads), [&](int i) {
+        MapPoint& p = map->points()[i];
+        if (!Follows(o, p)) return;
+        p.tracked = true;
+        TrackResult r;
+        Eigen::Matrix3d H;
+        if (use_prior) {
+          if (!prior[i]) {
+            p.tracked = false;
+            p.pending = 0;
+            return;
+          }
+          const Eigen::Vector2d q = *prior[i];
+          if (map->has_template() && p.embedded &&
+              PreviousHomography(image.camera, p, q, map->faces(), map->nodes(), cam_from_world,
+                                 &H)) {
+            r = TrackPatch(p.patch, image.pyramid, q, &H, from_prior);
+          } else {
+            TrackerOptions plain = o.tracker;
+            plain.lk.levels = from_prior.lk.levels;
+            r = TrackPatch(p.patch, image.pyramid, q, nullptr, plain);
+          }
+          if (r.tracked() && (r.uv - q).norm() > o.prior_gate_px)
+            r.status = TrackStatus::kLostNotConverged;
+          if (!r.tracked() && o.prior_fallback && r.status != TrackStatus::kLostOutOfImage) {
+            r.status = TrackStatus::kTracked;
+            r.uv = q;
+          }
+        } else if (o.homography && map->has_template() && p.embedded && p.patch.levels.size() > 1 &&
+                   PreviousHomography(image.camera, p, p.uv, map->faces(), map->nodes(),
+                                      cam_from_world, &H)) {
+          r = TrackPatch(p.patch, image.pyramid, p.uv, &H, warped);
+        } else {
+          r = TrackPatch(p.patch, image.pyramid, p.uv, nullptr, o.tracker);
+        }
+        if (r.tracked() && !image.Masked(r.uv)) {
+          p.uv = r.uv;
+          if (o.keep_rejected > 0) ++p.pending;
+          followed[i] = 1;
+        } else {
+          p.tracked = false;
+          p.pending = 0;
+        }
+      });
+  const int n = static_cast<int>(std::count(followed.begin(), followed.end(), 1));
   return n;
 }
 
@@ -165,28 +180,44 @@ LocalMapSearch SearchLocalMap(const LocalMapOptions& o, const TrackingImage& ima
   const Embedding& emb = map.embedding();
   const int half = o.tracker.lk.window / 2 + 2;
   s.in_local_map.assign(emb.size(), 0);
+  // The local map (cheap: a projection per point), then its untracked points searched, each
+  // on its own (threads), gathered in the points' order: the same search as a serial one.
+  struct Candidate {
+    int slot;
+    Eigen::Vector2d uvp;
+    Eigen::Vector3d tri[3];
+  };
+  std::vector<Candidate> todo;
   for (int e = 0; e < emb.size(); ++e) {
     const MapPoint& p = map.point(emb.id(e));
-    Eigen::Vector3d tri[3];
-    Eigen::Vector2d uvp;
-    if (!ProjectLocalMapPoint(cam, F, p, cam_from_world, nodes, half, &uvp, tri)) continue;
+    Candidate c{e, {}, {}};
+    if (!ProjectLocalMapPoint(cam, F, p, cam_from_world, nodes, half, &c.uvp, c.tri)) continue;
     ++s.in_view;
     s.in_local_map[e] = 1;
-    if (!o.enabled || p.tracked || image.Masked(uvp)) continue;
-    Eigen::Matrix3d H;
-    TrackResult r;
-    if (o.tracker.model == TrackerModel::kHomography) {
-      if (!TriangleHomography(cam.K(), p.tri_ref, tri, &H)) continue;
-      r = TrackPatch(p.patch, image.pyramid, uvp, &H, o.tracker);
-    } else {
-      r = TrackPatch(p.patch, image.pyramid, uvp, nullptr, o.tracker);
-    }
-    // When step 1 collapsed (an abrupt change of the image: a covered lens, smoke, a cut),
-    // step 2 may only bring the frame back with the frame-to-frame SSIM threshold.
-    const bool rescue_ok = step1_ok || !rescue_ssim || r.ssim >= *rescue_ssim;
-    if (r.tracked() && rescue_ok && (r.uv - uvp).norm() <= o.max_px && !image.Masked(r.uv))
-      s.found.emplace_back(p.id, r.uv);
+    if (o.enabled && !p.tracked && !image.Masked(c.uvp)) todo.push_back(c);
   }
+  std::vector<std::optional<Eigen::Vector2d>> refound(todo.size());
+  PooledParallelFor(
+      0, static_cast<int>(todo.size()), WorthThreads(todo.size(), o.threads), [&](int k) {
+        const Candidate& c = todo[k];
+        const MapPoint& p = map.point(emb.id(c.slot));
+        Eigen::Matrix3d H;
+        TrackResult r;
+        if (o.tracker.model == TrackerModel::kHomography) {
+          if (!TriangleHomography(cam.K(), p.tri_ref, c.tri, &H)) return;
+          r = TrackPatch(p.patch, image.pyramid, c.uvp, &H, o.tracker);
+        } else {
+          r = TrackPatch(p.patch, image.pyramid, c.uvp, nullptr, o.tracker);
+        }
+        // When step 1 collapsed (an abrupt change of the image: a covered lens,
+        // smoke, a cut), step 2 may only bring the frame back with the
+        // frame-to-frame SSIM threshold.
+        const bool rescue_ok = step1_ok || !rescue_ssim || r.ssim >= *rescue_ssim;
+        if (r.tracked() && rescue_ok && (r.uv - c.uvp).norm() <= o.max_px && !image.Masked(r.uv))
+          refound[k] = r.uv;
+      });
+  for (size_t k = 0; k < todo.size(); ++k)
+    if (refound[k]) s.found.emplace_back(emb.id(todo[k].slot), *refound[k]);
   return s;
 }
 

@@ -3,6 +3,7 @@
 // runs: cmake --build build --target tsan_check); bad frames are errors, black ones LOST.
 #include <gtest/gtest.h>
 
+#include <opencv2/core/utility.hpp>
 #include <set>
 
 #include "eval/evaluate.h"
@@ -13,6 +14,17 @@
 
 namespace sdslam {
 namespace {
+
+#if defined(SDSLAM_THREAD_SANITIZED)
+// OpenCV runs its kernels on TBB's worker pool, which is not built with ThreadSanitizer: a
+// buffer a worker allocates and the caller frees reads as a race (the edge rule's
+// cv::connectedComponents, a pyramid's resize). Serial OpenCV, so that what the check sees
+// is sdslam's own threads (the mapping worker, the tracking steps' ParallelFor).
+const bool kSerialOpenCv = [] {
+  cv::setNumThreads(0);
+  return true;
+}();
+#endif
 
 // Whether the LK loops run their AVX2 clones (core/clones.h): the floating-point path the
 // scenario tests below were measured on. The default clones (the sanitized builds; a CPU

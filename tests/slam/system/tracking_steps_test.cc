@@ -48,12 +48,13 @@ struct Scene {
   cv::Mat tex = Texture();
   DeformableMap map;
   std::vector<Eigen::Vector2d> uv0;
-  // Points on a grid of pixels, patches from the unshifted image, embedded in the plane.
-  Scene() {
+  // Points on a grid of pixels (`step` apart), patches from the unshifted image, embedded in
+  // the plane.
+  explicit Scene(int step = 0) {
     map.SetTemplate(Plane());
     const ImagePyramid ref = BuildPyramid(Shifted(tex, 0), 3, true);
-    for (int y = 60; y <= 180; y += 30)
-      for (int x = 60; x <= 260; x += 25) {
+    for (int y = 60; y <= 180; y += step > 0 ? step : 30)
+      for (int x = 60; x <= 260; x += step > 0 ? step : 25) {
         MapPoint p;
         p.uv = Eigen::Vector2d(x, y);
         if (!MakeReferencePatch(ref, p.uv, 11, 3, &p.patch)) continue;
@@ -199,6 +200,71 @@ TEST(TrackingSteps, LocalMapSearchRefindsUntrackedPointsAtTheirProjections) {
                            true, std::nullopt)
                 .in_view,
             0);
+}
+
+// Both steps split their points between threads (at least 32 patches a thread): any count gives
+// the serial result to the bit (the points, their order, the counts), with points tracked and
+// lost on the mask; 187 points, so that 2-5 threads do run.
+TEST(TrackingSteps, AnyNumberOfThreadsGivesTheSerialResult) {
+  const double dx = 5.7;
+  const cv::Mat before = Shifted(Texture(), 0), after = Shifted(Texture(), dx);
+  const ImagePyramid cur = BuildPyramid(after, 3, false);
+  cv::Mat mask = cv::Mat::zeros(kH, kW, CV_8UC1);
+  mask(cv::Rect(0, 0, 110, kH)).setTo(255);
+  for (const bool prior : {false, true}) {
+    FrameToFrameOptions o;
+    o.flow_prior = prior;
+    o.keep_rejected = 2;
+    const std::vector<cv::Mat> prev8 = Pyramid8(before, o.tracker.lk),
+                               cur8 = Pyramid8(after, o.tracker.lk);
+    Scene serial(12);
+    ASSERT_GE(serial.uv0.size(), 160u);
+    serial.map.points()[4].tracked = false;
+    serial.map.points()[4].pending = 1;
+    o.threads = 1;
+    const int n1 =
+        TrackFrameToFrame(o, {serial.cam, cur, mask}, Rigid3d(), &serial.map, prev8, cur8);
+    ASSERT_GT(n1, 64) << "enough for two threads";
+    ASSERT_LT(n1, static_cast<int>(serial.uv0.size()) - 5) << "some points lost on the mask";
+    for (const int threads : {2, 3, 8}) {
+      Scene s(12);
+      s.map.points()[4].tracked = false;
+      s.map.points()[4].pending = 1;
+      o.threads = threads;
+      EXPECT_EQ(TrackFrameToFrame(o, {s.cam, cur, mask}, Rigid3d(), &s.map, prev8, cur8), n1);
+      for (size_t i = 0; i < s.uv0.size(); ++i) {
+        const MapPoint &a = serial.map.points()[i], &b = s.map.points()[i];
+        EXPECT_EQ(a.tracked, b.tracked) << i << " with " << threads << " threads";
+        EXPECT_EQ(a.pending, b.pending) << i;
+        EXPECT_EQ(a.uv, b.uv) << i;
+      }
+    }
+  }
+  // Step 2 from a pose 1 cm to the right: every untracked point in view re-found or not, in
+  // the serial order.
+  Scene s(12);
+  Rigid3d cam_from_world;
+  cam_from_world.translation = Eigen::Vector3d(-dx / s.cam.fx, 0, 0);
+  for (MapPoint& p : s.map.points()) p.tracked = false;
+  s.map.point(s.map.embedding().id(3)).tracked = true;
+  LocalMapOptions o;
+  o.threads = 1;
+  const LocalMapSearch a = SearchLocalMap(o, {s.cam, cur, mask}, s.map, cam_from_world,
+                                          s.map.nodes(), true, std::nullopt);
+  ASSERT_GT(a.found.size(), 64u) << "enough for two threads";
+  ASSERT_LT(static_cast<int>(a.found.size()), a.in_view - 5) << "some points on the mask";
+  for (const int threads : {2, 3, 8}) {
+    o.threads = threads;
+    const LocalMapSearch b = SearchLocalMap(o, {s.cam, cur, mask}, s.map, cam_from_world,
+                                            s.map.nodes(), true, std::nullopt);
+    EXPECT_EQ(a.in_view, b.in_view);
+    EXPECT_EQ(a.in_local_map, b.in_local_map);
+    ASSERT_EQ(a.found.size(), b.found.size()) << threads << " threads";
+    for (size_t k = 0; k < a.found.size(); ++k) {
+      EXPECT_EQ(Index(a.found[k].first), Index(b.found[k].first)) << k;
+      EXPECT_EQ(a.found[k].second, b.found[k].second) << k;
+    }
+  }
 }
 
 TEST(TrackingSteps, FrameCorrelationAndTheCoarseLevel) {

@@ -1,0 +1,50 @@
+// PooledParallelFor: ParallelFor (core/parallel_for.h) on workers that live as long as the
+// calling thread, for loops that run every frame. Starting and ending threads on each call
+// costs more than the work of a few hundred patches: a thread's end returns its stack to the
+// system, and on this 2-core machine the frame's next stage then ran slower (step 2's solve
+// 0.5 -> 1.0 ms in bench_system, docs/results.md).
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace sdslam {
+
+// Workers that wait for a loop, run their share of it with the calling thread, and wait again.
+class ThreadPool {
+ public:
+  explicit ThreadPool(int workers);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int workers() const { return static_cast<int>(threads_.size()); }
+  // fn(i) for i in [begin, end), on the workers and the calling thread; returns when all ran.
+  void Run(int begin, int end, const std::function<void(int)>& fn);
+
+ private:
+  void Work();
+  void Drain();
+
+  std::vector<std::thread> threads_;
+  std::mutex mutex_;
+  std::condition_variable start_, done_;
+  const std::function<void(int)>* fn_ = nullptr;
+  std::atomic<int> next_{0};
+  int end_ = 0;
+  long generation_ = 0;  // a new loop
+  int busy_ = 0;         // workers still in the current loop
+  bool stop_ = false;
+};
+
+// fn(i) for i in [begin, end) on up to `num_threads` threads (the calling thread included),
+// in any order; with num_threads <= 1, or a single index, inline and in order. Each calling
+// thread keeps its own pool, made at its first call with that many threads.
+void PooledParallelFor(int begin, int end, int num_threads, const std::function<void(int)>& fn);
+
+}  // namespace sdslam
