@@ -1,0 +1,25 @@
+# Step 1 started from the previous image's flow, with the rejected points followed on (three of
+# the eight options of --lasting-tracks, docs/results.md "The per-frame energy's weights, and
+# the flow prior alone, at level 4"), against the defaults at mandala levels 0-3, seeds 1-8:
+# does what helps level 4 cost the lower levels? (64 runs, 32 sequences; 12 minutes with 2 jobs.)
+#   sdslam sweep --config experiments/configs/flow_prior_levels.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: flow_prior_levels
+description: SD mode, mandala levels 0-3, 8 seeds, the defaults against the flow prior with followed points
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: default
+  - name: flow_followed
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
