@@ -1,0 +1,27 @@
+# Step 1 started from the previous image's flow, with the rejected points followed on (three of
+# the eight options of --lasting-tracks; flow_prior_levels.yaml for the mandala), against the
+# defaults on the organ, the heart and the exploration (covered, and pulled out: lost_mode acts
+# only on the exploration, so the organ's and heart's pullout cells repeat their default ones).
+#   sdslam sweep --config experiments/configs/flow_prior_medical.yaml --out OUT
+name: flow_prior_medical
+description: SD, organ / heart / exploration (covered and pulled out), 3 seeds, the defaults against the flow prior with followed points
+frames: 300
+width: 640
+height: 480
+scenes: [organ, heart, exploration]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: default
+  - name: flow_followed
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30}
+  - name: pullout
+    set: {lost_mode: pullout}
+  - name: pullout_flow_followed
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, lost_mode: pullout}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
