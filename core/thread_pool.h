@@ -1,8 +1,8 @@
 // PooledParallelFor: ParallelFor (core/parallel_for.h) on workers that live as long as the
-// calling thread, for loops that run every frame. Starting and ending threads on each call
-// costs more than the work of a few hundred patches: a thread's end returns its stack to the
-// system, and on this 2-core machine the frame's next stage then ran slower (step 2's solve
-// 0.5 -> 1.0 ms in bench_system, docs/results.md).
+// calling thread, for loops that run every frame. With ParallelFor's threads started and
+// ended on each call, the frame's next stage ran slower on this 2-core machine (step 2's solve
+// 0.5 -> 1.0 ms in bench_system; why was not measured, docs/results.md); with the pool it did
+// not.
 #pragma once
 
 #include <atomic>

@@ -19,7 +19,7 @@ namespace {
 // OpenCV runs its kernels on TBB's worker pool, which is not built with ThreadSanitizer: a
 // buffer a worker allocates and the caller frees reads as a race (the edge rule's
 // cv::connectedComponents, a pyramid's resize). Serial OpenCV, so that what the check sees
-// is sdslam's own threads (the mapping worker, the tracking steps' ParallelFor).
+// is sdslam's own threads (the mapping worker, the tracking steps' pool).
 const bool kSerialOpenCv = [] {
   cv::setNumThreads(0);
   return true;
