@@ -2,6 +2,8 @@
 
 #include <ceres/ceres.h>
 
+#include <dlfcn.h>
+
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -13,6 +15,27 @@
 namespace sdslam {
 
 namespace {
+
+// CHOLMOD (Debian 12's libcholmod 3, SuiteSparse 5.12) runs the update loop of its supernodal
+// factorisation in an OpenMP team of CHOLMOD_OMP_NUM_THREADS = 4 threads, a constant compiled
+// into the library, whatever the machine: on the 2-core machine the window's solve takes 1.55x
+// the time it takes on one thread (bench_mapping's BM_WindowAdjustment/5, 808 against 526 ms,
+// medians of four interleaved runs), the same solution, and in a threaded run those threads take
+// the tracking's cores. Nothing else in sdslam uses OpenMP (Ceres is built without it, OpenCV
+// with TBB), so OpenMP's parallel regions are made inactive for the process once, before the
+// first solve: max-active-levels 0, a team of one. The runtime is CHOLMOD's own dependency; its
+// entry point is looked up rather than linked, so with a CHOLMOD built without OpenMP there is
+// nothing to find and nothing to do.
+void KeepOpenMpRegionsSerial() {
+  static const bool done = [] {
+    using SetMaxActiveLevels = void (*)(int);
+    if (auto* set = reinterpret_cast<SetMaxActiveLevels>(
+            dlsym(RTLD_DEFAULT, "omp_set_max_active_levels")))
+      set(0);
+    return true;
+  }();
+  (void)done;
+}
 
 // Relative stretching of an edge between a keyframe's shape and the rest shape:
 // (|Da - Db| - |Ra - Rb|) / d0, d0 the rest length before the adjustment. Blocks Da, Db, Ra, Rb.
@@ -274,6 +297,7 @@ WindowBaResult RefineWindow(const Template& tmpl, const std::vector<EmbeddedPoin
                              new ceres::ScaledLoss(nullptr, o.scale_weight, ceres::TAKE_OWNERSHIP),
                              blocks);
   }
+  KeepOpenMpRegionsSerial();
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   // CHOLMOD: the rest shape couples every keyframe's nodes, and its supernodal factorisation

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <random>
+#include <system_error>
 
 #include "core/mesh.h"
 #include "core/plane_fit.h"
@@ -44,9 +46,9 @@ struct Scene {
   std::vector<WindowBaView> views;
 };
 
-Scene MakeScene(bool exact_start) {
+Scene MakeScene(bool exact_start, int grid = 8) {
   Scene s;
-  s.truth = MakeGridMesh(8, 8, [](double u, double v) {
+  s.truth = MakeGridMesh(grid, grid, [](double u, double v) {
     return Eigen::Vector3d(0.6 * u - 0.3, 0.45 * v - 0.225, 0.8 + 0.18 * (u - 0.5));
   });
   MatrixX3d start = s.truth.V;
@@ -157,6 +159,33 @@ TEST(WindowBa, AnExactStartStaysPut) {
   EXPECT_LT(r.rms_px_before, 1e-9);
   EXPECT_LT(r.rms_px_after, 1e-6);
   EXPECT_LT((r.rest - s.tmpl.V_rest).cwiseAbs().maxCoeff(), 1e-7);
+}
+
+// The threads in this process (Linux: /proc/self/task).
+int ThreadsOfThisProcess() {
+  std::error_code ec;
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    (void)entry;
+    ++n;
+  }
+  return ec ? -1 : n;
+}
+
+// The window's sparse solve (CHOLMOD's supernodal factorisation) starts no threads of its own:
+// Debian's CHOLMOD runs its update loop in an OpenMP team of 4 whatever the machine, slower on
+// two cores than one thread and in the way of tracking's threads (window_ba.cc). A 14 x 14
+// template over 5 keyframes has supernodes large enough for that loop to run in a team.
+TEST(WindowBa, TheSparseSolveStartsNoThreads) {
+  const Scene s = MakeScene(false, 14);
+  WindowBaOptions o;
+  o.iterations = 2;
+  o.max_rms_px_before = 100;
+  const int before = ThreadsOfThisProcess();
+  ASSERT_GT(before, 0) << "no /proc/self/task";
+  const WindowBaResult r = RefineWindow(s.tmpl, s.points, s.views, TestCamera(), o);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(ThreadsOfThisProcess(), before);
 }
 
 TEST(WindowBa, RefusesTooFewPointsAndSaysWhy) {
