@@ -29,8 +29,8 @@ namespace {
 void KeepOpenMpRegionsSerial() {
   static const bool done = [] {
     using SetMaxActiveLevels = void (*)(int);
-    if (auto* set = reinterpret_cast<SetMaxActiveLevels>(
-            dlsym(RTLD_DEFAULT, "omp_set_max_active_levels")))
+    if (auto* set =
+            reinterpret_cast<SetMaxActiveLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels")))
       set(0);
     return true;
   }();
