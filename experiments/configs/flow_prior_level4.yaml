@@ -1,0 +1,30 @@
+# Level 4 over 16 seeds: the defaults, step 1 started from the previous image's flow with the
+# rejected points followed on (three of the eight options of --lasting-tracks), the same
+# without step 2's optimisation (the re-found points join without it), and that with the
+# banded solver (docs/results.md "The flow prior without step 2's optimisation at level 4").
+# (64 runs, 16 sequences; about 25 minutes with 2 jobs.)
+#   sdslam sweep --config experiments/configs/flow_prior_level4.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: flow_prior_level4
+description: SD mode, mandala level 4, 16 seeds, the defaults against the flow prior with followed points, with and without step 2's optimisation
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]
+variants:
+  - name: default
+  - name: flow_followed
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30}
+  - name: flow_followed_no_refine
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000}
+  - name: flow_followed_no_refine_banded
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000, system.sft.solver: banded}
+run:
+  system.sequential: true
+slurm:
+  time: "01:00:00"
+  cpus: 2
+  mem: 2G

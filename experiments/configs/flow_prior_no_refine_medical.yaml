@@ -1,0 +1,29 @@
+# The flow prior with the rejected points followed on and no step-2 optimisation, with Ceres and
+# with the banded solver (flow_prior_level4.yaml's variants), on the organ, the heart and the
+# exploration (covered, and pulled out: lost_mode acts only on the exploration, so the organ's
+# and heart's pullout cells repeat their other ones); the defaults' rows are
+# flow_prior_medical.yaml's. (36 cells, about 6 minutes with 2 jobs.)
+#   sdslam sweep --config experiments/configs/flow_prior_no_refine_medical.yaml --out OUT
+name: flow_prior_no_refine_medical
+description: SD, organ / heart / exploration (covered and pulled out), 3 seeds, the flow prior with followed points without step 2's optimisation, Ceres and banded
+frames: 300
+width: 640
+height: 480
+scenes: [organ, heart, exploration]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: flow_followed_no_refine
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000}
+  - name: flow_followed_no_refine_banded
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000, system.sft.solver: banded}
+  - name: pullout_flow_followed_no_refine
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000, lost_mode: pullout}
+  - name: pullout_flow_followed_no_refine_banded
+    set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000, system.sft.solver: banded, lost_mode: pullout}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
