@@ -133,8 +133,8 @@ SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is
                           : o.linear_solver == SftLinearSolver::kDenseCholesky
                               ? ceres::DENSE_NORMAL_CHOLESKY
                               : ceres::SPARSE_NORMAL_CHOLESKY;
-  // Eigen's simplicial Cholesky: the grid is banded (plus the pose), and CHOLMOD's supernodal
-  // BLAS path costs more than it saves at a few hundred unknowns.
+  // Eigen's simplicial Cholesky: the grid is banded (plus the pose); CHOLMOD's supernodal BLAS
+  // path, on one thread, takes the same time at a few hundred unknowns (bench_sft, 14 x 14).
   so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   // Eliminate the nodes first and the pose (coupled to all of them) last: no fill-in from it.
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
