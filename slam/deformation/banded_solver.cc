@@ -77,14 +77,21 @@ bool SolveBandedWithBorder(BandMatrix A, const Eigen::MatrixXd& B,
                            const Eigen::Matrix<double, 6, 6>& C, const Eigen::VectorXd& a,
                            const Eigen::Matrix<double, 6, 1>& c, Eigen::VectorXd* x,
                            Eigen::Matrix<double, 6, 1>* y) {
+  return SolveBandedWithBorderInPlace(&A, B, C, a, c, x, y);
+}
+
+bool SolveBandedWithBorderInPlace(BandMatrix* A, const Eigen::MatrixXd& B,
+                                  const Eigen::Matrix<double, 6, 6>& C, const Eigen::VectorXd& a,
+                                  const Eigen::Matrix<double, 6, 1>& c, Eigen::VectorXd* x,
+                                  Eigen::Matrix<double, 6, 1>* y) {
   std::vector<double> inv;
-  if (!BandedCholesky(&A, &inv)) return false;
+  if (!BandedCholesky(A, &inv)) return false;
   // A^-1 [B a] in one pass over the factor: 7 right-hand sides, row-major.
-  const int n = A.n;
+  const int n = A->n;
   Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor> R(n, 7);
   R.leftCols<6>() = B;
   R.col(6) = a;
-  BandedSolveRows7(A, inv.data(), R.data());
+  BandedSolveRows7(*A, inv.data(), R.data());
   const Eigen::MatrixXd Z = R.leftCols<6>();
   const Eigen::VectorXd z = R.col(6);
   const Eigen::Matrix<double, 6, 6> S = C - B.transpose() * Z;

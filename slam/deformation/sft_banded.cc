@@ -171,19 +171,24 @@ class BandedProblem {
     for (int it = 0; it < o.iterations_per_round; ++it) {
       bool accepted = false;
       for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
-        BandMatrix A = A_;
+        // The damped system in buffers kept across attempts (the band is as large as the work
+        // on it: a fresh copy per attempt cost a quarter of the solve in bench_sft).
+        work_.n = A_.n;
+        work_.band = A_.band;
+        work_.data = A_.data;
         Eigen::Matrix<double, 6, 6> C = C_;
-        for (int i = 0; i < n_; ++i) A.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
+        for (int i = 0; i < n_; ++i)
+          work_.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
         for (int i = 0; i < 6; ++i) C(i, i) += lambda * std::max(C_(i, i), 1e-12);
-        Eigen::VectorXd dx;
-        Eigen::Matrix<double, 6, 1> dy;
-        if (!SolveBandedWithBorder(A, B_, C, -a_, -c_, &dx, &dy)) {
+        if (!SolveBandedWithBorderInPlace(&work_, B_, C, -a_, -c_, &dx_, &dy_)) {
           lambda *= 10;
           continue;
         }
+        const Eigen::VectorXd& dx = dx_;
         double trial_pose[7];
-        manifold.Plus(pose, dy.data(), trial_pose);
-        NodeMatrix trial = *nodes;
+        manifold.Plus(pose, dy_.data(), trial_pose);
+        trial_ = *nodes;
+        NodeMatrix& trial = trial_;
         for (size_t k = 0; k < zone_.size(); ++k)
           trial.row(zone_[k]) += dx.segment<3>(3 * k).transpose();
         // The trial is linearised as it is evaluated (kept if accepted, the current system
@@ -236,6 +241,10 @@ class BandedProblem {
   Eigen::Matrix<double, 6, 6> C_;
   Eigen::VectorXd a_;
   Eigen::Matrix<double, 6, 1> c_;
+  BandMatrix work_;     // the damped system of an attempt, factorised in place
+  Eigen::VectorXd dx_;  // an attempt's step: nodes, pose
+  Eigen::Matrix<double, 6, 1> dy_;
+  NodeMatrix trial_;    // an attempt's nodes
   BandMatrix A_saved_;  // the other linearisation (SwapLinearisation)
   Eigen::MatrixXd B_saved_;
   Eigen::Matrix<double, 6, 6> C_saved_;
