@@ -177,8 +177,7 @@ class BandedProblem {
         work_.band = A_.band;
         work_.data = A_.data;
         Eigen::Matrix<double, 6, 6> C = C_;
-        for (int i = 0; i < n_; ++i)
-          work_.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
+        for (int i = 0; i < n_; ++i) work_.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
         for (int i = 0; i < 6; ++i) C(i, i) += lambda * std::max(C_(i, i), 1e-12);
         if (!SolveBandedWithBorderInPlace(&work_, B_, C, -a_, -c_, &dx_, &dy_)) {
           lambda *= 10;
