@@ -31,8 +31,7 @@ bool SolveBandedWithBorder(BandMatrix A, const Eigen::MatrixXd& B,
                            const Eigen::Matrix<double, 6, 6>& C, const Eigen::VectorXd& a,
                            const Eigen::Matrix<double, 6, 1>& c, Eigen::VectorXd* x,
                            Eigen::Matrix<double, 6, 1>* y);
-// The same with A factorised in place (overwritten by its Cholesky factor): no copy of the
-// band, which at a few hundred unknowns is as large as the work on it.
+// The same with A factorised in place (overwritten by its Cholesky factor): no copy of the band.
 bool SolveBandedWithBorderInPlace(BandMatrix* A, const Eigen::MatrixXd& B,
                                   const Eigen::Matrix<double, 6, 6>& C, const Eigen::VectorXd& a,
                                   const Eigen::Matrix<double, 6, 1>& c, Eigen::VectorXd* x,

@@ -171,8 +171,8 @@ class BandedProblem {
     for (int it = 0; it < o.iterations_per_round; ++it) {
       bool accepted = false;
       for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
-        // The damped system in buffers kept across attempts (the band is as large as the work
-        // on it: a fresh copy per attempt cost a quarter of the solve in bench_sft).
+        // The damped system in buffers kept across attempts: a fresh copy of the band per
+        // attempt, and another into the solve, cost about a tenth of the time in bench_sft.
         work_.n = A_.n;
         work_.band = A_.band;
         work_.data = A_.data;
