@@ -22,19 +22,17 @@ namespace {
 // the time it takes on one thread (bench_mapping's BM_WindowAdjustment/5, 808 against 526 ms,
 // medians of four interleaved runs), the same solution, and in a threaded run those threads take
 // the tracking's cores. Nothing else in sdslam uses OpenMP (Ceres is built without it, OpenCV
-// with TBB), so OpenMP's parallel regions are made inactive for the process once, before the
-// first solve: max-active-levels 0, a team of one. The runtime is CHOLMOD's own dependency; its
-// entry point is looked up rather than linked, so with a CHOLMOD built without OpenMP there is
-// nothing to find and nothing to do.
+// with TBB), so OpenMP's parallel regions are made inactive before each solve: max-active-levels
+// 0, a team of one. It is set on the calling thread every time, since OpenMP 5 makes it an ICV
+// of the thread's data environment, and the window may run on the tracking thread (sequential)
+// or on the mapping thread. The runtime is CHOLMOD's own dependency; its entry point is looked
+// up once rather than linked, so with a CHOLMOD built without OpenMP there is nothing to find
+// and nothing to do.
 void KeepOpenMpRegionsSerial() {
-  static const bool done = [] {
-    using SetMaxActiveLevels = void (*)(int);
-    if (auto* set =
-            reinterpret_cast<SetMaxActiveLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels")))
-      set(0);
-    return true;
-  }();
-  (void)done;
+  using SetMaxActiveLevels = void (*)(int);
+  static const auto set =
+      reinterpret_cast<SetMaxActiveLevels>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
+  if (set) set(0);
 }
 
 // Relative stretching of an edge between a keyframe's shape and the rest shape:

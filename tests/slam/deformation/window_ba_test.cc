@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <random>
 #include <system_error>
+#include <thread>
 
 #include "core/mesh.h"
 #include "core/plane_fit.h"
@@ -175,7 +176,10 @@ int ThreadsOfThisProcess() {
 // The window's sparse solve (CHOLMOD's supernodal factorisation) starts no threads of its own:
 // Debian's CHOLMOD runs its update loop in an OpenMP team of 4 whatever the machine, slower on
 // two cores than one thread and in the way of tracking's threads (window_ba.cc). A 14 x 14
-// template over 5 keyframes has supernodes large enough for that loop to run in a team.
+// template over 5 keyframes has supernodes large enough for that loop to run in a team. (A team
+// once started stays, so the count is the check only in a process of its own, as ctest runs each
+// test: without the fix, 1 thread before and 4 after.) Solved on a second thread too: the
+// setting must hold wherever the window runs.
 TEST(WindowBa, TheSparseSolveStartsNoThreads) {
   const Scene s = MakeScene(false, 14);
   WindowBaOptions o;
@@ -186,6 +190,15 @@ TEST(WindowBa, TheSparseSolveStartsNoThreads) {
   const WindowBaResult r = RefineWindow(s.tmpl, s.points, s.views, TestCamera(), o);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_EQ(ThreadsOfThisProcess(), before);
+  WindowBaResult r2;
+  int during = -1;
+  std::thread other([&] {
+    r2 = RefineWindow(s.tmpl, s.points, s.views, TestCamera(), o);
+    during = ThreadsOfThisProcess();
+  });
+  other.join();
+  ASSERT_TRUE(r2.ok) << r2.message;
+  EXPECT_EQ(during, before + 1) << "the solve on a second thread started threads of its own";
 }
 
 TEST(WindowBa, RefusesTooFewPointsAndSaysWhy) {
