@@ -342,8 +342,11 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
   t->Bool(P(p, "step2.enabled"), &o->step2.enabled,
           "step 2 re-finds the local map's untracked points (false: ablation)");
   t->Int(P(p, "step2.refine_iterations"), &o->step2.refine_iterations, "iterations per round");
+  t->Bool(P(p, "step2.refine"), &o->step2.refine,
+          "sd: the optimisation again with step 2's re-found points after a step 1 that kept "
+          "its frame (the paper); false: they join unjudged (defslam always runs it)");
   t->Int(P(p, "step2.min_refine_found"), &o->step2.min_refine_found,
-         "step 2's optimisation runs when it re-found at least this many");
+         "with refine: step 2's optimisation runs when it re-found at least this many");
   t->Int(P(p, "step2.rescue_min_points"), &o->step2.rescue_min_points,
          "re-found points that bring a frame back when step 1 failed");
   AddFields(t, P(p, "sft"), &o->sft);

@@ -24,6 +24,13 @@ variants:
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000, system.sft.solver: banded}
 run:
   system.sequential: true
+  # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
+  # which this sweep's tables predate; a variant's `set` overrides them.
+  system.step1.flow_prior: false
+  system.step1.prior_fallback: false
+  system.step1.keep_rejected: 0
+  system.step2.refine: true
+  system.sft.solver: ceres
 slurm:
   time: "01:00:00"
   cpus: 2

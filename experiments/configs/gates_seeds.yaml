@@ -15,6 +15,13 @@ height: 480
 modes: [sd]
 run:
   system.sequential: true
+  # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
+  # which this sweep's tables predate; a variant's `set` overrides them.
+  system.step1.flow_prior: false
+  system.step1.prior_fallback: false
+  system.step1.keep_rejected: 0
+  system.step2.refine: true
+  system.sft.solver: ceres
 variants:
   - name: default
   - name: no_gates

@@ -22,6 +22,13 @@ variants:
     set: {lost_mode: pullout, system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.3}
 run:
   system.sequential: true
+  # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
+  # which this sweep's tables predate; a variant's `set` overrides them.
+  system.step1.flow_prior: false
+  system.step1.prior_fallback: false
+  system.step1.keep_rejected: 0
+  system.step2.refine: true
+  system.sft.solver: ceres
   # The defaults before the map-fit and join gates (commit dba85cd), which this sweep's
   # tables predate; a variant's `set` overrides them.
   system.mapping.map_fit_only_when_needed: false

@@ -131,15 +131,18 @@ struct FrameToFrameOptions {
   // (OpenCV's pyramidal LK, forward and backward; a point whose round trip misses by more than
   // `prior_fb_px` is not tracked in step 1), then the warped reference patch (eq. 3) started
   // there on `prior_levels` levels and kept only within `prior_gate_px` of it; where the patch
-  // fails, the point is dropped, or with `prior_fallback` takes the flow's position.
-  bool flow_prior = false;
+  // fails, the point is dropped, or with `prior_fallback` takes the flow's position. On by
+  // default since session 33 (with keep_rejected 30, no step-2 optimisation after a good step 1
+  // and the banded solver: docs/results.md "The defaults of session 33"); the paper's step 1
+  // starts from the last position (flow_prior false, prior_fallback false, keep_rejected 0).
+  bool flow_prior = true;
   int prior_levels = 1;
   double prior_gate_px = 1.5;
   double prior_fb_px = 1.0;
-  bool prior_fallback = false;
+  bool prior_fallback = true;
   // A point the optimisation rejects is followed on from its image position for up to this
   // many frames (an observation again in each, kept once the rounds accept it); 0: dropped.
-  int keep_rejected = 0;
+  int keep_rejected = 30;
   // Those points stay out of the frame's optimisations and rejoin (tracked, an observation
   // from the next frame on) when the frame's estimate projects them within step 2's last
   // round's threshold; false: they are observations again at once (the optimisation's
@@ -169,7 +172,15 @@ struct LocalMapOptions {
   // Step 2's optimisation starts from step 1's solution: fewer, tighter rounds.
   std::vector<double> refine_thresholds_px = {4.0, 2.5};
   int refine_iterations = 3;  // per round, >= 1
-  int min_refine_found = 10;  // the optimisation runs when at least this many points were re-found
+  // Mode sd: after a step 1 that kept its frame, the optimisation runs again with the re-found
+  // points (the paper's step 2) only with `refine`; false (the default since session 33): they
+  // join unjudged, as observations of the next frame, whose step-1 rounds keep or reject them
+  // (level 4's frame 0.8x the time, the same accuracy or better: docs/results.md). When step 1
+  // failed, step 2's optimisation always runs (the rescue). Mode defslam always runs it
+  // (DefSLAM's TrackLocalMap optimises again).
+  bool refine = false;
+  int min_refine_found =
+      10;  // with refine: the optimisation runs when at least this many were re-found
   // When step 1 fails (fewer than min_inliers), step 2 alone brings the frame back only with
   // this many re-found points, each above the frame-to-frame SSIM threshold.
   int rescue_min_points = 20;
@@ -293,7 +304,13 @@ struct SystemOptions {
   DefslamOptions defslam;  // mode defslam: the association, and the keyframe rule used
   FrameToFrameOptions step1;
   LocalMapOptions step2;
-  SftOptions sft;  // step 1's optimisation (from the previous frame); step 2 tightens its rounds
+  // Step 1's optimisation (from the previous frame); step 2 tightens its rounds. The banded
+  // solver by default since session 33 (Ceres: --solver ceres, the reference; docs/results.md).
+  SftOptions sft = [] {
+    SftOptions s;
+    s.solver = SftSolver::kBanded;
+    return s;
+  }();
   KeypointOptions keypoints;
   MappingOptions mapping;
   KeyframeOptions keyframes;  // mode sd

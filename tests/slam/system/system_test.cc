@@ -199,6 +199,18 @@ SystemOptions PlaneAlone() {
   return o;
 }
 
+// The tracking of the defaults before session 33: step 1 from each point's last position with
+// no rejected point followed on, step 2's optimisation after it, Ceres for the per-frame
+// problem (experiments/run_configs/defaults_session32.yaml). Scenarios measured with it.
+SystemOptions WithSession32Tracking(SystemOptions o) {
+  o.step1.flow_prior = false;
+  o.step1.prior_fallback = false;
+  o.step1.keep_rejected = 0;
+  o.step2.refine = true;
+  o.sft.solver = SftSolver::kCeres;
+  return o;
+}
+
 // The window jobs a run logged (adjusted or not).
 int WindowLines(const Outcome& r) {
   int n = 0;
@@ -229,11 +241,15 @@ TEST(System, TheWindowOnlyOnAPlaneStartWhenAsked) {
 // The NRSfM start with the plane as its rival (init.choose): both templates are replayed
 // over the first keyframes' frames and the cheaper kept. On the curved organ the NRSfM
 // surface (with the isometric refinement) explains the tracks far better and is kept, and its
-// error is below the plane start's; on the flat mandala print the plane is kept.
+// error is below the plane start's; on the flat mandala print the plane is kept. With the
+// tracking of session 32's defaults, which it was made with: with today's (step 1 from the
+// flow), the replay keeps NRSfM on the mandala too (cost 0.48 against 0.79) at twice the
+// plane's error (21.8 against 10.9 mm over frames 40-69): init.choose, off by default, is
+// not made for them (docs/system.md).
 TEST(System, TheInitialTemplateIsChosenByItsReplay) {
   MemorySequence* organ = StartScene("organ");
   MemorySequence* cloth = StartScene("mandala");
-  const SystemOptions plane = PlaneAlone();
+  const SystemOptions plane = WithSession32Tracking(PlaneAlone());
   SystemOptions choose = plane;
   choose.mapping.initial_plane = false;
   choose.mapping.isometric_refine = true;
@@ -559,13 +575,16 @@ void ExplorationFrames(int seed, FirstFrames* seq) {
 // the rescue frames 37-42 are LOST; with it, PnP with RANSAC on the last estimate finds the
 // pose and every frame up to 43 is tracked with the error of the frames before. That is with
 // the map-fit and join gates off (MappingOptions::map_fit_only_when_needed,
-// JoinOptions::min_map_inliers): with them, the defaults, the optimisation keeps its tracks
-// here and frames 37-43 are tracked without the rescue too.
+// JoinOptions::min_map_inliers): with them the optimisation keeps its tracks here and frames
+// 37-43 are tracked without the rescue too. All of it with session 32's step 1 (from the last
+// position); today's, from the previous image's flow, tracks the sweep without the rescue or
+// the gates (checked last).
 TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
   FirstFrames seq(50);
   ExplorationFrames(3, &seq);
-  auto run = [&](double rescue_below, SystemStats* stats, bool gates = false) {
+  auto run = [&](double rescue_below, SystemStats* stats, bool gates = false, bool flow = false) {
     SystemOptions o;
+    if (!flow) o = WithSession32Tracking(o);
     o.sequential = true;
     o.step1.rescue_below = rescue_below;
     if (!gates) {
@@ -622,6 +641,16 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
   const std::vector<FrameResult> gated = run(0, &sg, true);
   for (int k = 37; k <= 43; ++k)
     EXPECT_EQ(gated[k].state, TrackingState::kOk) << k << ": " << gated[k].reason;
+  // Today's defaults (step 1 from the previous image's flow, the rejected points followed on)
+  // keep the sweep's tracks without the rescue and without the gates.
+  SystemStats sf;
+  const std::vector<FrameResult> flow = run(0, &sf, false, true);
+  double after_flow = 0;
+  for (int k = 37; k <= 43; ++k) {
+    EXPECT_EQ(flow[k].state, TrackingState::kOk) << k << ": " << flow[k].reason;
+    after_flow += error(flow[k]) / 7;
+  }
+  EXPECT_LT(after_flow, 1.5 * before);
 }
 
 // The join gate's lift (JoinOptions::lift_outside_above) on the exploration scene (seed 3,

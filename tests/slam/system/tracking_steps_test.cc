@@ -111,6 +111,10 @@ TEST(TrackingSteps, TheFlowPriorFollowsAShiftBeyondOneLevelsReachAndKeepsRejecte
   FrameToFrameOptions o;
   o.homography_levels = 1;
   o.prior_levels = 1;
+  // The paper's step 1 first (the defaults follow the flow with the fallback since session 33).
+  o.flow_prior = false;
+  o.prior_fallback = false;
+  o.keep_rejected = 0;
   const std::vector<cv::Mat> prev8 = Pyramid8(before, o.tracker.lk),
                              cur8 = Pyramid8(after, o.tracker.lk);
   {  // Without the prior, one level from the last position: most points are lost or wrong.
