@@ -103,6 +103,42 @@ TEST_F(RunCommandTest, RunYamlAsConfigReproducesTheRun) {
   EXPECT_FALSE(fs::exists(path("x")));
 }
 
+// experiments/run_configs/defaults_session32.yaml (the defaults the older tables of
+// docs/results.md were measured with) reads and sets what it says, and a run with it is not
+// today's: every option it names differs from today's default.
+TEST_F(RunCommandTest, TheShippedPreviousDefaultsConfigSetsThem) {
+  const std::string cfg =
+      std::string(SDSLAM_SOURCE_DIR) + "/experiments/run_configs/defaults_session32.yaml";
+  Result now = RunSdslam("run --help-options");
+  Result then = RunSdslam("run --config " + cfg + " --help-options");
+  ASSERT_EQ(now.code, 0) << now.output;
+  ASSERT_EQ(then.code, 0) << then.output;
+  auto value = [](const std::string& out, const std::string& key) {
+    const size_t at = out.find("  " + key + " = ");
+    if (at == std::string::npos) return std::string("(missing)");
+    const size_t from = at + key.size() + 5;
+    return out.substr(from, out.find(' ', from) - from);
+  };
+  const std::vector<std::pair<std::string, std::string>> previous = {
+      {"system.step1.flow_prior", "false"},
+      {"system.step1.prior_fallback", "false"},
+      {"system.step1.keep_rejected", "0"},
+      {"system.step2.refine", "true"},
+      {"system.sft.solver", "ceres"}};
+  for (const auto& [key, v] : previous) {
+    EXPECT_EQ(value(then.output, key), v) << key;
+    EXPECT_NE(value(now.output, key), v) << key << ": today's default";
+  }
+  Result a = RunSdslam("run --sequence " + seq() + " --frames 40 --sequential --quiet --out " +
+                       path("prev_a"));
+  Result b = RunSdslam("run --config " + cfg + " --sequence " + seq() +
+                       " --frames 40 --sequential --quiet --out " + path("prev_b"));
+  ASSERT_EQ(a.code, 0) << a.output;
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_NE(ReadAll(path("prev_a/points.csv")), ReadAll(path("prev_b/points.csv")));
+  EXPECT_NE(ReadAll(path("prev_b/run.yaml")).find("solver: ceres"), std::string::npos);
+}
+
 // What the report reads beyond FORMATS.md agrees with the files it extends: a node set per
 // tracked frame of its template's size, and every inlier of points.csv among the associations.
 TEST_F(RunCommandTest, NodesAndAssociationsAgreeWithTheRun) {
