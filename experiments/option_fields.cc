@@ -349,6 +349,9 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
          "with refine: step 2's optimisation runs when it re-found at least this many");
   t->Int(P(p, "step2.rescue_min_points"), &o->step2.rescue_min_points,
          "re-found points that bring a frame back when step 1 failed");
+  t->Bool(P(p, "step2.rescue_keeps_shape"), &o->step2.rescue_keeps_shape,
+          "a frame step 2 alone brought back keeps the last tracked frame's shape (its pose from "
+          "the optimisation)");
   AddFields(t, P(p, "sft"), &o->sft);
   AddFields(t, P(p, "keypoints"), &o->keypoints);
   AddFields(t, P(p, "mapping"), &o->mapping);

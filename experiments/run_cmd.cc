@@ -375,6 +375,7 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
   y.Value("relocalisations_in_earlier_maps", s.earlier_map_relocalisations);
   y.Value("rigid_rescues", s.rescues);
   y.Value("rigid_rescues_tried", s.rescues_tried);
+  y.Value("step2_rescues", s.step2_rescues);
   y.Value("relocalisation_ms_mean",
           s.relocalisation_attempts ? s.relocalisation_ms_total / s.relocalisation_attempts : 0.0);
   y.Value("keyframes", s.keyframes);

@@ -102,6 +102,7 @@ struct SystemStats {
   int relocalisation_attempts = 0;      // LOST frames relocalisation was tried on
   int earlier_map_relocalisations = 0;  // ... of them, into a map closed after an earlier loss
   int rescues = 0, rescues_tried = 0;   // step 1's rigid rescue: kept, and tried
+  int step2_rescues = 0;                // frames step 2 alone brought back (step 1 failed)
   double relocalisation_ms_total = 0;
   std::string init_method;
   double mapping_ms_total = 0, mapping_ms_max = 0;

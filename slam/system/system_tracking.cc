@@ -225,6 +225,10 @@ void System::Impl::TrackingFrame(FrameResult* out) {
     const SftSummary s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, previous,
                                        refine, &T2, &X2, &inlier);
     ok = s.ok && s.inliers >= min_inliers;
+    if (ok && !ok1) {
+      ++stats.step2_rescues;
+      if (o.step2.rescue_keeps_shape) X2 = X1;  // the last tracked frame's nodes
+    }
     if (!ok)
       out->reason = "deformable optimisation: " + std::to_string(s.inliers) + " inliers of " +
                     std::to_string(obs.size()) + (s.ok ? "" : " (" + s.message + ")");

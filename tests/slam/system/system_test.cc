@@ -653,6 +653,66 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
   EXPECT_LT(after_flow, 1.5 * before);
 }
 
+// Step 2's rescue (a frame step 1 failed on, brought back by the points step 2 re-found) with
+// LocalMapOptions::rescue_keeps_shape: the frame keeps the last tracked frame's template nodes
+// and takes only its pose from the optimisation. The covered lens of the exploration (120
+// frames at 320x240, seed 1, no relocalisation): after the cover step 1 has nothing to track
+// and step 2 alone brings the frames back.
+TEST(System, StepTwosRescueKeepsTheLastShapeWhenAsked) {
+  SceneOptions so;
+  so.scene = "exploration";
+  so.frames = 120;
+  so.width = 320;
+  so.height = 240;
+  MemorySequence seq;
+  ASSERT_TRUE(SynthesizeSequence(so, &seq, nullptr, nullptr).ok());
+  auto run = [&](bool keep, SystemStats* stats) {
+    SystemOptions o;
+    o.sequential = true;
+    o.relocalisation.enabled = false;
+    o.loss.reinit_after = 10;
+    o.step2.rescue_keeps_shape = keep;
+    System system(seq.info.camera, o, testing::ShippedVocabulary());
+    std::vector<FrameResult> frames;
+    for (const FrameSample& f : seq.frames) {
+      FrameResult r;
+      EXPECT_TRUE(system.Track(f.index, f.timestamp, f.image, cv::Mat(), &r).ok());
+      frames.push_back(std::move(r));
+    }
+    *stats = system.stats();
+    return frames;
+  };
+  auto world_nodes = [](const FrameResult& r) {
+    MatrixX3d X(r.nodes_in_cam.rows(), 3);
+    for (int v = 0; v < X.rows(); ++v)
+      X.row(v) = (r.world_from_cam * Eigen::Vector3d(r.nodes_in_cam.row(v))).transpose();
+    return X;
+  };
+  // The largest node move of each rescued frame from the last tracked frame of its template.
+  auto moves = [&](const std::vector<FrameResult>& frames) {
+    std::vector<double> out;
+    const FrameResult* last = nullptr;
+    for (const FrameResult& r : frames) {
+      if (!r.has_pose) continue;
+      const bool rescued = r.state == TrackingState::kOk && r.found_step1 < 20 && last &&
+                           last->template_number == r.template_number && !r.new_template;
+      if (rescued) out.push_back((world_nodes(r) - world_nodes(*last)).rowwise().norm().maxCoeff());
+      last = &r;
+    }
+    return out;
+  };
+  SystemStats off, on;
+  const std::vector<double> moved = moves(run(false, &off)), kept = moves(run(true, &on));
+  std::printf("  step-2 rescues %d / %d; rescued frames %zu / %zu\n", off.step2_rescues,
+              on.step2_rescues, moved.size(), kept.size());
+  ASSERT_GE(off.step2_rescues, 3);
+  ASSERT_GE(on.step2_rescues, 3);
+  ASSERT_GE(kept.size(), 3u);
+  for (double m : kept) EXPECT_LT(m, 1e-9) << "the last tracked frame's nodes";
+  ASSERT_FALSE(moved.empty());
+  EXPECT_GT(*std::max_element(moved.begin(), moved.end()), 1e-6) << "without: the shape moves";
+}
+
 // The join gate's lift (JoinOptions::lift_outside_above) on the exploration scene (seed 3,
 // frames 0-59): with the gate never met (min_map_inliers 1) new points join only where more
 // than the lift's share of the tracked points lie off the template. Over frames 0-29 the
