@@ -2,11 +2,12 @@
 # 300 frames at 640x480, sequential; the defaults against the window adjustment of the rest
 # shape (slam/deformation/window_ba.h) and against the chosen start (accuracy_start.yaml's
 # variant: the refined NRSfM start kept when its replay beats a plane's, later templates
-# refused above 8 deg of tilt against the map). The bar: rmse_mm <= 1.5 on every run and
-# camera_surface_rot_deg under 5.
+# refused above 8 deg of tilt against the map), and against the defaults before session 33
+# (previous: experiments/run_configs/defaults_session32.yaml's values). The bar: rmse_mm <= 1.5
+# on every run and camera_surface_rot_deg under 5.
 #   sdslam sweep --config experiments/configs/accuracy_organ.yaml --out OUT
 name: accuracy_organ
-description: SD mode, organ levels 1-3, 3 seeds, the defaults, the window adjustment, the chosen start
+description: SD mode, organ levels 1-3, 3 seeds, the defaults, the window adjustment, the chosen start, the defaults before session 33
 frames: 300
 width: 640
 height: 480
@@ -24,15 +25,15 @@ variants:
       system.mapping.isometric_refine: true
       system.init.choose: true
       system.mapping.max_template_tilt_deg: 8
+  - name: previous                 # the defaults before session 33
+    set:
+      system.step1.flow_prior: false
+      system.step1.prior_fallback: false
+      system.step1.keep_rejected: 0
+      system.step2.refine: true
+      system.sft.solver: ceres
 run:
   system.sequential: true
-  # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
-  # which this sweep's tables predate; a variant's `set` overrides them.
-  system.step1.flow_prior: false
-  system.step1.prior_fallback: false
-  system.step1.keep_rejected: 0
-  system.step2.refine: true
-  system.sft.solver: ceres
 slurm:
   time: "00:40:00"
   cpus: 2

@@ -26,13 +26,6 @@ variants:
       input.mask: cnn
 run:
   system.sequential: true
-  # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
-  # which this sweep's tables predate; a variant's `set` overrides them.
-  system.step1.flow_prior: false
-  system.step1.prior_fallback: false
-  system.step1.keep_rejected: 0
-  system.step2.refine: true
-  system.sft.solver: ceres
 slurm:
   time: "00:30:00"
   cpus: 2
