@@ -269,8 +269,9 @@ void AddRunFigures(const std::string& run_dir, nlohmann::ordered_json* row) {
   }
   try {
     const YAML::Node y = YAML::LoadFile(run_dir + "/run.yaml");
-    for (const char* k : {"keyframes", "templates", "templates_nrsfm", "lost_frames",
-                          "reinitialisations", "relocalisations", "mapping_failed"})
+    for (const char* k :
+         {"keyframes", "templates", "templates_nrsfm", "lost_frames", "reinitialisations",
+          "relocalisations", "mapping_failed", "rigid_rescues", "step2_rescues"})
       if (y["result"][k]) (*row)[std::string("run_") + k] = y["result"][k].as<double>();
   } catch (const YAML::Exception&) {
   }
