@@ -146,8 +146,9 @@ void DefineRunFlags(CommandLine* cl, RunInput* in, SystemOptions* o) {
               {"system.mapping.reanchor_new_template", "false"},
               {"system.mapping.tri_ref_from_estimate", "false"}},
              "tracks that last (docs/system.md): step 1 seeded by the previous image's flow, "
-             "rejected points followed on, new templates keep the old rest shape and points and "
-             "take new points only beyond the old template");
+             "rejected points followed on (both the defaults since session 33), new templates "
+             "keep the old rest shape and points and take new points only beyond the old "
+             "template");
   cl->Switch(
       "window-on-plane-start",
       {{"system.mapping.window.enabled", "true"},
