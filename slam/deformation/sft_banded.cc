@@ -173,9 +173,7 @@ class BandedProblem {
       for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
         // The damped system in buffers kept across attempts: a fresh copy of the band per
         // attempt, and another into the solve, cost about a tenth of the time in bench_sft.
-        work_.n = A_.n;
-        work_.band = A_.band;
-        work_.data = A_.data;
+        work_ = A_;  // into work_'s storage, allocated once
         Eigen::Matrix<double, 6, 6> C = C_;
         for (int i = 0; i < n_; ++i) work_.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
         for (int i = 0; i < 6; ++i) C(i, i) += lambda * std::max(C_(i, i), 1e-12);

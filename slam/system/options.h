@@ -133,8 +133,8 @@ struct FrameToFrameOptions {
   // there on `prior_levels` levels and kept only within `prior_gate_px` of it; where the patch
   // fails, the point is dropped, or with `prior_fallback` takes the flow's position. On by
   // default since session 33 (with keep_rejected 30, no step-2 optimisation after a good step 1
-  // and the banded solver: docs/results.md "The defaults of session 33"); the paper's step 1
-  // starts from the last position (flow_prior false, prior_fallback false, keep_rejected 0).
+  // and the banded solver: docs/results.md "Accuracy over seeds"); the paper's step 1 starts
+  // from the last position (flow_prior false, prior_fallback false, keep_rejected 0).
   bool flow_prior = true;
   int prior_levels = 1;
   double prior_gate_px = 1.5;
@@ -175,7 +175,8 @@ struct LocalMapOptions {
   // Mode sd: after a step 1 that kept its frame, the optimisation runs again with the re-found
   // points (the paper's step 2) only with `refine`; false (the default since session 33): they
   // join unjudged, as observations of the next frame, whose step-1 rounds keep or reject them
-  // (level 4's frame 0.8x the time, the same accuracy or better: docs/results.md). When step 1
+  // (with the flow prior at level 4: the frame 25.3 against 35.4 ms, 22.07 against 22.51 mm
+  // median over 16 seeds; docs/results.md, session 32). When step 1
   // failed, step 2's optimisation always runs (the rescue). Mode defslam always runs it
   // (DefSLAM's TrackLocalMap optimises again).
   bool refine = false;

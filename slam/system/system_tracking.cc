@@ -217,9 +217,9 @@ void System::Impl::TrackingFrame(FrameResult* out) {
   Rigid3d T2 = T1;
   MatrixX3d X2 = X1;
   bool ok = ok1;
-  const bool refine =
+  const bool again =
       (o.step2.refine || defslam()) && static_cast<int>(found.size()) >= o.step2.min_refine_found;
-  if ((refine || !ok1) && static_cast<int>(obs.size()) >= min_inliers) {
+  if ((again || !ok1) && static_cast<int>(obs.size()) >= min_inliers) {
     // From step 1's solution; when step 1 failed, the full rounds from the previous frame.
     const SftOptions refine = ok1 ? RefineOptions() : o.sft;
     const SftSummary s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, previous,
