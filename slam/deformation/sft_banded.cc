@@ -34,9 +34,50 @@ class BandedProblem {
         }
       if (hi >= 0) band_ = std::max(band_, hi - lo);
     }
+    // Each term's layout: its blocks' columns in its dense Jacobian, their rows in the system,
+    // where the cost function writes their Jacobians; the buffers sized for the largest term.
+    size_t max_nr = 1, max_blocks = 1, max_cols = 1, max_jac = 1;
+    layout_.reserve(terms_.size());
+    for (const Term& t : terms_) {
+      TermLayout lay;
+      lay.nr = t.cost->num_residuals();
+      lay.first_block = static_cast<int>(blocks_.size());
+      const auto& sizes = t.cost->parameter_block_sizes();
+      size_t jac = 0;
+      for (size_t p = 0; p < t.blocks.size(); ++p) {
+        const int b = t.blocks[p];
+        BlockLayout bl;
+        bl.sp = sizes[p];
+        if (b < 0 || Free(b)) {
+          bl.cp = b < 0 ? 6 : 3;
+          bl.col = lay.ncols;
+          bl.row = b < 0 ? -1 : 3 * index_[b];
+          bl.jac_offset = static_cast<int>(jac);
+          lay.ncols += bl.cp;
+          jac += static_cast<size_t>(lay.nr) * bl.sp;
+        }
+        blocks_.push_back(bl);
+      }
+      max_nr = std::max(max_nr, static_cast<size_t>(lay.nr));
+      max_blocks = std::max(max_blocks, t.blocks.size());
+      max_cols = std::max(max_cols, static_cast<size_t>(lay.ncols));
+      max_jac = std::max(max_jac, jac);
+      layout_.push_back(lay);
+    }
+    r_.resize(max_nr);
+    params_.resize(max_blocks);
+    jptr_.resize(max_blocks);
+    jac_.resize(max_jac);
+    J_.resize(max_nr * max_cols);
+    H_.resize(max_cols * max_cols);
+    g_.resize(max_cols);
   }
 
   // Cost (Ceres' convention: half the sum of the scaled losses), and optionally H and g.
+  // Per term: its Jacobian over its unknown blocks as one dense nr x ncols matrix (pose: its 6
+  // tangent columns), then the upper triangle of J^T J and J^T r, scattered block by block.
+  // The buffers and each term's layout are set once (the constructor): no allocation, and no
+  // zero fill that the first row's products would overwrite.
   bool Evaluate(const double* pose, const NodeMatrix& nodes, double* cost, bool linearize) {
     if (linearize) {
       A_.Resize(n_, band_);
@@ -46,28 +87,21 @@ class BandedProblem {
       c_.setZero();
     }
     double total = 0;
-    std::vector<const double*> params;
-    std::vector<std::vector<double>> jac;
-    std::vector<double*> jptr;
-    std::vector<double> r;
-    for (const Term& t : terms_) {
-      const int nr = t.cost->num_residuals();
-      const auto& sizes = t.cost->parameter_block_sizes();
-      params.clear();
-      for (int b : t.blocks) params.push_back(b < 0 ? pose : nodes.row(b).data());
-      r.assign(nr, 0);
-      jac.resize(t.blocks.size());
-      jptr.assign(t.blocks.size(), nullptr);
-      if (linearize)
-        for (size_t k = 0; k < t.blocks.size(); ++k)
-          if (t.blocks[k] < 0 || Free(t.blocks[k])) {
-            jac[k].resize(nr * sizes[k]);
-            jptr[k] = jac[k].data();
-          }
-      if (!t.cost->Evaluate(params.data(), r.data(), linearize ? jptr.data() : nullptr))
-        return false;
+    double* const r = r_.data();
+    for (size_t ti = 0; ti < terms_.size(); ++ti) {
+      const Term& t = terms_[ti];
+      const TermLayout& lay = layout_[ti];
+      const int nr = lay.nr, nb = static_cast<int>(t.blocks.size());
+      const BlockLayout* blk = &blocks_[lay.first_block];
+      for (int p = 0; p < nb; ++p) {
+        const int b = t.blocks[p];
+        params_[p] = b < 0 ? pose : nodes.row(b).data();
+        jptr_[p] = linearize && blk[p].cp > 0 ? jac_.data() + blk[p].jac_offset : nullptr;
+      }
+      std::fill_n(r, nr, 0.0);
+      if (!t.cost->Evaluate(params_.data(), r, linearize ? jptr_.data() : nullptr)) return false;
       double sq = 0;
-      for (double v : r) sq += v * v;
+      for (int k = 0; k < nr; ++k) sq += r[k] * r[k];
       double rho = sq, w = 1;
       if (t.huber > 0 && sq > t.huber * t.huber) {
         const double n = std::sqrt(sq);
@@ -77,76 +111,96 @@ class BandedProblem {
       total += 0.5 * t.scale * rho;
       if (!linearize) continue;
       const double sw = t.scale * w;
-      // The term's Jacobian over its unknown blocks as one dense nr x ncols matrix (pose: its
-      // 6 tangent columns), then J^T J and J^T r, scattered block by block.
-      int ncols = 0;
-      col_.clear();
-      for (size_t p = 0; p < t.blocks.size(); ++p) {
-        col_.push_back(ncols);
-        if (jptr[p]) ncols += t.blocks[p] < 0 ? 6 : 3;
-      }
-      J_.assign(static_cast<size_t>(nr) * ncols, 0.0);
-      for (size_t p = 0; p < t.blocks.size(); ++p) {
-        if (!jptr[p]) continue;
-        const int cp = t.blocks[p] < 0 ? 6 : 3, sp = sizes[p];
+      const int ncols = lay.ncols;
+      double* const J = J_.data();
+      for (int p = 0; p < nb; ++p) {
+        const BlockLayout& bl = blk[p];
+        if (bl.cp == 0) continue;
+        const double* jp = jac_.data() + bl.jac_offset;
         for (int k = 0; k < nr; ++k)
-          for (int i = 0; i < cp; ++i) J_[k * ncols + col_[p] + i] = jac[p][k * sp + i];
+          for (int i = 0; i < bl.cp; ++i) J[k * ncols + bl.col + i] = jp[k * bl.sp + i];
       }
-      H_.assign(static_cast<size_t>(ncols) * ncols, 0.0);
-      g_.assign(ncols, 0.0);
+      // H = sum over rows of (sw J_k)^T J_k and g = sum of J_k^T (sw r_k), row k by row k; a
+      // column whose weighted entry is 0 adds nothing from that row. The first row sets them
+      // (0 + its product, as an accumulation from zero gives: -0 becomes +0).
+      double* const H = H_.data();
+      double* const g = g_.data();
       for (int k = 0; k < nr; ++k) {
-        const double* jk = &J_[static_cast<size_t>(k) * ncols];
+        const double* jk = J + static_cast<size_t>(k) * ncols;
         const double rk = sw * r[k];
         for (int i = 0; i < ncols; ++i) {
           const double a = sw * jk[i];
+          double* hi = H + static_cast<size_t>(i) * ncols;
+          if (k == 0) {
+            if (a == 0) {
+              std::fill(hi + i, hi + ncols, 0.0);
+              g[i] = 0;
+              continue;
+            }
+            for (int j = i; j < ncols; ++j) hi[j] = 0.0 + a * jk[j];
+            g[i] = 0.0 + jk[i] * rk;
+            continue;
+          }
           if (a == 0) continue;
-          double* hi = &H_[static_cast<size_t>(i) * ncols];
           for (int j = i; j < ncols; ++j) hi[j] += a * jk[j];
-          g_[i] += jk[i] * rk;
+          g[i] += jk[i] * rk;
         }
       }
-      auto h = [&](int i, int j) { return i <= j ? H_[i * ncols + j] : H_[j * ncols + i]; };
-      for (size_t p = 0; p < t.blocks.size(); ++p) {
-        if (!jptr[p]) continue;
-        const int bp = t.blocks[p], op = col_[p];
+      // Upper triangle only: (i, j) with i <= j.
+      auto up = [H, ncols](int i, int j) { return H[i * ncols + j]; };
+      for (int p = 0; p < nb; ++p) {
+        const BlockLayout& bpl = blk[p];
+        if (bpl.cp == 0) continue;
+        const int bp = t.blocks[p], op = bpl.col;
         if (bp < 0) {
-          for (int i = 0; i < 6; ++i) c_[i] += g_[op + i];
+          for (int i = 0; i < 6; ++i) c_[i] += g[op + i];
         } else {
-          for (int i = 0; i < 3; ++i) a_[3 * index_[bp] + i] += g_[op + i];
+          for (int i = 0; i < 3; ++i) a_[bpl.row + i] += g[op + i];
         }
-        for (size_t q = p; q < t.blocks.size(); ++q) {
-          if (!jptr[q]) continue;
-          const int bq = t.blocks[q], oq = col_[q];
+        for (int q = p; q < nb; ++q) {
+          const BlockLayout& bql = blk[q];
+          if (bql.cp == 0) continue;
+          const int bq = t.blocks[q], oq = bql.col;
           if (bp < 0 && bq < 0) {  // the pose with itself (the only pose block of a term)
             for (int i = 0; i < 6; ++i)
-              for (int j = 0; j < 6; ++j) C_(i, j) += h(op + i, oq + j);
+              for (int j = 0; j < 6; ++j)
+                C_(i, j) += i <= j ? up(op + i, oq + j) : up(oq + j, op + i);
           } else if (bp < 0 || bq < 0) {  // pose x node: B(node rows, pose columns)
-            const int node = bp < 0 ? bq : bp, on = bp < 0 ? oq : op, opose = bp < 0 ? op : oq;
-            const int r0 = 3 * index_[node];
-            for (int i = 0; i < 3; ++i)
-              for (int j = 0; j < 6; ++j) B_(r0 + i, j) += h(on + i, opose + j);
-          } else if (bp == bq) {  // a node with itself: the lower triangle of its 3 x 3 block
-            const int r0 = 3 * index_[bp];
-            for (int i = 0; i < 3; ++i)
-              for (int j = 0; j <= i; ++j) A_.Lower(r0 + i, r0 + j) += h(op + i, op + j);
-          } else {  // two nodes: the block lands once in the lower band
-            int r0 = 3 * index_[bp], c0 = 3 * index_[bq], orow = op, ocol = oq;
-            if (r0 < c0) {
-              std::swap(r0, c0);
-              std::swap(orow, ocol);
+            // Columns of block p come before those of block q (q > p).
+            if (bp < 0) {
+              const int r0 = bql.row;
+              for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 6; ++j) B_(r0 + i, j) += up(op + j, oq + i);
+            } else {
+              const int r0 = bpl.row;
+              for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 6; ++j) B_(r0 + i, j) += up(op + i, oq + j);
             }
+          } else if (bp == bq) {  // a node with itself: the lower triangle of its 3 x 3 block
+            const int r0 = bpl.row;
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j <= i; ++j) A_.Lower(r0 + i, r0 + j) += up(op + j, op + i);
+          } else {  // two nodes: the block lands once in the lower band
+            int r0 = bpl.row, c0 = bql.row;
+            const bool swapped = r0 < c0;  // then row r0's block is q's
+            if (swapped) std::swap(r0, c0);
+            const int orow = swapped ? oq : op, ocol = swapped ? op : oq;
+            // h(orow + i, ocol + j): the upper entry of the smaller column index, p's.
+            auto h = [&](int i, int j) {
+              return swapped ? up(ocol + j, orow + i) : up(orow + i, ocol + j);
+            };
             if (r0 + 2 - c0 <= band_) {
               for (int i = 0; i < 3; ++i)
-                for (int j = 0; j < 3; ++j) A_.Lower(r0 + i, c0 + j) += h(orow + i, ocol + j);
+                for (int j = 0; j < 3; ++j) A_.Lower(r0 + i, c0 + j) += h(i, j);
             } else {
-              // Outside the band: J_p^T J_q + J_q^T J_p is bounded by J_p^T J_p + J_q^T J_q
-              // (their difference is (J_p - J_q)^T (J_p - J_q) >= 0), so the system stays
-              // positive definite and above the true curvature: the step is a safe one and
-              // the gradient, hence the minimum, is exact.
+              // Outside the band: J_p^T J_p + J_q^T J_q bounds J_p^T J_q + J_q^T J_p (their
+              // difference is (J_p - J_q)^T (J_p - J_q) >= 0), so the system stays positive
+              // definite and above the true curvature: the step is a safe one and the
+              // gradient, hence the minimum, is exact.
               for (int i = 0; i < 3; ++i)
                 for (int j = 0; j <= i; ++j) {
-                  A_.Lower(r0 + i, r0 + j) += h(orow + i, orow + j);
-                  A_.Lower(c0 + i, c0 + j) += h(ocol + i, ocol + j);
+                  A_.Lower(r0 + i, r0 + j) += up(orow + j, orow + i);
+                  A_.Lower(c0 + i, c0 + j) += up(ocol + j, ocol + i);
                 }
             }
           }
@@ -247,8 +301,22 @@ class BandedProblem {
   Eigen::Matrix<double, 6, 6> C_saved_;
   Eigen::VectorXd a_saved_;
   Eigen::Matrix<double, 6, 1> c_saved_;
-  std::vector<int> col_;           // per term: first column of each block in J_
-  std::vector<double> J_, H_, g_;  // per term: Jacobian, J^T J (upper), J^T r
+  // A term's block: its columns in the term's Jacobian (cp of them from `col`, 0: not an
+  // unknown), its rows in the system (3 * its free index; -1: the pose), its parameter size and
+  // where its Jacobian (nr x sp, row-major) is written in jac_.
+  struct BlockLayout {
+    int col = 0, cp = 0, row = -1, sp = 0, jac_offset = 0;
+  };
+  struct TermLayout {
+    int nr = 0, ncols = 0, first_block = 0;
+  };
+  std::vector<TermLayout> layout_;   // per term
+  std::vector<BlockLayout> blocks_;  // every term's blocks, in order
+  std::vector<double> r_;            // a term's residuals
+  std::vector<const double*> params_;
+  std::vector<double*> jptr_;
+  std::vector<double> jac_;        // a term's Jacobians as the cost function writes them
+  std::vector<double> J_, H_, g_;  // a term's Jacobian, J^T J (upper), J^T r
 };
 
 }  // namespace
