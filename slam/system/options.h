@@ -185,12 +185,13 @@ struct LocalMapOptions {
   // When step 1 fails (fewer than min_inliers), step 2 alone brings the frame back only with
   // this many re-found points, each above the frame-to-frame SSIM threshold.
   int rescue_min_points = 20;
-  // Such a frame takes its pose from the optimisation and keeps the last tracked frame's shape
-  // (the template's nodes as they were), instead of the shape the few re-found points give.
-  // Off by default (measured, not yet swept over every table: docs/relocalisation.md): on the
-  // pulled-out exploration step 2 alone keeps the dark frames on 36-57 points at 9-13 mm, and
-  // the map carries their shape past the return.
-  bool rescue_keeps_shape = false;
+  // Mode sd: such a frame takes its pose from the optimisation and keeps the last tracked
+  // frame's shape (the template's nodes as they were), instead of the shape the few re-found
+  // points give (the default since session 34; docs/relocalisation.md): on the pulled-out
+  // exploration step 2 alone keeps the dark frames on 36-57 points, which alone gave them
+  // 9-13 mm of deformation that the map carried past the return. Mode defslam takes the
+  // optimisation's shape, as DefSLAM would.
+  bool rescue_keeps_shape = true;
   int threads = 2;  // threads that re-find the points (the same points found with any count), >= 1
   bool Check(std::string* why) const;
 };

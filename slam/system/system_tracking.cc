@@ -227,7 +227,7 @@ void System::Impl::TrackingFrame(FrameResult* out) {
     ok = s.ok && s.inliers >= min_inliers;
     if (ok && !ok1) {
       ++stats.step2_rescues;
-      if (o.step2.rescue_keeps_shape) X2 = X1;  // the last tracked frame's nodes
+      if (o.step2.rescue_keeps_shape && !defslam()) X2 = X1;  // the last tracked frame's nodes
     }
     if (!ok)
       out->reason = "deformable optimisation: " + std::to_string(s.inliers) + " inliers of " +
