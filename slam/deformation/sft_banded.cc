@@ -242,12 +242,12 @@ class BandedProblem {
         NodeMatrix& trial = trial_;
         for (size_t k = 0; k < zone_.size(); ++k)
           trial.row(zone_[k]) += dx.segment<3>(3 * k).transpose();
-        // The trial is linearised as it is evaluated (kept if accepted, the current system
-        // swapped back if not), except after the round's last iteration.
+        // The trial's cost alone first; only an accepted step is linearised, and only when
+        // another iteration follows (a rejected trial, about 4 attempts in 10, costs a
+        // residual pass instead of a linearisation).
         const bool last = it + 1 == o.iterations_per_round;
-        SwapLinearisation();
         double trial_cost;
-        if (Evaluate(trial_pose, trial, &trial_cost, !last) && trial_cost < cost) {
+        if (Evaluate(trial_pose, trial, &trial_cost, false) && trial_cost < cost) {
           const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
           std::copy(trial_pose, trial_pose + 7, pose);
           *nodes = trial;
@@ -260,8 +260,12 @@ class BandedProblem {
             res.message = "converged (relative decrease below the function tolerance)";
             return res;
           }
+          if (!last && !Evaluate(pose, *nodes, &trial_cost, true)) {
+            res.ok = false;  // the residuals of the pass that accepted it: not expected
+            res.message = "an accepted step cannot be linearised";
+            return res;
+          }
         } else {
-          SwapLinearisation();
           lambda *= 10;
         }
       }
@@ -276,13 +280,6 @@ class BandedProblem {
   }
 
  private:
-  void SwapLinearisation() {
-    std::swap(A_, A_saved_);
-    B_.swap(B_saved_);
-    std::swap(C_, C_saved_);
-    a_.swap(a_saved_);
-    std::swap(c_, c_saved_);
-  }
   bool Free(int b) const { return b >= 0 && b < static_cast<int>(index_.size()) && index_[b] >= 0; }
   std::vector<Term>& terms_;
   std::vector<int> zone_, index_;
@@ -295,12 +292,7 @@ class BandedProblem {
   BandMatrix work_;     // the damped system of an attempt, factorised in place
   Eigen::VectorXd dx_;  // an attempt's step: nodes, pose
   Eigen::Matrix<double, 6, 1> dy_;
-  NodeMatrix trial_;    // an attempt's nodes
-  BandMatrix A_saved_;  // the other linearisation (SwapLinearisation)
-  Eigen::MatrixXd B_saved_;
-  Eigen::Matrix<double, 6, 6> C_saved_;
-  Eigen::VectorXd a_saved_;
-  Eigen::Matrix<double, 6, 1> c_saved_;
+  NodeMatrix trial_;  // an attempt's nodes
   // A term's block: its columns in the term's Jacobian (cp of them from `col`, 0: not an
   // unknown), its rows in the system (3 * its free index; -1: the pose), its parameter size and
   // where its Jacobian (nr x sp, row-major) is written in jac_.
