@@ -201,14 +201,12 @@ SystemOptions PlaneAlone() {
 
 // The tracking of the defaults before session 33: step 1 from each point's last position with
 // no rejected point followed on, step 2's optimisation after it, Ceres for the per-frame
-// problem, step 2's rescue taking the optimisation's shape
-// (experiments/run_configs/defaults_session32.yaml). Scenarios measured with it.
+// problem (experiments/run_configs/defaults_session32.yaml). Scenarios measured with it.
 SystemOptions WithSession32Tracking(SystemOptions o) {
   o.step1.flow_prior = false;
   o.step1.prior_fallback = false;
   o.step1.keep_rejected = 0;
   o.step2.refine = true;
-  o.step2.rescue_keeps_shape = false;
   o.sft.solver = SftSolver::kCeres;
   return o;
 }
@@ -656,9 +654,9 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
 }
 
 // Step 2's rescue (a frame step 1 failed on, brought back by the points step 2 re-found) with
-// LocalMapOptions::rescue_keeps_shape (the default since session 34): the frame keeps the last
-// tracked frame's template nodes and takes only its pose from the optimisation; without it the
-// shape the few re-found points give. The covered lens of the exploration (120
+// LocalMapOptions::rescue_keeps_shape (off by default): the frame keeps the last tracked
+// frame's template nodes and takes only its pose from the optimisation; without it the shape
+// the few re-found points give. The covered lens of the exploration (120
 // frames at 320x240, seed 1, no relocalisation): after the cover step 1 has nothing to track
 // and step 2 alone brings the frames back.
 TEST(System, StepTwosRescueKeepsTheLastShape) {
@@ -704,7 +702,6 @@ TEST(System, StepTwosRescueKeepsTheLastShape) {
     }
     return out;
   };
-  EXPECT_TRUE(SystemOptions().step2.rescue_keeps_shape) << "the default";
   SystemStats off, on;
   const std::vector<double> moved = moves(run(false, &off)), kept = moves(run(true, &on));
   std::printf("  step-2 rescues %d / %d; rescued frames %zu / %zu\n", off.step2_rescues,
