@@ -31,7 +31,6 @@ variants:
       system.step1.prior_fallback: false
       system.step1.keep_rejected: 0
       system.step2.refine: true
-      system.step2.rescue_keeps_shape: false
       system.sft.solver: ceres
 run:
   system.sequential: true
