@@ -250,7 +250,7 @@ class BandedProblem {
         if (Evaluate(trial_pose, trial, &trial_cost, false) && trial_cost < cost) {
           const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
           std::copy(trial_pose, trial_pose + 7, pose);
-          *nodes = trial;
+          nodes->swap(trial);  // the next attempt copies the nodes into trial_ again
           cost = trial_cost;
           lambda = std::max(lambda * 0.3, 1e-10);
           accepted = true;

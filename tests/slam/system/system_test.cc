@@ -657,8 +657,8 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
 // LocalMapOptions::rescue_keeps_shape (off by default): the frame keeps the last tracked
 // frame's template nodes and takes only its pose from the optimisation; without it the shape
 // the few re-found points give. The covered lens of the exploration (120
-// frames at 320x240, seed 1, no relocalisation): after the cover step 1 has nothing to track
-// and step 2 alone brings the frames back.
+// frames at 320x240, seed 1, no relocalisation): step 1 follows fewer than 20 points on most
+// frames, and step 2 alone brings about half of them back.
 TEST(System, StepTwosRescueKeepsTheLastShape) {
   SceneOptions so;
   so.scene = "exploration";
