@@ -243,8 +243,8 @@ class BandedProblem {
         for (size_t k = 0; k < zone_.size(); ++k)
           trial.row(zone_[k]) += dx.segment<3>(3 * k).transpose();
         // The trial's cost alone first; only an accepted step is linearised, and only when
-        // another iteration follows (a rejected trial, about 4 attempts in 10, costs a
-        // residual pass instead of a linearisation).
+        // another iteration follows: a rejected trial (8 of 18 attempts in bench_sft's 14 x 14
+        // case) costs a residual pass instead of a linearisation.
         const bool last = it + 1 == o.iterations_per_round;
         double trial_cost;
         if (Evaluate(trial_pose, trial, &trial_cost, false) && trial_cost < cost) {
