@@ -55,6 +55,8 @@ void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
           {BendingForm::kLength, BendingForm::kVector, BendingForm::kNone},
           "bending form: DefSLAM's |L| change, the vector form, or none");
   t->Double(P(p, "rest_weight"), &o->rest_weight, "pull toward rest: (displacement / mean edge)^2");
+  t->Double(P(p, "start_weight"), &o->start_weight,
+            "pull toward the nodes the frame starts from: (displacement / mean edge)^2 (0: off)");
   t->Double(P(p, "drift_weight"), &o->drift_weight,
             "rigid placement of the free nodes against rest (a dense block; 0: off)");
   t->Vector(P(p, "camera_prior"), &o->camera_prior,
@@ -349,6 +351,9 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
          "with refine: step 2's optimisation runs when it re-found at least this many");
   t->Int(P(p, "step2.rescue_min_points"), &o->step2.rescue_min_points,
          "re-found points that bring a frame back when step 1 failed");
+  t->Double(P(p, "step2.rescue_shape_weight"), &o->step2.rescue_shape_weight,
+            "sd: such a frame's nodes pulled toward the last tracked frame's shape, "
+            "(displacement / mean edge)^2 (0: off)");
   t->Bool(P(p, "step2.rescue_keeps_shape"), &o->step2.rescue_keeps_shape,
           "a frame step 2 alone brought back keeps the last tracked frame's shape (its pose from "
           "the optimisation)");

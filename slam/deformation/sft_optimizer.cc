@@ -55,9 +55,9 @@ bool SftOptions::Check(std::string* why) const {
   for (double t : outlier_thresholds_px) thresholds_ok = thresholds_ok && t > 0;
   return CheckOption(reprojection_weight > 0, "reprojection_weight must be > 0", why) &&
          CheckOption(huber_px > 0, "huber_px must be > 0", why) &&
-         CheckOption(
-             stretch_weight >= 0 && bending_weight >= 0 && rest_weight >= 0 && drift_weight >= 0,
-             "term weights (stretch, bending, rest, drift) must be >= 0", why) &&
+         CheckOption(stretch_weight >= 0 && bending_weight >= 0 && rest_weight >= 0 &&
+                         drift_weight >= 0 && start_weight >= 0,
+                     "term weights (stretch, bending, rest, drift, start) must be >= 0", why) &&
          CheckOption(camera_prior.allFinite() && (camera_prior.array() >= 0).all(),
                      "camera_prior weights must be >= 0", why) &&
          CheckOption(rings >= 0 && rings <= 10, "rings must be in [0, 10]", why) &&
@@ -103,6 +103,7 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
 
   // Row-major copy of the nodes: the solvers optimise them in place.
   NodeMatrix nodes = *X;
+  const MatrixX3d start = o.start_weight > 0 ? *X : MatrixX3d();
   double pose[7];
   PoseToBlock(*cam_from_world, pose);
 
@@ -124,8 +125,8 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
     std::vector<bool> is_free(tmpl.num_nodes(), false);
     for (int n : zone) is_free[n] = true;
     s.free_nodes = static_cast<int>(zone.size());
-    std::vector<Term> terms =
-        BuildTerms(tmpl, points, obs, inlier, is_free, zone, camera, previous, o);
+    std::vector<Term> terms = BuildTerms(tmpl, points, obs, inlier, is_free, zone, camera, previous,
+                                         o, o.start_weight > 0 ? &start : nullptr);
     SolveResult r;
     if (o.solver == SftSolver::kBanded) {
       r = SolveBanded(terms, zone, o.banded_narrow, o, pose, &nodes);

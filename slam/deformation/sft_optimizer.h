@@ -38,7 +38,12 @@ struct SftOptions {
   double stretch_weight = 2e4;       // (relative edge-length change)^2, per edge
   double bending_weight = 20;        // (Laplacian change / mean edge)^2, per interior node
   BendingForm bending = BendingForm::kLength;  // DefSLAM's |L| change, or the vector form
-  double rest_weight = 3.0;   // (displacement from rest / mean edge)^2, per free node
+  double rest_weight = 3.0;  // (displacement from rest / mean edge)^2, per free node
+  // (displacement from the nodes the frame starts from / mean edge)^2, per free node: holds the
+  // shape near the given one (the last tracked frame's) while the pose moves freely; 0: off.
+  // The system sets it only for a frame step 2 alone brings back
+  // (LocalMapOptions::rescue_shape_weight).
+  double start_weight = 0.0;
   double drift_weight = 0.0;  // rigid placement of the free nodes vs rest (mean shift and rotation,
                               // over the mean edge)^2: fixes the gauge of template + camera;
                               // couples all free nodes (a dense block), so off by default

@@ -14,7 +14,7 @@ std::vector<Term> BuildTerms(const Template& tmpl, const std::vector<EmbeddedPoi
                              const std::vector<SftObservation>& obs,
                              const std::vector<bool>& inlier, const std::vector<bool>& is_free,
                              const std::vector<int>& zone, const Camera& camera,
-                             const Rigid3d& previous, const SftOptions& o) {
+                             const Rigid3d& previous, const SftOptions& o, const MatrixX3d* start) {
   std::vector<Term> terms;
   const double ell = tmpl.mean_edge;
   int n_in = 0;
@@ -66,6 +66,10 @@ std::vector<Term> BuildTerms(const Template& tmpl, const std::vector<EmbeddedPoi
     for (int n : zone)
       add(new RestPullCost(tmpl.V_rest.row(n).transpose(), ell), o.rest_weight / zone.size(), 0,
           {n});
+  // The pull toward the nodes the frame started from (SftOptions::start_weight).
+  if (o.start_weight > 0 && start != nullptr)
+    for (int n : zone)
+      add(new RestPullCost(start->row(n).transpose(), ell), o.start_weight / zone.size(), 0, {n});
   // The gauge: the free nodes' rigid placement stays near rest.
   if (o.drift_weight > 0 && !zone.empty()) {
     std::vector<Eigen::Vector3d> rest;

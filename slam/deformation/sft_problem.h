@@ -25,12 +25,14 @@ struct Term {
   std::vector<int> blocks;
 };
 
-// The terms of eq. 4-5 for the current inliers, with the free nodes.
+// The terms of eq. 4-5 for the current inliers, with the free nodes; `start`: the nodes the
+// frame starts from (SftOptions::start_weight's pull; may be null when that weight is 0).
 std::vector<Term> BuildTerms(const Template& tmpl, const std::vector<EmbeddedPoint>& points,
                              const std::vector<SftObservation>& obs,
                              const std::vector<bool>& inlier, const std::vector<bool>& is_free,
                              const std::vector<int>& zone, const Camera& camera,
-                             const Rigid3d& previous, const SftOptions& o);
+                             const Rigid3d& previous, const SftOptions& o,
+                             const MatrixX3d* start = nullptr);
 
 using NodeMatrix = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 

@@ -28,6 +28,7 @@ bool LocalMapOptions::Check(std::string* why) const {
                          tracker.model == TrackerModel::kBasic,
                      "tracker.model must be homography, gain-bias or basic", why) &&
          CheckOption(max_px > 0, "max_px must be > 0", why) &&
+         CheckOption(rescue_shape_weight >= 0, "rescue_shape_weight must be >= 0", why) &&
          CheckOption(
              !refine_thresholds_px.empty() && refine_iterations >= 1,
              "refine_thresholds_px and refine_iterations need at least one round of one iteration",

@@ -193,6 +193,10 @@ struct LocalMapOptions {
   // shape loses frames (78 against 86 tracked), and the scale drift is higher on all six
   // exploration runs. Mode defslam always takes the optimisation's shape.
   bool rescue_keeps_shape = false;
+  // Mode sd: such a frame's optimisation also pulls each free node toward the last tracked
+  // frame's shape (SftOptions::start_weight, (displacement / mean edge)^2): the shape held near
+  // the last one without being frozen; 0: off.
+  double rescue_shape_weight = 0;
   int threads = 2;  // threads that re-find the points (the same points found with any count), >= 1
   bool Check(std::string* why) const;
 };

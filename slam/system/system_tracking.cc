@@ -221,7 +221,9 @@ void System::Impl::TrackingFrame(FrameResult* out) {
       (o.step2.refine || defslam()) && static_cast<int>(found.size()) >= o.step2.min_refine_found;
   if ((again || !ok1) && static_cast<int>(obs.size()) >= min_inliers) {
     // From step 1's solution; when step 1 failed, the full rounds from the previous frame.
-    const SftOptions refine = ok1 ? RefineOptions() : o.sft;
+    SftOptions refine = ok1 ? RefineOptions() : o.sft;
+    if (!ok1 && !defslam() && o.step2.rescue_shape_weight > 0)
+      refine.start_weight = o.step2.rescue_shape_weight;
     const SftSummary s = OptimizeFrame(map.tmpl(), map.embedding().points(), obs, cam, previous,
                                        refine, &T2, &X2, &inlier);
     ok = s.ok && s.inliers >= min_inliers;

@@ -105,6 +105,53 @@ TEST(SftOptimizer, ASecondStartTowardRestRecoversAFarStart) {
   EXPECT_NE(why.find("restart_blend must be in [0, 1]"), std::string::npos) << why;
 }
 
+// The pull toward the start (SftOptions::start_weight): the sheet is bent into a bump (3 cm)
+// and seen exactly from a moved camera, the frame starts from the bent shape and the last
+// pose. Without the pull, the rest pull and the bending term draw the nodes toward the flat
+// rest shape; with it they stay on the start, which is the answer, and the pose moves freely to
+// the truth. Both solvers.
+TEST(SftOptimizer, ThePullTowardTheStartHoldsTheShapeAndLeavesThePoseFree) {
+  Rng rng(5);
+  FlatSheet sheet(60, 0.05, &rng);
+  const Template& t = sheet.t;
+  MatrixX3d bent = t.V_rest;
+  for (int i = 0; i < bent.rows(); ++i)
+    bent(i, 2) = -0.03 * std::exp(-(bent(i, 0) * bent(i, 0) + bent(i, 1) * bent(i, 1)) / 0.02);
+  const Rigid3d prev = LookAt({0, 0, -0.7}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  const Rigid3d truth =
+      LookAt({0.02, -0.01, -0.69}, {0.005, 0, 0}, Eigen::Vector3d(0.03, 1, 0)).Inverse();
+  std::vector<SftObservation> obs;
+  for (size_t i = 0; i < sheet.pts.size(); ++i)
+    obs.push_back(
+        {static_cast<int>(i), sheet.cam.Project(truth * PointOnMesh(t.F, bent, sheet.pts[i]))});
+  for (SftSolver solver : {SftSolver::kCeres, SftSolver::kBanded}) {
+    SCOPED_TRACE(SftSolverName(solver));
+    SftOptions free_shape;
+    free_shape.solver = solver;
+    free_shape.camera_prior.setConstant(1e-6);
+    free_shape.rest_weight = 30;  // a strong pull to rest, which the start's pull must overcome
+    SftOptions held = free_shape;
+    held.start_weight = 1e4;
+    Rigid3d T1 = prev, T2 = prev;
+    MatrixX3d X1 = bent, X2 = bent;
+    const SftSummary s1 = OptimizeFrame(t, sheet.pts, obs, sheet.cam, prev, free_shape, &T1, &X1);
+    const SftSummary s2 = OptimizeFrame(t, sheet.pts, obs, sheet.cam, prev, held, &T2, &X2);
+    ASSERT_TRUE(s1.ok && s2.ok) << s1.message << " / " << s2.message;
+    const double moved1 = (X1 - bent).rowwise().norm().maxCoeff();
+    const double moved2 = (X2 - bent).rowwise().norm().maxCoeff();
+    EXPECT_GT(moved1, 0.01) << "the shape stays without the pull: the test shows nothing";
+    EXPECT_LT(moved2, 0.1 * moved1) << moved1;
+    EXPECT_LT(moved2, 1e-3);
+    EXPECT_LT((T2.Inverse().translation - truth.Inverse().translation).norm(), 5e-4);
+    EXPECT_LT(T2.rotation.angularDistance(truth.rotation), 1e-3);
+  }
+  SftOptions bad;
+  bad.start_weight = -1;
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("start"), std::string::npos) << why;
+}
+
 TEST(SftOptimizer, TooFewObservationsIsAnExpectedFailure) {
   const TriangleMesh m =
       MakeGridMesh(4, 4, [](double u, double v) { return Eigen::Vector3d(u, v, 0); });

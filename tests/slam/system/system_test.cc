@@ -658,7 +658,9 @@ TEST(System, StepOnesRigidRescueTracksACameraSweepingOntoNewTissue) {
 // frame's template nodes and takes only its pose from the optimisation; without it the shape
 // the few re-found points give. The covered lens of the exploration (120
 // frames at 320x240, seed 1, no relocalisation): step 1 follows fewer than 20 points on most
-// frames, and step 2 alone brings about half of them back.
+// frames, and step 2 alone brings about half of them back. With
+// LocalMapOptions::rescue_shape_weight instead, the nodes are pulled toward that shape: they
+// move, but less than without.
 TEST(System, StepTwosRescueKeepsTheLastShape) {
   SceneOptions so;
   so.scene = "exploration";
@@ -667,12 +669,13 @@ TEST(System, StepTwosRescueKeepsTheLastShape) {
   so.height = 240;
   MemorySequence seq;
   ASSERT_TRUE(SynthesizeSequence(so, &seq, nullptr, nullptr).ok());
-  auto run = [&](bool keep, SystemStats* stats) {
+  auto run = [&](bool keep, double weight, SystemStats* stats) {
     SystemOptions o;
     o.sequential = true;
     o.relocalisation.enabled = false;
     o.loss.reinit_after = 10;
     o.step2.rescue_keeps_shape = keep;
+    o.step2.rescue_shape_weight = weight;
     System system(seq.info.camera, o, testing::ShippedVocabulary());
     std::vector<FrameResult> frames;
     for (const FrameSample& f : seq.frames) {
@@ -702,16 +705,26 @@ TEST(System, StepTwosRescueKeepsTheLastShape) {
     }
     return out;
   };
-  SystemStats off, on;
-  const std::vector<double> moved = moves(run(false, &off)), kept = moves(run(true, &on));
-  std::printf("  step-2 rescues %d / %d; rescued frames %zu / %zu\n", off.step2_rescues,
-              on.step2_rescues, moved.size(), kept.size());
+  SystemStats off, on, pulled;
+  const std::vector<double> moved = moves(run(false, 0, &off)), kept = moves(run(true, 0, &on)),
+                            held = moves(run(false, 1000, &pulled));
+  std::printf("  step-2 rescues %d / %d / %d; rescued frames %zu / %zu / %zu\n", off.step2_rescues,
+              on.step2_rescues, pulled.step2_rescues, moved.size(), kept.size(), held.size());
   ASSERT_GE(off.step2_rescues, 3);
   ASSERT_GE(on.step2_rescues, 3);
   ASSERT_GE(kept.size(), 3u);
   for (double m : kept) EXPECT_LT(m, 1e-9) << "the last tracked frame's nodes";
   ASSERT_FALSE(moved.empty());
   EXPECT_GT(*std::max_element(moved.begin(), moved.end()), 1e-6) << "without: the shape moves";
+  // The pull: the median rescued frame's largest node move, against the run without it.
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  ASSERT_GE(held.size(), 3u);
+  std::printf("  median move: free %.3g m, pulled %.3g m\n", median(moved), median(held));
+  EXPECT_LT(median(held), 0.5 * median(moved));
+  EXPECT_GT(*std::max_element(held.begin(), held.end()), 1e-6) << "pulled, not frozen";
 }
 
 // The join gate's lift (JoinOptions::lift_outside_above) on the exploration scene (seed 3,
