@@ -26,6 +26,7 @@ run:
   system.step1.prior_fallback: false
   system.step1.keep_rejected: 0
   system.step2.refine: true
+  system.step2.rescue_shape_weight: 0
   system.sft.solver: ceres
   # The defaults before the map-fit and join gates (commit dba85cd), which this sweep's
   # tables predate; a variant's `set` overrides them.

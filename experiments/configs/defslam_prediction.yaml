@@ -24,6 +24,7 @@ run:
   system.step1.prior_fallback: false
   system.step1.keep_rejected: 0
   system.step2.refine: true
+  system.step2.rescue_shape_weight: 0
   system.sft.solver: ceres
 slurm:
   time: "00:30:00"

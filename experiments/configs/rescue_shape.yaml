@@ -1,23 +1,30 @@
-# Step 2's rescue keeping the last tracked frame's shape (system.step2.rescue_keeps_shape) on
-# the exploration, lens covered and pulled out, SD, seeds 1-3, against the defaults: the
-# relocalisation bounds (docs/relocalisation.md). 12 cells, about 4 minutes with 2 jobs.
+# Step 2's rescue (a frame step 1 failed on, brought back by step 2's re-found points alone) on
+# the exploration, lens covered and pulled out, SD, seeds 1-5: the defaults (since session 35
+# the rescued frame's nodes pulled toward the last tracked frame's shape,
+# system.step2.rescue_shape_weight 1000) against no pull (0, the default before) and against
+# the shape kept frozen (system.step2.rescue_keeps_shape): the relocalisation bounds
+# (docs/relocalisation.md). 30 cells, about 10 minutes with 2 jobs.
 #   sdslam sweep --config experiments/configs/rescue_shape.yaml --out OUT
 name: rescue_shape
-description: exploration covered / pulled out, SD, 3 seeds, the defaults against step 2's rescue keeping the last shape
+description: exploration covered / pulled out, SD, 5 seeds, step 2's rescue pulled toward the last shape (default), free, or frozen
 frames: 300
 width: 640
 height: 480
 scenes: [exploration]
 modes: [sd]
-seeds: [1, 2, 3]
+seeds: [1, 2, 3, 4, 5]
 variants:
   - name: cover
+  - name: cover_no_pull
+    set: {system.step2.rescue_shape_weight: 0}
   - name: cover_keep_shape
-    set: {system.step2.rescue_keeps_shape: true}
+    set: {system.step2.rescue_shape_weight: 0, system.step2.rescue_keeps_shape: true}
   - name: pullout
     set: {lost_mode: pullout}
+  - name: pullout_no_pull
+    set: {lost_mode: pullout, system.step2.rescue_shape_weight: 0}
   - name: pullout_keep_shape
-    set: {lost_mode: pullout, system.step2.rescue_keeps_shape: true}
+    set: {lost_mode: pullout, system.step2.rescue_shape_weight: 0, system.step2.rescue_keeps_shape: true}
 run:
   system.sequential: true
 slurm:

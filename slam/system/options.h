@@ -195,8 +195,11 @@ struct LocalMapOptions {
   bool rescue_keeps_shape = false;
   // Mode sd: such a frame's optimisation also pulls each free node toward the last tracked
   // frame's shape (SftOptions::start_weight, (displacement / mean edge)^2): the shape held near
-  // the last one without being frozen; 0: off.
-  double rescue_shape_weight = 0;
+  // the last one without being frozen; 0: off (the default before session 35). With it the
+  // exploration meets the relocalisation bounds on 9 of 10 runs (seeds 1-5, lens covered and
+  // pulled out) against 7 (docs/relocalisation.md); no mandala, organ or heart run of the
+  // sweeps has such a frame.
+  double rescue_shape_weight = 1000;
   int threads = 2;  // threads that re-find the points (the same points found with any count), >= 1
   bool Check(std::string* why) const;
 };

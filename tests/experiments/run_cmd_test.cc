@@ -124,6 +124,7 @@ TEST_F(RunCommandTest, TheShippedPreviousDefaultsConfigSetsThem) {
       {"system.step1.prior_fallback", "false"},
       {"system.step1.keep_rejected", "0"},
       {"system.step2.refine", "true"},
+      {"system.step2.rescue_shape_weight", "0"},
       {"system.sft.solver", "ceres"}};
   for (const auto& [key, v] : previous) {
     EXPECT_EQ(value(then.output, key), v) << key;

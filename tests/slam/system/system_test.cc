@@ -201,12 +201,14 @@ SystemOptions PlaneAlone() {
 
 // The tracking of the defaults before session 33: step 1 from each point's last position with
 // no rejected point followed on, step 2's optimisation after it, Ceres for the per-frame
-// problem (experiments/run_configs/defaults_session32.yaml). Scenarios measured with it.
+// problem, step 2's rescue without the pull toward the last shape
+// (experiments/run_configs/defaults_session32.yaml). Scenarios measured with it.
 SystemOptions WithSession32Tracking(SystemOptions o) {
   o.step1.flow_prior = false;
   o.step1.prior_fallback = false;
   o.step1.keep_rejected = 0;
   o.step2.refine = true;
+  o.step2.rescue_shape_weight = 0;  // session 35's pull on step 2's rescues
   o.sft.solver = SftSolver::kCeres;
   return o;
 }
