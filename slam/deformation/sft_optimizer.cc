@@ -102,8 +102,7 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
   for (size_t i = 0; i < obs.size(); ++i) inlier[i] = valid(i);
 
   // Row-major copy of the nodes: the solvers optimise them in place.
-  NodeMatrix nodes = *X;
-  const MatrixX3d start = o.start_weight > 0 ? *X : MatrixX3d();
+  NodeMatrix nodes = *X;  // *X, the start, is written only at the end
   double pose[7];
   PoseToBlock(*cam_from_world, pose);
 
@@ -126,7 +125,7 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
     for (int n : zone) is_free[n] = true;
     s.free_nodes = static_cast<int>(zone.size());
     std::vector<Term> terms = BuildTerms(tmpl, points, obs, inlier, is_free, zone, camera, previous,
-                                         o, o.start_weight > 0 ? &start : nullptr);
+                                         o, o.start_weight > 0 ? X : nullptr);
     SolveResult r;
     if (o.solver == SftSolver::kBanded) {
       r = SolveBanded(terms, zone, o.banded_narrow, o, pose, &nodes);

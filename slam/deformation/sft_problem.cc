@@ -61,15 +61,14 @@ std::vector<Term> BuildTerms(const Template& tmpl, const std::vector<EmbeddedPoi
       add(cost, o.bending_weight / rings.size(), 0, blocks);
     }
   }
-  // A weak pull of the free nodes toward rest.
-  if (o.rest_weight > 0)
+  // Each free node pulled toward its place in `target`.
+  auto pull = [&](const MatrixX3d& target, double weight) {
     for (int n : zone)
-      add(new RestPullCost(tmpl.V_rest.row(n).transpose(), ell), o.rest_weight / zone.size(), 0,
-          {n});
+      add(new RestPullCost(target.row(n).transpose(), ell), weight / zone.size(), 0, {n});
+  };
+  if (o.rest_weight > 0) pull(tmpl.V_rest, o.rest_weight);  // a weak pull toward rest
   // The pull toward the nodes the frame started from (SftOptions::start_weight).
-  if (o.start_weight > 0 && start != nullptr)
-    for (int n : zone)
-      add(new RestPullCost(start->row(n).transpose(), ell), o.start_weight / zone.size(), 0, {n});
+  if (o.start_weight > 0 && start != nullptr) pull(*start, o.start_weight);
   // The gauge: the free nodes' rigid placement stays near rest.
   if (o.drift_weight > 0 && !zone.empty()) {
     std::vector<Eigen::Vector3d> rest;

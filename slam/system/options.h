@@ -187,11 +187,12 @@ struct LocalMapOptions {
   int rescue_min_points = 20;
   // Mode sd: such a frame takes its pose from the optimisation and keeps the last tracked
   // frame's shape (the template's nodes as they were), instead of the shape the few re-found
-  // points give. Off by default (docs/relocalisation.md): on the pulled-out exploration it
-  // meets the last relocalisation bound (1.60x -> 1.44x), but where step 2 alone carries the
-  // tracking for long (a 120-frame exploration at 320x240: 57 such frames of 120) the frozen
-  // shape loses frames (78 against 86 tracked), and the scale drift is higher on all six
-  // exploration runs. Mode defslam always takes the optimisation's shape.
+  // points give. Off by default (docs/relocalisation.md; measured against no pull, weight 0):
+  // on the pulled-out exploration it met the last relocalisation bound (1.60x -> 1.44x), but
+  // where step 2 alone carries the tracking for long (a 120-frame exploration at 320x240: 57
+  // such frames of 120) the frozen shape loses frames (78 against 86 tracked), and the scale
+  // drift is higher on all six exploration runs. Mode defslam always takes the optimisation's
+  // shape.
   bool rescue_keeps_shape = false;
   // Mode sd: such a frame's optimisation also pulls each free node toward the last tracked
   // frame's shape (SftOptions::start_weight, (displacement / mean edge)^2): the shape held near
