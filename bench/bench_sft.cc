@@ -53,9 +53,10 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver, bool two_star
   const int grid = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
   const Problem p(grid, n);
   SftOptions o;
-  if (std::string(solver) == "banded")
+  if (std::string(solver) == "banded" || std::string(solver) == "banded-serial") {
     o.solver = SftSolver::kBanded;
-  else if (!ParseSftLinearSolver(solver, &o.linear_solver))
+    o.speculative_attempts = std::string(solver) == "banded";
+  } else if (!ParseSftLinearSolver(solver, &o.linear_solver))
     std::abort();  // a benchmark registered with a name the optimiser does not know
   o.num_threads = 1;
   if (two_starts) o.restart_blend = 0.5;  // as `sdslam sft` runs it
@@ -88,7 +89,9 @@ void Sizes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky, "sparse-cholesky", false)->Apply(Sizes);
 BENCHMARK_CAPTURE(BM_OptimizeFrame, cgnr, "cgnr", false)->Apply(Sizes);
-BENCHMARK_CAPTURE(BM_OptimizeFrame, banded, "banded", false)->Apply(Sizes);
+BENCHMARK_CAPTURE(BM_OptimizeFrame, banded, "banded", false)->Apply(Sizes)->UseRealTime();
+// The same one attempt at a time (SftOptions::speculative_attempts = false).
+BENCHMARK_CAPTURE(BM_OptimizeFrame, banded_serial, "banded-serial", false)->Apply(Sizes);
 // The second start toward rest (SftOptions::restart_blend, the `sdslam sft` default).
 BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky_two_starts, "sparse-cholesky", true)
     ->ArgNames({"grid", "obs"})

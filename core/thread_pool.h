@@ -47,4 +47,47 @@ class ThreadPool {
 // thread keeps its own pool, made at its first call with that many threads.
 void PooledParallelFor(int begin, int end, int num_threads, const std::function<void(int)>& fn);
 
+// Two functions at once: `here` on the calling thread, `there` on a helper thread. Between
+// Begin() and End() the helper polls for work (yielding its core to any other runnable
+// thread: against polling with a pause, two runs side by side took 0.82-0.90x the time and
+// one alone no longer), so that the handoffs of a tight loop cost a cache line rather than a
+// wake-up (about 60 us per handoff through
+// ThreadPool's condition variables on this 2-core KVM machine, measured in bench_sft);
+// otherwise it sleeps and each Run wakes it. When `here` is done and the helper has not
+// started `there` (asleep, or without a core), the calling thread runs it itself: with more
+// threads than cores it degrades to one thread's order, not to waiting. Run returns when both
+// ran.
+class PairRunner {
+ public:
+  PairRunner();
+  ~PairRunner();
+  PairRunner(const PairRunner&) = delete;
+  PairRunner& operator=(const PairRunner&) = delete;
+  void Begin();
+  void End();
+  void Run(const std::function<void()>& here, const std::function<void()>& there);
+
+ private:
+  void Work();
+  std::atomic<const std::function<void()>*> job_{nullptr};
+  std::atomic<bool> done_{false}, active_{false}, stop_{false};
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::thread thread_;  // last: started once the members above exist
+};
+
+// The calling thread's own runner (made at its first use): RunPair runs a pair on it, and a
+// PairScope keeps its helper polling while it lives (`enabled` false: does nothing).
+void RunPair(const std::function<void()>& here, const std::function<void()>& there);
+class PairScope {
+ public:
+  explicit PairScope(bool enabled = true);
+  ~PairScope();
+  PairScope(const PairScope&) = delete;
+  PairScope& operator=(const PairScope&) = delete;
+
+ private:
+  PairRunner* runner_ = nullptr;
+};
+
 }  // namespace sdslam

@@ -77,6 +77,8 @@ void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
   t->Bool(P(p, "banded_narrow"), &o->banded_narrow,
           "banded: bending's wide couplings bounded on the diagonal (false: the exact matrix)");
   t->Int(P(p, "num_threads"), &o->num_threads, "Ceres threads");
+  t->Bool(P(p, "speculative_attempts"), &o->speculative_attempts,
+          "banded: each attempt beside the next, more damped one on a second thread (same result)");
   t->Double(P(p, "restart_blend"), &o->restart_blend,
             "a second start, the nodes moved this fraction back to rest (0: one start)");
   t->Int(P(p, "restart_iterations"), &o->restart_iterations,

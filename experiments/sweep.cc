@@ -468,7 +468,7 @@ Status WriteFailedRow(const SweepConfig& c, const SweepCell& cell, const std::st
 }
 
 Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& cell,
-               const std::string& out, bool quiet) {
+               const std::string& out, bool quiet, bool cores_shared) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string dir = CellDir(out, cell), seq = SequenceDir(out, cell);
   std::error_code ec;
@@ -520,6 +520,10 @@ Status RunCell(const std::string& exe, const SweepConfig& c, const SweepCell& ce
   const std::string run = dir + "/run";
   std::vector<std::string> a = {exe,       "run",   "--sequence", seq,      "--mode",
                                 cell.mode, "--out", run,          "--quiet"};
+  if (cores_shared) {  // first: the cell's own --set comes after it and wins
+    a.push_back("--set");
+    a.push_back("system.sft.speculative_attempts=false");
+  }
   for (const auto& [k, v] : cell.run_args) {
     a.push_back("--set");
     a.push_back(k + "=" + v);

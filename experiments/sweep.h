@@ -68,8 +68,12 @@ std::string SequenceDir(const std::string& out, const SweepCell& cell);
 // Runs one cell (generate if needed, run, evaluate) as child processes of `sdslam` (the
 // binary at `exe`) and writes its row (row.json in its folder), failed or not. A failed
 // cell's row carries the error. Returns the row's status: ok unless the cell failed.
+// `cores_shared`: other cells run beside it on this machine's cores, so its run does not
+// solve two attempts at once (system.sft.speculative_attempts false, unless the cell's own
+// options set it): with every core busy the second attempt is extra work, not saved time (two
+// level-4 runs side by side took 1.13-1.24x the time with it). The results are the same.
 Status RunCell(const std::string& exe, const SweepConfig& config, const SweepCell& cell,
-               const std::string& out, bool quiet);
+               const std::string& out, bool quiet, bool cores_shared = false);
 
 // Records a cell that could not write its own row (its process crashed or was killed).
 Status WriteFailedRow(const SweepConfig& config, const SweepCell& cell, const std::string& out,

@@ -199,6 +199,7 @@ int RunLocal(const std::string& exe, const std::string& config_abs, const SweepC
       std::vector<std::string> args = {exe,      "sweep", "--config", config_abs,
                                        "--out",  out,     "--cell",   std::to_string(cell.index),
                                        "--quiet"};
+      if (jobs > 1) args.push_back("--cores-shared");
       const int pid = StartLogged(args, log);
       if (pid < 0) return ReportError("sweep", "cannot start " + exe, 1);
       running[pid] = cell.index;
@@ -322,6 +323,7 @@ int SweepCommand(int argc, char** argv) {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   int cell = -1;
   bool collect = false, keep = false, retry = false, quiet = false, no_plots = false, wait = false;
+  bool cores_shared = false;
   SlurmResources res;
   std::string partition, time, mem;
   int cpus = 0, max_parallel = -1;
@@ -334,6 +336,9 @@ int SweepCommand(int argc, char** argv) {
   cl.Plain("jobs", &jobs, "local backend: cells at once (default: the cores)");
   cl.Plain("backend", &backend, "local (the cores of this machine) | slurm (a job array)");
   cl.Plain("cell", &cell, "run only cell K of the grid (what each Slurm array task does)");
+  cl.PlainSwitch("cores-shared", &cores_shared,
+                 "with --cell: other cells share this machine's cores (the local backend with "
+                 "--jobs > 1 says so): one solver attempt at a time, same results");
   cl.PlainSwitch("collect", &collect,
                  "merge the rows present into results.csv, summary.md, "
                  "figures (the Slurm collect job)");
@@ -385,7 +390,7 @@ int SweepCommand(int argc, char** argv) {
       if (!quiet) std::printf("cell %d %s: done before\n", cell, cells[cell].name.c_str());
       return 0;
     }
-    const Status s = RunCell(exe, c, cells[cell], out_abs, quiet);
+    const Status s = RunCell(exe, c, cells[cell], out_abs, quiet, cores_shared);
     return s.ok() ? 0 : 1;
   }
   if (Status s = PrepareOut(out_abs, c, static_cast<int>(cells.size())); !s.ok())

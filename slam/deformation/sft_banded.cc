@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/thread_pool.h"
 #include "slam/deformation/banded_solver.h"
 #include "slam/deformation/energies.h"
 #include "slam/deformation/sft_problem.h"
@@ -13,6 +14,24 @@ namespace {
 // The banded fast path: Levenberg-Marquardt with the Gauss-Newton normal equations (robust
 // terms by their first-order weight, as Ceres does without its curvature correction).
 class BandedProblem {
+  // A term's residuals and parameter pointers while it is evaluated.
+  struct Scratch {
+    std::vector<double> r;
+    std::vector<const double*> params;
+  };
+  // One Levenberg-Marquardt attempt: the damped system factorised in place, the step (nodes,
+  // pose), the trial point and its cost.
+  struct Attempt {
+    BandMatrix work;
+    Eigen::VectorXd dx;
+    Eigen::Matrix<double, 6, 1> dy;
+    double pose[7];
+    NodeMatrix nodes;
+    double cost = 0;
+    bool solved = false, evaluated = false;
+    Scratch scratch;
+  };
+
  public:
   static constexpr size_t kNarrowBlocks = 4;
   // `narrow`: the band is set by the terms of at most `narrow_blocks` blocks (reprojection,
@@ -64,8 +83,12 @@ class BandedProblem {
       max_jac = std::max(max_jac, jac);
       layout_.push_back(lay);
     }
-    r_.resize(max_nr);
-    params_.resize(max_blocks);
+    for (Attempt& at : attempts_) {
+      at.scratch.r.resize(max_nr);
+      at.scratch.params.resize(max_blocks);
+    }
+    main_.r.resize(max_nr);
+    main_.params.resize(max_blocks);
     jptr_.resize(max_blocks);
     jac_.resize(max_jac);
     J_.resize(max_nr * max_cols);
@@ -77,8 +100,10 @@ class BandedProblem {
   // Per term: its Jacobian over its unknown blocks as one dense nr x ncols matrix (pose: its 6
   // tangent columns), then the upper triangle of J^T J and J^T r, scattered block by block.
   // The buffers and each term's layout are set once (the constructor): no allocation, and no
-  // zero fill that the first row's products would overwrite.
-  bool Evaluate(const double* pose, const NodeMatrix& nodes, double* cost, bool linearize) {
+  // zero fill that the first row's products would overwrite. `s`: the residual buffers (an
+  // attempt's own when attempts run side by side); a linearisation is the calling thread's.
+  bool Evaluate(const double* pose, const NodeMatrix& nodes, double* cost, bool linearize,
+                Scratch& s) {
     if (linearize) {
       A_.Resize(n_, band_);
       B_.setZero(n_, 6);
@@ -87,7 +112,7 @@ class BandedProblem {
       c_.setZero();
     }
     double total = 0;
-    double* const r = r_.data();
+    double* const r = s.r.data();
     for (size_t ti = 0; ti < terms_.size(); ++ti) {
       const Term& t = terms_[ti];
       const TermLayout& lay = layout_[ti];
@@ -95,11 +120,11 @@ class BandedProblem {
       const BlockLayout* blk = &blocks_[lay.first_block];
       for (int p = 0; p < nb; ++p) {
         const int b = t.blocks[p];
-        params_[p] = b < 0 ? pose : nodes.row(b).data();
+        s.params[p] = b < 0 ? pose : nodes.row(b).data();
         jptr_[p] = linearize && blk[p].cp > 0 ? jac_.data() + blk[p].jac_offset : nullptr;
       }
       std::fill_n(r, nr, 0.0);
-      if (!t.cost->Evaluate(params_.data(), r, linearize ? jptr_.data() : nullptr)) return false;
+      if (!t.cost->Evaluate(s.params.data(), r, linearize ? jptr_.data() : nullptr)) return false;
       double sq = 0;
       for (int k = 0; k < nr; ++k) sq += r[k] * r[k];
       double rho = sq, w = 1;
@@ -211,47 +236,63 @@ class BandedProblem {
     return std::isfinite(total);
   }
 
+  // The attempt with damping `lambda` from (pose, nodes) and the current linearisation; reads
+  // the problem's state only, so two attempts can run at once.
+  void Try(const double* pose, const NodeMatrix& nodes, double lambda, Attempt* at) {
+    // The damped system in the attempt's buffers, kept across attempts: a fresh copy of the
+    // band per attempt, and another into the solve, cost about a tenth of the time in bench_sft.
+    at->work = A_;  // into the attempt's storage, allocated once
+    Eigen::Matrix<double, 6, 6> C = C_;
+    for (int i = 0; i < n_; ++i) at->work.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
+    for (int i = 0; i < 6; ++i) C(i, i) += lambda * std::max(C_(i, i), 1e-12);
+    at->evaluated = false;
+    at->solved = SolveBandedWithBorderInPlace(&at->work, B_, C, -a_, -c_, &at->dx, &at->dy);
+    if (!at->solved) return;
+    PoseManifold().Plus(pose, at->dy.data(), at->pose);
+    at->nodes = nodes;
+    for (size_t k = 0; k < zone_.size(); ++k)
+      at->nodes.row(zone_[k]) += at->dx.segment<3>(3 * k).transpose();
+    at->evaluated = Evaluate(at->pose, at->nodes, &at->cost, false, at->scratch);
+  }
+
   SolveResult Solve(const SftOptions& o, double* pose, NodeMatrix* nodes) {
     SolveResult res;
-    PoseManifold manifold;
     double cost;
-    if (!Evaluate(pose, *nodes, &cost, true)) {
+    if (!Evaluate(pose, *nodes, &cost, true, main_)) {
       res.ok = false;
       res.message = "the start point cannot be evaluated (a point behind the camera?)";
       return res;
     }
     res.initial_cost = res.final_cost = cost;
     double lambda = 1e-4;
+    constexpr int kMaxAttempts = 8;
+    const PairScope helper_polls(o.speculative_attempts);  // while this round runs
     for (int it = 0; it < o.iterations_per_round; ++it) {
       bool accepted = false;
-      for (int attempt = 0; attempt < 8 && !accepted; ++attempt) {
-        // The damped system in buffers kept across attempts: a fresh copy of the band per
-        // attempt, and another into the solve, cost about a tenth of the time in bench_sft.
-        work_ = A_;  // into work_'s storage, allocated once
-        Eigen::Matrix<double, 6, 6> C = C_;
-        for (int i = 0; i < n_; ++i) work_.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
-        for (int i = 0; i < 6; ++i) C(i, i) += lambda * std::max(C_(i, i), 1e-12);
-        if (!SolveBandedWithBorderInPlace(&work_, B_, C, -a_, -c_, &dx_, &dy_)) {
-          lambda *= 10;
-          continue;
-        }
-        const Eigen::VectorXd& dx = dx_;
-        double trial_pose[7];
-        manifold.Plus(pose, dy_.data(), trial_pose);
-        trial_ = *nodes;
-        NodeMatrix& trial = trial_;
-        for (size_t k = 0; k < zone_.size(); ++k)
-          trial.row(zone_[k]) += dx.segment<3>(3 * k).transpose();
-        // The trial's cost alone first; only an accepted step is linearised, and only when
-        // another iteration follows: a rejected trial (8 of 18 attempts in bench_sft's 14 x 14
-        // case) costs a residual pass instead of a linearisation.
-        const bool last = it + 1 == o.iterations_per_round;
-        double trial_cost;
-        if (Evaluate(trial_pose, trial, &trial_cost, false) && trial_cost < cost) {
-          const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
-          std::copy(trial_pose, trial_pose + 7, pose);
-          nodes->swap(trial);  // the next attempt copies the nodes into trial_ again
-          cost = trial_cost;
+      for (int attempt = 0; attempt < kMaxAttempts && !accepted;) {
+        // With `speculative_attempts`, this attempt and the one a rejection would try next
+        // (10x the damping, the same linearisation) run side by side; each is computed
+        // exactly as alone, and they are taken in order, so the outcome is the same.
+        const int run = o.speculative_attempts && attempt + 1 < kMaxAttempts ? 2 : 1;
+        const double lambdas[2] = {lambda, lambda * 10};
+        if (run == 2)
+          RunPair([&] { Try(pose, *nodes, lambdas[0], &attempts_[0]); },
+                  [&] { Try(pose, *nodes, lambdas[1], &attempts_[1]); });
+        else
+          Try(pose, *nodes, lambda, &attempts_[0]);
+        for (int k = 0; k < run && !accepted; ++k, ++attempt) {
+          Attempt& at = attempts_[k];
+          // A trial is linearised only when accepted and another iteration follows: a
+          // rejected one (8 of 18 attempts in bench_sft's 14 x 14 case) costs a residual pass.
+          if (!at.solved || !at.evaluated || !(at.cost < cost)) {
+            lambda *= 10;
+            ++res.rejected_attempts;
+            continue;
+          }
+          const double decrease = (cost - at.cost) / std::max(cost, 1e-300);
+          std::copy(at.pose, at.pose + 7, pose);
+          nodes->swap(at.nodes);  // the next attempt copies the nodes into at.nodes again
+          cost = at.cost;
           lambda = std::max(lambda * 0.3, 1e-10);
           accepted = true;
           ++res.iterations;
@@ -260,13 +301,12 @@ class BandedProblem {
             res.message = "converged (relative decrease below the function tolerance)";
             return res;
           }
-          if (!last && !Evaluate(pose, *nodes, &trial_cost, true)) {
+          double c;
+          if (it + 1 < o.iterations_per_round && !Evaluate(pose, *nodes, &c, true, main_)) {
             res.ok = false;  // the residuals of the pass that accepted it: not expected
             res.message = "an accepted step cannot be linearised";
             return res;
           }
-        } else {
-          lambda *= 10;
         }
       }
       if (!accepted) {
@@ -289,10 +329,8 @@ class BandedProblem {
   Eigen::Matrix<double, 6, 6> C_;
   Eigen::VectorXd a_;
   Eigen::Matrix<double, 6, 1> c_;
-  BandMatrix work_;     // the damped system of an attempt, factorised in place
-  Eigen::VectorXd dx_;  // an attempt's step: nodes, pose
-  Eigen::Matrix<double, 6, 1> dy_;
-  NodeMatrix trial_;  // an attempt's nodes
+  Scratch main_;  // the calling thread's residual buffers
+  Attempt attempts_[2];
   // A term's block: its columns in the term's Jacobian (cp of them from `col`, 0: not an
   // unknown), its rows in the system (3 * its free index; -1: the pose), its parameter size and
   // where its Jacobian (nr x sp, row-major) is written in jac_.
@@ -304,8 +342,6 @@ class BandedProblem {
   };
   std::vector<TermLayout> layout_;   // per term
   std::vector<BlockLayout> blocks_;  // every term's blocks, in order
-  std::vector<double> r_;            // a term's residuals
-  std::vector<const double*> params_;
   std::vector<double*> jptr_;
   std::vector<double> jac_;        // a term's Jacobians as the cost function writes them
   std::vector<double> J_, H_, g_;  // a term's Jacobian, J^T J (upper), J^T r

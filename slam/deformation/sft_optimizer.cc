@@ -135,6 +135,7 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
     if (round == 0) s.initial_cost = r.initial_cost;
     s.final_cost = r.final_cost;
     s.iterations += r.iterations;
+    s.rejected_attempts += r.rejected_attempts;
     s.rounds = static_cast<int>(round) + 1;
     s.message = r.message;
     if (!r.ok) {
@@ -221,6 +222,7 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
   SftSummary s2 = SolveFrom(tmpl, points, obs, camera, previous, o2, &T2, &X2, &inlier2);
   const double time_ms = s.time_ms + s2.time_ms;
   const int iterations = s.iterations + s2.iterations;
+  const int rejected = s.rejected_attempts + s2.rejected_attempts;
   const double cap = o.restart_score_cap_px;
   if (s2.ok && (!s.ok || ConsensusScore(tmpl, points, obs, camera, T2, X2, cap) <
                              ConsensusScore(tmpl, points, obs, camera, *cam_from_world, *X, cap))) {
@@ -232,6 +234,7 @@ SftSummary OptimizeFrame(const Template& tmpl, const std::vector<EmbeddedPoint>&
   }
   s.time_ms = time_ms;
   s.iterations = iterations;
+  s.rejected_attempts = rejected;
   return s;
 }
 

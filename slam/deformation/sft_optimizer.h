@@ -62,7 +62,14 @@ struct SftOptions {
   // are bounded on the diagonal (a majorant of the Gauss-Newton matrix: same minimum, the band
   // half as wide). false: the exact Gauss-Newton matrix in a band twice as wide.
   bool banded_narrow = true;
-  int num_threads = 1;
+  int num_threads = 1;  // Ceres only
+  // banded: each Levenberg-Marquardt attempt runs beside the one its rejection would try next
+  // (10x the damping, the same linearisation) on a second thread, which the calling thread
+  // keeps (core/thread_pool.h); the attempts are taken in order, so the result is the same to
+  // the byte as one at a time. It saves the time of rejected attempts (at level 4 more than
+  // half the first attempts of a pair: 1259 of 2251 over seed 2's first 100 frames) and costs
+  // a handoff per pair and a second core while a solve runs.
+  bool speculative_attempts = true;
   // A second start (off at 0): the frame is also solved from the given nodes moved this
   // fraction of the way back to rest (same pose start, `restart_iterations` per round), and the
   // solution with the lower consensus score is kept: sum over ALL observations of
@@ -84,7 +91,8 @@ struct SftSummary {
   bool ok = false;
   std::string message;  // why it failed, or Ceres' termination of the last round
   double initial_cost = 0, final_cost = 0;
-  int iterations = 0;  // LM iterations over all rounds
+  int iterations = 0;         // LM iterations over all rounds
+  int rejected_attempts = 0;  // banded: damped steps that failed or did not lower the cost
   int rounds = 0;
   int observations = 0, inliers = 0;
   int free_nodes = 0;

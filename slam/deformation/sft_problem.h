@@ -41,6 +41,7 @@ struct SolveResult {
   std::string message;
   double initial_cost = 0, final_cost = 0;
   int iterations = 0;
+  int rejected_attempts = 0;  // banded: damped steps that failed or did not lower the cost
 };
 
 SolveResult SolveWithCeres(std::vector<Term>& terms, const std::vector<bool>& is_free,

@@ -46,5 +46,40 @@ TEST(ThreadPool, EachCallingThreadHasItsOwnWorkers) {
   EXPECT_EQ(sum, 3L * 100 * (99 * 100 / 2));
 }
 
+// Both functions run once per call, asleep or polling; a polling helper takes `there` on
+// its own thread; one asleep is woken by the call (or the caller stands in for it).
+TEST(PairRunner, RunsBothOnceAwakeOrAsleepAndTheHelperTakesItsShare) {
+  PairRunner runner;
+  for (const bool polling : {false, true, false}) {
+    if (polling) runner.Begin();
+    std::atomic<int> a{0}, b{0};
+    for (int call = 0; call < 2000; ++call) {
+      runner.Run([&] { ++a; }, [&] { ++b; });
+      ASSERT_EQ(a, call + 1);
+      ASSERT_EQ(b, call + 1);
+    }
+    // With a slow `here`, the helper (polling, or woken by the call) runs `there`.
+    std::set<std::thread::id> ids;
+    for (int call = 0; call < 20; ++call)
+      runner.Run([] { std::this_thread::sleep_for(std::chrono::microseconds(500)); },
+                 [&] { ids.insert(std::this_thread::get_id()); });
+    EXPECT_EQ(ids.count(std::this_thread::get_id()), 0u)
+        << "the helper never ran `there`" << (polling ? " (polling)" : " (asleep)");
+    if (polling) runner.End();
+  }
+}
+
+TEST(PairRunner, EachCallingThreadHasItsOwnHelper) {
+  std::atomic<long> sum{0};
+  std::vector<std::thread> callers;
+  for (int c = 0; c < 3; ++c)
+    callers.emplace_back([&] {
+      const PairScope polls;
+      for (int call = 0; call < 500; ++call) RunPair([&] { sum += 1; }, [&] { sum += 2; });
+    });
+  for (std::thread& t : callers) t.join();
+  EXPECT_EQ(sum, 3L * 500 * 3);
+}
+
 }  // namespace
 }  // namespace sdslam

@@ -184,6 +184,10 @@ TEST(Sweep, AFailingCellIsRecordedAndTheOthersFinish) {
   EXPECT_GT(row0["ms_per_frame_median"].get<double>(), 0);
   EXPECT_GT(row0["matched_fraction_mean"].get<double>(), 0.3);
   EXPECT_FALSE(fs::exists(d + "/out/sequences")) << "sequences removed once used";
+  // Two cells at once share the cores: their runs solve one attempt at a time.
+  EXPECT_NE(ReadAll(d + "/out/cells/mandala_l0_s1_default_sd/run/run.yaml")
+                .find("speculative_attempts: false"),
+            std::string::npos);
   // Run again: nothing to do, the same results.
   const auto again = RunSdslam("sweep --config " + cfg + " --out " + d + "/out --no-plots");
   EXPECT_NE(again.output.find("4 done before, 0 to run"), std::string::npos) << again.output;
@@ -257,6 +261,10 @@ TEST(Sweep, KilledHalfwayAndRestartedRunsNoCellTwice) {
     EXPECT_TRUE(names.insert(name.substr(0, name.find(','))).second) << rows[i];
     EXPECT_NE(rows[i].find(",ok,"), std::string::npos) << rows[i];
   }
+  // The first cell ran alone (--jobs 1): two attempts at once, the run's default.
+  EXPECT_NE(ReadAll(out + "/cells/mandala_l0_s1_default_sd/run/run.yaml")
+                .find("speculative_attempts: true"),
+            std::string::npos);
   // The first cell finished before the kill and was not started again.
   EXPECT_EQ(Count(ReadAll(out + "/cells/mandala_l0_s1_default_sd/cell.log"), " start"), 1);
 }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include "core/random.h"
 #include "slam/deformation/banded_solver.h"
 
@@ -241,6 +243,71 @@ TEST(SftOptimizer, BandedFastPathReachesTheCeresCost) {
   ASSERT_TRUE(wide.ok) << wide.message;
   EXPECT_NEAR(wide.final_cost, ceres.final_cost, 1e-3 * ceres.final_cost);
   EXPECT_LT((X3 - X2).cwiseAbs().maxCoeff(), 1e-4);
+}
+
+// Attempts side by side (SftOptions::speculative_attempts, the default) give the result of
+// one at a time to the bit: a bent sheet from a far start with noise and outliers, so that
+// rounds reject damped steps (the speculative attempt is the one taken then) and end with
+// no step that lowers the cost. Called repeatedly, from two threads at once too.
+TEST(SftOptimizer, AttemptsSideBySideGiveTheSerialResultToTheBit) {
+  const TriangleMesh m = MakeGridMesh(12, 12, [](double u, double v) {
+    return Eigen::Vector3d(0.5 * u - 0.25, 0.5 * v - 0.25, 0.02 * std::sin(5 * u + 2 * v));
+  });
+  const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
+  const Camera cam = MakeDefaultCamera(640, 480, 30);
+  Rng rng(21);
+  std::vector<EmbeddedPoint> pts;
+  std::vector<SftObservation> obs;
+  const Rigid3d prev = LookAt({0, 0, -0.6}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  const Rigid3d truth =
+      LookAt({0.03, 0.01, -0.58}, {0.01, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  MatrixX3d bent = t.V_rest;
+  for (int i = 0; i < bent.rows(); ++i) bent(i, 2) += 0.04 * bent(i, 0) * bent(i, 0) / 0.0625;
+  for (int i = 0; i < 300; ++i) {
+    EmbeddedPoint p;
+    LocateOnGrid(12, 12, {rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95)}, &p.face, &p.bary);
+    pts.push_back(p);
+    Eigen::Vector2d uv = cam.Project(truth * PointOnMesh(t.F, bent, p)) +
+                         0.7 * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
+    if (i % 10 == 0) uv += Eigen::Vector2d(rng.Uniform(-15, 15), rng.Uniform(-15, 15));
+    obs.push_back({i, uv});
+  }
+  SftOptions o;
+  o.solver = SftSolver::kBanded;
+  o.iterations_per_round = 12;
+  auto solve = [&](bool speculative, Rigid3d* T, MatrixX3d* X) {
+    SftOptions oo = o;
+    oo.speculative_attempts = speculative;
+    *T = prev;
+    *X = t.V_rest;
+    return OptimizeFrame(t, pts, obs, cam, prev, oo, T, X);
+  };
+  Rigid3d T0;
+  MatrixX3d X0;
+  const SftSummary serial = solve(false, &T0, &X0);
+  ASSERT_TRUE(serial.ok) << serial.message;
+  ASSERT_GT(serial.rejected_attempts, 3) << "the case must reject steps to test anything";
+  auto same = [&](const SftSummary& s, const Rigid3d& T, const MatrixX3d& X) {
+    EXPECT_EQ(s.iterations, serial.iterations);
+    EXPECT_EQ(s.rejected_attempts, serial.rejected_attempts);
+    EXPECT_EQ(s.inliers, serial.inliers);
+    EXPECT_EQ(s.final_cost, serial.final_cost);  // exactly: the same arithmetic
+    EXPECT_EQ(T.translation, T0.translation);
+    EXPECT_EQ(T.rotation.coeffs(), T0.rotation.coeffs());
+    EXPECT_EQ(X, X0);
+  };
+  for (int call = 0; call < 5; ++call) {
+    Rigid3d T;
+    MatrixX3d X;
+    same(solve(true, &T, &X), T, X);
+  }
+  std::vector<std::thread> callers;
+  std::vector<Rigid3d> Ts(2);
+  std::vector<MatrixX3d> Xs(2);
+  std::vector<SftSummary> ss(2);
+  for (int c = 0; c < 2; ++c) callers.emplace_back([&, c] { ss[c] = solve(true, &Ts[c], &Xs[c]); });
+  for (std::thread& th : callers) th.join();
+  for (int c = 0; c < 2; ++c) same(ss[c], Ts[c], Xs[c]);
 }
 
 }  // namespace
