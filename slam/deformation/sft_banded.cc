@@ -121,7 +121,8 @@ class BandedProblem {
       for (int p = 0; p < nb; ++p) {
         const int b = t.blocks[p];
         s.params[p] = b < 0 ? pose : nodes.row(b).data();
-        jptr_[p] = linearize && blk[p].cp > 0 ? jac_.data() + blk[p].jac_offset : nullptr;
+        if (linearize)  // the Jacobians' buffers are the calling thread's only
+          jptr_[p] = blk[p].cp > 0 ? jac_.data() + blk[p].jac_offset : nullptr;
       }
       std::fill_n(r, nr, 0.0);
       if (!t.cost->Evaluate(s.params.data(), r, linearize ? jptr_.data() : nullptr)) return false;
