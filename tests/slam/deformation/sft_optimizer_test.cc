@@ -203,17 +203,23 @@ TEST(BandedSolver, MatchesADenseSolve) {
   EXPECT_LT((y - ref.tail(6)).norm(), 1e-10);
 }
 
+// A 0.5 m wavy sheet, grid x grid, z = amp sin(fu u + fv v), seen from 0.6 m in front.
+Template WavySheet(int grid, double amp, double fu, double fv) {
+  const TriangleMesh m = MakeGridMesh(grid, grid, [&](double u, double v) {
+    return Eigen::Vector3d(0.5 * u - 0.25, 0.5 * v - 0.25, amp * std::sin(fu * u + fv * v));
+  });
+  return BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
+}
+const Rigid3d kFront = LookAt({0, 0, -0.6}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+
 // The banded fast path minimises the same cost as Ceres: same final cost on the same problem.
 TEST(SftOptimizer, BandedFastPathReachesTheCeresCost) {
-  const TriangleMesh m = MakeGridMesh(8, 8, [](double u, double v) {
-    return Eigen::Vector3d(0.5 * u - 0.25, 0.5 * v - 0.25, 0.03 * std::sin(6 * u));
-  });
-  const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
+  const Template t = WavySheet(8, 0.03, 6, 0);
   const Camera cam = MakeDefaultCamera(640, 480, 30);
   Rng rng(8);
   std::vector<EmbeddedPoint> pts;
   std::vector<SftObservation> obs;
-  const Rigid3d prev = LookAt({0, 0, -0.6}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  const Rigid3d prev = kFront;
   const Rigid3d truth =
       LookAt({0.01, 0.004, -0.61}, {0.005, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
   for (int i = 0; i < 200; ++i) {
@@ -250,15 +256,12 @@ TEST(SftOptimizer, BandedFastPathReachesTheCeresCost) {
 // rounds reject damped steps (the speculative attempt is the one taken then) and end with
 // no step that lowers the cost. Called repeatedly, from two threads at once too.
 TEST(SftOptimizer, AttemptsSideBySideGiveTheSerialResultToTheBit) {
-  const TriangleMesh m = MakeGridMesh(12, 12, [](double u, double v) {
-    return Eigen::Vector3d(0.5 * u - 0.25, 0.5 * v - 0.25, 0.02 * std::sin(5 * u + 2 * v));
-  });
-  const Template t = BuildTemplate(m.V, m.F, LaplacianWeights::kMeanValue);
+  const Template t = WavySheet(12, 0.02, 5, 2);
   const Camera cam = MakeDefaultCamera(640, 480, 30);
   Rng rng(21);
   std::vector<EmbeddedPoint> pts;
   std::vector<SftObservation> obs;
-  const Rigid3d prev = LookAt({0, 0, -0.6}, {0, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  const Rigid3d prev = kFront;
   const Rigid3d truth =
       LookAt({0.03, 0.01, -0.58}, {0.01, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
   MatrixX3d bent = t.V_rest;
