@@ -77,6 +77,11 @@ void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
   t->Bool(P(p, "banded_narrow"), &o->banded_narrow,
           "banded: bending's wide couplings bounded on the diagonal (false: the exact matrix)");
   t->Int(P(p, "num_threads"), &o->num_threads, "Ceres threads");
+  t->Double(P(p, "damping_start"), &o->damping_start,
+            "banded: Levenberg-Marquardt damping at a round's start (x each unknown's curvature)");
+  t->Double(P(p, "damping_down"), &o->damping_down,
+            "banded: damping factor after an accepted step");
+  t->Double(P(p, "damping_up"), &o->damping_up, "banded: damping factor after a rejected step");
   t->Bool(P(p, "speculative_attempts"), &o->speculative_attempts,
           "banded: each attempt beside the next, more damped one on a second thread (same result)");
   t->Double(P(p, "restart_blend"), &o->restart_blend,

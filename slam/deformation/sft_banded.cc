@@ -265,7 +265,7 @@ class BandedProblem {
       return res;
     }
     res.initial_cost = res.final_cost = cost;
-    double lambda = 1e-4;
+    double lambda = o.damping_start;
     constexpr int kMaxAttempts = 8;
     const PairScope helper_polls(o.speculative_attempts);  // while this round runs
     for (int it = 0; it < o.iterations_per_round; ++it) {
@@ -275,7 +275,7 @@ class BandedProblem {
         // (10x the damping, the same linearisation) run side by side; each is computed
         // exactly as alone, and they are taken in order, so the outcome is the same.
         const int run = o.speculative_attempts && attempt + 1 < kMaxAttempts ? 2 : 1;
-        const double lambdas[2] = {lambda, lambda * 10};
+        const double lambdas[2] = {lambda, lambda * o.damping_up};
         if (run == 2)
           RunPair([&] { Try(pose, *nodes, lambdas[0], &attempts_[0]); },
                   [&] { Try(pose, *nodes, lambdas[1], &attempts_[1]); });
@@ -286,7 +286,7 @@ class BandedProblem {
           // A trial is linearised only when accepted and another iteration follows: a
           // rejected one (8 of 18 attempts in bench_sft's 14 x 14 case) costs a residual pass.
           if (!at.solved || !at.evaluated || !(at.cost < cost)) {
-            lambda *= 10;
+            lambda *= o.damping_up;
             ++res.rejected_attempts;
             continue;
           }
@@ -294,7 +294,7 @@ class BandedProblem {
           std::copy(at.pose, at.pose + 7, pose);
           nodes->swap(at.nodes);  // the next attempt copies the nodes into at.nodes again
           cost = at.cost;
-          lambda = std::max(lambda * 0.3, 1e-10);
+          lambda = std::max(lambda * o.damping_down, 1e-10);
           accepted = true;
           ++res.iterations;
           if (decrease < o.function_tolerance) {

@@ -70,7 +70,10 @@ bool SftOptions::Check(std::string* why) const {
          CheckOption(restart_score_cap_px > 0, "restart_score_cap_px must be > 0", why) &&
          CheckOption(function_tolerance > 0 && function_tolerance < 1,
                      "function_tolerance must be in (0, 1)", why) &&
-         CheckOption(num_threads >= 1, "num_threads must be >= 1", why);
+         CheckOption(num_threads >= 1, "num_threads must be >= 1", why) &&
+         CheckOption(damping_start > 0, "damping_start must be > 0", why) &&
+         CheckOption(damping_down > 0 && damping_down < 1, "damping_down must be in (0, 1)", why) &&
+         CheckOption(damping_up > 1, "damping_up must be > 1", why);
 }
 
 namespace {

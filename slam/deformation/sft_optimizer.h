@@ -70,6 +70,11 @@ struct SftOptions {
   // half the first attempts of a pair: 1259 of 2251 over seed 2's first 100 frames) and costs
   // a handoff per pair and a second core while a solve runs.
   bool speculative_attempts = true;
+  // banded: the Levenberg-Marquardt damping (times each unknown's own curvature) at a round's
+  // start, its factor after an accepted step and after a rejected one.
+  double damping_start = 1e-4;
+  double damping_down = 0.3;
+  double damping_up = 10.0;
   // A second start (off at 0): the frame is also solved from the given nodes moved this
   // fraction of the way back to rest (same pose start, `restart_iterations` per round), and the
   // solution with the lower consensus score is kept: sum over ALL observations of
