@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <thread>
+#include <tuple>
 
 #include "core/random.h"
 #include "slam/deformation/banded_solver.h"
@@ -311,6 +312,24 @@ TEST(SftOptimizer, AttemptsSideBySideGiveTheSerialResultToTheBit) {
   for (int c = 0; c < 2; ++c) callers.emplace_back([&, c] { ss[c] = solve(true, &Ts[c], &Xs[c]); });
   for (std::thread& th : callers) th.join();
   for (int c = 0; c < 2; ++c) same(ss[c], Ts[c], Xs[c]);
+}
+
+// The damping schedule's options (SftOptions::damping_*) are checked: a start that is not
+// positive, a fall that does not fall and a rise that does not rise are refused.
+TEST(SftOptimizer, TheDampingScheduleIsChecked) {
+  for (auto [start, down, up, msg] : {std::tuple{0.0, 0.3, 10.0, "damping_start must be > 0"},
+                                      std::tuple{1e-4, 1.0, 10.0, "damping_down must be in (0, 1)"},
+                                      std::tuple{1e-4, 0.3, 1.0, "damping_up must be > 1"}}) {
+    SftOptions bad;
+    bad.damping_start = start;
+    bad.damping_down = down;
+    bad.damping_up = up;
+    std::string why;
+    EXPECT_FALSE(bad.Check(&why)) << msg;
+    EXPECT_NE(why.find(msg), std::string::npos) << why;
+  }
+  std::string why;
+  EXPECT_TRUE(SftOptions().Check(&why)) << why;
 }
 
 }  // namespace
