@@ -51,12 +51,11 @@ void PooledParallelFor(int begin, int end, int num_threads, const std::function<
 // Begin() and End() the helper polls for work (yielding its core to any other runnable
 // thread: against polling with a pause, two runs side by side took 0.82-0.90x the time and
 // one alone no longer), so that the handoffs of a tight loop cost a cache line rather than a
-// wake-up (about 60 us per handoff through
-// ThreadPool's condition variables on this 2-core KVM machine, measured in bench_sft);
-// otherwise it sleeps and each Run wakes it. When `here` is done and the helper has not
-// started `there` (asleep, or without a core), the calling thread runs it itself: with more
-// threads than cores it degrades to one thread's order, not to waiting. Run returns when both
-// ran.
+// wake-up (about 60 us per handoff through ThreadPool's condition variables on this 2-core KVM
+// machine, measured in bench_sft); otherwise it sleeps and each Run wakes it. When `here` is done
+// and the helper has not started `there` (asleep, or without a core), the calling thread runs it
+// itself: with more threads than cores it degrades to one thread's order, not to waiting. Run
+// returns when both ran.
 class PairRunner {
  public:
   PairRunner();

@@ -272,8 +272,8 @@ class BandedProblem {
       bool accepted = false;
       for (int attempt = 0; attempt < kMaxAttempts && !accepted;) {
         // With `speculative_attempts`, this attempt and the one a rejection would try next
-        // (10x the damping, the same linearisation) run side by side; each is computed
-        // exactly as alone, and they are taken in order, so the outcome is the same.
+        // (damping_up times the damping, the same linearisation) run side by side; each is
+        // computed exactly as alone, and they are taken in order, so the outcome is the same.
         const int run = o.speculative_attempts && attempt + 1 < kMaxAttempts ? 2 : 1;
         const double lambdas[2] = {lambda, lambda * o.damping_up};
         if (run == 2)
@@ -284,7 +284,7 @@ class BandedProblem {
         for (int k = 0; k < run && !accepted; ++k, ++attempt) {
           Attempt& at = attempts_[k];
           // A trial is linearised only when accepted and another iteration follows: a
-          // rejected one (8 of 18 attempts in bench_sft's 14 x 14 case) costs a residual pass.
+          // rejected one (about half the attempts at level 4) costs a residual pass.
           if (!at.solved || !at.evaluated || !(at.cost < cost)) {
             lambda *= o.damping_up;
             ++res.rejected_attempts;
