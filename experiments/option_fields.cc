@@ -381,6 +381,18 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
             "init.rival: the NRSfM start's weighed cost must be below this x the plane's");
   t->Bool(P(p, "init.rival_refine"), &o->init.rival_refine,
           "init.rival: its NRSfM with the isometric refinement");
+  t->Bool(P(p, "init.plane_tilt_search"), &o->init.plane_tilt_search,
+          "init.rival: tilted planes replayed too, the best replacing the fronto-parallel one");
+  t->Double(P(p, "init.plane_tilt_step_deg"), &o->init.plane_tilt_step_deg,
+            "init.plane_tilt_search: the compass search's first step, degrees");
+  t->Double(P(p, "init.plane_tilt_min_step_deg"), &o->init.plane_tilt_min_step_deg,
+            "init.plane_tilt_search: ... halved down to this step, degrees");
+  t->Double(P(p, "init.plane_tilt_max_deg"), &o->init.plane_tilt_max_deg,
+            "init.plane_tilt_search: ... within this angle of fronto-parallel, degrees");
+  t->Double(P(p, "init.plane_tilt_margin"), &o->init.plane_tilt_margin,
+            "init.plane_tilt_search: a tilted plane is kept below this x the plane's replay cost");
+  t->Int(P(p, "init.plane_tilt_replay_every"), &o->init.plane_tilt_replay_every,
+         "init.plane_tilt_search: the tilted planes replayed over every N-th buffered frame");
   t->Bool(P(p, "join.embed_new_points"), &o->join.embed_new_points,
           "new keypoints join the current template (false: they wait for the next)");
   t->Int(P(p, "join.embed_new_below"), &o->join.embed_new_below,

@@ -368,6 +368,7 @@ std::string RunYaml(const RunDescription& d, const SystemOptions& o, const Syste
   if (s.initialized_at < 0) y.Value("not_initialised_because", loop.not_initialised_reason);
   if (!loop.input_warning.empty()) y.Value("input_warning", loop.input_warning);
   y.Value("initialization", s.init_method.empty() ? "none" : s.init_method);
+  y.Numbers("initial_plane_tilt_deg", {s.plane_tilt_deg[0], s.plane_tilt_deg[1]});
   y.Value("tracked_frames", tracked);
   y.Value("lost_frames", s.lost);
   y.Value("reinitialisations", s.reinitialisations);

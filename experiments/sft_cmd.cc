@@ -34,8 +34,14 @@ int SftCommand(int argc, char** argv) {
   t.String("template", &o.template_kind,
            "truth (the grid on the true surface at frame 0) | plane (the same grid on the "
            "fronto-parallel plane at the tracks' mean depth: the system's plane start)");
+  t.Double("plane_tilt_x_deg", &o.plane_tilt_x_deg,
+           "plane: the plane turned about the camera's x axis, degrees");
+  t.Double("plane_tilt_y_deg", &o.plane_tilt_y_deg,
+           "plane: the plane turned about the camera's y axis, degrees");
   t.Double("noise_px", &o.noise_px, "gt: Gaussian noise on the observations, pixels");
   t.Double("outliers", &o.outliers, "gt: fraction of gross outliers (20-60 px off)");
+  t.Double("outlier_min_px", &o.outlier_min_px, "gt: the outliers' least distance, pixels");
+  t.Double("outlier_max_px", &o.outlier_max_px, "gt: the outliers' greatest distance, pixels");
   t.Uint64("seed", &o.seed, "seed of the noise and outliers");
   t.Int("frames", &o.max_frames, "use only the first N frames; 0 = all");
   t.Int("points", &o.max_points, "embed at most N of the visible tracks (an even subset); 0 = all");
@@ -54,6 +60,8 @@ int SftCommand(int argc, char** argv) {
   cl.Flag("template", "template");
   cl.Flag("noise-px", "noise_px");
   cl.Flag("outliers", "outliers");
+  cl.Flag("outlier-min-px", "outlier_min_px");
+  cl.Flag("outlier-max-px", "outlier_max_px");
   cl.Flag("seed", "seed");
   cl.Flag("frames", "frames");
   cl.Flag("points", "points");
@@ -121,6 +129,8 @@ int SftCommand(int argc, char** argv) {
   y.Value("grid", o.grid);
   y.Value("noise_px", o.noise_px);
   y.Value("outliers", o.outliers);
+  y.Value("outlier_min_px", o.outlier_min_px);
+  y.Value("outlier_max_px", o.outlier_max_px);
   y.Value("seed", static_cast<long>(o.seed));
   y.Value("oracle_start", o.oracle_start);
   y.Value("predict_nodes", o.predict_nodes);
@@ -147,6 +157,7 @@ int SftCommand(int argc, char** argv) {
   y.Value("embedded_points", r.embedded_points);
   y.Value("lost_frames", r.lost_frames);
   y.Value("restarted_frames", r.restarted_frames);
+  y.Value("cost_sum", r.cost_sum);
   y.Value("mean_ms_per_frame", r.mean_ms_per_frame);
   y.Value("mean_inlier_fraction", r.mean_inlier_fraction);
   y.Value("true_path_length_m", r.path_length_m);

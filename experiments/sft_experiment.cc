@@ -31,6 +31,8 @@ bool SftExperimentOptions::Check(std::string* why) const {
   if (!(noise_px >= 0)) return fail("noise must be >= 0");
   if (max_frames < 0) return fail("frames must be >= 0 (0: all frames)");
   if (!(outliers >= 0) || outliers > 0.9) return fail("outlier fraction out of range 0..0.9");
+  if (!(outlier_min_px >= 0) || !(outlier_max_px >= outlier_min_px) || outlier_max_px > 1e4)
+    return fail("outlier distances must satisfy 0 <= min <= max <= 1e4 px");
   if (max_points < 0 || (max_points > 0 && max_points < 10))
     return fail("max points must be 0 (all) or >= 10");
   if (!(predict_nodes >= 0 && predict_nodes <= 1)) return fail("predict_nodes must be in [0, 1]");
@@ -110,11 +112,17 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
   for (const TrackRow* t : seeds) mean_depth += (world_from_cam0.Inverse() * t->p_in_world).z();
   mean_depth /= seeds.size();
   const int g = o.grid;
+  const Eigen::Vector3d plane_centre = cam.Unproject(0.5 * (lo + hi), mean_depth);
+  const Eigen::Vector3d plane_normal =
+      Eigen::AngleAxisd(o.plane_tilt_y_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
+      Eigen::AngleAxisd(o.plane_tilt_x_deg * M_PI / 180, Eigen::Vector3d::UnitX()) *
+      Eigen::Vector3d::UnitZ();
   TriangleMesh grid_mesh = MakeGridMesh(g, g, [&](double u, double v) {
     const Eigen::Vector2d uv(lo.x() + u * (hi.x() - lo.x()), lo.y() + v * (hi.y() - lo.y()));
     Eigen::Vector3d q;
     if (o.template_kind == "plane") {
-      q = cam.Unproject(uv, mean_depth);
+      const Eigen::Vector3d ray = cam.Unproject(uv, 1.0);
+      q = ray * (plane_normal.dot(plane_centre) / plane_normal.dot(ray));
     } else if (!GroundTruthPointAt(cam, depth0, mask0, uv, 0.02, &q)) {
       // A hole in the surface under this node: the depth of the nearest visible track.
       const TrackRow* best = seeds[0];
@@ -187,7 +195,8 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
         if (!t->visible || it == point_of_track.end()) continue;
         Eigen::Vector2d uv = t->uv + o.noise_px * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
         if (rng.Uniform() < o.outliers) {
-          const double a = rng.Uniform(0, 2 * M_PI), d = rng.Uniform(20, 60);
+          const double a = rng.Uniform(0, 2 * M_PI),
+                       d = rng.Uniform(o.outlier_min_px, o.outlier_max_px);
           uv += d * Eigen::Vector2d(std::cos(a), std::sin(a));
         }
         obs.push_back({it->second, uv});
@@ -226,6 +235,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
       ++optimised;
       if (s.ok) {
         r->restarted_frames += s.restarted;
+        r->cost_sum += s.final_cost;
         T = estimate;
         X_before = X;
         X = Xe;

@@ -27,12 +27,17 @@ struct SftExperimentOptions {
   // plane (the same grid on the fronto-parallel plane at the tracks' mean true depth, as the
   // system's plane start makes it; the tracks embedded by their rays).
   std::string template_kind = "truth";
+  // plane: the plane turned by these angles about the camera's x and y axes (degrees) through
+  // the point at the tracks' mean depth on the ray of the tracks' box centre.
+  double plane_tilt_x_deg = 0, plane_tilt_y_deg = 0;
   int grid = 10;        // template nodes per side
   double noise_px = 0;  // gt: Gaussian pixel noise (std. dev.) on the observations
   double outliers = 0;  // gt: fraction of observations replaced by gross outliers (20-60 px off)
-  uint64_t seed = 1;    // for noise and outliers
-  int max_frames = 0;   // 0 = all
-  int max_points = 0;   // embed at most this many tracks (an even subset); 0 = all
+  // ... how far off they are, pixels (uniform in [min, max], in a uniform direction)
+  double outlier_min_px = 20, outlier_max_px = 60;
+  uint64_t seed = 1;   // for noise and outliers
+  int max_frames = 0;  // 0 = all
+  int max_points = 0;  // embed at most this many tracks (an even subset); 0 = all
   // Diagnostic, not tracking: every frame starts at the true pose and the template's floor (the
   // best nodes for the true points), with the true previous pose for the motion prior; what
   // the run then reports is how far the energy's own minimum lies from the truth.
@@ -66,6 +71,7 @@ struct SftExperimentResult {
   double gauge_ate_mm = 0;
   int lost_frames = 0;
   int restarted_frames = 0;  // frames whose kept solution came from the second start
+  double cost_sum = 0;       // the optimiser's final cost summed over the optimised frames
   int embedded_points = 0;
 };
 

@@ -183,7 +183,16 @@ MappingResult RunMappingJob(const MappingJob& window_job, const MappingOptions& 
     } else {
       r.method =
           TemplateSource::kPlane;  // the original code's start: a fronto-parallel plane at depth 1
-      place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(job.plane_depth * ray(x)); };
+      if (job.plane_normal == Eigen::Vector3d::UnitZ()) {
+        place = [&](const Eigen::Vector2d& x) { return Eigen::Vector3d(job.plane_depth * ray(x)); };
+      } else {  // tilted: about the point at plane_depth on the mean ray
+        Eigen::Vector2d mean_x = Eigen::Vector2d::Zero();
+        for (const auto& x : job.x) mean_x += x / static_cast<double>(job.x.size());
+        const double offset = job.plane_normal.dot(job.plane_depth * ray(mean_x));
+        place = [&, offset](const Eigen::Vector2d& x) {
+          return Eigen::Vector3d(ray(x) * (offset / job.plane_normal.dot(ray(x))));
+        };
+      }
     }
   } else {
     bool aligned = false;

@@ -24,8 +24,12 @@ struct MappingJob {
   bool initial = false;      // the first template: no map to align to, scale = median depth 1
   double plane_depth = 1;    // the plane start's depth (1, or the lost map's after a reset)
   bool plane_start = false;  // a plane even when the first map started from NRSfM (a reset)
-  int generation = 0;        // the map it belongs to (a re-initialisation starts a new one)
-  Rigid3d cam_from_world;    // of the keyframe (identity for the first)
+  // The plane start's normal in the keyframe's camera frame (unit; +z: fronto-parallel, the
+  // original code's): a tilted plane turns about the point at `plane_depth` on the ray of the
+  // keyframe points' mean (InitOptions::plane_tilt_search).
+  Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitZ();
+  int generation = 0;      // the map it belongs to (a re-initialisation starts a new one)
+  Rigid3d cam_from_world;  // of the keyframe (identity for the first)
   Camera camera;
   std::vector<long> ids;           // the points observed in the keyframe
   std::vector<Eigen::Vector2d> x;  // their normalised coordinates there

@@ -42,7 +42,15 @@ bool InitOptions::Check(std::string* why) const {
   return CheckOption(keyframes >= 3, "keyframes must be >= 3", why) &&
          CheckOption(keyframe_every >= 1, "keyframe_every must be >= 1", why) &&
          CheckOption(choose_bend_penalty >= 0, "choose_bend_penalty must be >= 0", why) &&
-         CheckOption(rival_margin > 0 && rival_margin <= 1, "rival_margin must be in (0, 1]", why);
+         CheckOption(rival_margin > 0 && rival_margin <= 1, "rival_margin must be in (0, 1]",
+                     why) &&
+         CheckOption(plane_tilt_min_step_deg > 0 && plane_tilt_step_deg >= plane_tilt_min_step_deg,
+                     "plane_tilt_step_deg must be >= plane_tilt_min_step_deg > 0", why) &&
+         CheckOption(plane_tilt_max_deg > 0 && plane_tilt_max_deg < 80,
+                     "plane_tilt_max_deg must be in (0, 80)", why) &&
+         CheckOption(plane_tilt_margin > 0 && plane_tilt_margin <= 1,
+                     "plane_tilt_margin must be in (0, 1]", why) &&
+         CheckOption(plane_tilt_replay_every >= 1, "plane_tilt_replay_every must be >= 1", why);
 }
 
 bool JoinOptions::Check(std::string* why) const {

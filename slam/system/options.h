@@ -230,6 +230,22 @@ struct InitOptions {
   // The rival's NRSfM with the isometric refinement (MappingOptions::isometric_refine_initial
   // for it alone): the replay decides whether it is kept, which the NRSfM start lacks.
   bool rival_refine = true;
+  // With the rival: the plane itself turned as well. The fronto-parallel plane is wrong by the
+  // surface's tilt against the first camera (1-4 deg on the mandala, constant from frame 0);
+  // tilted planes are replayed over the same frames, searched by a compass search over the
+  // normal's angles about the camera's x and y axes (steps from `plane_tilt_step_deg`, halved
+  // down to `plane_tilt_min_step_deg`, within `plane_tilt_max_deg` of fronto-parallel, two
+  // trials at a time), and the best one replaces the fronto-parallel plane when its replay
+  // succeeded on as many frames and costs below `plane_tilt_margin` x the plane's; the NRSfM
+  // rival is then compared against it. SD mode, the first map only.
+  bool plane_tilt_search = false;
+  double plane_tilt_step_deg = 4;
+  double plane_tilt_min_step_deg = 1;
+  double plane_tilt_max_deg = 20;
+  double plane_tilt_margin = 0.98;
+  // ... each tilted plane replayed over every this-many-th buffered frame only (1: all of them,
+  // as the fronto-parallel plane is; its replay over the same frames is then run too).
+  int plane_tilt_replay_every = 1;
   bool Check(std::string* why) const;
 };
 

@@ -17,6 +17,7 @@
 // buffered frames are replayed through the deformable optimisation to reach the current pose.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -105,6 +106,9 @@ struct SystemStats {
   int step2_rescues = 0;                // frames step 2 alone brought back (step 1 failed)
   double relocalisation_ms_total = 0;
   std::string init_method;
+  // The plane start's tilt the search kept (InitOptions::plane_tilt_search), degrees about the
+  // first camera's x and y axes; (0, 0) when the fronto-parallel plane stayed.
+  std::array<double, 2> plane_tilt_deg = {0, 0};
   double mapping_ms_total = 0, mapping_ms_max = 0;
   std::vector<std::string> mapping_log;  // one line per mapping job
 };

@@ -96,6 +96,81 @@ StartTrial RunStartTrial(const DeformableMap& snapshot, const MappingJob& job,
   return t;
 }
 
+// The plane start turned (InitOptions::plane_tilt_search): a compass search over the normal's
+// angles about the keyframe camera's x and y axes, from the fronto-parallel plane (`flat`, its
+// trial already run), each candidate a plane start replayed like `flat`; the four
+// neighbours of the best so far are tried two at a time on two threads, the best of them taken
+// when its replay is better (more frames tracked, or as many at a lower cost), and the step
+// halved when none is. `kept`: the best is below `plane_tilt_margin` x the flat plane's cost.
+Eigen::Vector3d TiltedNormal(double ax_deg, double ay_deg) {
+  return Eigen::AngleAxisd(ay_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(ax_deg * M_PI / 180, Eigen::Vector3d::UnitX()) *
+         Eigen::Vector3d::UnitZ();
+}
+
+struct TiltSearch {
+  bool kept = false;
+  StartTrial best;
+  double ax_deg = 0, ay_deg = 0;
+  int trials = 0;
+};
+TiltSearch SearchPlaneTilt(const DeformableMap& snapshot, const MappingJob& job,
+                           const MappingOptions& mo, const InitBuffer& buffer, const Camera& cam,
+                           const Rigid3d& start, const SftOptions& sft, int min_inliers,
+                           const InitOptions& io, const StartTrial& flat) {
+  auto better = [](const ReplaySummary& a, const ReplaySummary& b) {
+    return a.ok && (!b.ok || a.frames_ok > b.frames_ok ||
+                    (a.frames_ok == b.frames_ok && a.cost_sum < b.cost_sum));
+  };
+  auto trial = [&](double ax, double ay) {
+    MappingJob j = job;
+    j.plane_start = true;
+    j.plane_normal = TiltedNormal(ax, ay);
+    return RunStartTrial(snapshot, j, mo, buffer, cam, start, sft, min_inliers);
+  };
+  TiltSearch s;
+  bool have = false;  // s.best holds a tilted trial
+  double ax = 0, ay = 0;
+  for (double step = io.plane_tilt_step_deg; step >= io.plane_tilt_min_step_deg * (1 - 1e-9);
+       step *= 0.5) {
+    for (int moves = 0; moves < 8; ++moves) {
+      const std::pair<double, double> around[4] = {
+          {ax + step, ay}, {ax - step, ay}, {ax, ay + step}, {ax, ay - step}};
+      std::vector<std::pair<double, double>> cand;
+      for (const auto& c : around)
+        if (std::hypot(c.first, c.second) <= io.plane_tilt_max_deg * (1 + 1e-9) &&
+            (std::abs(c.first) > 1e-9 || std::abs(c.second) > 1e-9))
+          cand.push_back(c);
+      std::vector<StartTrial> got(cand.size());
+      for (size_t k = 0; k < cand.size(); k += 2) {
+        std::future<StartTrial> second;
+        if (k + 1 < cand.size())
+          second = std::async(std::launch::async,
+                              [&, k] { return trial(cand[k + 1].first, cand[k + 1].second); });
+        got[k] = trial(cand[k].first, cand[k].second);
+        if (k + 1 < cand.size()) got[k + 1] = second.get();
+      }
+      s.trials += static_cast<int>(cand.size());
+      int pick = -1;
+      for (size_t k = 0; k < got.size(); ++k) {
+        const ReplaySummary& against =
+            pick >= 0 ? got[pick].replay : (have ? s.best.replay : flat.replay);
+        if (got[k].ok && better(got[k].replay, against)) pick = static_cast<int>(k);
+      }
+      if (pick < 0) break;
+      ax = cand[pick].first;
+      ay = cand[pick].second;
+      s.best = std::move(got[pick]);
+      have = true;
+    }
+  }
+  s.ax_deg = ax;
+  s.ay_deg = ay;
+  s.kept = have && s.best.replay.ok && s.best.replay.frames_ok >= flat.replay.frames_ok &&
+           s.best.replay.cost_sum < io.plane_tilt_margin * flat.replay.cost_sum;
+  return s;
+}
+
 }  // namespace
 
 // Closes the lost map; the next frame starts a new one where the old one was last tracked.
@@ -353,11 +428,70 @@ void System::Impl::CompareRival(int frame, FrameResult* out) {
   MappingResult& rn = n.result;
   const ReplaySummary& repn = n.replay;
   Log(rn);
+  // A trial's template (replayed to this frame) replaces the plane's: its shape and the pose
+  // its replay reached; the first keyframe's points by its embedding, the others tracked now by
+  // their ray; its outliers at the replay's last frame stop being tracked.
+  auto take = [&](const StartTrial& t, const char* method) {
+    cam_from_world = t.replay.cam_from_world;
+    const MatrixX3d nodes = t.map.nodes();
+    ApplyTemplate(t.result, true, &nodes);
+    for (size_t i = 0; i < t.replay.observations.size(); ++i)
+      if (!t.replay.inlier[i])
+        map.point(t.map.embedding().id(t.replay.observations[i].point)).tracked = false;
+    map.RebuildEmbedding();
+    stats.init_method = method;
+    support.clear();
+    last_template_frame = frame;
+    start_replaced_at = frame;
+    out->new_template = true;
+  };
+  bool tilted = false;
+  if (o.init.plane_tilt_search && p.ok) {
+    const auto t1 = SystemClock::now();
+    MappingJob plane = job;
+    plane.plane_start = true;
+    // Over every k-th buffered frame, against the fronto-parallel plane over the same frames;
+    // the tilt kept is replayed over all of them (as the NRSfM start is) before it is compared.
+    const int k = o.init.plane_tilt_replay_every;
+    InitBuffer sub;
+    for (size_t i = 0; i < r.buffer.frames.size(); ++i)
+      if (k == 1 || (i + 1) % k == 0 || i + 1 == r.buffer.frames.size())
+        sub.Add(r.buffer.frames[i], r.buffer.observations[i]);
+    const StartTrial flat_sub =
+        k == 1 ? StartTrial()
+               : RunStartTrial(r.snapshot, plane, mo, sub, cam, start, o.sft, o.loss.min_inliers);
+    TiltSearch ts = SearchPlaneTilt(r.snapshot, plane, mo, k == 1 ? r.buffer : sub, cam, start,
+                                    o.sft, o.loss.min_inliers, o.init, k == 1 ? p : flat_sub);
+    if (ts.kept && k > 1) {
+      MappingJob tilted_job = plane;
+      tilted_job.plane_normal = TiltedNormal(ts.ax_deg, ts.ay_deg);
+      ts.best = RunStartTrial(r.snapshot, tilted_job, mo, r.buffer, cam, start, o.sft,
+                              o.loss.min_inliers);
+      ts.kept = ts.best.ok && ts.best.replay.ok && ts.best.replay.frames_ok >= p.replay.frames_ok;
+      ts.trials += 2;
+    }
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "plane tilt search at frame %d: %d trials, best %.2f / %.2f deg about x / y, "
+                  "cost %.4g (%d frames ok) against the fronto-parallel plane's %.4g (%d): %s "
+                  "(%.0f ms)",
+                  frame, ts.trials, ts.ax_deg, ts.ay_deg, ts.best.replay.cost_sum,
+                  ts.best.replay.frames_ok, p.replay.cost_sum, p.replay.frames_ok,
+                  ts.kept ? "the tilted plane kept" : "the fronto-parallel plane kept",
+                  Ms(t1, SystemClock::now()));
+    stats.mapping_log.push_back(line);
+    if (ts.kept) {
+      p = std::move(ts.best);
+      tilted = true;
+      stats.plane_tilt_deg = {ts.ax_deg, ts.ay_deg};
+    }
+  }
   const bool have_nrsfm = n.ok, have_plane = p.ok;
   if (!have_nrsfm || !have_plane) {
     stats.mapping_log.push_back(
         "the NRSfM rival of the plane start at frame " + std::to_string(frame) + ": " +
         (have_nrsfm ? "the plane's replay failed" : "no NRSfM start (" + rn.message + ")"));
+    if (tilted) take(p, "plane_tilted");
     return;
   }
   const DeformableMap& with_nrsfm = n.map;
@@ -370,22 +504,11 @@ void System::Impl::CompareRival(int frame, FrameResult* out) {
   std::snprintf(ms, sizeof ms, " (%.0f ms)", Ms(t0, SystemClock::now()));
   stats.mapping_log.push_back("rival of the plane start at frame " + std::to_string(frame) + ": " +
                               line + ms);
-  if (plane_kept) return;
-  // The NRSfM start replaces the plane's template: its shape and the pose replayed to this
-  // frame; the first keyframe's points by its embedding, the others tracked now by their ray.
-  // Its outliers at the replay's last frame stop being tracked.
-  cam_from_world = repn.cam_from_world;
-  const MatrixX3d nodes = with_nrsfm.nodes();
-  ApplyTemplate(rn, true, &nodes);
-  for (size_t i = 0; i < repn.observations.size(); ++i)
-    if (!repn.inlier[i])
-      map.point(with_nrsfm.embedding().id(repn.observations[i].point)).tracked = false;
-  map.RebuildEmbedding();
-  stats.init_method = "nrsfm_rival";
-  support.clear();
-  last_template_frame = frame;
-  start_replaced_at = frame;
-  out->new_template = true;
+  if (plane_kept) {
+    if (tilted) take(p, "plane_tilted");
+    return;
+  }
+  take(n, "nrsfm_rival");
 }
 
 }  // namespace sdslam

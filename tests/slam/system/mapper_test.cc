@@ -204,5 +204,52 @@ TEST(Mapper, FrontalPlaneTranslatingSidewaysHasNoShapeInformation) {
     EXPECT_NEAR(f.mesh_in_world.V(v, 2), 1.0, 1e-12);
 }
 
+// The plane start turned (MappingJob::plane_normal, InitOptions::plane_tilt_search): every
+// vertex on the plane of that normal through the point at plane_depth on the keyframe points'
+// mean ray, each on the ray of the fronto-parallel plane's vertex (the same grid, cast further
+// or nearer), and the points embedded exactly on it.
+TEST(Mapper, TheTiltedPlaneStartLiesOnItsPlane) {
+  Rng rng(5);
+  std::vector<Eigen::Vector2d> xy;
+  for (int i = 0; i < 120; ++i) xy.emplace_back(rng.Uniform(-0.1, 0.3), rng.Uniform(-0.2, 0.1));
+  auto view = [&](int k, int i) { return Eigen::Vector3d(xy[i].x() - 0.01 * k, xy[i].y(), 0.6); };
+  MappingJob flat = MakeJob(120, 0.5, view);
+  flat.initial = true;
+  flat.plane_start = true;
+  flat.plane_depth = 0.7;
+  MappingJob tilted = flat;
+  tilted.plane_normal = Eigen::Vector3d(0.2, -0.1, 1).normalized();
+  const MappingResult a = RunMappingJob(flat, MappingOptions()),
+                      b = RunMappingJob(tilted, MappingOptions());
+  ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+  EXPECT_EQ(b.method, TemplateSource::kPlane);
+  ASSERT_EQ(a.mesh_in_world.V.rows(), b.mesh_in_world.V.rows());
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& x : tilted.x) mean += x / static_cast<double>(tilted.x.size());
+  const Eigen::Vector3d pivot = 0.7 * Eigen::Vector3d(mean.x(), mean.y(), 1);
+  double spread = 0;
+  for (int v = 0; v < b.mesh_in_world.V.rows(); ++v) {
+    const Eigen::Vector3d p = b.mesh_in_world.V.row(v).transpose();  // world = first camera
+    const Eigen::Vector3d q = a.mesh_in_world.V.row(v).transpose();
+    EXPECT_NEAR(tilted.plane_normal.dot(p - pivot), 0, 1e-12) << v;
+    EXPECT_NEAR(q.z(), 0.7, 1e-12) << v;
+    EXPECT_NEAR(p.normalized().dot(q.normalized()), 1, 1e-12) << v;  // the same ray
+    spread = std::max(spread, std::abs(p.z() - 0.7));
+  }
+  EXPECT_GT(spread, 0.02);  // it is turned, not the flat plane again
+  int embedded = 0;
+  for (size_t i = 0; i < b.ids.size(); ++i) {
+    const EmbeddedPoint& e = b.embedding[i];
+    if (e.face < 0) continue;
+    ++embedded;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c)
+      p += e.bary[c] * b.mesh_in_world.V.row(b.mesh_in_world.F(e.face, c)).transpose();
+    const Eigen::Vector3d ray(tilted.x[i].x(), tilted.x[i].y(), 1);
+    EXPECT_NEAR(p.normalized().dot(ray.normalized()), 1, 1e-9) << i;
+  }
+  EXPECT_GT(embedded, 100);
+}
+
 }  // namespace
 }  // namespace sdslam

@@ -330,6 +330,48 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
   }
 }
 
+// The plane start turned to the surface's tilt (InitOptions::plane_tilt_search): on the rigid
+// print (level 0, seed 2, 320x240) the first camera sees the cloth 4.1 deg off fronto-parallel,
+// so the fronto-parallel plane start is wrong by that from frame 0 on; the search over tilted
+// planes, each replayed over frames 1-20, finds the tilt the ground truth gives to a fraction of
+// a degree and the frames after it are tracked on the right plane. The NRSfM rival is held
+// back (its margin) so that the two plane starts alone are compared.
+TEST(System, ThePlaneStartTurnsToTheSurfacesTilt) {
+  const MemorySequence& seq = Small();
+  // The truth: the cloth is the world plane z = 0 at level 0; its normal in the first camera.
+  Eigen::Vector3d n = seq.frames[0].world_from_cam.rotation.conjugate() * Eigen::Vector3d::UnitZ();
+  if (n.z() < 0) n = -n;
+  const double true_ax = -std::asin(n.y()) * 180 / M_PI,
+               true_ay = std::atan2(n.x(), n.z()) * 180 / M_PI;
+  SystemOptions flat;
+  flat.sequential = true;
+  flat.init.rival_margin = 1e-3;  // the NRSfM start never replaces a plane here
+  SystemOptions tilted = flat;
+  tilted.init.plane_tilt_search = true;
+  tilted.init.plane_tilt_min_step_deg = 0.25;
+  tilted.init.plane_tilt_replay_every = 5;
+  const Outcome a = RunSequence(seq, flat), b = RunSequence(seq, tilted);
+  std::string line;
+  for (const std::string& l : b.stats.mapping_log)
+    if (l.find("plane tilt search") != std::string::npos) line = l;
+  const double ea = MeanErrorMm(a, seq, 21), eb = MeanErrorMm(b, seq, 21);
+  std::printf(
+      "  %s\n  the truth %.2f / %.2f deg; mean error of frames 21-44: fronto-parallel "
+      "%.2f mm, turned %.2f mm\n",
+      line.c_str(), true_ax, true_ay, ea, eb);
+  ASSERT_FALSE(line.empty()) << "the search ran";
+  EXPECT_NE(line.find("the tilted plane kept"), std::string::npos) << line;
+  EXPECT_EQ(a.stats.init_method, "plane");
+  EXPECT_EQ(b.stats.init_method, "plane_tilted");
+  EXPECT_EQ(a.stats.plane_tilt_deg[0], 0);
+  EXPECT_GT(std::hypot(true_ax, true_ay), 3);  // a tilt worth finding
+  EXPECT_NEAR(b.stats.plane_tilt_deg[0], true_ax, 0.5);
+  EXPECT_NEAR(b.stats.plane_tilt_deg[1], true_ay, 0.5);
+  EXPECT_TRUE(b.frames[20].new_template);
+  EXPECT_EQ(b.stats.tracked, b.stats.frames);
+  EXPECT_LT(eb, 0.5 * ea);
+}
+
 // The DefSLAM baseline: ORB matched by projection, a keyframe and a template every 10 frames,
 // the same optimisation and mapping. It tracks a gently deforming mandala with a 3D error of
 // the photometric mode's order. (The matcher's own tests, with exact answers, are
