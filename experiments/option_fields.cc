@@ -393,6 +393,10 @@ void AddFields(OptionTable* t, const std::string& p, SystemOptions* o) {
             "init.plane_tilt_search: a tilted plane is kept below this x the plane's replay cost");
   t->Int(P(p, "init.plane_tilt_replay_every"), &o->init.plane_tilt_replay_every,
          "init.plane_tilt_search: the tilted planes replayed over every N-th buffered frame");
+  t->Double(P(p, "init.plane_tilt_min_baseline"), &o->init.plane_tilt_min_baseline,
+            "init.plane_tilt_search: only when the camera moved this share of the plane's depth");
+  t->Double(P(p, "init.plane_tilt_nrsfm_max_bend"), &o->init.plane_tilt_nrsfm_max_bend,
+            "init.plane_tilt_search: a turned plane may replace an NRSfM start this planar");
   t->Bool(P(p, "join.embed_new_points"), &o->join.embed_new_points,
           "new keypoints join the current template (false: they wait for the next)");
   t->Int(P(p, "join.embed_new_below"), &o->join.embed_new_below,

@@ -33,6 +33,7 @@ variants:
       system.step2.refine: true
       system.step2.rescue_shape_weight: 0
       system.sft.solver: ceres
+      system.init.plane_tilt_search: false
 run:
   system.sequential: true
 slurm:

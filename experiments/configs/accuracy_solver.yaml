@@ -20,6 +20,9 @@ variants:
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3, system.sft.solver: banded}
 run:
   system.sequential: true
+  # Without the plane start's tilt search (the default since session 37), which this
+  # sweep's tables predate.
+  system.init.plane_tilt_search: false
   # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
   # which this sweep's tables predate; a variant's `set` overrides them.
   system.step1.flow_prior: false

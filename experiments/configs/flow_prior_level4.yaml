@@ -24,6 +24,9 @@ variants:
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000, system.sft.solver: banded}
 run:
   system.sequential: true
+  # Without the plane start's tilt search (the default since session 37), which this
+  # sweep's tables predate.
+  system.init.plane_tilt_search: false
   # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
   # which this sweep's tables predate; a variant's `set` overrides them.
   system.step1.flow_prior: false

@@ -16,6 +16,9 @@ variants:
     set: {lost_mode: pullout, system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6, system.mapping.window.plane_only: true}
 run:
   system.sequential: true
+  # Without the plane start's tilt search (the default since session 37), which this
+  # sweep's tables predate.
+  system.init.plane_tilt_search: false
   # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
   # which this sweep's tables predate; a variant's `set` overrides them.
   system.step1.flow_prior: false

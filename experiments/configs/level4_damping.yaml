@@ -26,6 +26,9 @@ variants:
     set: {system.sft.damping_up: 4}
 run:
   system.sequential: true
+  # Without the plane start's tilt search (the default since session 37), which this
+  # sweep's tables predate.
+  system.init.plane_tilt_search: false
 slurm:
   time: "00:30:00"
   cpus: 2

@@ -62,6 +62,9 @@ variants:
     set: {system.join.min_map_inliers: 0.65}
 run:
   system.sequential: true
+  # Without the plane start's tilt search (the default since session 37), which this
+  # sweep's tables predate.
+  system.init.plane_tilt_search: false
   system.step2.rescue_shape_weight: 0
 slurm:
   time: "00:40:00"

@@ -27,6 +27,9 @@ variants:
     set: {lost_mode: pullout, system.step2.rescue_shape_weight: 0, system.step2.rescue_keeps_shape: true}
 run:
   system.sequential: true
+  # Without the plane start's tilt search (the default since session 37), which this
+  # sweep's tables predate.
+  system.init.plane_tilt_search: false
 slurm:
   time: "00:30:00"
   cpus: 2

@@ -32,6 +32,9 @@ variants:
     set: {texture: /usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg, lost_mode: pullout, system.step2.rescue_shape_weight: 0}
 run:
   system.sequential: true
+  # Without the plane start's tilt search (the default since session 37), which this
+  # sweep's tables predate.
+  system.init.plane_tilt_search: false
 slurm:
   time: "00:30:00"
   cpus: 2

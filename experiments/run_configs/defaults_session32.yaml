@@ -2,12 +2,16 @@
 # point's last position, no rejected point followed on, step 2's optimisation after every
 # step 1 that re-found at least 10 points (step 2.refine), Ceres for the per-frame problem,
 # and a frame step 2 alone brought back taking the shape its re-found points give, without a
-# pull toward the last one (step2.rescue_shape_weight 0; 1000 by default since session 35).
+# pull toward the last one (step2.rescue_shape_weight 0; 1000 by default since session 35),
+# and the plane start fronto-parallel (init.plane_tilt_search false; the default since
+# session 37).
 # Every table of docs/results.md measured before the switch reproduces with it:
 #   sdslam run --config experiments/run_configs/defaults_session32.yaml --sequence SEQ --out RUN
 # (flags given with it override it; the sweep configs of those tables carry the same values
 # in their run: maps).
 system:
+  init:
+    plane_tilt_search: false
   step1:
     flow_prior: false
     prior_fallback: false

@@ -50,7 +50,9 @@ bool InitOptions::Check(std::string* why) const {
                      "plane_tilt_max_deg must be in (0, 80)", why) &&
          CheckOption(plane_tilt_margin > 0 && plane_tilt_margin <= 1,
                      "plane_tilt_margin must be in (0, 1]", why) &&
-         CheckOption(plane_tilt_replay_every >= 1, "plane_tilt_replay_every must be >= 1", why);
+         CheckOption(plane_tilt_replay_every >= 1, "plane_tilt_replay_every must be >= 1", why) &&
+         CheckOption(plane_tilt_min_baseline >= 0, "plane_tilt_min_baseline must be >= 0", why) &&
+         CheckOption(plane_tilt_nrsfm_max_bend >= 0, "plane_tilt_nrsfm_max_bend must be >= 0", why);
 }
 
 bool JoinOptions::Check(std::string* why) const {

@@ -230,22 +230,31 @@ struct InitOptions {
   // The rival's NRSfM with the isometric refinement (MappingOptions::isometric_refine_initial
   // for it alone): the replay decides whether it is kept, which the NRSfM start lacks.
   bool rival_refine = true;
-  // With the rival: the plane itself turned as well. The fronto-parallel plane is wrong by the
-  // surface's tilt against the first camera (1-4 deg on the mandala, constant from frame 0);
-  // tilted planes are replayed over the same frames, searched by a compass search over the
-  // normal's angles about the camera's x and y axes (steps from `plane_tilt_step_deg`, halved
-  // down to `plane_tilt_min_step_deg`, within `plane_tilt_max_deg` of fronto-parallel, two
-  // trials at a time), and the best one replaces the fronto-parallel plane when its replay
-  // succeeded on as many frames and costs below `plane_tilt_margin` x the plane's; the NRSfM
-  // rival is then compared against it. SD mode, the first map only.
-  bool plane_tilt_search = false;
+  // With the rival: the plane itself turned as well (the default since session 37). The
+  // fronto-parallel plane is wrong by the surface's tilt against the first camera (1-4 deg on
+  // the mandala, constant from frame 0); tilted planes are replayed over the same frames,
+  // searched by a compass search over the normal's angles about the camera's x and y axes
+  // (steps from `plane_tilt_step_deg`, halved down to `plane_tilt_min_step_deg`, within
+  // `plane_tilt_max_deg` of fronto-parallel, two trials at a time), and the best one, replayed
+  // over all the frames, replaces the fronto-parallel plane when its replay succeeded on as
+  // many frames and cost below `plane_tilt_margin` x the plane's. SD mode, the first map only.
+  bool plane_tilt_search = true;
   double plane_tilt_step_deg = 4;
-  double plane_tilt_min_step_deg = 1;
+  double plane_tilt_min_step_deg = 0.25;
   double plane_tilt_max_deg = 20;
   double plane_tilt_margin = 0.98;
-  // ... each tilted plane replayed over every this-many-th buffered frame only (1: all of them,
-  // as the fronto-parallel plane is; its replay over the same frames is then run too).
-  int plane_tilt_replay_every = 1;
+  // ... each tilted plane replayed over every this-many-th buffered frame only (1: all of them;
+  // else the fronto-parallel plane's replay over the same frames is run too, to compare with).
+  int plane_tilt_replay_every = 5;
+  // ... run only when the fronto-parallel plane's replay moved the camera by at least this
+  // share of the plane's depth (without parallax the replay cannot tell a tilt; the heart's
+  // almost still endoscope moves 0.02-0.03 in its first 20 frames, the mandala's 0.08-0.12).
+  double plane_tilt_min_baseline = 0.05;
+  // ... and a turned plane replaces an NRSfM start that beat the fronto-parallel plane only
+  // when that NRSfM surface is itself a plane (non-planarity, as choose_bend_penalty weighs it,
+  // at most this: the mandala print's 0.0006-0.0027 at levels 0-2; the organ's 0.005-0.012),
+  // and then by the same comparison (rival_margin); a curved NRSfM surface is kept.
+  double plane_tilt_nrsfm_max_bend = 0.004;
   bool Check(std::string* why) const;
 };
 

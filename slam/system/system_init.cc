@@ -3,6 +3,7 @@
 #include "core/plane_fit.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <future>
@@ -445,8 +446,45 @@ void System::Impl::CompareRival(int frame, FrameResult* out) {
     start_replaced_at = frame;
     out->new_template = true;
   };
+  const bool have_nrsfm = n.ok, have_plane = p.ok;
+  if (!have_nrsfm || !have_plane)
+    stats.mapping_log.push_back(
+        "the NRSfM rival of the plane start at frame " + std::to_string(frame) + ": " +
+        (have_nrsfm ? "the plane's replay failed" : "no NRSfM start (" + rn.message + ")"));
+  // NRSfM against the fronto-parallel plane, as without the tilt search.
+  const double bend = have_nrsfm ? NonPlanarity(n.map.tmpl().V_rest, start) : 0;
+  bool plane_kept = true;
+  if (have_nrsfm && have_plane) {
+    std::string line;
+    plane_kept = PlaneKept(repn, bend, p.replay, o.init.choose_bend_penalty, o.init.rival_margin,
+                           r.buffer.frames.size(), &line);
+    char ms[48];
+    std::snprintf(ms, sizeof ms, " (%.0f ms)", Ms(t0, SystemClock::now()));
+    stats.mapping_log.push_back("rival of the plane start at frame " + std::to_string(frame) +
+                                ": " + line + ms);
+  }
+  // The plane turned (InitOptions::plane_tilt_search): only where the camera moved enough for
+  // parallax to show the tilt (the fronto-parallel plane's replay, over its depth), and not
+  // where a curved NRSfM surface has won (a turned plane may replace only a planar one).
+  const bool nrsfm_stays =
+      have_nrsfm && have_plane && !plane_kept && bend > o.init.plane_tilt_nrsfm_max_bend;
+  StartTrial turned;
   bool tilted = false;
-  if (o.init.plane_tilt_search && p.ok) {
+  std::array<double, 2> turned_deg = {0, 0};
+  const double baseline =
+      have_plane
+          ? (p.replay.cam_from_world.Inverse().translation - start.Inverse().translation).norm() /
+                job.plane_depth
+          : 0;
+  if (o.init.plane_tilt_search && have_plane && !nrsfm_stays &&
+      baseline < o.init.plane_tilt_min_baseline) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "plane tilt search at frame %d not run: the camera moved %.3f of the plane's "
+                  "depth (%.3f needed)",
+                  frame, baseline, o.init.plane_tilt_min_baseline);
+    stats.mapping_log.push_back(line);
+  } else if (o.init.plane_tilt_search && have_plane && !nrsfm_stays) {
     const auto t1 = SystemClock::now();
     MappingJob plane = job;
     plane.plane_start = true;
@@ -481,32 +519,32 @@ void System::Impl::CompareRival(int frame, FrameResult* out) {
                   Ms(t1, SystemClock::now()));
     stats.mapping_log.push_back(line);
     if (ts.kept) {
-      p = std::move(ts.best);
+      turned = std::move(ts.best);
       tilted = true;
-      stats.plane_tilt_deg = {ts.ax_deg, ts.ay_deg};
+      turned_deg = {ts.ax_deg, ts.ay_deg};
     }
   }
-  const bool have_nrsfm = n.ok, have_plane = p.ok;
-  if (!have_nrsfm || !have_plane) {
-    stats.mapping_log.push_back(
-        "the NRSfM rival of the plane start at frame " + std::to_string(frame) + ": " +
-        (have_nrsfm ? "the plane's replay failed" : "no NRSfM start (" + rn.message + ")"));
-    if (tilted) take(p, "plane_tilted");
+  auto take_turned = [&]() {
+    take(turned, "plane_tilted");
+    stats.plane_tilt_deg = turned_deg;
+  };
+  if (!have_nrsfm || !have_plane || plane_kept) {
+    if (tilted) take_turned();
     return;
   }
-  const DeformableMap& with_nrsfm = n.map;
-  const ReplaySummary& repp = p.replay;
-  const double bend = NonPlanarity(with_nrsfm.tmpl().V_rest, start);
-  std::string line;
-  const bool plane_kept = PlaneKept(repn, bend, repp, o.init.choose_bend_penalty,
-                                    o.init.rival_margin, r.buffer.frames.size(), &line);
-  char ms[48];
-  std::snprintf(ms, sizeof ms, " (%.0f ms)", Ms(t0, SystemClock::now()));
-  stats.mapping_log.push_back("rival of the plane start at frame " + std::to_string(frame) + ": " +
-                              line + ms);
-  if (plane_kept) {
-    if (tilted) take(p, "plane_tilted");
-    return;
+  // NRSfM beat the fronto-parallel plane, and its surface is a plane itself (non-planarity at
+  // most plane_tilt_nrsfm_max_bend): the turned plane, fitted to all the frames, is compared
+  // against it the same way.
+  if (tilted) {
+    std::string against;
+    const bool turned_kept = PlaneKept(repn, bend, turned.replay, o.init.choose_bend_penalty,
+                                       o.init.rival_margin, r.buffer.frames.size(), &against);
+    stats.mapping_log.push_back("rival of the turned plane at frame " + std::to_string(frame) +
+                                ": " + against);
+    if (turned_kept) {
+      take_turned();
+      return;
+    }
   }
   take(n, "nrsfm_rival");
 }

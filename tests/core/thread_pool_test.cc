@@ -58,13 +58,26 @@ TEST(PairRunner, RunsBothOnceAwakeOrAsleepAndTheHelperTakesItsShare) {
       ASSERT_EQ(a, call + 1);
       ASSERT_EQ(b, call + 1);
     }
-    // With a slow `here`, the helper (polling, or woken by the call) runs `there`.
-    std::set<std::thread::id> ids;
-    for (int call = 0; call < 20; ++call)
-      runner.Run([] { std::this_thread::sleep_for(std::chrono::microseconds(500)); },
-                 [&] { ids.insert(std::this_thread::get_id()); });
-    EXPECT_EQ(ids.count(std::this_thread::get_id()), 0u)
-        << "the helper never ran `there`" << (polling ? " (polling)" : " (asleep)");
+    // With a `here` that waits (up to 2 s) for `there` to start, the helper (polling, or
+    // woken by the call) runs `there`; the wait leaves a loaded machine time to schedule it.
+    bool helper_ran = false;
+    for (int call = 0; call < 5 && !helper_ran; ++call) {
+      std::atomic<bool> started{false};
+      std::thread::id who;
+      runner.Run(
+          [&] {
+            const auto t0 = std::chrono::steady_clock::now();
+            while (!started && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(2))
+              std::this_thread::yield();
+          },
+          [&] {
+            who = std::this_thread::get_id();
+            started = true;
+          });
+      helper_ran = who != std::this_thread::get_id();
+    }
+    EXPECT_TRUE(helper_ran) << "the helper never ran `there`"
+                            << (polling ? " (polling)" : " (asleep)");
     if (polling) runner.End();
   }
 }

@@ -288,6 +288,9 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
   const SystemOptions plane = PlaneAlone();
   SystemOptions rival = plane;
   rival.init.rival = true;  // with its isometric refinement (init.rival_refine)
+  // NRSfM against the fronto-parallel plane alone (the turned plane has its own test,
+  // ThePlaneStartTurnsToTheSurfacesTilt).
+  rival.init.plane_tilt_search = false;
   auto comparison = [](const Outcome& o) {
     std::string compared;
     for (const std::string& line : o.stats.mapping_log)
@@ -346,10 +349,9 @@ TEST(System, ThePlaneStartTurnsToTheSurfacesTilt) {
   SystemOptions flat;
   flat.sequential = true;
   flat.init.rival_margin = 1e-3;  // the NRSfM start never replaces a plane here
+  flat.init.plane_tilt_search = false;
   SystemOptions tilted = flat;
-  tilted.init.plane_tilt_search = true;
-  tilted.init.plane_tilt_min_step_deg = 0.25;
-  tilted.init.plane_tilt_replay_every = 5;
+  tilted.init.plane_tilt_search = true;  // the default
   const Outcome a = RunSequence(seq, flat), b = RunSequence(seq, tilted);
   std::string line;
   for (const std::string& l : b.stats.mapping_log)
@@ -385,6 +387,9 @@ TEST(System, LastingTracksKeepTheTemplatesPointsWhenANewTemplateIsMade) {
                  double join_min_map_inliers = 0, bool embed_new_points = true) {
     SystemOptions o;
     o.sequential = true;
+    // The fronto-parallel plane start (the turned one replaces the template at frame 20, which
+    // the count below would take for a later template).
+    o.init.plane_tilt_search = false;
     o.step1.rejoin_by_residual = rejoin;
     o.mapping.map_fit_only_when_needed = map_fit_when_needed;
     o.join.min_map_inliers = join_min_map_inliers;
