@@ -251,9 +251,11 @@ struct InitOptions {
   // almost still endoscope moves 0.02-0.03 in its first 20 frames, the mandala's 0.08-0.12).
   double plane_tilt_min_baseline = 0.05;
   // ... and a turned plane replaces an NRSfM start that beat the fronto-parallel plane only
-  // when that NRSfM surface is itself a plane (non-planarity, as choose_bend_penalty weighs it,
-  // at most this: the mandala print's 0.0006-0.0027 at levels 0-2; the organ's 0.005-0.012),
-  // and then by the same comparison (rival_margin); a curved NRSfM surface is kept.
+  // when that NRSfM surface is itself nearly a plane (non-planarity, as choose_bend_penalty
+  // weighs it, at most this: the mandala print's NRSfM starts 0.0006-0.0023 at levels 0-1,
+  // 0.0024-0.0055 at level 2, 0.004-0.018 at level 3; the organ's 0.0049-0.0115, the heart's
+  // and the exploration's 0.009-0.028), and then by the same comparison (rival_margin); a
+  // curved NRSfM surface is kept.
   double plane_tilt_nrsfm_max_bend = 0.004;
   bool Check(std::string* why) const;
 };
