@@ -505,7 +505,9 @@ void System::Impl::CompareRival(int frame, FrameResult* out) {
       tilted_job.plane_normal = TiltedNormal(ts.ax_deg, ts.ay_deg);
       ts.best = RunStartTrial(r.snapshot, tilted_job, mo, r.buffer, cam, start, o.sft,
                               o.loss.min_inliers);
-      ts.kept = ts.best.ok && ts.best.replay.ok && ts.best.replay.frames_ok >= p.replay.frames_ok;
+      // Kept by the same rule over all the frames as over the search's.
+      ts.kept = ts.best.ok && ts.best.replay.ok && ts.best.replay.frames_ok >= p.replay.frames_ok &&
+                ts.best.replay.cost_sum < o.init.plane_tilt_margin * p.replay.cost_sum;
       ts.trials += 2;
     }
     char line[320];

@@ -1,0 +1,30 @@
+# The plane start's tilt search (the default since session 37) on prints it was not chosen on:
+# the mandala printed with two photographs (matplotlib's grace_hopper.jpg, python3-skimage's
+# coffee.png), levels 1 and 3, seeds 11-12 (no other sweep uses them), the default against the
+# fronto-parallel plane start of sessions 33-36. 16 cells, about 5 minutes with 2 jobs
+# (docs/results.md, "The plane start turned to the surface's tilt").
+#   sdslam sweep --config experiments/configs/tilt_photos.yaml --out OUT
+name: tilt_photos
+description: mandala printed with two photographs, levels 1 and 3, seeds 11-12, the turned plane start against the fronto-parallel one
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [1, 3]
+modes: [sd]
+seeds: [11, 12]
+variants:
+  - name: grace
+    set: {texture: /usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg}
+  - name: grace_fronto
+    set: {texture: /usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg, system.init.plane_tilt_search: false}
+  - name: coffee
+    set: {texture: /usr/lib/python3/dist-packages/skimage/data/coffee.png}
+  - name: coffee_fronto
+    set: {texture: /usr/lib/python3/dist-packages/skimage/data/coffee.png, system.init.plane_tilt_search: false}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
