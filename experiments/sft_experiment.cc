@@ -15,6 +15,7 @@
 #include "experiments/lk_seeds.h"
 #include "slam/deformation/sft_references.h"
 #include "slam/photometric/lk_tracker.h"
+#include "slam/system/mapper.h"
 
 namespace sdslam {
 
@@ -113,10 +114,7 @@ Status RunSftExperiment(const SequenceReader& seq, const SftExperimentOptions& o
   mean_depth /= seeds.size();
   const int g = o.grid;
   const Eigen::Vector3d plane_centre = cam.Unproject(0.5 * (lo + hi), mean_depth);
-  const Eigen::Vector3d plane_normal =
-      Eigen::AngleAxisd(o.plane_tilt_y_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
-      Eigen::AngleAxisd(o.plane_tilt_x_deg * M_PI / 180, Eigen::Vector3d::UnitX()) *
-      Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d plane_normal = TiltedPlaneNormal(o.plane_tilt_x_deg, o.plane_tilt_y_deg);
   TriangleMesh grid_mesh = MakeGridMesh(g, g, [&](double u, double v) {
     const Eigen::Vector2d uv(lo.x() + u * (hi.x() - lo.x()), lo.y() + v * (hi.y() - lo.y()));
     Eigen::Vector3d q;

@@ -101,6 +101,12 @@ void AdoptWindow(const WindowBaResult& w, MappingJob* job) {
 
 }  // namespace
 
+Eigen::Vector3d TiltedPlaneNormal(double ax_deg, double ay_deg) {
+  return Eigen::AngleAxisd(ay_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(ax_deg * M_PI / 180, Eigen::Vector3d::UnitX()) *
+         Eigen::Vector3d::UnitZ();
+}
+
 const char* TemplateSourceName(TemplateSource s) {
   switch (s) {
     case TemplateSource::kNrsfm:

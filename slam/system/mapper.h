@@ -76,6 +76,11 @@ enum class TemplateSource {
 };
 const char* TemplateSourceName(TemplateSource s);  // none | nrsfm | map-fit | plane
 
+// The normal of a plane turned from fronto-parallel (+z) by `ax_deg` about the camera's x axis,
+// then `ay_deg` about its y axis (MappingJob::plane_normal; InitOptions::plane_tilt_search and
+// `sdslam sft`'s plane_tilt_x_deg / plane_tilt_y_deg use the same convention).
+Eigen::Vector3d TiltedPlaneNormal(double ax_deg, double ay_deg);
+
 struct MappingResult {
   bool ok = false;
   TemplateSource method = TemplateSource::kNone;

@@ -103,12 +103,6 @@ StartTrial RunStartTrial(const DeformableMap& snapshot, const MappingJob& job,
 // neighbours of the best so far are tried two at a time on two threads, the best of them taken
 // when its replay is better (more frames tracked, or as many at a lower cost), and the step
 // halved when none is. `kept`: the best is below `plane_tilt_margin` x the flat plane's cost.
-Eigen::Vector3d TiltedNormal(double ax_deg, double ay_deg) {
-  return Eigen::AngleAxisd(ay_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
-         Eigen::AngleAxisd(ax_deg * M_PI / 180, Eigen::Vector3d::UnitX()) *
-         Eigen::Vector3d::UnitZ();
-}
-
 struct TiltSearch {
   bool kept = false;
   StartTrial best;
@@ -126,7 +120,7 @@ TiltSearch SearchPlaneTilt(const DeformableMap& snapshot, const MappingJob& job,
   auto trial = [&](double ax, double ay) {
     MappingJob j = job;
     j.plane_start = true;
-    j.plane_normal = TiltedNormal(ax, ay);
+    j.plane_normal = TiltedPlaneNormal(ax, ay);
     return RunStartTrial(snapshot, j, mo, buffer, cam, start, sft, min_inliers);
   };
   TiltSearch s;
@@ -502,7 +496,7 @@ void System::Impl::CompareRival(int frame, FrameResult* out) {
                                     o.sft, o.loss.min_inliers, o.init, k == 1 ? p : flat_sub);
     if (ts.kept && k > 1) {
       MappingJob tilted_job = plane;
-      tilted_job.plane_normal = TiltedNormal(ts.ax_deg, ts.ay_deg);
+      tilted_job.plane_normal = TiltedPlaneNormal(ts.ax_deg, ts.ay_deg);
       ts.best = RunStartTrial(r.snapshot, tilted_job, mo, r.buffer, cam, start, o.sft,
                               o.loss.min_inliers);
       // Kept by the same rule over all the frames as over the search's.
