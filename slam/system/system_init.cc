@@ -126,16 +126,27 @@ TiltSearch SearchPlaneTilt(const DeformableMap& snapshot, const MappingJob& job,
   TiltSearch s;
   bool have = false;  // s.best holds a tilted trial
   double ax = 0, ay = 0;
+  std::vector<std::pair<double, double>> tried = {{0.0, 0.0}};  // the fronto-parallel plane
   for (double step = io.plane_tilt_step_deg; step >= io.plane_tilt_min_step_deg * (1 - 1e-9);
        step *= 0.5) {
     for (int moves = 0; moves < 8; ++moves) {
       const std::pair<double, double> around[4] = {
           {ax + step, ay}, {ax - step, ay}, {ax, ay + step}, {ax, ay - step}};
+      // A tilt tried before (the centre the search came from, among others) was not better
+      // than the best then, and the best only improves: it is not tried again.
+      auto tried_before = [&](const std::pair<double, double>& c) {
+        for (const auto& t : tried)
+          if (std::abs(t.first - c.first) < 1e-9 && std::abs(t.second - c.second) < 1e-9)
+            return true;
+        return false;
+      };
       std::vector<std::pair<double, double>> cand;
       for (const auto& c : around)
         if (std::hypot(c.first, c.second) <= io.plane_tilt_max_deg * (1 + 1e-9) &&
-            (std::abs(c.first) > 1e-9 || std::abs(c.second) > 1e-9))
+            !tried_before(c)) {
           cand.push_back(c);
+          tried.push_back(c);
+        }
       std::vector<StartTrial> got(cand.size());
       for (size_t k = 0; k < cand.size(); k += 2) {
         std::future<StartTrial> second;
