@@ -67,6 +67,10 @@ void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
   t->Int(P(p, "iterations_per_round"), &o->iterations_per_round, "Levenberg-Marquardt iterations");
   t->Double(P(p, "function_tolerance"), &o->function_tolerance,
             "stop a round when a step lowers the cost by less than this, relative");
+  t->Int(P(p, "final_round_iterations"), &o->final_round_iterations,
+         "the last solve goes on to this many iterations in all (0: as any other round)");
+  t->Double(P(p, "final_round_tolerance"), &o->final_round_tolerance,
+            "the function tolerance of that continued last solve, relative");
   t->Enum(
       P(p, "linear_solver"), &o->linear_solver, SftLinearSolverName, ParseSftLinearSolver,
       {SftLinearSolver::kSparseCholesky, SftLinearSolver::kCgnr, SftLinearSolver::kDenseCholesky},

@@ -70,6 +70,9 @@ bool SftOptions::Check(std::string* why) const {
          CheckOption(restart_score_cap_px > 0, "restart_score_cap_px must be > 0", why) &&
          CheckOption(function_tolerance > 0 && function_tolerance < 1,
                      "function_tolerance must be in (0, 1)", why) &&
+         CheckOption(final_round_iterations >= 0, "final_round_iterations must be >= 0", why) &&
+         CheckOption(final_round_tolerance > 0 && final_round_tolerance < 1,
+                     "final_round_tolerance must be in (0, 1)", why) &&
          CheckOption(num_threads >= 1, "num_threads must be >= 1", why) &&
          CheckOption(damping_start > 0, "damping_start must be > 0", why) &&
          CheckOption(damping_down > 0 && damping_down < 1, "damping_down must be in (0, 1)", why) &&
@@ -109,6 +112,7 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
   double pose[7];
   PoseToBlock(*cam_from_world, pose);
 
+  int solves = 0;
   for (size_t round = 0; round < o.outlier_thresholds_px.size(); ++round) {
     int n_in = 0;
     std::vector<int> faces;
@@ -129,42 +133,61 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
     s.free_nodes = static_cast<int>(zone.size());
     std::vector<Term> terms = BuildTerms(tmpl, points, obs, inlier, is_free, zone, camera, previous,
                                          o, o.start_weight > 0 ? X : nullptr);
-    SolveResult r;
-    if (o.solver == SftSolver::kBanded) {
-      r = SolveBanded(terms, zone, o.banded_narrow, o, pose, &nodes);
-    } else {
-      r = SolveWithCeres(terms, is_free, o, pose, &nodes);
-    }
-    if (round == 0) s.initial_cost = r.initial_cost;
-    s.final_cost = r.final_cost;
-    s.iterations += r.iterations;
-    s.rejected_attempts += r.rejected_attempts;
-    s.rounds = static_cast<int>(round) + 1;
-    s.message = r.message;
-    if (!r.ok) {
-      s.message = "solver failed: " + r.message;
-      return s;
-    }
-    // Re-classify every observation with this round's threshold (a point that fits badly
+    // One solve of this round's terms from the current pose and nodes.
+    auto solve = [&](const SftOptions& so) {
+      const SolveResult r = so.solver == SftSolver::kBanded
+                                ? SolveBanded(terms, zone, so.banded_narrow, so, pose, &nodes)
+                                : SolveWithCeres(terms, is_free, so, pose, &nodes);
+      if (solves++ == 0) s.initial_cost = r.initial_cost;
+      s.final_cost = r.final_cost;
+      s.iterations += r.iterations;
+      s.rejected_attempts += r.rejected_attempts;
+      s.message = r.ok ? r.message : "solver failed: " + r.message;
+      return r;
+    };
+    // Every observation classified with this round's threshold (a point that fits badly
     // because the template is coarse is dropped too: measured on mandala level 4, keeping
     // those makes the pose and shape worse, 7.5 vs 6.3 mm).
-    const Rigid3d T = PoseFromBlock(pose);
-    const MatrixX3d Xn = nodes;
     const std::vector<bool> solved_with = inlier;
-    for (size_t i = 0; i < obs.size(); ++i)
-      if (valid(i))
-        inlier[i] = ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn, obs[i].uv) <=
-                    o.outlier_thresholds_px[round];
+    Rigid3d T;
+    MatrixX3d Xn;
+    auto classify = [&]() {
+      T = PoseFromBlock(pose);
+      Xn = nodes;
+      std::vector<bool> in = solved_with;
+      for (size_t i = 0; i < obs.size(); ++i)
+        if (valid(i))
+          in[i] = ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn, obs[i].uv) <=
+                  o.outlier_thresholds_px[round];
+      return in;
+    };
     // Nothing changed and the tighter thresholds to come keep the same points: the next round
     // would solve the same problem again.
-    if (inlier == solved_with && round + 1 < o.outlier_thresholds_px.size()) {
-      bool stable = true;
-      for (size_t i = 0; i < obs.size() && stable; ++i)
-        if (inlier[i])
-          stable = ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn, obs[i].uv) <=
-                   o.outlier_thresholds_px.back();
-      if (stable) break;
+    auto settled = [&](const std::vector<bool>& in) {  // after classify()
+      if (in != solved_with) return false;
+      for (size_t i = 0; i < obs.size(); ++i)
+        if (in[i] && !(ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn,
+                                           obs[i].uv) <= o.outlier_thresholds_px.back()))
+          return false;
+      return true;
+    };
+    const SolveResult r = solve(o);
+    s.rounds = static_cast<int>(round) + 1;
+    if (!r.ok) return s;
+    const bool last = round + 1 == o.outlier_thresholds_px.size();
+    std::vector<bool> in = classify();
+    bool stop = !last && settled(in);
+    // The last solve goes on (SftOptions::final_round_iterations).
+    if ((last || stop) && o.final_round_iterations > r.iterations) {
+      SftOptions more = o;
+      more.iterations_per_round = o.final_round_iterations - r.iterations;
+      more.function_tolerance = o.final_round_tolerance;
+      if (!solve(more).ok) return s;
+      in = classify();
+      stop = !last && settled(in);
     }
+    inlier = std::move(in);
+    if (stop) break;
   }
   *cam_from_world = PoseFromBlock(pose);
   *X = nodes;

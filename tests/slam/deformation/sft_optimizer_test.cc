@@ -314,6 +314,73 @@ TEST(SftOptimizer, AttemptsSideBySideGiveTheSerialResultToTheBit) {
   for (int c = 0; c < 2; ++c) same(ss[c], Ts[c], Xs[c]);
 }
 
+// The last solve continued (SftOptions::final_round_iterations): on a bent sheet from a far
+// start with noise and outliers, five iterations a round leave Ceres and the banded solver at
+// different points (their paths differ); continued to the final tolerance, both reach the
+// same minimum, and the rounds' inliers are the same.
+TEST(SftOptimizer, TheContinuedLastSolveIsTheSameForBothSolvers) {
+  const Template t = WavySheet(12, 0.02, 5, 2);
+  const Camera cam = MakeDefaultCamera(640, 480, 30);
+  Rng rng(21);
+  std::vector<EmbeddedPoint> pts;
+  std::vector<SftObservation> obs;
+  const Rigid3d prev = kFront;
+  const Rigid3d truth =
+      LookAt({0.03, 0.01, -0.58}, {0.01, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  MatrixX3d bent = t.V_rest;
+  for (int i = 0; i < bent.rows(); ++i) bent(i, 2) += 0.04 * bent(i, 0) * bent(i, 0) / 0.0625;
+  for (int i = 0; i < 300; ++i) {
+    EmbeddedPoint p;
+    LocateOnGrid(12, 12, {rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95)}, &p.face, &p.bary);
+    pts.push_back(p);
+    Eigen::Vector2d uv = cam.Project(truth * PointOnMesh(t.F, bent, p)) +
+                         0.7 * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
+    if (i % 10 == 0) uv += Eigen::Vector2d(rng.Uniform(-15, 15), rng.Uniform(-15, 15));
+    obs.push_back({i, uv});
+  }
+  struct Out {
+    SftSummary s;
+    Rigid3d T;
+    MatrixX3d X;
+    std::vector<bool> inlier;
+  };
+  auto solve = [&](SftSolver solver, int final_iterations, double tol = 1e-8) {
+    SftOptions o;
+    o.solver = solver;
+    o.final_round_iterations = final_iterations;
+    o.final_round_tolerance = tol;
+    Out out{{}, prev, t.V_rest, {}};
+    out.s = OptimizeFrame(t, pts, obs, cam, prev, o, &out.T, &out.X, &out.inlier);
+    return out;
+  };
+  auto apart_mm = [](const Out& a, const Out& b) {
+    return 1000 * (a.X - b.X).rowwise().norm().maxCoeff();
+  };
+  const Out ceres5 = solve(SftSolver::kCeres, 0), banded5 = solve(SftSolver::kBanded, 0);
+  ASSERT_TRUE(ceres5.s.ok && banded5.s.ok) << ceres5.s.message << " / " << banded5.s.message;
+  // The case must leave the five-iteration solves apart to test anything.
+  ASSERT_GT(apart_mm(ceres5, banded5), 0.5);
+  // Continued to a tight tolerance, both reach the same minimum (0.001 mm apart measured).
+  const Out ceres = solve(SftSolver::kCeres, 600, 1e-14),
+            banded = solve(SftSolver::kBanded, 600, 1e-14);
+  ASSERT_TRUE(ceres.s.ok && banded.s.ok) << ceres.s.message << " / " << banded.s.message;
+  EXPECT_LT(apart_mm(ceres, banded), 0.01) << "five iterations: " << apart_mm(ceres5, banded5);
+  EXPECT_NEAR(banded.s.final_cost, ceres.s.final_cost, 1e-8 * ceres.s.final_cost);
+  EXPECT_LT(1000 * (ceres.T.translation - banded.T.translation).norm(), 0.01);
+  EXPECT_EQ(ceres.inlier, banded.inlier);
+  // The default final tolerance (1e-8) takes the banded solver most of the way (0.04 mm
+  // measured; 32 iterations against five rounds' 5 each).
+  const Out banded8 = solve(SftSolver::kBanded, 60);
+  EXPECT_GT(banded8.s.iterations, banded5.s.iterations);
+  EXPECT_LT(apart_mm(banded8, banded), 0.1);
+  EXPECT_GT(apart_mm(banded5, banded), 0.3);  // 0.67 measured (Ceres at five: 7.1 mm)
+  SftOptions bad;
+  bad.final_round_iterations = -1;
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("final_round_iterations must be >= 0"), std::string::npos) << why;
+}
+
 // The damping schedule's options (SftOptions::damping_*) are checked: a start that is not
 // positive, a fall that does not fall and a rise that does not rise are refused.
 TEST(SftOptimizer, TheDampingScheduleIsChecked) {
