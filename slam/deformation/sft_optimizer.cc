@@ -166,8 +166,8 @@ SftSummary SolveFrom(const Template& tmpl, const std::vector<EmbeddedPoint>& poi
     auto settled = [&](const std::vector<bool>& in) {  // after classify()
       if (in != solved_with) return false;
       for (size_t i = 0; i < obs.size(); ++i)
-        if (in[i] && !(ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn,
-                                           obs[i].uv) <= o.outlier_thresholds_px.back()))
+        if (in[i] && !(ReprojectionErrorPx(tmpl, points[obs[i].point], camera, T, Xn, obs[i].uv) <=
+                       o.outlier_thresholds_px.back()))
           return false;
       return true;
     };
