@@ -145,6 +145,8 @@ int SftCommand(int argc, char** argv) {
   y.Value("camera_prior_translation", w_trans);
   y.Value("rings", o.sft.rings);
   y.Value("iterations_per_round", o.sft.iterations_per_round);
+  y.Value("final_round_iterations", o.sft.final_round_iterations);
+  y.Value("final_round_tolerance", o.sft.final_round_tolerance);
   y.Value("restart_blend", o.sft.restart_blend);
   y.Value("restart_iterations", o.sft.restart_iterations);
   y.Value("restart_score_cap_px", o.sft.restart_score_cap_px);
