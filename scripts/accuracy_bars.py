@@ -10,10 +10,13 @@ others, also each other variant against it seed by seed (the stability bar of
 accuracy.yaml, banded against Ceres: rmse_mm within 20 % of the default's on every run). Prints markdown
 tables.
 
-  scripts/accuracy_bars.py OUT/results.csv [--before OLD/results.csv]
+  scripts/accuracy_bars.py OUT/results.csv [--before OLD/results.csv] [--pair A:B ...]
 
 With --before (the same sweep at an earlier commit), also the `default` rows before and now,
-per level: median and worst, the seeds under the bar, and each seed's rmse_mm.
+per level: median and worst, the seeds under the bar, and each seed's rmse_mm. With --pair A:B
+(repeatable), also variant B against variant A seed by seed, as the other variants against
+`default` (final_solve.yaml: `--pair f15:f15c`, the stability bar with the last solve
+continued).
 """
 import csv
 import os
@@ -32,13 +35,27 @@ def read_rows(path):
 
 
 def main():
-    args = sys.argv[1:]
-    before = None
-    if len(args) == 3 and args[1] == "--before":
-        before = read_rows(args[2])
-        args = args[:1]
+    usage = "usage: accuracy_bars.py RESULTS_CSV [--before OLD_RESULTS_CSV] [--pair A:B ...]"
+    args, before, extra_pairs, positional = sys.argv[1:], None, [], []
+    i = 0
+    while i < len(args):
+        if args[i] in ("--before", "--pair"):
+            if i + 1 >= len(args):
+                sys.exit(usage)
+            if args[i] == "--before":
+                before = read_rows(args[i + 1])
+            else:
+                a, sep, b = args[i + 1].partition(":")
+                if not sep or not a or not b:
+                    sys.exit(f"--pair {args[i + 1]}: expected A:B (two variant names)")
+                extra_pairs.append((a, b))
+            i += 2
+        else:
+            positional.append(args[i])
+            i += 1
+    args = positional
     if len(args) != 1:
-        sys.exit("usage: accuracy_bars.py RESULTS_CSV [--before OLD_RESULTS_CSV]")
+        sys.exit(usage)
     rows = read_rows(args[0])
     groups, organ = {}, {}
     for r in rows:
@@ -48,6 +65,12 @@ def main():
             organ.setdefault((int(r["level"]), r["variant"]), []).append(r)
     if not groups and not organ:
         sys.exit(f"{args[0]}: no mandala or organ rows")
+    variants = {v for (_, v) in groups} | {v for (_, v) in organ}
+    for a, b in extra_pairs:
+        for v in (a, b):
+            if v not in variants:
+                sys.exit(f"--pair {a}:{b}: {args[0]} has no variant {v} "
+                         f"(it has {', '.join(sorted(variants))})")
     if organ:
         print_organ(organ)
     if not groups:
@@ -73,6 +96,8 @@ def main():
               f"{max(e):.2f} | {bar} | {under}/{len(ok)} | [{min(d):.3f}, {max(d):.3f}] | "
               f"{in_range}/{len(ok)} | {min(t):.3f} | {trend_worst} | {trend_ok} |")
     print_paired(groups)
+    for a, b in extra_pairs:
+        print_paired(groups, base=a, only=[b])
     if before is not None:
         print_before(before, rows)
 
@@ -109,25 +134,25 @@ def print_before(before_rows, rows):
               f"{better} / {worse} | {per} |")
 
 
-def print_paired(groups):
-    """Every variant other than `default` against it on the same (level, seed): the ratio of
-    rmse_mm, its range, and the seeds within 20 %."""
+def print_paired(groups, base="default", only=None):
+    """Every variant other than `base` (or those in `only`) against it on the same (level,
+    seed): the ratio of rmse_mm, its range, and the seeds within 20 %."""
     pairs = {}
     for (level, variant), rs in groups.items():
         for r in rs:
             if r["status"] == "ok" and r.get("rmse_mm"):
                 pairs.setdefault(level, {}).setdefault(r["seed"], {})[variant] = float(r["rmse_mm"])
-    others = sorted({v for (_, v) in groups} - {"default"})
-    if not others or not any(v == "default" for (_, v) in groups):
+    others = only if only is not None else sorted({v for (_, v) in groups} - {base})
+    if not others or not any(v == base for (_, v) in groups):
         return
     print()
-    print("| level | variant | seeds paired | rmse_mm ratio to default, median | range "
+    print(f"| level | variant | seeds paired | rmse_mm ratio to {base}, median | range "
           "| seeds within 20 % | largest difference, mm |")
     print("|---|---|---|---|---|---|---|")
     for variant in others:
         for level in sorted(pairs):
-            both = [(s[variant], s["default"]) for s in pairs[level].values()
-                    if variant in s and "default" in s and s["default"] > 0]
+            both = [(s[variant], s[base]) for s in pairs[level].values()
+                    if variant in s and base in s and s[base] > 0]
             if not both:
                 continue
             ratio = [a / b for a, b in both]

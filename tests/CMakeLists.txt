@@ -140,6 +140,8 @@ if(SYSTEM_PYTHON3)
            COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/track_life_test.py)
   add_test(NAME script_track_drift
            COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/track_drift_test.py)
+  add_test(NAME script_accuracy_bars
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/accuracy_bars_test.py)
   # The training script's calibration path against `sdslam segment`, pixel for pixel.
   add_test(NAME script_segmenter_path
            COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/segmenter_path_test.py
