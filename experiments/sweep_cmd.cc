@@ -49,9 +49,11 @@ Status PrepareOut(const std::string& out, const SweepConfig& c, int cells) {
       try {
         const YAML::Node m = YAML::LoadFile(marker);
         if (!m["config_text"] || m["config_text"].as<std::string>() != c.text)
-          return Status::Error(out + " holds a sweep of another config (" +
-                               (m["config_file"] ? m["config_file"].as<std::string>() : "?") +
-                               "); resume it with that config or choose another --out");
+          return Status::Error(
+              out + " holds a sweep of another config (" +
+              (m["config_file"] ? m["config_file"].as<std::string>() : "?") +
+              ", or that file changed since the sweep started; its text then is in " + marker +
+              "); resume it with that config or choose another --out");
       } catch (const YAML::Exception& e) {
         return Status::Error(marker + ": " + e.what());
       }
@@ -383,9 +385,11 @@ int SweepCommand(int argc, char** argv) {
                          "--cell " + std::to_string(cell) + ": the grid has " +
                              std::to_string(cells.size()) + " cells",
                          2);
-    if (!fs::exists(out_abs + "/" + kMarker))
-      if (Status s = PrepareOut(out_abs, c, static_cast<int>(cells.size())); !s.ok())
-        return ReportError("sweep", s.message(), 1);
+    // The folder's sweep.yaml holds the config's text the sweep started with: a config edited
+    // since (a cell started after the edit would run another grid's cell K, and write its row
+    // under that cell's name) is refused, as a new sweep of it would be.
+    if (Status s = PrepareOut(out_abs, c, static_cast<int>(cells.size())); !s.ok())
+      return ReportError("sweep", s.message(), 1);
     if (RowDone(out_abs, cells[cell], retry)) {
       if (!quiet) std::printf("cell %d %s: done before\n", cell, cells[cell].name.c_str());
       return 0;

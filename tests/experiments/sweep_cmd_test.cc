@@ -269,5 +269,32 @@ TEST(Sweep, KilledHalfwayAndRestartedRunsNoCellTwice) {
   EXPECT_EQ(Count(ReadAll(out + "/cells/mandala_l0_s1_default_sd/cell.log"), " start"), 1);
 }
 
+// A config edited while its sweep runs: a cell started after the edit (`--cell K`, what every
+// local job and Slurm task runs) is refused with the reason instead of running the new grid's
+// cell K under another name (session 38: two variants renamed mid-sweep ran as cells of the
+// new names, and their old cells failed without a reason).
+TEST(Sweep, ACellOfAConfigEditedSinceTheSweepStartedIsRefused) {
+  const std::string d = TempDir("edited");
+  const std::string text =
+      "name: e\nframes: 6\nwidth: 320\nheight: 240\nscenes: [mandala]\nlevels: [0]\n"
+      "modes: [sd]\nseeds: [1]\nrun: {system.sequential: true}\nvariants:\n  - name: a\n";
+  const std::string cfg = Write(d, "e.yaml", text);
+  const std::string out = d + "/out";
+  const auto first = RunSdslam("sweep --config " + cfg + " --out " + out + " --no-plots");
+  ASSERT_EQ(first.code, 0) << first.output;
+  ASSERT_TRUE(fs::exists(out + "/cells/mandala_l0_s1_a_sd/row.json"));
+  Write(d, "e.yaml", text.substr(0, text.size() - 2) + "b\n");  // variant a renamed b
+  const auto cell = RunSdslam("sweep --config " + cfg + " --out " + out + " --cell 0");
+  EXPECT_EQ(cell.code, 1) << cell.output;
+  EXPECT_NE(cell.output.find("changed since the sweep started"), std::string::npos) << cell.output;
+  EXPECT_NE(cell.output.find(out + "/sweep.yaml"), std::string::npos) << cell.output;
+  EXPECT_FALSE(fs::exists(out + "/cells/mandala_l0_s1_b_sd")) << "ran the new grid's cell";
+  // Restored, the cell is found done.
+  Write(d, "e.yaml", text);
+  const auto again = RunSdslam("sweep --config " + cfg + " --out " + out + " --cell 0");
+  EXPECT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("done before"), std::string::npos) << again.output;
+}
+
 }  // namespace
 }  // namespace sdslam
