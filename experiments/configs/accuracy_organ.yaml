@@ -34,6 +34,7 @@ variants:
       system.step2.rescue_shape_weight: 0
       system.sft.solver: ceres
       system.init.plane_tilt_search: false
+      system.sft.final_round_iterations: 0
 run:
   system.sequential: true
 slurm:

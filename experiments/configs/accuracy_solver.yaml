@@ -23,6 +23,7 @@ run:
   # Without the plane start's tilt search (the default since session 37), which this
   # sweep's tables predate.
   system.init.plane_tilt_search: false
+  system.sft.final_round_iterations: 0
   # The SD defaults before session 33 (experiments/run_configs/defaults_session32.yaml),
   # which this sweep's tables predate; a variant's `set` overrides them.
   system.step1.flow_prior: false

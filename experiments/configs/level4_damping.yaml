@@ -29,6 +29,7 @@ run:
   # Without the plane start's tilt search (the default since session 37), which this
   # sweep's tables predate.
   system.init.plane_tilt_search: false
+  system.sft.final_round_iterations: 0
 slurm:
   time: "00:30:00"
   cpus: 2

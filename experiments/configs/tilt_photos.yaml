@@ -24,6 +24,9 @@ variants:
     set: {texture: /usr/lib/python3/dist-packages/skimage/data/coffee.png, system.init.plane_tilt_search: false}
 run:
   system.sequential: true
+  # Five iterations a round: the defaults its table was measured with (session 37; the
+  # continued last solve, the default since session 38, is not measured here).
+  system.sft.final_round_iterations: 0
 slurm:
   time: "00:30:00"
   cpus: 2

@@ -4,7 +4,8 @@
 # and a frame step 2 alone brought back taking the shape its re-found points give, without a
 # pull toward the last one (step2.rescue_shape_weight 0; 1000 by default since session 35),
 # and the plane start fronto-parallel (init.plane_tilt_search false; the default since
-# session 37).
+# session 37), and five iterations a round (sft.final_round_iterations 0; 15 by default since
+# session 38).
 # Every table of docs/results.md measured before the switch reproduces with it:
 #   sdslam run --config experiments/run_configs/defaults_session32.yaml --sequence SEQ --out RUN
 # (flags given with it override it; the sweep configs of those tables carry the same values
@@ -21,3 +22,4 @@ system:
     rescue_shape_weight: 0
   sft:
     solver: ceres
+    final_round_iterations: 0

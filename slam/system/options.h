@@ -350,9 +350,14 @@ struct SystemOptions {
   LocalMapOptions step2;
   // Step 1's optimisation (from the previous frame); step 2 tightens its rounds. The banded
   // solver by default since session 33 (Ceres: --solver ceres, the reference; docs/results.md).
+  // Since session 38 the last solve of the rounds goes on to 15 iterations in all at 1e-8
+  // (SftOptions::final_round_iterations; mode sd, the DefSLAM baseline keeps five a round):
+  // solved that far the run no longer depends on the solver (the stability bar, 8/8 at level
+  // 2 against 5/8; docs/results.md "The last solve continued").
   SftOptions sft = [] {
     SftOptions s;
     s.solver = SftSolver::kBanded;
+    s.final_round_iterations = 15;
     return s;
   }();
   KeypointOptions keypoints;

@@ -202,7 +202,8 @@ SystemOptions PlaneAlone() {
 // The tracking of the defaults before session 33: step 1 from each point's last position with
 // no rejected point followed on, step 2's optimisation after it, Ceres for the per-frame
 // problem, step 2's rescue without the pull toward the last shape
-// (experiments/run_configs/defaults_session32.yaml). Scenarios measured with it.
+// (experiments/run_configs/defaults_session32.yaml), five iterations a round. Scenarios
+// measured with it.
 SystemOptions WithSession32Tracking(SystemOptions o) {
   o.step1.flow_prior = false;
   o.step1.prior_fallback = false;
@@ -210,6 +211,7 @@ SystemOptions WithSession32Tracking(SystemOptions o) {
   o.step2.refine = true;
   o.step2.rescue_shape_weight = 0;  // session 35's pull on step 2's rescues
   o.sft.solver = SftSolver::kCeres;
+  o.sft.final_round_iterations = 0;  // five iterations a round (the continued solve: session 38)
   return o;
 }
 

@@ -1,0 +1,36 @@
+# The accuracy table's older rows (docs/results.md "Accuracy over seeds" until session 37):
+# the defaults of sessions 33-36 (fronto: the plane start fronto-parallel) and the defaults
+# before session 33 (previous: experiments/run_configs/defaults_session32.yaml's values), both
+# with five iterations a round (no continued last solve: session 38's default). Their 80 rows
+# are those of the session-37 table (accuracy.yaml's then `fronto` and `previous` variants) to
+# the digit.
+#   sdslam sweep --config experiments/configs/accuracy_history.yaml --out OUT
+#   scripts/accuracy_bars.py OUT/results.csv
+name: accuracy_history
+description: SD mode, mandala levels 0-4, 8 seeds, the defaults of sessions 33-36 and before session 33
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: fronto                   # the plane start fronto-parallel (the defaults of sessions 33-36)
+    set: {system.init.plane_tilt_search: false, system.sft.final_round_iterations: 0}
+  - name: previous                 # the defaults before session 33
+    set:
+      system.step1.flow_prior: false
+      system.step1.prior_fallback: false
+      system.step1.keep_rejected: 0
+      system.step2.refine: true
+      system.step2.rescue_shape_weight: 0
+      system.sft.solver: ceres
+      system.init.plane_tilt_search: false
+      system.sft.final_round_iterations: 0
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
