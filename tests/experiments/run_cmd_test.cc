@@ -120,9 +120,9 @@ TEST_F(RunCommandTest, TheShippedPreviousDefaultsConfigSetsThem) {
     return out.substr(from, out.find(' ', from) - from);
   };
   const std::vector<std::pair<std::string, std::string>> previous = {
-      {"system.step1.flow_prior", "false"},      {"system.step1.prior_fallback", "false"},
-      {"system.step1.keep_rejected", "0"},       {"system.step2.refine", "true"},
-      {"system.step2.rescue_shape_weight", "0"}, {"system.sft.solver", "ceres"},
+      {"system.step1.flow_prior", "false"},       {"system.step1.prior_fallback", "false"},
+      {"system.step1.keep_rejected", "0"},        {"system.step2.refine", "true"},
+      {"system.step2.rescue_shape_weight", "0"},  {"system.sft.solver", "ceres"},
       {"system.init.plane_tilt_search", "false"}, {"system.sft.final_round_iterations", "0"}};
   for (const auto& [key, v] : previous) {
     EXPECT_EQ(value(then.output, key), v) << key;
