@@ -1,13 +1,14 @@
 # The accuracy table's older rows (docs/results.md "Accuracy over seeds" until session 37):
-# the defaults of sessions 33-36 (fronto: the plane start fronto-parallel) and the defaults
-# before session 33 (previous: experiments/run_configs/defaults_session32.yaml's values), both
-# with five iterations a round (no continued last solve: session 38's default). Their 80 rows
-# are those of the session-37 table (accuracy.yaml's then `fronto` and `previous` variants) to
+# session 37's defaults solved by Ceres (ceres37: the stability bar of then), the defaults of
+# sessions 33-36 (fronto: the plane start fronto-parallel) and the defaults before session 33
+# (previous: experiments/run_configs/defaults_session32.yaml's values), all with five
+# iterations a round (no continued last solve: session 38's default). Their 120 rows are those
+# of the session-37 table (accuracy.yaml's then `ceres`, `fronto` and `previous` variants) to
 # the digit.
 #   sdslam sweep --config experiments/configs/accuracy_history.yaml --out OUT
 #   scripts/accuracy_bars.py OUT/results.csv
 name: accuracy_history
-description: SD mode, mandala levels 0-4, 8 seeds, the defaults of sessions 33-36 and before session 33
+description: SD mode, mandala levels 0-4, 8 seeds, session 37's defaults with Ceres, the defaults of sessions 33-36 and before session 33
 frames: 300
 width: 640
 height: 480
@@ -16,6 +17,8 @@ levels: [0, 1, 2, 3, 4]
 modes: [sd]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8]
 variants:
+  - name: ceres37                  # session 37's defaults with Ceres (five iterations a round)
+    set: {system.sft.solver: ceres, system.sft.final_round_iterations: 0}
   - name: fronto                   # the plane start fronto-parallel (the defaults of sessions 33-36)
     set: {system.init.plane_tilt_search: false, system.sft.final_round_iterations: 0}
   - name: previous                 # the defaults before session 33

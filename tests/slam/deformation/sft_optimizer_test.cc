@@ -252,30 +252,38 @@ TEST(SftOptimizer, BandedFastPathReachesTheCeresCost) {
   EXPECT_LT((X3 - X2).cwiseAbs().maxCoeff(), 1e-4);
 }
 
+// A bent 12 x 12 sheet seen from a far start (the rest shape, kFront), 300 points with 0.7 px
+// noise and 10 % of them 15 px outliers: rounds that reject damped steps.
+struct FarBentSheet {
+  Template t = WavySheet(12, 0.02, 5, 2);
+  Camera cam = MakeDefaultCamera(640, 480, 30);
+  std::vector<EmbeddedPoint> pts;
+  std::vector<SftObservation> obs;
+  Rigid3d prev = kFront;
+  Rigid3d truth = LookAt({0.03, 0.01, -0.58}, {0.01, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
+  MatrixX3d bent = t.V_rest;
+  FarBentSheet() {
+    Rng rng(21);
+    for (int i = 0; i < bent.rows(); ++i) bent(i, 2) += 0.04 * bent(i, 0) * bent(i, 0) / 0.0625;
+    for (int i = 0; i < 300; ++i) {
+      EmbeddedPoint p;
+      LocateOnGrid(12, 12, {rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95)}, &p.face, &p.bary);
+      pts.push_back(p);
+      Eigen::Vector2d uv = cam.Project(truth * PointOnMesh(t.F, bent, p)) +
+                           0.7 * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
+      if (i % 10 == 0) uv += Eigen::Vector2d(rng.Uniform(-15, 15), rng.Uniform(-15, 15));
+      obs.push_back({i, uv});
+    }
+  }
+};
+
 // Attempts side by side (SftOptions::speculative_attempts, the default) give the result of
 // one at a time to the bit: a bent sheet from a far start with noise and outliers, so that
 // rounds reject damped steps (the speculative attempt is the one taken then) and end with
 // no step that lowers the cost. Called repeatedly, from two threads at once too.
 TEST(SftOptimizer, AttemptsSideBySideGiveTheSerialResultToTheBit) {
-  const Template t = WavySheet(12, 0.02, 5, 2);
-  const Camera cam = MakeDefaultCamera(640, 480, 30);
-  Rng rng(21);
-  std::vector<EmbeddedPoint> pts;
-  std::vector<SftObservation> obs;
-  const Rigid3d prev = kFront;
-  const Rigid3d truth =
-      LookAt({0.03, 0.01, -0.58}, {0.01, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
-  MatrixX3d bent = t.V_rest;
-  for (int i = 0; i < bent.rows(); ++i) bent(i, 2) += 0.04 * bent(i, 0) * bent(i, 0) / 0.0625;
-  for (int i = 0; i < 300; ++i) {
-    EmbeddedPoint p;
-    LocateOnGrid(12, 12, {rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95)}, &p.face, &p.bary);
-    pts.push_back(p);
-    Eigen::Vector2d uv = cam.Project(truth * PointOnMesh(t.F, bent, p)) +
-                         0.7 * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
-    if (i % 10 == 0) uv += Eigen::Vector2d(rng.Uniform(-15, 15), rng.Uniform(-15, 15));
-    obs.push_back({i, uv});
-  }
+  const FarBentSheet sheet;
+  const auto& [t, cam, pts, obs, prev, truth, bent] = sheet;
   SftOptions o;
   o.solver = SftSolver::kBanded;
   o.iterations_per_round = 12;
@@ -319,25 +327,8 @@ TEST(SftOptimizer, AttemptsSideBySideGiveTheSerialResultToTheBit) {
 // different points (their paths differ); continued to the final tolerance, both reach the
 // same minimum, and the rounds' inliers are the same.
 TEST(SftOptimizer, TheContinuedLastSolveIsTheSameForBothSolvers) {
-  const Template t = WavySheet(12, 0.02, 5, 2);
-  const Camera cam = MakeDefaultCamera(640, 480, 30);
-  Rng rng(21);
-  std::vector<EmbeddedPoint> pts;
-  std::vector<SftObservation> obs;
-  const Rigid3d prev = kFront;
-  const Rigid3d truth =
-      LookAt({0.03, 0.01, -0.58}, {0.01, 0, 0}, Eigen::Vector3d::UnitY()).Inverse();
-  MatrixX3d bent = t.V_rest;
-  for (int i = 0; i < bent.rows(); ++i) bent(i, 2) += 0.04 * bent(i, 0) * bent(i, 0) / 0.0625;
-  for (int i = 0; i < 300; ++i) {
-    EmbeddedPoint p;
-    LocateOnGrid(12, 12, {rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95)}, &p.face, &p.bary);
-    pts.push_back(p);
-    Eigen::Vector2d uv = cam.Project(truth * PointOnMesh(t.F, bent, p)) +
-                         0.7 * Eigen::Vector2d(rng.Gaussian(), rng.Gaussian());
-    if (i % 10 == 0) uv += Eigen::Vector2d(rng.Uniform(-15, 15), rng.Uniform(-15, 15));
-    obs.push_back({i, uv});
-  }
+  const FarBentSheet sheet;
+  const auto& [t, cam, pts, obs, prev, truth, bent] = sheet;
   struct Out {
     SftSummary s;
     Rigid3d T;
