@@ -49,7 +49,10 @@ struct Problem {
   }
 };
 
-void BM_OptimizeFrame(benchmark::State& state, const char* solver, bool two_starts) {
+// `final_iterations`: SftOptions::final_round_iterations (the system's default 15 since
+// session 38; 0, the optimiser's own default, five a round).
+void BM_OptimizeFrame(benchmark::State& state, const char* solver, bool two_starts,
+                      int final_iterations = 0) {
   const int grid = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
   const Problem p(grid, n);
   SftOptions o;
@@ -60,6 +63,7 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver, bool two_star
     std::abort();  // a benchmark registered with a name the optimiser does not know
   o.num_threads = 1;
   if (two_starts) o.restart_blend = 0.5;  // as `sdslam sft` runs it
+  o.final_round_iterations = final_iterations;
   SftSummary s;
   Rigid3d T;
   MatrixX3d X;
@@ -100,6 +104,16 @@ BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky_two_starts, "sparse-cholesky
 BENCHMARK_CAPTURE(BM_OptimizeFrame, banded_two_starts, "banded", true)
     ->ArgNames({"grid", "obs"})
     ->Args({10, 300})
+    ->Unit(benchmark::kMillisecond);
+// The last solve continued to 15 iterations at 1e-8 (the system's default since session 38).
+BENCHMARK_CAPTURE(BM_OptimizeFrame, banded_continued, "banded", false, 15)
+    ->ArgNames({"grid", "obs"})
+    ->Args({14, 300})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky_continued, "sparse-cholesky", false, 15)
+    ->ArgNames({"grid", "obs"})
+    ->Args({14, 300})
     ->Unit(benchmark::kMillisecond);
 // Dense normal equations for reference, on the small template only (seconds on the large one).
 BENCHMARK_CAPTURE(BM_OptimizeFrame, dense_cholesky, "dense-cholesky", false)
