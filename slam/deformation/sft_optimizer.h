@@ -57,10 +57,11 @@ struct SftOptions {
   double function_tolerance =
       1e-6;  // stop a round when a step lowers the cost by less than this, relative
   // The last solve of the rounds (the last round, or the one after which the inliers stay as
-  // they are) goes on from where it stopped for up to this many iterations in all, with
-  // `final_round_tolerance`, when it ended short of that tolerance; 0: no more than any other
-  // round. Solved that far, the solution no longer depends on the solver's path (Ceres and the
-  // banded solver agree, docs/deformation.md); stopped early, it does.
+  // they are) goes on from where it stopped, with `final_round_tolerance`, until this many
+  // iterations in all have run (a solve that already reached that tolerance stops on its first
+  // step again); 0: no more than any other round. Solved that far, the solution no longer
+  // depends on the solver's path (Ceres and the banded solver agree, docs/deformation.md);
+  // stopped early, it does.
   int final_round_iterations = 0;
   double final_round_tolerance = 1e-8;
   SftLinearSolver linear_solver = SftLinearSolver::kSparseCholesky;  // Ceres only
