@@ -1,6 +1,6 @@
 // Time per deformable-tracking optimisation (all its outlier rounds) for 100 / 300 / 1000
 // observations on 10x10, 14x14 (the system's) and 20x20 templates, one core, with iterations and
-// the final error.
+// the final error; and the banded solver's factorisation and bordered solve alone.
 //   build/bin/bench_sft --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/random.h"
+#include "slam/deformation/banded_solver.h"
 #include "slam/deformation/sft_optimizer.h"
 
 namespace sdslam {
@@ -115,6 +116,85 @@ BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky_continued, "sparse-cholesky"
     ->ArgNames({"grid", "obs"})
     ->Args({14, 300})
     ->Unit(benchmark::kMillisecond);
+// The banded factorisation alone, on the band of the system's 14 x 14 template when every node
+// is free (588 unknowns, half-width 47: nodes that share a face; 20 x 20: 1200, 65), a random
+// SPD matrix. `rows`: the row-by-row (Cholesky-Banachiewicz) form the solver used until
+// session 39, kept here as the baseline: each entry one dot product with a vector reduction.
+bool CholeskyByRows(BandMatrix* A, std::vector<double>* inv_diag) {
+  const int n = A->n, w = A->band;
+  inv_diag->resize(n);
+  double* inv = inv_diag->data();
+  for (int i = 0; i < n; ++i) {
+    const int j0 = std::max(0, i - w);
+    double* li = A->Row(i, j0);
+    for (int j = j0; j < i; ++j) {
+      const int k0 = std::max(j0, j - w);
+      const double* lj = A->Row(j, k0);
+      const double* lik = li + (k0 - j0);
+      double s = 0;
+#pragma omp simd reduction(+ : s)
+      for (int k = 0; k < j - k0; ++k) s += lik[k] * lj[k];
+      li[j - j0] = (li[j - j0] - s) * inv[j];
+    }
+    double s = 0;
+#pragma omp simd reduction(+ : s)
+    for (int k = 0; k < i - j0; ++k) s += li[k] * li[k];
+    const double d = li[i - j0] - s;
+    if (!(d > 0)) return false;
+    li[i - j0] = std::sqrt(d);
+    inv[i] = 1.0 / li[i - j0];
+  }
+  return true;
+}
+BandMatrix RandomBand(int n, int w) {
+  BandMatrix A;
+  A.Resize(n, w);
+  Rng rng(5);
+  for (int i = 0; i < n; ++i) {
+    for (int j = std::max(0, i - w); j < i; ++j) A.Lower(i, j) = rng.Uniform(-0.1, 0.1);
+    A.Lower(i, i) = 2.0 * w;  // diagonally dominant
+  }
+  return A;
+}
+void BM_BandedCholesky(benchmark::State& state, bool by_rows) {
+  const BandMatrix A0 = RandomBand(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  BandMatrix A;
+  std::vector<double> inv;
+  for (auto _ : state) {
+    A = A0;
+    const bool ok = by_rows ? CholeskyByRows(&A, &inv) : BandedCholesky(&A, &inv);
+    if (!ok) state.SkipWithError("not positive definite");
+    benchmark::DoNotOptimize(A.data.data());
+  }
+}
+void BandSizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"n", "band"})->Args({588, 47})->Args({1200, 65})->Unit(benchmark::kMicrosecond);
+}
+BENCHMARK_CAPTURE(BM_BandedCholesky, banded_cholesky, false)->Apply(BandSizes);
+BENCHMARK_CAPTURE(BM_BandedCholesky, banded_cholesky_rows, true)->Apply(BandSizes);
+// The whole bordered solve (factorisation, the 6 pose unknowns' Schur complement, the step).
+void BM_BandedBorderedSolve(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const BandMatrix A0 = RandomBand(n, static_cast<int>(state.range(1)));
+  Rng rng(7);
+  Eigen::MatrixXd B(n, 6);
+  Eigen::VectorXd a(n);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 6; ++k) B(i, k) = rng.Uniform(-0.3, 0.3);
+    a[i] = rng.Uniform(-1, 1);
+  }
+  const Eigen::Matrix<double, 6, 6> C = 100.0 * n * Eigen::Matrix<double, 6, 6>::Identity();
+  const Eigen::Matrix<double, 6, 1> c = Eigen::Matrix<double, 6, 1>::Ones();
+  BandMatrix A;
+  Eigen::VectorXd x;
+  Eigen::Matrix<double, 6, 1> y;
+  for (auto _ : state) {
+    A = A0;
+    if (!SolveBandedWithBorderInPlace(&A, B, C, a, c, &x, &y)) state.SkipWithError("failed");
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_BandedBorderedSolve)->Apply(BandSizes);
 // Dense normal equations for reference, on the small template only (seconds on the large one).
 BENCHMARK_CAPTURE(BM_OptimizeFrame, dense_cholesky, "dense-cholesky", false)
     ->ArgNames({"grid", "obs"})

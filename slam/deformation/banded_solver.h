@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace sdslam {
 
@@ -24,6 +25,10 @@ struct BandMatrix {
   }  // (i, j0), (i, j0 + 1), ...
   double* Row(int i, int j0) { return &data(band - (i - j0), i); }
 };
+
+// A = L L^T in place (A's band overwritten by L's), `inv_diag` the inverses of L's diagonal.
+// Returns false when A is not positive definite.
+bool BandedCholesky(BandMatrix* A, std::vector<double>* inv_diag);
 
 // Solves [A B; B^T C] [x; y] = [a; c] for SPD A (banded), B (n x 6), C (6 x 6). Returns false
 // when A or the Schur complement is not positive definite.

@@ -14,8 +14,12 @@ namespace {
 
 TEST(BandedSolver, MatchesADenseSolveOfTheBorderedSystem) {
   Rng rng(3);
-  for (int trial = 0; trial < 20; ++trial) {
-    const int n = 10 + 7 * trial, band = 1 + trial % 9;
+  // Sizes odd and even, bands 0-9, the 14 x 14 template's (588 unknowns, half-width 47) and
+  // a band wider than the matrix.
+  const int sizes[][2] = {{588, 47}, {301, 50}, {7, 12}, {1, 0}, {9, 0}};
+  for (int trial = 0; trial < 25; ++trial) {
+    const int n = trial < 20 ? 10 + 7 * trial : sizes[trial - 20][0];
+    const int band = trial < 20 ? trial % 10 : sizes[trial - 20][1];
     // A random banded SPD block: a banded factor L, A = L L^T + I.
     Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
     for (int i = 0; i < n; ++i)
