@@ -157,7 +157,8 @@ BandMatrix RandomBand(int n, int w) {
   return A;
 }
 void BM_BandedCholesky(benchmark::State& state, bool by_rows) {
-  const BandMatrix A0 = RandomBand(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const BandMatrix A0 =
+      RandomBand(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   BandMatrix A;
   std::vector<double> inv;
   for (auto _ : state) {

@@ -22,7 +22,7 @@ SDSLAM_CLONES bool BandedCholesky(BandMatrix* A, std::vector<double>* inv_diag) 
   std::vector<double> buffer(2 * (w + 1));
   double* t = buffer.data();          // t[q] = L(j + 1 + q, j), q < m
   double* u = buffer.data() + w + 1;  // u[q] = L(j + 2 + q, j + 1), q < m2
-  auto finish = [&](int j) {  // the diagonal entry, once every earlier column is subtracted
+  auto finish = [&](int j) {          // the diagonal entry, once every earlier column is subtracted
     double& d = A->Lower(j, j);
     if (!(d > 0)) return false;
     d = std::sqrt(d);
