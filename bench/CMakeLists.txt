@@ -4,8 +4,6 @@ add_executable(bench_lk bench_lk.cc)
 target_link_libraries(bench_lk PRIVATE sdslam_sim sdslam_photometric benchmark::benchmark sdslam_flags)
 add_executable(bench_sft bench_sft.cc)
 target_link_libraries(bench_sft PRIVATE sdslam_deformation benchmark::benchmark sdslam_flags)
-# banded_cholesky_rows: the baseline kernel compiled as the solver compiled it.
-target_compile_options(bench_sft PRIVATE -fopenmp-simd)
 add_executable(bench_system bench_system.cc)
 target_link_libraries(bench_system PRIVATE sdslam_sim sdslam_system benchmark::benchmark sdslam_flags)
 target_compile_definitions(bench_system PRIVATE SDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

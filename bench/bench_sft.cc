@@ -118,34 +118,8 @@ BENCHMARK_CAPTURE(BM_OptimizeFrame, sparse_cholesky_continued, "sparse-cholesky"
     ->Unit(benchmark::kMillisecond);
 // The banded factorisation alone, on the band of the system's 14 x 14 template when every node
 // is free (588 unknowns, half-width 47: nodes that share a face; 20 x 20: 1200, 65), a random
-// SPD matrix. `rows`: the row-by-row (Cholesky-Banachiewicz) form the solver used until
-// session 39, kept here as the baseline: each entry one dot product with a vector reduction.
-bool CholeskyByRows(BandMatrix* A, std::vector<double>* inv_diag) {
-  const int n = A->n, w = A->band;
-  inv_diag->resize(n);
-  double* inv = inv_diag->data();
-  for (int i = 0; i < n; ++i) {
-    const int j0 = std::max(0, i - w);
-    double* li = A->Row(i, j0);
-    for (int j = j0; j < i; ++j) {
-      const int k0 = std::max(j0, j - w);
-      const double* lj = A->Row(j, k0);
-      const double* lik = li + (k0 - j0);
-      double s = 0;
-#pragma omp simd reduction(+ : s)
-      for (int k = 0; k < j - k0; ++k) s += lik[k] * lj[k];
-      li[j - j0] = (li[j - j0] - s) * inv[j];
-    }
-    double s = 0;
-#pragma omp simd reduction(+ : s)
-    for (int k = 0; k < i - j0; ++k) s += li[k] * li[k];
-    const double d = li[i - j0] - s;
-    if (!(d > 0)) return false;
-    li[i - j0] = std::sqrt(d);
-    inv[i] = 1.0 / li[i - j0];
-  }
-  return true;
-}
+// SPD matrix: the right-looking form (the default since session 39) and the row-by-row one
+// (BandedFactorisation::kByRows, until session 38), each entry a dot product.
 BandMatrix RandomBand(int n, int w) {
   BandMatrix A;
   A.Resize(n, w);
@@ -163,7 +137,8 @@ void BM_BandedCholesky(benchmark::State& state, bool by_rows) {
   std::vector<double> inv;
   for (auto _ : state) {
     A = A0;
-    const bool ok = by_rows ? CholeskyByRows(&A, &inv) : BandedCholesky(&A, &inv);
+    const bool ok = BandedCholesky(
+        &A, &inv, by_rows ? BandedFactorisation::kByRows : BandedFactorisation::kRightLooking);
     if (!ok) state.SkipWithError("not positive definite");
     benchmark::DoNotOptimize(A.data.data());
   }
@@ -174,7 +149,7 @@ void BandSizes(benchmark::internal::Benchmark* b) {
 BENCHMARK_CAPTURE(BM_BandedCholesky, banded_cholesky, false)->Apply(BandSizes);
 BENCHMARK_CAPTURE(BM_BandedCholesky, banded_cholesky_rows, true)->Apply(BandSizes);
 // The whole bordered solve (factorisation, the 6 pose unknowns' Schur complement, the step).
-void BM_BandedBorderedSolve(benchmark::State& state) {
+void BM_BandedBorderedSolve(benchmark::State& state, BandedFactorisation f) {
   const int n = static_cast<int>(state.range(0));
   const BandMatrix A0 = RandomBand(n, static_cast<int>(state.range(1)));
   Rng rng(7);
@@ -191,11 +166,13 @@ void BM_BandedBorderedSolve(benchmark::State& state) {
   Eigen::Matrix<double, 6, 1> y;
   for (auto _ : state) {
     A = A0;
-    if (!SolveBandedWithBorderInPlace(&A, B, C, a, c, &x, &y)) state.SkipWithError("failed");
+    if (!SolveBandedWithBorderInPlace(&A, B, C, a, c, &x, &y, f)) state.SkipWithError("failed");
     benchmark::DoNotOptimize(x.data());
   }
 }
-BENCHMARK(BM_BandedBorderedSolve)->Apply(BandSizes);
+BENCHMARK_CAPTURE(BM_BandedBorderedSolve, right_looking, BandedFactorisation::kRightLooking)
+    ->Apply(BandSizes);
+BENCHMARK_CAPTURE(BM_BandedBorderedSolve, by_rows, BandedFactorisation::kByRows)->Apply(BandSizes);
 // Dense normal equations for reference, on the small template only (seconds on the large one).
 BENCHMARK_CAPTURE(BM_OptimizeFrame, dense_cholesky, "dense-cholesky", false)
     ->ArgNames({"grid", "obs"})

@@ -80,6 +80,11 @@ void AddFields(OptionTable* t, const std::string& p, SftOptions* o) {
           "ceres (the reference) or banded (the fast path over the same residuals)");
   t->Bool(P(p, "banded_narrow"), &o->banded_narrow,
           "banded: bending's wide couplings bounded on the diagonal (false: the exact matrix)");
+  t->Enum(P(p, "banded_factorisation"), &o->banded_factorisation, BandedFactorisationName,
+          ParseBandedFactorisation,
+          {BandedFactorisation::kRightLooking, BandedFactorisation::kByRows},
+          "banded: right-looking (since session 39) or by-rows (until 38: the same system, "
+          "rounded differently, ~3x the time)");
   t->Int(P(p, "num_threads"), &o->num_threads, "Ceres threads");
   t->Double(P(p, "damping_start"), &o->damping_start,
             "banded: Levenberg-Marquardt damping at a round's start (x each unknown's curvature)");

@@ -151,6 +151,7 @@ int SftCommand(int argc, char** argv) {
   y.Value("restart_iterations", o.sft.restart_iterations);
   y.Value("restart_score_cap_px", o.sft.restart_score_cap_px);
   y.Value("solver", SftSolverName(o.sft.solver));
+  y.Value("banded_factorisation", BandedFactorisationName(o.sft.banded_factorisation));
   y.Value("linear_solver", SftLinearSolverName(o.sft.linear_solver));
   std::vector<double> thr(o.sft.outlier_thresholds_px.begin(), o.sft.outlier_thresholds_px.end());
   y.Numbers("outlier_thresholds_px", thr);

@@ -32,6 +32,9 @@ variants:
       system.init.plane_tilt_search: false
       system.sft.final_round_iterations: 0
 run:
+  # The row-by-row banded factorisation its tables were measured with (until session 38;
+  # the right-looking one, the default since session 39, rounds differently).
+  system.sft.banded_factorisation: by-rows
   system.sequential: true
 slurm:
   time: "00:40:00"

@@ -19,6 +19,9 @@ variants:
   - name: flow_followed_no_refine_banded
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.step2.min_refine_found: 100000, system.sft.solver: banded}
 run:
+  # The row-by-row banded factorisation its tables were measured with (until session 38;
+  # the right-looking one, the default since session 39, rounds differently).
+  system.sft.banded_factorisation: by-rows
   system.sequential: true
   # Without the plane start's tilt search (the default since session 37), which this
   # sweep's tables predate.

@@ -11,6 +11,9 @@ width: 640
 height: 480
 modes: [sd]
 run:
+  # The row-by-row banded factorisation its tables were measured with (until session 38;
+  # the right-looking one, the default since session 39, rounds differently).
+  system.sft.banded_factorisation: by-rows
   system.sequential: true
   # Without the plane start's tilt search (the default since session 37), which this
   # sweep's tables predate.

@@ -25,6 +25,9 @@ variants:
   - name: no_lift
     set: {system.mapping.map_fit_lift_outside_above: 0, system.join.lift_outside_above: 0}
 run:
+  # The row-by-row banded factorisation its tables were measured with (until session 38;
+  # the right-looking one, the default since session 39, rounds differently).
+  system.sft.banded_factorisation: by-rows
   system.sequential: true
   # Without the plane start's tilt search (the default since session 37), which this
   # sweep's tables predate.

@@ -20,6 +20,9 @@ variants:
   - name: pullout_defer
     set: {lost_mode: pullout, system.join.embed_new_points: false}
 run:
+  # The row-by-row banded factorisation its tables were measured with (until session 38;
+  # the right-looking one, the default since session 39, rounds differently).
+  system.sft.banded_factorisation: by-rows
   system.sequential: true
   # Without the plane start's tilt search (the default since session 37), which this
   # sweep's tables predate.

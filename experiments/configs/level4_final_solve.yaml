@@ -38,6 +38,9 @@ variants:
   - name: i3f15c
     set: {system.sft.solver: ceres, system.sft.iterations_per_round: 3, system.sft.final_round_iterations: 15}
 run:
+  # The row-by-row banded factorisation its tables were measured with (until session 38;
+  # the right-looking one, the default since session 39, rounds differently).
+  system.sft.banded_factorisation: by-rows
   system.sequential: true
 slurm:
   time: "00:40:00"

@@ -21,6 +21,9 @@ variants:
   - name: pullout_gating03
     set: {lost_mode: pullout, system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.3}
 run:
+  # The row-by-row banded factorisation its tables were measured with (until session 38;
+  # the right-looking one, the default since session 39, rounds differently).
+  system.sft.banded_factorisation: by-rows
   system.sequential: true
   # Without the plane start's tilt search (the default since session 37), which this
   # sweep's tables predate.

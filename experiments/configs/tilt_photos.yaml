@@ -23,6 +23,9 @@ variants:
   - name: coffee_fronto
     set: {texture: /usr/lib/python3/dist-packages/skimage/data/coffee.png, system.init.plane_tilt_search: false}
 run:
+  # The row-by-row banded factorisation its tables were measured with (until session 38;
+  # the right-looking one, the default since session 39, rounds differently).
+  system.sft.banded_factorisation: by-rows
   system.sequential: true
   # Five iterations a round: the defaults its table was measured with (session 37; the
   # continued last solve, the default since session 38, is not measured here).

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 namespace sdslam {
@@ -26,9 +27,21 @@ struct BandMatrix {
   double* Row(int i, int j0) { return &data(band - (i - j0), i); }
 };
 
+// How the banded system is factorised and solved. kRightLooking (the default since session
+// 39): the factorisation two columns at a time, each row's update one contiguous pass that runs
+// in vector lanes, and the border eliminated with one back substitution. kByRows (until session
+// 38): each entry of the factor one dot product (Cholesky-Banachiewicz), and seven right-hand
+// sides through both sweeps. The same system solved, rounded differently: about 3x the time
+// for kByRows (bench_sft). It is kept so that the tables made with it reproduce, and to measure
+// how much a run depends on rounding alone.
+enum class BandedFactorisation { kRightLooking, kByRows };
+const char* BandedFactorisationName(BandedFactorisation f);  // right-looking | by-rows
+bool ParseBandedFactorisation(const std::string& s, BandedFactorisation* out);
+
 // A = L L^T in place (A's band overwritten by L's), `inv_diag` the inverses of L's diagonal.
 // Returns false when A is not positive definite.
-bool BandedCholesky(BandMatrix* A, std::vector<double>* inv_diag);
+bool BandedCholesky(BandMatrix* A, std::vector<double>* inv_diag,
+                    BandedFactorisation f = BandedFactorisation::kRightLooking);
 
 // Solves [A B; B^T C] [x; y] = [a; c] for SPD A (banded), B (n x 6), C (6 x 6). Returns false
 // when A or the Schur complement is not positive definite.
@@ -40,6 +53,7 @@ bool SolveBandedWithBorder(BandMatrix A, const Eigen::MatrixXd& B,
 bool SolveBandedWithBorderInPlace(BandMatrix* A, const Eigen::MatrixXd& B,
                                   const Eigen::Matrix<double, 6, 6>& C, const Eigen::VectorXd& a,
                                   const Eigen::Matrix<double, 6, 1>& c, Eigen::VectorXd* x,
-                                  Eigen::Matrix<double, 6, 1>* y);
+                                  Eigen::Matrix<double, 6, 1>* y,
+                                  BandedFactorisation f = BandedFactorisation::kRightLooking);
 
 }  // namespace sdslam

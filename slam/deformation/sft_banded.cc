@@ -247,7 +247,8 @@ class BandedProblem {
     for (int i = 0; i < n_; ++i) at->work.Lower(i, i) += lambda * std::max(A_.Lower(i, i), 1e-12);
     for (int i = 0; i < 6; ++i) C(i, i) += lambda * std::max(C_(i, i), 1e-12);
     at->evaluated = false;
-    at->solved = SolveBandedWithBorderInPlace(&at->work, B_, C, -a_, -c_, &at->dx, &at->dy);
+    at->solved =
+        SolveBandedWithBorderInPlace(&at->work, B_, C, -a_, -c_, &at->dx, &at->dy, factorisation_);
     if (!at->solved) return;
     PoseManifold().Plus(pose, at->dy.data(), at->pose);
     at->nodes = nodes;
@@ -265,6 +266,7 @@ class BandedProblem {
       return res;
     }
     res.initial_cost = res.final_cost = cost;
+    factorisation_ = o.banded_factorisation;
     double lambda = o.damping_start;
     constexpr int kMaxAttempts = 8;
     const PairScope helper_polls(o.speculative_attempts);  // while this round runs
@@ -325,6 +327,7 @@ class BandedProblem {
   std::vector<Term>& terms_;
   std::vector<int> zone_, index_;
   int n_ = 0, band_ = 0;
+  BandedFactorisation factorisation_ = BandedFactorisation::kRightLooking;
   BandMatrix A_;
   Eigen::MatrixXd B_;
   Eigen::Matrix<double, 6, 6> C_;

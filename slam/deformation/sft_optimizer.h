@@ -9,6 +9,7 @@
 
 #include "core/camera.h"
 #include "core/rigid3.h"
+#include "slam/deformation/banded_solver.h"
 #include "slam/deformation/template.h"
 
 namespace sdslam {
@@ -70,6 +71,9 @@ struct SftOptions {
   // are bounded on the diagonal (a majorant of the Gauss-Newton matrix: same minimum, the band
   // half as wide). false: the exact Gauss-Newton matrix in a band twice as wide.
   bool banded_narrow = true;
+  // banded: how its system is factorised (banded_solver.h); kByRows, until session 38, is kept
+  // so that the tables made with it reproduce.
+  BandedFactorisation banded_factorisation = BandedFactorisation::kRightLooking;
   int num_threads = 1;  // Ceres only
   // banded: each Levenberg-Marquardt attempt runs beside the one its rejection would try next
   // (10x the damping, the same linearisation) on a second thread, which the calling thread

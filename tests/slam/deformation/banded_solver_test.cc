@@ -1,5 +1,5 @@
-// The banded Cholesky with a Schur-eliminated border against a dense solve of the same
-// bordered system.
+// The banded Cholesky (both factorisations) with a Schur-eliminated border against a dense
+// solve of the same bordered system, and its factor against the matrix.
 #include "slam/deformation/banded_solver.h"
 
 #include <gtest/gtest.h>
@@ -38,28 +38,46 @@ TEST(BandedSolver, MatchesADenseSolveOfTheBorderedSystem) {
     band_a.Resize(n, band);
     for (int i = 0; i < n; ++i)
       for (int j = std::max(0, i - band); j <= i; ++j) band_a.Lower(i, j) = A(i, j);
-    Eigen::VectorXd x;
-    Eigen::Matrix<double, 6, 1> y;
-    ASSERT_TRUE(SolveBandedWithBorder(band_a, B, C, a, c, &x, &y)) << trial;
     Eigen::MatrixXd M(n + 6, n + 6);
     M << A, B, B.transpose(), C;
     Eigen::VectorXd rhs(n + 6);
     rhs << a, c;
     const Eigen::VectorXd z = M.ldlt().solve(rhs);
-    EXPECT_LT((x - z.head(n)).norm(), 1e-9 * (1 + z.norm())) << trial;
-    EXPECT_LT((y - z.tail(6)).norm(), 1e-9 * (1 + z.norm())) << trial;
+    for (BandedFactorisation f :
+         {BandedFactorisation::kRightLooking, BandedFactorisation::kByRows}) {
+      BandMatrix work = band_a;
+      Eigen::VectorXd x;
+      Eigen::Matrix<double, 6, 1> y;
+      ASSERT_TRUE(SolveBandedWithBorderInPlace(&work, B, C, a, c, &x, &y, f)) << trial;
+      EXPECT_LT((x - z.head(n)).norm(), 1e-9 * (1 + z.norm())) << trial;
+      EXPECT_LT((y - z.tail(6)).norm(), 1e-9 * (1 + z.norm())) << trial;
+      // The factor itself: L L^T = A over the band.
+      BandMatrix factor = band_a;
+      std::vector<double> inv;
+      ASSERT_TRUE(BandedCholesky(&factor, &inv, f)) << trial;
+      Eigen::MatrixXd Lf = Eigen::MatrixXd::Zero(n, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = std::max(0, i - band); j <= i; ++j) Lf(i, j) = factor.Lower(i, j);
+      EXPECT_LT((Lf * Lf.transpose() - A).cwiseAbs().maxCoeff(), 1e-10 * A.cwiseAbs().maxCoeff())
+          << trial << " " << BandedFactorisationName(f);
+    }
   }
 }
 
 TEST(BandedSolver, RejectsAMatrixThatIsNotPositiveDefinite) {
-  BandMatrix A;
-  A.Resize(4, 1);
-  for (int i = 0; i < 4; ++i) A.Lower(i, i) = i == 2 ? -1 : 2;
-  Eigen::VectorXd x;
-  Eigen::Matrix<double, 6, 1> y;
-  EXPECT_FALSE(
-      SolveBandedWithBorder(A, Eigen::MatrixXd::Zero(4, 6), Eigen::Matrix<double, 6, 6>::Identity(),
-                            Eigen::VectorXd::Ones(4), Eigen::Matrix<double, 6, 1>::Ones(), &x, &y));
+  for (int bad = 0; bad < 5; ++bad)  // each position: the first, odd and even columns, the last
+    for (BandedFactorisation f :
+         {BandedFactorisation::kRightLooking, BandedFactorisation::kByRows}) {
+      BandMatrix A;
+      A.Resize(5, 1);
+      for (int i = 0; i < 5; ++i) A.Lower(i, i) = i == bad ? -1 : 2;
+      Eigen::VectorXd x;
+      Eigen::Matrix<double, 6, 1> y;
+      EXPECT_FALSE(SolveBandedWithBorderInPlace(
+          &A, Eigen::MatrixXd::Zero(5, 6), Eigen::Matrix<double, 6, 6>::Identity(),
+          Eigen::VectorXd::Ones(5), Eigen::Matrix<double, 6, 1>::Ones(), &x, &y, f))
+          << bad << " " << BandedFactorisationName(f);
+    }
 }
 
 }  // namespace
