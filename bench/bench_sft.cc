@@ -57,9 +57,11 @@ void BM_OptimizeFrame(benchmark::State& state, const char* solver, bool two_star
   const int grid = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
   const Problem p(grid, n);
   SftOptions o;
-  if (std::string(solver) == "banded" || std::string(solver) == "banded-serial") {
+  const std::string name = solver;
+  if (name == "banded" || name == "banded-serial" || name == "banded-by-rows") {
     o.solver = SftSolver::kBanded;
-    o.speculative_attempts = std::string(solver) == "banded";
+    o.speculative_attempts = name != "banded-serial";
+    if (name == "banded-by-rows") o.banded_factorisation = BandedFactorisation::kByRows;
   } else if (!ParseSftLinearSolver(solver, &o.linear_solver))
     std::abort();  // a benchmark registered with a name the optimiser does not know
   o.num_threads = 1;
@@ -108,6 +110,12 @@ BENCHMARK_CAPTURE(BM_OptimizeFrame, banded_two_starts, "banded", true)
     ->Unit(benchmark::kMillisecond);
 // The last solve continued to 15 iterations at 1e-8 (the system's default since session 38).
 BENCHMARK_CAPTURE(BM_OptimizeFrame, banded_continued, "banded", false, 15)
+    ->ArgNames({"grid", "obs"})
+    ->Args({14, 300})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+// The same with the row-by-row factorisation (the solve until session 38).
+BENCHMARK_CAPTURE(BM_OptimizeFrame, banded_continued_by_rows, "banded-by-rows", false, 15)
     ->ArgNames({"grid", "obs"})
     ->Args({14, 300})
     ->Unit(benchmark::kMillisecond)

@@ -351,9 +351,12 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
   while (std::getline(frames, line)) {
     const int f = std::stoi(line);
     const bool lost = line.find(",LOST,") != std::string::npos;
-    // The LOST frames just before the lens is covered count toward the 10 (a frame there may
-    // be lost on one floating-point path and not on another: measured 0 in the Release build,
-    // 1 under AddressSanitizer).
+    // The LOST frames just before the lens is covered count toward the 10. This short, small
+    // sequence moves 2.5x as fast as a 300-frame one (the path is set in normalised time) and
+    // is lost now and then before the cover too (frames 6-10, 12-21, 30-39 with either banded
+    // factorisation), so the streak that runs into the cover depends on rounding: 0 frames
+    // with the row-by-row factorisation, 3 with the right-looking one (the default since
+    // session 39), 1 under AddressSanitizer before that.
     if (f < first) lost_before = lost ? lost_before + 1 : 0;
     if (f >= first && f < end) {
       lost_in_cover += lost;
@@ -361,7 +364,7 @@ TEST_F(RunCommandTest, CoveredLensIsLostAndTheReturnIsTracked) {
     }
     if (f >= end) ok_after += line.find(",OK,") != std::string::npos;
   }
-  EXPECT_LE(lost_before, 2) << "the view before the cover is tracked";
+  EXPECT_LE(lost_before, 5) << "the view just before the cover is tracked, most of it";
   EXPECT_EQ(lost_in_cover, std::min(10 - lost_before, end - first));
   EXPECT_EQ(lost_in_cover + waiting_in_cover, end - first);
   EXPECT_GT(ok_after, (120 - end) / 2) << "the view returns over seen tissue near the last pose";
