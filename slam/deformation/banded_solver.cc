@@ -96,43 +96,38 @@ SDSLAM_CLONES bool CholeskyRightLooking(BandMatrix* A, std::vector<double>* inv_
   return j == n || finish(j);  // an odd size's last column, updated by all before it
 }
 
-// L Y = R in place for the 8 right-hand sides of R (row-major, n x 8): the sweep reads rows of
-// the band, which are contiguous, and a row of R is one pair of 4-lane vectors.
-SDSLAM_CLONES void BandedForwardRows8(const BandMatrix& L, const double* inv, double* R) {
-  constexpr int m = 8;
+// L Y = R in place for the M right-hand sides of R (row-major, n x M): the sweep reads rows of
+// the band, which are contiguous. Inlined into each caller's clones.
+template <int M>
+__attribute__((always_inline)) inline void ForwardRows(const BandMatrix& L, const double* inv,
+                                                       double* R) {
   const int n = L.n, w = L.band;
   for (int i = 0; i < n; ++i) {
     const int k0 = std::max(0, i - w);
     const double* l = L.Row(i, k0);
-    double acc[m];
-    for (int c = 0; c < m; ++c) acc[c] = R[i * m + c];
+    double acc[M];
+    for (int c = 0; c < M; ++c) acc[c] = R[i * M + c];
     for (int k = k0; k < i; ++k) {
       const double lk = l[k - k0];
-      const double* y = R + k * m;
+      const double* y = R + k * M;
 #pragma omp simd
-      for (int c = 0; c < m; ++c) acc[c] -= lk * y[c];
+      for (int c = 0; c < M; ++c) acc[c] -= lk * y[c];
     }
-    for (int c = 0; c < m; ++c) R[i * m + c] = acc[c] * inv[i];
+    for (int c = 0; c < M; ++c) R[i * M + c] = acc[c] * inv[i];
   }
+}
+
+// The right-looking solve's forward sweep: 8 right-hand sides, a row of R one pair of 4-lane
+// vectors.
+SDSLAM_CLONES void BandedForwardRows8(const BandMatrix& L, const double* inv, double* R) {
+  ForwardRows<8>(L, inv, R);
 }
 
 // kByRows' solve: L L^T X = R in place for the 7 right-hand sides of R (row-major, n x 7).
 SDSLAM_CLONES void BandedSolveRows7(const BandMatrix& L, const double* inv, double* R) {
   constexpr int m = 7;
   const int n = L.n, w = L.band;
-  for (int i = 0; i < n; ++i) {  // L Y = R
-    const int k0 = std::max(0, i - w);
-    const double* l = L.Row(i, k0);
-    double acc[m];
-    for (int c = 0; c < m; ++c) acc[c] = R[i * m + c];
-    for (int k = k0; k < i; ++k) {
-      const double lk = l[k - k0];
-      const double* y = R + k * m;
-#pragma omp simd
-      for (int c = 0; c < m; ++c) acc[c] -= lk * y[c];
-    }
-    for (int c = 0; c < m; ++c) R[i * m + c] = acc[c] * inv[i];
-  }
+  ForwardRows<m>(L, inv, R);          // L Y = R
   for (int i = n - 1; i >= 0; --i) {  // L^T X = Y, column by column of L^T = row by row of L
     const int k0 = std::max(0, i - w);
     const double* l = L.Row(i, k0);
