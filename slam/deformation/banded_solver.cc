@@ -44,7 +44,7 @@ SDSLAM_CLONES bool CholeskyByRows(BandMatrix* A, std::vector<double>* inv_diag) 
 // column j's share), then their rank-2 update is subtracted from the rows below, each row's
 // entries (i, j + 2 .. i) in one contiguous pass. The update needs no reduction, so it runs in
 // vector lanes as written; the dot products of the row-by-row form (L(i, j) from
-// L(i, :j) . L(j, :j)) do not: bench_sft's banded_cholesky, 3.1-3.9x faster on the 14 x 14
+// L(i, :j) . L(j, :j)) do not: bench_sft's banded_cholesky, 2.6-3.7x faster on the 14 x 14
 // template's band (docs/deformation.md).
 SDSLAM_CLONES bool CholeskyRightLooking(BandMatrix* A, std::vector<double>* inv_diag) {
   const int n = A->n, w = A->band;
