@@ -1,5 +1,8 @@
 # The accuracy issue's measurement: the SD system over the mandala's five deformation levels
-# and 8 seeds, 300 frames at 640x480, sequential; the defaults (since session 38 the last solve
+# and 8 seeds, 300 frames at 640x480, sequential; the defaults (since session 39 the banded
+# solver's factorisation right-looking: session 38's table, rounded the old way, is what this
+# config gives with `system.sft.banded_factorisation: by-rows` in its run: map; since session
+# 38 the last solve
 # of each frame's rounds continued to 15 iterations at 1e-8; since session 37 the plane start
 # turned to the surface's tilt; since session 33 step 1 from the previous image's flow with
 # the rejected points followed on, no step-2 optimisation after a good step 1, the banded
