@@ -1,0 +1,21 @@
+# map_fit_reach.yaml's option on the mandala (levels 0-4, 8 seeds; against accuracy.yaml's
+# default rows, the same defaults but the reach) (session 39). docs/relocalisation.md.
+#   sdslam sweep --config experiments/configs/map_fit_reach_mandala.yaml --out OUT
+name: map_fit_reach_mandala
+description: SD, mandala levels 0-4, 8 seeds, map_fit_reach_px 80 (against accuracy.yaml's default rows)
+frames: 300
+width: 640
+height: 480
+scenes: [mandala]
+levels: [0, 1, 2, 3, 4]
+modes: [sd]
+seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+variants:
+  - name: reach80
+    set: {system.mapping.map_fit_reach_px: 80}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G

@@ -1,0 +1,21 @@
+# map_fit_reach.yaml's option on the organ (levels 1-3, 3 seeds; against accuracy_organ.yaml's
+# default rows) (session 39). docs/relocalisation.md.
+#   sdslam sweep --config experiments/configs/map_fit_reach_organ.yaml --out OUT
+name: map_fit_reach_organ
+description: SD, organ levels 1-3, 3 seeds, map_fit_reach_px 80
+frames: 300
+width: 640
+height: 480
+scenes: [organ]
+levels: [1, 2, 3]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: reach80
+    set: {system.mapping.map_fit_reach_px: 80}
+run:
+  system.sequential: true
+slurm:
+  time: "00:40:00"
+  cpus: 2
+  mem: 2G
