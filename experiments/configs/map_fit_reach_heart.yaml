@@ -1,0 +1,22 @@
+# map_fit_reach.yaml's option on the heart of medical.yaml (SD, with and without the tool's
+# ground-truth mask; against medical.yaml's SD heart rows) (session 39). docs/relocalisation.md.
+#   sdslam sweep --config experiments/configs/map_fit_reach_heart.yaml --out OUT
+name: map_fit_reach_heart
+description: SD, heart (medical.yaml's, with and without masks), map_fit_reach_px 80
+frames: 300
+width: 640
+height: 480
+scenes: [heart]
+modes: [sd]
+seeds: [1, 2, 3]
+variants:
+  - name: default
+    set: {system.mapping.map_fit_reach_px: 80}
+  - name: gt_masks
+    set: {input.gt_masks: true, system.mapping.map_fit_reach_px: 80}
+run:
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G

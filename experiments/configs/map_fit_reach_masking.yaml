@@ -1,0 +1,31 @@
+# map_fit_reach.yaml's option on masking.yaml's heart (SD; against masking.yaml's SD rows)
+# (session 39). docs/relocalisation.md.
+#   sdslam sweep --config experiments/configs/map_fit_reach_masking.yaml --out OUT
+name: map_fit_reach_masking
+description: SD, heart with tools that matter, no mask / ground-truth / CNN masks, map_fit_reach_px 80
+frames: 200
+width: 640
+height: 480
+scenes: [heart]
+modes: [sd]
+seeds: [1, 2, 3]
+simulate:
+  tools: 2
+  tool_style.size: 1.8
+  tool_style.span: 0.9
+  tool_style.textured: true
+variants:
+  - name: no_mask
+  - name: gt_masks
+    set:
+      input.mask: gt
+  - name: cnn
+    set:
+      input.mask: cnn
+run:
+  system.mapping.map_fit_reach_px: 80
+  system.sequential: true
+slurm:
+  time: "00:30:00"
+  cpus: 2
+  mem: 2G
