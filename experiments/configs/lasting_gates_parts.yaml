@@ -23,6 +23,8 @@ run:
   # The row-by-row banded factorisation its tables were measured with (until session 38;
   # the right-looking one, the default since session 39, rounds differently).
   system.sft.banded_factorisation: by-rows
+  # The map-fit reach its tables were measured with (80 since session 40).
+  system.mapping.map_fit_reach_px: 40
   system.sequential: true
   # Without the plane start's tilt search (the default since session 37), which this
   # sweep's tables predate.

@@ -41,6 +41,8 @@ run:
   # The row-by-row banded factorisation its tables were measured with (until session 38;
   # the right-looking one, the default since session 39, rounds differently).
   system.sft.banded_factorisation: by-rows
+  # The map-fit reach its tables were measured with (80 since session 40).
+  system.mapping.map_fit_reach_px: 40
   system.sequential: true
 slurm:
   time: "00:40:00"

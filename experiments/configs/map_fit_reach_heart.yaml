@@ -1,5 +1,7 @@
 # map_fit_reach.yaml's option on the heart of medical.yaml (SD, with and without the tool's
-# ground-truth mask; against medical.yaml's SD heart rows) (session 39). docs/relocalisation.md.
+# ground-truth mask; against medical.yaml's SD heart rows) (session 39). Those rows had the
+# reach at 40 px, the default until session 40; at 80, the default since, they are these rows.
+# docs/relocalisation.md.
 #   sdslam sweep --config experiments/configs/map_fit_reach_heart.yaml --out OUT
 name: map_fit_reach_heart
 description: SD, heart (medical.yaml's, with and without masks), map_fit_reach_px 80

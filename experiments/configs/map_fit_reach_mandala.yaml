@@ -1,5 +1,7 @@
 # map_fit_reach.yaml's option on the mandala (levels 0-4, 8 seeds; against accuracy.yaml's
-# default rows, the same defaults but the reach) (session 39). docs/relocalisation.md.
+# default rows, the same defaults but the reach) (session 39). Those rows had the reach at 40
+# px, the default until session 40; at 80, the default since, they are these rows.
+# docs/relocalisation.md.
 #   sdslam sweep --config experiments/configs/map_fit_reach_mandala.yaml --out OUT
 name: map_fit_reach_mandala
 description: SD, mandala levels 0-4, 8 seeds, map_fit_reach_px 80 (against accuracy.yaml's default rows)

@@ -1,5 +1,6 @@
 # map_fit_reach.yaml's option on masking.yaml's heart (SD; against masking.yaml's SD rows)
-# (session 39). docs/relocalisation.md.
+# (session 39). Those rows had the reach at 40 px, the default until session 40; at 80, the
+# default since, they are these rows. docs/relocalisation.md.
 #   sdslam sweep --config experiments/configs/map_fit_reach_masking.yaml --out OUT
 name: map_fit_reach_masking
 description: SD, heart with tools that matter, no mask / ground-truth / CNN masks, map_fit_reach_px 80

@@ -1,5 +1,6 @@
 # map_fit_reach.yaml's option on the organ (levels 1-3, 3 seeds; against accuracy_organ.yaml's
-# default rows) (session 39). docs/relocalisation.md.
+# default rows) (session 39). Those rows had the reach at 40 px, the default until session 40;
+# at 80, the default since, they are these rows. docs/relocalisation.md.
 #   sdslam sweep --config experiments/configs/map_fit_reach_organ.yaml --out OUT
 name: map_fit_reach_organ
 description: SD, organ levels 1-3, 3 seeds, map_fit_reach_px 80

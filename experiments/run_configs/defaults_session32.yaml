@@ -5,7 +5,8 @@
 # pull toward the last one (step2.rescue_shape_weight 0; 1000 by default since session 35),
 # and the plane start fronto-parallel (init.plane_tilt_search false; the default since
 # session 37), and five iterations a round (sft.final_round_iterations 0; 15 by default since
-# session 38).
+# session 38), and a map-fit template reaching 40 px past the map's points
+# (mapping.map_fit_reach_px 40; 80 by default since session 40).
 # Every table of docs/results.md measured before the switch reproduces with it:
 #   sdslam run --config experiments/run_configs/defaults_session32.yaml --sequence SEQ --out RUN
 # (flags given with it override it; the sweep configs of those tables carry the same values
@@ -23,3 +24,5 @@ system:
   sft:
     solver: ceres
     final_round_iterations: 0
+  mapping:
+    map_fit_reach_px: 40

@@ -61,8 +61,10 @@ struct MappingOptions {
   // maps tracked to a fraction of that on every run measured (docs/system.md). 1: always.
   double nrsfm_below_map_inliers = 0.8;
   // The fallback fit extrapolates: its template covers only the keyframe's points within this
-  // many pixels of a point the map has; the others stay tracked and wait (0: no limit).
-  double map_fit_reach_px = 40;
+  // many pixels of a point the map has; the others stay tracked and wait (0: no limit). 80
+  // since session 40 (was 40: a camera walking onto new tissue outran the map and was lost;
+  // docs/relocalisation.md "Why the exploration makes new maps").
+  double map_fit_reach_px = 80;
   // Templates that keep what the replaced one knew (`sdslam run --lasting-tracks`,
   // docs/system.md). carry_rest: a later template keeps the replaced one's rest shape where
   // they overlap (slam/system/rest_transfer.h) instead of taking the keyframe's estimate as

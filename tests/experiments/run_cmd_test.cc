@@ -123,7 +123,8 @@ TEST_F(RunCommandTest, TheShippedPreviousDefaultsConfigSetsThem) {
       {"system.step1.flow_prior", "false"},       {"system.step1.prior_fallback", "false"},
       {"system.step1.keep_rejected", "0"},        {"system.step2.refine", "true"},
       {"system.step2.rescue_shape_weight", "0"},  {"system.sft.solver", "ceres"},
-      {"system.init.plane_tilt_search", "false"}, {"system.sft.final_round_iterations", "0"}};
+      {"system.init.plane_tilt_search", "false"}, {"system.sft.final_round_iterations", "0"},
+      {"system.mapping.map_fit_reach_px", "40"}};
   for (const auto& [key, v] : previous) {
     EXPECT_EQ(value(then.output, key), v) << key;
     EXPECT_NE(value(now.output, key), v) << key << ": today's default";

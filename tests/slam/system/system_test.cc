@@ -212,6 +212,7 @@ SystemOptions WithSession32Tracking(SystemOptions o) {
   o.step2.rescue_shape_weight = 0;  // session 35's pull on step 2's rescues
   o.sft.solver = SftSolver::kCeres;
   o.sft.final_round_iterations = 0;  // five iterations a round (the continued solve: session 38)
+  o.mapping.map_fit_reach_px = 40;   // the map-fit reach of then (80: session 40)
   return o;
 }
 
