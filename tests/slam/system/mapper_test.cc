@@ -251,5 +251,55 @@ TEST(Mapper, TheTiltedPlaneStartLiesOnItsPlane) {
   EXPECT_GT(embedded, 100);
 }
 
+
+// A map-fit template extrapolates beyond the map's points, so it covers a keyframe's points
+// only within MappingOptions::map_fit_reach_px of one the map has (the rest stay tracked and
+// wait for a later template): the bent sheet's left half is mapped, its right half is new
+// ground 0-140 px away from the map. With each reach, exactly the new points within it (by
+// their pixel distance to the nearest mapped point) are embedded; 0 covers every point.
+TEST(Mapper, AMapFitTemplateCoversOnlyThePointsWithinItsReachOfTheMap) {
+  const BentSheet sheet;
+  auto view = [&](int k, int i) { return sheet.View(k, i); };
+  MappingJob job = MakeJob(200, 0.3, view);
+  job.map_inlier_fraction = 0.9;  // the map explains its points: its estimate continues
+  for (int i = 0; i < 200; ++i) job.has_map[i] = sheet.st[i].x() < 0;
+  std::vector<double> gap_px(200, 0);  // a new point's distance to the nearest mapped one
+  int mapped = 0;
+  for (int i = 0; i < 200; ++i) {
+    mapped += job.has_map[i];
+    if (job.has_map[i]) continue;
+    double best = 1e9;
+    for (int m = 0; m < 200; ++m)
+      if (job.has_map[m]) best = std::min(best, (job.x[m] - job.x[i]).norm() * job.camera.fx);
+    gap_px[i] = best;
+  }
+  ASSERT_GT(mapped, 60);
+  ASSERT_GT(*std::max_element(gap_px.begin(), gap_px.end()), 120);
+  std::vector<int> left_out;
+  for (const double reach : {40.0, 80.0, 0.0}) {
+    SCOPED_TRACE(reach);
+    MappingOptions o;
+    o.map_fit_reach_px = reach;
+    const MappingResult r = RunMappingJob(job, o);
+    ASSERT_TRUE(r.ok) << r.message;
+    ASSERT_EQ(r.method, TemplateSource::kMapFit) << r.message;
+    int wrong = 0, covered = 0, beyond = 0;
+    for (int i = 0; i < 200; ++i) {
+      const bool within = job.has_map[i] || reach == 0 || gap_px[i] <= reach;
+      covered += within;
+      beyond += !within;
+      wrong += (r.embedding[i].face >= 0) != within;
+    }
+    EXPECT_EQ(wrong, 0) << covered << " points within the reach, " << beyond << " beyond";
+    left_out.push_back(beyond);
+  }
+  // The reaches differ on this sheet: each leaves out points a longer one (or none) takes in.
+  std::printf("  points left out at 40 / 80 / 0 px: %d / %d / %d\n", left_out[0], left_out[1],
+              left_out[2]);
+  EXPECT_GT(left_out[0], left_out[1] + 10);
+  EXPECT_GT(left_out[1], 5);
+  EXPECT_EQ(left_out[2], 0);
+}
+
 }  // namespace
 }  // namespace sdslam
