@@ -251,7 +251,6 @@ TEST(Mapper, TheTiltedPlaneStartLiesOnItsPlane) {
   EXPECT_GT(embedded, 100);
 }
 
-
 // A map-fit template extrapolates beyond the map's points, so it covers a keyframe's points
 // only within MappingOptions::map_fit_reach_px of one the map has (the rest stay tracked and
 // wait for a later template): the bent sheet's left half is mapped, its right half is new
