@@ -35,6 +35,7 @@ variants:
       system.sft.solver: ceres
       system.init.plane_tilt_search: false
       system.sft.final_round_iterations: 0
+      system.mapping.map_fit_reach_px: 40
 run:
   system.sequential: true
 slurm:
