@@ -455,6 +455,8 @@ int RunCommand(int argc, char** argv) {
   if (const int code = CheckRunInput(cl, &in, &masking); code != 0) return code;
   std::string why;
   if (!o.Check(&why)) return ReportError("run", cl.Explain(why, "system."), 2);
+  // The options as the mode uses them, so that run.yaml records what ran (ForMode).
+  o = ForMode(o);
   auto fail = [](const Status& st) { return ReportError("run", st.message(), 1); };
 
   std::unique_ptr<FrameSource> source;

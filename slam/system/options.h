@@ -385,4 +385,13 @@ struct SystemOptions {
   }
 };
 
+// The options as the mode uses them: the DefSLAM baseline keeps five iterations a round, as its
+// tables were measured (SftOptions::final_round_iterations is mode sd's; set to anything, the
+// baseline holds it at 0). `System` runs with these, and `sdslam run` writes them to run.yaml,
+// so that the file says what the run used.
+inline SystemOptions ForMode(SystemOptions o) {
+  if (o.mode == TrackingMode::kDefslam) o.sft.final_round_iterations = 0;
+  return o;
+}
+
 }  // namespace sdslam

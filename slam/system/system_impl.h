@@ -41,13 +41,6 @@ inline double Ms(SystemClock::time_point a, SystemClock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// The options as the mode uses them: the DefSLAM baseline keeps five iterations a round, its
-// tables' (SftOptions::final_round_iterations is mode sd's).
-inline SystemOptions ForMode(SystemOptions o) {
-  if (o.mode == TrackingMode::kDefslam) o.sft.final_round_iterations = 0;
-  return o;
-}
-
 struct System::Impl {
   Impl(const Camera& c, const SystemOptions& o, std::shared_ptr<const Vocabulary> vocabulary)
       : cam(c), o(ForMode(o)), mapper(o.mapping, !o.sequential), vocabulary(std::move(vocabulary)) {

@@ -103,6 +103,31 @@ TEST_F(RunCommandTest, RunYamlAsConfigReproducesTheRun) {
   EXPECT_FALSE(fs::exists(path("x")));
 }
 
+// The DefSLAM baseline holds the continued last solve at 0 (five iterations a round, ForMode)
+// whatever it is set to; its run.yaml says so (it said 15, mode sd's default, until session
+// 40), given back as --config it reproduces the run, and setting the option changes nothing.
+TEST_F(RunCommandTest, TheBaselinesRunYamlRecordsTheSolveItRan) {
+  const std::string common = " --sequence " + seq() + " --frames 30 --sequential --quiet";
+  Result r = RunSdslam("run --mode defslam" + common + " --out " + path("dfs_a"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string yaml = ReadAll(path("dfs_a/run.yaml"));
+  EXPECT_NE(yaml.find("final_round_iterations: 0"), std::string::npos) << yaml;
+  EXPECT_EQ(yaml.find("final_round_iterations: 15"), std::string::npos) << yaml;
+  r = RunSdslam("run --config " + path("dfs_a/run.yaml") + " --quiet --out " + path("dfs_b"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = RunSdslam("run --mode defslam" + common + " --set system.sft.final_round_iterations=15" +
+                " --out " + path("dfs_c"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"trajectory.txt", "points.csv"}) {
+    EXPECT_EQ(ReadAll(path("dfs_a/") + f), ReadAll(path("dfs_b/") + f)) << f;
+    EXPECT_EQ(ReadAll(path("dfs_a/") + f), ReadAll(path("dfs_c/") + f)) << f;
+  }
+  // Mode sd keeps its default.
+  r = RunSdslam("run" + common + " --out " + path("sd_a"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(ReadAll(path("sd_a/run.yaml")).find("final_round_iterations: 15"), std::string::npos);
+}
+
 // experiments/run_configs/defaults_session32.yaml (the defaults the older tables of
 // docs/results.md were measured with) reads and sets what it says, and a run with it is not
 // today's: every option it names differs from today's default.
