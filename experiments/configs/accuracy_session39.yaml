@@ -34,6 +34,9 @@ variants:
   - name: session37                # the defaults of session 37: five iterations a round
     set: {system.sft.final_round_iterations: 0}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   system.mapping.map_fit_reach_px: 40   # the reach of then (80 since session 40)
   system.sequential: true
 slurm:

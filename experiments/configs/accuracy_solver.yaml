@@ -19,6 +19,9 @@ variants:
   - name: gate3_banded
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.map_fit_only_when_needed: true, system.keyframes.out_of_view: 0.3, system.join.min_map_inliers: 0.3, system.sft.solver: banded}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   # The row-by-row banded factorisation its tables were measured with (until session 38;
   # the right-looking one, the default since session 39, rounds differently).
   system.sft.banded_factorisation: by-rows

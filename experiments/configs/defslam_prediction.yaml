@@ -17,6 +17,9 @@ variants:
   - name: last_pose
     set: {system.defslam.motion_model: false}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   # The row-by-row banded factorisation its tables were measured with (until session 38;
   # the right-looking one, the default since session 39, rounds differently).
   system.sft.banded_factorisation: by-rows

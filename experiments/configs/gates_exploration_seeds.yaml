@@ -11,6 +11,9 @@ width: 640
 height: 480
 modes: [sd]
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   # The row-by-row banded factorisation its tables were measured with (until session 38;
   # the right-looking one, the default since session 39, rounds differently).
   system.sft.banded_factorisation: by-rows

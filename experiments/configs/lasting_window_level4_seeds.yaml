@@ -23,6 +23,9 @@ variants:
   - name: lasting_window_first
     set: {system.step1.flow_prior: true, system.step1.prior_fallback: true, system.step1.keep_rejected: 30, system.mapping.carry_rest: true, system.mapping.carry_untracked: true, system.mapping.join_outside_old: true, system.mapping.reanchor_new_template: false, system.mapping.tri_ref_from_estimate: false, system.mapping.window.enabled: true, system.mapping.window.first_keyframes: 6}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   # The row-by-row banded factorisation its tables were measured with (until session 38;
   # the right-looking one, the default since session 39, rounds differently).
   system.sft.banded_factorisation: by-rows

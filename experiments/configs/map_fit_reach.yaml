@@ -28,6 +28,9 @@ variants:
   - name: pullout_r120
     set: {lost_mode: pullout, system.mapping.map_fit_reach_px: 120}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   system.mapping.map_fit_reach_px: 40   # the default of session 39 (80 since session 40)
   system.sequential: true
 slurm:

@@ -17,6 +17,9 @@ variants:
   - name: gt_masks
     set: {input.gt_masks: true, system.mapping.map_fit_reach_px: 80}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   system.sequential: true
 slurm:
   time: "00:30:00"

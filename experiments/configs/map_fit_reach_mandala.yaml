@@ -16,6 +16,9 @@ variants:
   - name: reach80
     set: {system.mapping.map_fit_reach_px: 80}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   system.sequential: true
 slurm:
   time: "00:40:00"

@@ -24,6 +24,9 @@ variants:
     set:
       input.mask: cnn
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   system.mapping.map_fit_reach_px: 80
   system.sequential: true
 slurm:

@@ -21,6 +21,9 @@ variants:
   - name: pullout_gating03
     set: {lost_mode: pullout, system.mapping.map_fit_only_when_needed: true, system.join.min_map_inliers: 0.3}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   # The row-by-row banded factorisation its tables were measured with (until session 38;
   # the right-looking one, the default since session 39, rounds differently).
   system.sft.banded_factorisation: by-rows

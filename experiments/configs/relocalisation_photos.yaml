@@ -30,6 +30,9 @@ variants:
   - name: grace_pullout_r40
     set: {texture: /usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg, lost_mode: pullout, system.mapping.map_fit_reach_px: 40}
 run:
+  # The turned plane's reach into NRSfM starts its tables were measured with (0.006 since
+  # session 41).
+  system.init.plane_tilt_nrsfm_max_bend: 0.004
   system.sequential: true
 slurm:
   time: "00:30:00"

@@ -257,8 +257,10 @@ struct InitOptions {
   // weighs it, at most this: the mandala print's NRSfM starts 0.0006-0.0023 at levels 0-1,
   // 0.0024-0.0055 at level 2, 0.004-0.018 at level 3; the organ's 0.0049-0.0115, the heart's
   // and the exploration's 0.009-0.028), and then by the same comparison (rival_margin); a
-  // curved NRSfM surface is kept.
-  double plane_tilt_nrsfm_max_bend = 0.004;
+  // curved NRSfM surface is kept. 0.006 since session 41 (was 0.004): the search then also
+  // reaches the mandala's level-2/3 starts of 0.004-0.006, which the replay mostly hands to the
+  // turned plane (docs/results.md).
+  double plane_tilt_nrsfm_max_bend = 0.006;
   bool Check(std::string* why) const;
 };
 

@@ -343,6 +343,52 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
   }
 }
 
+// The turned plane against an NRSfM start that beat the fronto-parallel plane
+// (InitOptions::plane_tilt_nrsfm_max_bend): it is tried only when that NRSfM surface is nearly a
+// plane, its non-planarity (the comparison's `bending`) at most the threshold. On the bent print
+// of the rival test (NRSfM wins there), a threshold just above the start's non-planarity lets the
+// turned plane be compared against it and a threshold just below keeps the NRSfM start without
+// the comparison, frame for frame as with no reach at all.
+TEST(System, TheTurnedPlaneIsComparedOnlyWithAnNrsfmStartFlatterThanItsThreshold) {
+  MemorySequence* cloth = StartScene("mandala");
+  SystemOptions o = PlaneAlone();
+  o.sft.banded_factorisation = BandedFactorisation::kByRows;  // as the rival test
+  o.init.rival = true;
+  ASSERT_TRUE(o.init.plane_tilt_search);  // the default
+  auto line_with = [](const Outcome& r, const std::string& what) {
+    for (const std::string& line : r.stats.mapping_log)
+      if (line.find(what) != std::string::npos) return line;
+    return std::string();
+  };
+  o.init.plane_tilt_nrsfm_max_bend = 0;
+  const Outcome none = RunSequence(*cloth, o);
+  const std::string compared = line_with(none, "rival of the plane start at frame 20");
+  ASSERT_NE(compared.find("kept nrsfm"), std::string::npos) << compared;
+  EXPECT_EQ(none.stats.init_method, "nrsfm_rival");
+  EXPECT_TRUE(line_with(none, "rival of the turned plane").empty());
+  const size_t at = compared.find("bending ");
+  ASSERT_NE(at, std::string::npos) << compared;
+  const double bend = std::stod(compared.substr(at + 8));  // printed to 4 decimals
+  std::printf("  %s\n", compared.c_str());
+  ASSERT_GT(bend, 0.001);
+  o.init.plane_tilt_nrsfm_max_bend = bend + 3e-4;
+  const Outcome reached = RunSequence(*cloth, o);
+  const std::string against = line_with(reached, "rival of the turned plane at frame 20");
+  std::printf("  threshold %.4f: %s\n", o.init.plane_tilt_nrsfm_max_bend, against.c_str());
+  ASSERT_FALSE(against.empty()) << "the turned plane compared with the NRSfM start";
+  EXPECT_EQ(reached.stats.init_method,
+            against.find("kept plane") != std::string::npos ? "plane_tilted" : "nrsfm_rival");
+  o.init.plane_tilt_nrsfm_max_bend = bend - 3e-4;
+  const Outcome below = RunSequence(*cloth, o);
+  EXPECT_TRUE(line_with(below, "rival of the turned plane").empty());
+  EXPECT_EQ(below.stats.init_method, "nrsfm_rival");
+  ASSERT_EQ(below.frames.size(), none.frames.size());
+  for (size_t f = 0; f < none.frames.size(); ++f)
+    ASSERT_TRUE(below.frames[f].world_from_cam.translation ==
+                none.frames[f].world_from_cam.translation)
+        << "frame " << f;
+}
+
 // The plane start turned to the surface's tilt (InitOptions::plane_tilt_search): on the rigid
 // print (level 0, seed 2, 320x240) the first camera sees the cloth 4.1 deg off fronto-parallel,
 // so the fronto-parallel plane start is wrong by that from frame 0 on; the search over tilted
