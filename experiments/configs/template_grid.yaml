@@ -1,7 +1,8 @@
 # The template's grid (system.mapping.templ.grid, 14 nodes a side by default) against a finer
 # one, 17 nodes a side: the mandala's level-4 crests bend the print between the 14 x 14 grid's
 # nodes. SD, mandala levels 0-4, seeds 1-8, 300 frames at 640x480, sequential, 80 cells.
-# Session 41, a candidate, not the default (the per-frame solve grows with the nodes).
+# Session 41, not kept: level 4's worst seed and its error trend gain, levels 1-3 lose
+# (docs/results.md, "A finer template").
 #   sdslam sweep --config experiments/configs/template_grid.yaml --out OUT
 #   scripts/accuracy_bars.py OUT/results.csv
 name: template_grid
