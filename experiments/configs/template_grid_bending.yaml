@@ -3,7 +3,7 @@
 # kept level 4's error from growing but fitted the tracks' noise at levels 1-3; against
 # template_grid.yaml's rows (the defaults, and the grid at 17 with the weight at 20). SD, mandala
 # levels 1-4 (level 0 did not move), seeds 1-8, 300 frames at 640x480, sequential, 64 cells.
-# Session 41.
+# Session 41, not kept (docs/results.md, "A finer template").
 #   sdslam sweep --config experiments/configs/template_grid_bending.yaml --out OUT
 #   scripts/accuracy_bars.py OUT/results.csv --pair grid17_w40:grid17_w80
 name: template_grid_bending
