@@ -216,6 +216,14 @@ SystemOptions WithSession32Tracking(SystemOptions o) {
   return o;
 }
 
+// The last line of a run's mapping log that contains `what` (empty: none does).
+std::string LastLogLine(const Outcome& r, const std::string& what) {
+  std::string found;
+  for (const std::string& line : r.stats.mapping_log)
+    if (line.find(what) != std::string::npos) found = line;
+  return found;
+}
+
 // The window jobs a run logged (adjusted or not).
 int WindowLines(const Outcome& r) {
   int n = 0;
@@ -263,9 +271,7 @@ TEST(System, TheInitialTemplateIsChosenByItsReplay) {
     const bool curved = seq == organ;
     SCOPED_TRACE(curved ? "organ" : "mandala");
     const Outcome a = RunSequence(*seq, plane), b = RunSequence(*seq, choose);
-    std::string compared;
-    for (const std::string& line : b.stats.mapping_log)
-      if (line.find("initial templates compared") != std::string::npos) compared = line;
+    const std::string compared = LastLogLine(b, "initial templates compared");
     std::printf("  %s: %s\n  mean error of frames 40-69: plane start %.2f mm, chosen %.2f mm\n",
                 curved ? "organ" : "mandala", compared.c_str(), MeanErrorMm(a, *seq, 40),
                 MeanErrorMm(b, *seq, 40));
@@ -302,10 +308,7 @@ TEST(System, ThePlaneStartsNrsfmRivalReplacesItOnlyWhenItExplainsTheTracksBetter
   // ThePlaneStartTurnsToTheSurfacesTilt).
   rival.init.plane_tilt_search = false;
   auto comparison = [](const Outcome& o) {
-    std::string compared;
-    for (const std::string& line : o.stats.mapping_log)
-      if (line.find("rival of the plane start at frame") != std::string::npos) compared = line;
-    return compared;
+    return LastLogLine(o, "rival of the plane start at frame");
   };
   for (MemorySequence* seq : {organ, cloth}) {
     SCOPED_TRACE(seq == organ ? "organ" : "mandala");
@@ -355,17 +358,12 @@ TEST(System, TheTurnedPlaneIsComparedOnlyWithAnNrsfmStartFlatterThanItsThreshold
   o.sft.banded_factorisation = BandedFactorisation::kByRows;  // as the rival test
   o.init.rival = true;
   ASSERT_TRUE(o.init.plane_tilt_search);  // the default
-  auto line_with = [](const Outcome& r, const std::string& what) {
-    for (const std::string& line : r.stats.mapping_log)
-      if (line.find(what) != std::string::npos) return line;
-    return std::string();
-  };
   o.init.plane_tilt_nrsfm_max_bend = 0;
   const Outcome none = RunSequence(*cloth, o);
-  const std::string compared = line_with(none, "rival of the plane start at frame 20");
+  const std::string compared = LastLogLine(none, "rival of the plane start at frame 20");
   ASSERT_NE(compared.find("kept nrsfm"), std::string::npos) << compared;
   EXPECT_EQ(none.stats.init_method, "nrsfm_rival");
-  EXPECT_TRUE(line_with(none, "rival of the turned plane").empty());
+  EXPECT_TRUE(LastLogLine(none, "rival of the turned plane").empty());
   const size_t at = compared.find("bending ");
   ASSERT_NE(at, std::string::npos) << compared;
   const double bend = std::stod(compared.substr(at + 8));  // printed to 4 decimals
@@ -373,14 +371,14 @@ TEST(System, TheTurnedPlaneIsComparedOnlyWithAnNrsfmStartFlatterThanItsThreshold
   ASSERT_GT(bend, 0.001);
   o.init.plane_tilt_nrsfm_max_bend = bend + 3e-4;
   const Outcome reached = RunSequence(*cloth, o);
-  const std::string against = line_with(reached, "rival of the turned plane at frame 20");
+  const std::string against = LastLogLine(reached, "rival of the turned plane at frame 20");
   std::printf("  threshold %.4f: %s\n", o.init.plane_tilt_nrsfm_max_bend, against.c_str());
   ASSERT_FALSE(against.empty()) << "the turned plane compared with the NRSfM start";
   EXPECT_EQ(reached.stats.init_method,
             against.find("kept plane") != std::string::npos ? "plane_tilted" : "nrsfm_rival");
   o.init.plane_tilt_nrsfm_max_bend = bend - 3e-4;
   const Outcome below = RunSequence(*cloth, o);
-  EXPECT_TRUE(line_with(below, "rival of the turned plane").empty());
+  EXPECT_TRUE(LastLogLine(below, "rival of the turned plane").empty());
   EXPECT_EQ(below.stats.init_method, "nrsfm_rival");
   ASSERT_EQ(below.frames.size(), none.frames.size());
   for (size_t f = 0; f < none.frames.size(); ++f)
@@ -409,9 +407,7 @@ TEST(System, ThePlaneStartTurnsToTheSurfacesTilt) {
   SystemOptions tilted = flat;
   tilted.init.plane_tilt_search = true;  // the default
   const Outcome a = RunSequence(seq, flat), b = RunSequence(seq, tilted);
-  std::string line;
-  for (const std::string& l : b.stats.mapping_log)
-    if (l.find("plane tilt search") != std::string::npos) line = l;
+  const std::string line = LastLogLine(b, "plane tilt search");
   const double ea = MeanErrorMm(a, seq, 21), eb = MeanErrorMm(b, seq, 21);
   std::printf(
       "  %s\n  the truth %.2f / %.2f deg; mean error of frames 21-44: fronto-parallel "
